@@ -1,0 +1,53 @@
+# SPDX-License-Identifier: BSD-3-Clause
+cmake_minimum_required(VERSION 3.18)
+project(aat VERSION 0.1.0 LANGUAGES CXX)
+
+option(AAT_BUILD_TESTS "Build the unit and integration tests" ON)
+option(AAT_WERROR "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake"
+     /usr/share/cmake/geographiclib)
+include(aat_helpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Ceres 2.1 REQUIRED)
+find_package(glog REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d flann)
+find_package(PROJ REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(exiv2 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(GeographicLib REQUIRED)
+find_package(Threads REQUIRED)
+
+include_directories(${CMAKE_CURRENT_SOURCE_DIR})
+
+if(AAT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+endif()
+
+if(AAT_BUILD_TESTS)
+  add_library(aat_testing STATIC tests/gtest_main.cc tests/test_utils.h tests/test_utils.cc)
+  target_include_directories(aat_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(aat_testing PUBLIC GTest::gtest GTest::gmock glog::glog)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(matching)
+add_subdirectory(adjustment)
+add_subdirectory(simulation)
+add_subdirectory(pipeline)
+if(AAT_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,23 @@
+# SPDX-License-Identifier: BSD-3-Clause
+aat_add_library(NAME aat_core
+  SRCS
+    camera.h camera.cc
+    geodesy.h geodesy.cc
+    logging.h logging.cc
+    rotation.h rotation.cc
+    scene.h scene.cc
+    sensor_orientation.h sensor_orientation.cc
+    types.h
+    units.h units.cc
+  DEPS
+    Eigen3::Eigen
+    glog::glog
+    PROJ::proj
+    ${GeographicLib_LIBRARIES}
+)
+
+# aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
+aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
+# aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)
+# aat_add_test(NAME core/camera_test SRCS camera_test.cc DEPS aat_core)
+# aat_add_test(NAME core/sensor_orientation_test SRCS sensor_orientation_test.cc DEPS aat_core)

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "core/scene.h"
+
+#include "core/logging.h"
+
+namespace aat {
+
+Eigen::Matrix<double, kNumCameraParams, 1>
+SystemCalibration::InteriorCorrection(CameraId camera_id) const {
+  const auto it = interior_corrections.find(camera_id);
+  if (it == interior_corrections.end()) {
+    return Eigen::Matrix<double, kNumCameraParams, 1>::Zero();
+  }
+  return it->second;
+}
+
+const Image* Project::FindImage(const std::string& name) const {
+  for (const Image& image : images) {
+    if (image.name == name) return &image;
+  }
+  return nullptr;
+}
+
+const GroundPoint* Project::FindGroundPoint(const std::string& name) const {
+  for (const GroundPoint& point : ground_points) {
+    if (point.name == name) return &point;
+  }
+  return nullptr;
+}
+
+const Camera& Project::CameraOf(const Image& image) const {
+  const auto it = cameras.find(image.camera_id);
+  THROW_CHECK_MSG(it != cameras.end(),
+                  "image " << image.name << " has unknown camera "
+                           << image.camera_id);
+  return it->second;
+}
+
+}  // namespace aat

@@ -1,0 +1,15 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// Subcommands of the `aat` executable. Each Add*Command registers one
+// subcommand with its flags on `app`; flags are turned into Options there and
+// nowhere else (STYLE.md). A subcommand's callback throws on failure; main
+// prints the one-line error and exits non-zero.
+
+#include <CLI/CLI.hpp>
+
+namespace aat {
+
+void AddGeorefCommand(CLI::App* app);
+
+}  // namespace aat
