@@ -16,8 +16,8 @@ aat_add_library(NAME aat_core
     ${GeographicLib_LIBRARIES}
 )
 
-# aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
+aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
 aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
-# aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)
-# aat_add_test(NAME core/camera_test SRCS camera_test.cc DEPS aat_core)
-# aat_add_test(NAME core/sensor_orientation_test SRCS sensor_orientation_test.cc DEPS aat_core)
+aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)
+aat_add_test(NAME core/camera_test SRCS camera_test.cc DEPS aat_core)
+aat_add_test(NAME core/sensor_orientation_test SRCS sensor_orientation_test.cc DEPS aat_core)

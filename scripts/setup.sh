@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Installs the Debian 12 packages aat needs (idempotent; run as root; no
+# network besides Debian's package mirrors) and builds the project.
+#   scripts/setup.sh            install + configure + build into ./build
+#   AAT_BUILD_DIR=dir scripts/setup.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${AAT_BUILD_DIR:-build}"
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev
+  libopencv-dev libflann-dev libproj-dev proj-data libgeographiclib-dev
+  libyaml-cpp-dev libcli11-dev libexiv2-dev libsqlite3-dev sqlite3 libgdal-dev
+  libgtest-dev libgmock-dev
+  colmap python3 python3-numpy python3-matplotlib
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all Debian packages present"
+fi
+
+WERROR=OFF
+[ "${CI:-}" = "true" ] && WERROR=ON
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAT_WERROR="${AAT_WERROR:-$WERROR}"
+cmake --build "$BUILD_DIR" -j"$(nproc)"
+echo "setup: built $BUILD_DIR/pipeline/aat"

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Runs set-up if needed (packages, configure, build), then the whole test suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${AAT_BUILD_DIR:-build}"
+AAT_WERROR=ON scripts/setup.sh
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
