@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <GeographicLib/Geodesic.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
 #include <GeographicLib/UTMUPS.hpp>
@@ -127,10 +128,13 @@ TEST(Geodesy, MeridianConvergenceBetweenExposures) {
   const double gamma = dlambda * std::sin(DegToRad(lat));
   EXPECT_GT(gamma, 1e-3);  // about 84 mgon: far above the IMU noise
   EXPECT_NEAR(heading_of_north, -gamma, 1e-3 * gamma);  // east: north leans west
-  // The rotation between the two navigation frames as seen in m is, to first
-  // order, a rotation by gamma about the vertical.
-  const double angle = Eigen::AngleAxisd(r0.transpose() * r1).angle();
-  EXPECT_NEAR(angle, gamma, 1e-3 * gamma);
+  // The two navigation frames differ by a rotation of exactly dlambda about
+  // the earth's axis: its vertical component is the convergence above, its
+  // horizontal component (dlambda cos(phi)) the tilt from earth curvature.
+  const Eigen::AngleAxisd relative(r0.transpose() * r1);
+  EXPECT_NEAR(relative.angle(), dlambda, 1e-12);
+  const Eigen::Vector3d axis_in_nav = relative.axis();  // NED of exposure 0
+  EXPECT_NEAR(std::abs(axis_in_nav.z()) * dlambda, gamma, 1e-9 * gamma);
 }
 
 TEST(Geodesy, LocalFrameIsIdentity) {
