@@ -15,9 +15,10 @@
 // the normalised ideal coordinates un = u/c, vn = v/c, r^2 = un^2 + vn^2:
 //   dx = c [un (k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 un^2) + 2 p2 un vn]
 //   dy = c [vn (k1 r^2 + k2 r^4 + k3 r^6) + p2 (r^2 + 2 vn^2) + 2 p1 un vn]
-// The coefficients are dimensionless and equal those of OpenCV's / COLMAP's
-// OPENCV and FULL_OPENCV models with f = c/p (up to the y' axis flip, which
-// turns p1 into -p1: see io's COLMAP export), which keeps the export exact.
+// The coefficients are dimensionless; k1..k3 equal those of OpenCV's /
+// COLMAP's OPENCV and FULL_OPENCV models with f = c/p, and the decentring
+// terms map as p1_opencv = -p2, p2_opencv = p1 (OpenCV's y axis points down
+// and its p1/p2 roles are swapped), so the export is exact (io/colmap_model).
 
 #include <cmath>
 #include <string>

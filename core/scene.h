@@ -154,6 +154,7 @@ struct Project {
   std::string images_dir;    // resolved, may be empty
   std::string gnss_imu_path, ground_points_path, measurements_path,
       gcp_list_path;         // resolved, empty when absent
+  std::string tie_points_path;  // external tie points (`tie_points` key)
   std::map<CameraId, Camera> cameras;
   Eigen::Matrix3d nominal_body_from_camera = Eigen::Matrix3d::Identity();
   LeverArm lever_arm;
@@ -162,7 +163,11 @@ struct Project {
   SystemCalibration calibration;  // a-priori calibration (project or file)
   std::vector<Image> images;      // image_id = index + 1
   std::vector<GroundPoint> ground_points;
-  std::vector<ImageMeasurement> measurements;
+  std::vector<ImageMeasurement> measurements;  // of ground points
+  // Tie-point image measurements given with the project (`tie_points`:
+  // simulated, or imported from another AAT); point ids are tie-point ids,
+  // a namespace of their own. Automatic matching produces its own.
+  std::vector<ImageMeasurement> tie_measurements;
 
   const Image* FindImage(const std::string& name) const;
   const GroundPoint* FindGroundPoint(const std::string& name) const;
