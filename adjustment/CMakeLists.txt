@@ -1,1 +1,17 @@
 # SPDX-License-Identifier: BSD-3-Clause
+aat_add_library(NAME aat_adjustment
+  SRCS
+    bundle_adjuster.h bundle_adjuster.cc
+    cost_functors.h
+    intersection.h intersection.cc
+  DEPS
+    aat_core
+    Ceres::ceres
+)
+
+aat_add_test(NAME adjustment/cost_functors_test SRCS cost_functors_test.cc DEPS aat_adjustment)
+aat_add_test(NAME adjustment/intersection_test SRCS intersection_test.cc DEPS aat_adjustment)
+aat_add_test(NAME adjustment/bundle_adjuster_test SRCS bundle_adjuster_test.cc DEPS aat_adjustment)
+# Acceptance tests of issue 4 on the simulator's fredrikstad preset.
+aat_add_test(NAME adjustment/fredrikstad_test SRCS fredrikstad_test.cc
+             DEPS aat_adjustment aat_io aat_simulation)

@@ -1,9 +1,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
 aat_add_library(NAME aat_evaluation
   SRCS
+    sensor_orientation_evaluation.h sensor_orientation_evaluation.cc
     y_parallax.h y_parallax.cc
   DEPS
     aat_core
+    aat_adjustment
 )
 
 aat_add_test(NAME evaluation/y_parallax_test SRCS y_parallax_test.cc DEPS aat_evaluation)

@@ -2,15 +2,15 @@
 #pragma once
 
 // Reading a project (project.yaml and the files it names) and writing the
-// orientation table and calibration YAML. The formats are documented field by
+// orientation table and calibration YAML. Implemented in project_reader.cc,
+// orientation_io.cc and calibration_io.cc. The formats are documented field by
 // field in docs/project-file.md. Text is read and written in the classic
 // locale. Every reader error is an InputError naming file, line and field.
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/scene.h"
 
@@ -51,16 +51,22 @@ std::vector<OrientationRow> ReadOrientationTable(const std::string& path,
 // systematics, and optionally sigmas and a correlation matrix. Written
 // atomically.
 struct CalibrationPrecision {
-  std::vector<std::string> names;          // parameter names, in order
-  Eigen::VectorXd sigma;                   // same order, parameter units
-  Eigen::MatrixXd correlation;             // names.size() square
+  std::vector<std::string> names;  // parameter names, in order
+  Eigen::VectorXd sigma;           // same order, parameter units
+  Eigen::MatrixXd correlation;     // names.size() square
 };
 void WriteCalibrationYaml(const std::string& path,
                           const Project& project,
                           const SystemCalibration& calibration,
                           const CalibrationPrecision* precision = nullptr);
+// Reads a calibration YAML. Angles are in the file's `angle_unit` (default:
+// the project's); interior corrections must name cameras of `project`.
+// Throws InputError naming file, line and field.
 SystemCalibration ReadCalibrationYaml(const std::string& path,
                                       const Project& project);
+// The `precision` block of a calibration YAML, std::nullopt when absent.
+std::optional<CalibrationPrecision> ReadCalibrationPrecision(
+    const std::string& path);
 
 // Writes `content` to `path` via a temporary file in the same folder and a
 // rename, so a crash never leaves a half-written file under the final name.

@@ -1,1 +1,46 @@
 # SPDX-License-Identifier: BSD-3-Clause
+# Tie points: features, pairs from GNSS/IMU footprints, guided matching,
+# verification, tracks, the COLMAP-schema workspace database, quality.
+
+# FLANN's kd-tree search is header-only; only its serialization needs lz4.
+# Debian's flann.pc drags in HDF5/MPI flags we do not need, so the headers and
+# lz4 are found directly and wrapped in the target DESIGN.md names.
+if(NOT TARGET flann::flann_cpp)
+  find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+  find_library(LZ4_LIBRARY lz4 REQUIRED)
+  add_library(flann::flann_cpp INTERFACE IMPORTED)
+  set_target_properties(flann::flann_cpp PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${FLANN_INCLUDE_DIR}"
+    INTERFACE_LINK_LIBRARIES "${LZ4_LIBRARY}")
+endif()
+find_package(GDAL CONFIG REQUIRED)
+
+aat_add_library(NAME aat_matching
+  SRCS
+    database.h database.cc
+    feature_types.h feature_types.cc
+    features.h features.cc
+    matcher.h matcher.cc
+    pairs.h pairs.cc
+    parallel.h
+    progress.h progress.cc
+    tiepoint_quality.h tiepoint_quality.cc
+    tracks.h tracks.cc
+    workspace.h workspace.cc
+  DEPS
+    aat_core
+    ${OpenCV_LIBS}
+    flann::flann_cpp
+    GDAL::GDAL
+    SQLite::SQLite3
+    Threads::Threads
+)
+
+aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
+aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
+aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/pairs_test SRCS pairs_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/database_test SRCS database_test.cc synthetic_views.h DEPS aat_matching)
+aat_add_test(NAME matching/tiepoint_quality_test SRCS tiepoint_quality_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/cli_test SRCS cli_test.cc synthetic_views.h DEPS aat_matching)

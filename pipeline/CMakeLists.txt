@@ -2,11 +2,23 @@
 aat_add_library(NAME aat_pipeline
   SRCS
     commands.h georef_command.cc
+    evaluate_command.cc
+    adjust_command.cc
+    simulate_command.cc
+    extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
   DEPS
     aat_core
     aat_io
+    aat_adjustment
+    aat_evaluation
+    aat_matching
+    aat_simulation
     CLI11::CLI11
 )
+
+# `aat evaluate` runs scripts/make_report.py for report.html.
+target_compile_definitions(aat_pipeline PRIVATE
+  AAT_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 
 add_executable(aat main.cc)
 target_compile_options(aat PRIVATE ${AAT_WARNING_FLAGS})

@@ -11,5 +11,12 @@
 namespace aat {
 
 void AddGeorefCommand(CLI::App* app);
+void AddEvaluateCommand(CLI::App* app);
+void AddAdjustCommand(CLI::App* app);
+void AddSimulateCommand(CLI::App* app);
+void AddExtractCommand(CLI::App* app);
+void AddPairsCommand(CLI::App* app);
+void AddMatchCommand(CLI::App* app);
+void AddTracksCommand(CLI::App* app);
 
 }  // namespace aat

@@ -33,6 +33,13 @@ int main(int argc, char** argv) {
   });
 
   aat::AddGeorefCommand(&app);
+  aat::AddEvaluateCommand(&app);
+  aat::AddAdjustCommand(&app);
+  aat::AddSimulateCommand(&app);
+  aat::AddExtractCommand(&app);
+  aat::AddPairsCommand(&app);
+  aat::AddMatchCommand(&app);
+  aat::AddTracksCommand(&app);
 
   try {
     app.parse(argc, argv);

@@ -1,3 +1,14 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # aat_testing is defined in the top-level CMakeLists (before the modules) so
-# that every module's tests can link it.
+# that every module's tests can link it. End-to-end tests of the `aat` CLI
+# live in integration/; they run the built executable (env AAT_EXE).
+aat_add_test(NAME integration/georef_cli_test
+             SRCS integration/georef_cli_test.cc DEPS aat_io)
+if(TARGET integration_georef_cli_test)
+  add_dependencies(integration_georef_cli_test aat)
+endif()
+aat_add_test(NAME integration/georef_handmade_test
+             SRCS integration/georef_handmade_test.cc DEPS aat_io)
+if(TARGET integration_georef_handmade_test)
+  add_dependencies(integration_georef_handmade_test aat)
+endif()

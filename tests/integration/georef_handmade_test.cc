@@ -37,7 +37,8 @@ std::map<std::string, std::map<std::string, std::string>> ReadCsvByImage(
     const std::string& path) {
   std::ifstream in(path);
   std::string line;
-  std::getline(in, line);
+  while (std::getline(in, line) && !line.empty() && line[0] == '#') {
+  }
   std::vector<std::string> header;
   std::stringstream hs(line);
   for (std::string field; std::getline(hs, field, ',');) header.push_back(field);

@@ -1,0 +1,1929 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "adjustment/bundle_adjuster.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+
+#include "adjustment/cost_functors.h"
+#include "adjustment/intersection.h"
+#include "core/logging.h"
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+
+namespace aat {
+
+void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
+                                 double* q_xyzw) {
+  Eigen::Quaterniond q(rotation);
+  q.normalize();
+  q_xyzw[0] = q.x();
+  q_xyzw[1] = q.y();
+  q_xyzw[2] = q.z();
+  q_xyzw[3] = q.w();
+}
+
+Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw) {
+  return RotationFromEigenQuaternion<double>(q_xyzw);
+}
+
+const char* ObservationGroupName(ObservationGroup group) {
+  switch (group) {
+    case ObservationGroup::TIE_IMAGE:
+      return "image_tie";
+    case ObservationGroup::CONTROL_IMAGE:
+      return "image_control";
+    case ObservationGroup::GCP:
+      return "gcp";
+    case ObservationGroup::GNSS:
+      return "gnss";
+    case ObservationGroup::IMU:
+      return "imu";
+    case ObservationGroup::PRIOR:
+      return "prior";
+  }
+  return "?";
+}
+
+BundleAdjustmentOptions::BundleAdjustmentOptions() {
+  solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.max_num_iterations = 100;
+  solver_options.function_tolerance = 1e-10;
+  solver_options.gradient_tolerance = 1e-12;
+  solver_options.parameter_tolerance = 1e-10;
+  solver_options.minimizer_progress_to_stdout = false;
+  solver_options.logging_type = ceres::SILENT;
+}
+
+bool BundleAdjustmentOptions::Check() const {
+  CHECK_OPTION_GT(tie_point_loss_scale, 0.0);
+  CHECK_OPTION_GT(tie_point_rejection_threshold, 0.0);
+  if (image_sigma_mm) CHECK_OPTION_GT(*image_sigma_mm, 0.0);
+  if (gcp_sigma_xy_m) CHECK_OPTION_GT(*gcp_sigma_xy_m, 0.0);
+  if (gcp_sigma_z_m) CHECK_OPTION_GT(*gcp_sigma_z_m, 0.0);
+  if (gnss_sigma_m) CHECK_OPTION(gnss_sigma_m->minCoeff() > 0.0);
+  if (imu_sigma_rad) CHECK_OPTION(imu_sigma_rad->minCoeff() > 0.0);
+  CHECK_OPTION_GT(snooping_threshold, 0.0);
+  CHECK_OPTION_GT(tie_point_snooping_threshold, 0.0);
+  CHECK_OPTION_GE(max_snooping_iterations, 0);
+  CHECK_OPTION_GT(min_redundancy_number, 0.0);
+  CHECK_OPTION_LT(min_redundancy_number, 1.0);
+  CHECK_OPTION_GT(max_correlation, 0.0);
+  CHECK_OPTION_LE(max_correlation, 1.0);
+  CHECK_OPTION_GT(rank_tolerance, 0.0);
+  CHECK_OPTION_LT(rank_tolerance, 1.0);
+  CHECK_OPTION_GT(max_covariance_parameters, 0);
+  CHECK_OPTION_GT(boresight_search_step_rad, 0.0);
+  CHECK_OPTION_GE(min_intersection_angle_rad, 0.0);
+  CHECK_OPTION_GE(num_threads, 0);
+  CHECK_OPTION(solver_options.linear_solver_type == ceres::SPARSE_SCHUR ||
+               solver_options.linear_solver_type == ceres::ITERATIVE_SCHUR ||
+               solver_options.linear_solver_type == ceres::DENSE_SCHUR ||
+               solver_options.linear_solver_type ==
+                   ceres::SPARSE_NORMAL_CHOLESKY);
+  std::string error;
+  CHECK_OPTION(solver_options.IsValid(&error));
+  return true;
+}
+
+std::optional<BundleAdjustmentConfig> BundleAdjustmentConfig::FromCalibrationSet(
+    const std::string& name) {
+  BundleAdjustmentConfig config;
+  if (name == "0") return config;
+  if (name != "6" && name != "9") return std::nullopt;
+  config.boresight.mode = ParameterMode::FREE;
+  config.gnss_shift.mode = ParameterMode::FREE;
+  if (name == "9") {
+    config.camera_constant.mode = ParameterMode::FREE;
+    config.principal_point.mode = ParameterMode::FREE;
+  }
+  return config;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string FormatDouble(double value, int precision = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(precision) << value;
+  return s.str();
+}
+
+// Small-rotation left update exp(delta) * R (the EigenQuaternionManifold's
+// Plus), used to map tangent covariances to angles.
+Eigen::Matrix3d LeftUpdate(const Eigen::Vector3d& delta,
+                           const Eigen::Matrix3d& rotation) {
+  const double angle = delta.norm();
+  if (angle == 0.0) return rotation;
+  return Eigen::AngleAxisd(angle, delta / angle).toRotationMatrix() * rotation;
+}
+
+// Jacobian of angles(exp(delta) R) with respect to delta at 0, by central
+// differences (angles: any smooth function of the rotation, here OPK or the
+// boresight angles).
+template <typename AnglesFn>
+Eigen::Matrix3d AngleJacobian(const Eigen::Matrix3d& rotation,
+                              const AnglesFn& angles) {
+  constexpr double kStep = 1e-6;
+  Eigen::Matrix3d jacobian;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d delta = Eigen::Vector3d::Unit(k) * kStep;
+    Eigen::Vector3d diff = angles(LeftUpdate(delta, rotation)) -
+                           angles(LeftUpdate(-delta, rotation));
+    for (int i = 0; i < 3; ++i) diff[i] = WrapAngle(diff[i]);
+    jacobian.col(k) = diff / (2.0 * kStep);
+  }
+  return jacobian;
+}
+
+const char* const kXyz[3] = {"x", "y", "z"};
+const char* const kRpy[3] = {"roll", "pitch", "yaw"};
+
+// Names the parameters of a null-space direction: calibration parameters by
+// name (largest first), orientation parameters of images counted by kind
+// ("24 images' X0").
+std::string DescribeNullVector(const Eigen::VectorXd& v,
+                               const std::vector<std::string>& names) {
+  const double max_abs = v.cwiseAbs().maxCoeff();
+  std::vector<int> calibration;
+  std::map<std::string, int> eo_kinds;
+  for (int k = 0; k < v.size(); ++k) {
+    if (std::abs(v[k]) < 0.1 * max_abs) continue;
+    const std::string& name = names[k];
+    const size_t dot = name.rfind('.');
+    const bool is_eo = dot != std::string::npos && name.rfind("strip", 0) != 0;
+    if (is_eo) {
+      ++eo_kinds[name.substr(dot + 1)];
+    } else {
+      calibration.push_back(k);
+    }
+  }
+  std::sort(calibration.begin(), calibration.end(), [&v](int a, int b) {
+    return std::abs(v[a]) > std::abs(v[b]);
+  });
+  std::vector<std::string> parts;
+  for (size_t k = 0; k < calibration.size() && k < 6; ++k) {
+    parts.push_back(names[calibration[k]]);
+  }
+  if (calibration.size() > 6) {
+    parts.push_back(std::to_string(calibration.size() - 6) + " more");
+  }
+  for (const auto& [kind, count] : eo_kinds) {
+    parts.push_back(std::to_string(count) + " images' " + kind);
+  }
+  std::ostringstream msg;
+  msg << "rank deficient: ";
+  for (size_t k = 0; k < parts.size(); ++k) msg << (k > 0 ? " vs " : "") << parts[k];
+  msg << " not separable";
+  return msg.str();
+}
+
+struct CameraBlock {
+  CameraId id = kInvalidCameraId;
+  Camera certificate;
+  Eigen::Matrix<double, kNumCameraParams, 1> a_priori;  // cert + correction
+  double params[kNumCameraParams] = {};
+  std::vector<int> constant_indices;
+  std::string suffix;  // "" or "[id]"
+};
+
+struct StripBlock {
+  StripId id = kInvalidStripId;
+  double t0_s = 0.0;
+  StripSystematics a_priori;
+  double gnss_shift[3] = {};
+  double gnss_drift[3] = {};
+  double attitude_shift[3] = {};
+  double attitude_drift[3] = {};
+};
+
+struct ImageBlock {
+  const Image* image = nullptr;
+  int camera = -1;
+  int strip = -1;
+  double center[3] = {};
+  double rotation[4] = {};
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  bool constant = false;
+};
+
+struct PointBlock {
+  AdjustedPointKind kind = AdjustedPointKind::TIE;
+  PointId id = kInvalidPointId;
+  std::string name;
+  const GroundPoint* ground = nullptr;
+  double xyz[3] = {};
+  bool active = true;
+  int num_rays = 0;  // active image observations
+};
+
+struct Observation {
+  ObservationGroup group = ObservationGroup::TIE_IMAGE;
+  int image = -1;
+  int point = -1;
+  int size = 0;
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma = Eigen::Vector3d::Ones();
+  bool active = true;
+  // PRIOR observations.
+  double* prior_block = nullptr;
+  Eigen::VectorXd prior_value;
+  Eigen::VectorXd prior_weight;
+  bool prior_is_boresight = false;
+  std::string label;
+  // State of the last pass.
+  ceres::ResidualBlockId residual_block = nullptr;
+  Eigen::Vector3d whitened = Eigen::Vector3d::Zero();
+  Eigen::Vector3d redundancy = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();
+  bool has_redundancy = false;
+};
+
+// Weight vector 1/sigma from a group's sigma list (one or n values) or from
+// `fallback` (per component, 0 = none): a component without sigma gets 0.
+Eigen::VectorXd PriorWeights(const ParameterGroupConfig& group,
+                             const Eigen::VectorXd& fallback) {
+  const int n = static_cast<int>(fallback.size());
+  Eigen::VectorXd weight = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i) {
+    double sigma = fallback[i];
+    if (group.sigma.size() == 1) sigma = group.sigma[0];
+    if (static_cast<int>(group.sigma.size()) == n) sigma = group.sigma[i];
+    if (sigma > 0.0) weight[i] = 1.0 / sigma;
+  }
+  return weight;
+}
+
+// Columns of the reduced normal matrix analysis.
+struct ColumnBlock {
+  double* block = nullptr;
+  int offset = 0;  // first column among the non-point columns
+  int size = 0;    // tangent size
+};
+
+struct NormalAnalysis {
+  bool ok = false;
+  int num_point_columns = 0;
+  int num_other_columns = 0;
+  std::vector<ColumnBlock> columns;
+  std::unordered_map<const double*, int> column_of_block;  // -> columns index
+  std::vector<std::string> column_names;
+  Eigen::MatrixXd q;  // inverse of the reduced normal matrix (unscaled)
+  std::vector<std::string> rank_messages;
+  std::vector<std::string> unobserved;
+};
+
+class Adjustment {
+ public:
+  Adjustment(const BundleAdjustmentOptions& options,
+             const BundleAdjustmentConfig& config,
+             const Project& project)
+      : options_(options), config_(config), project_(project) {}
+
+  BundleAdjustmentSummary Run(
+      const std::vector<ImageMeasurement>& tie_measurements,
+      const std::map<ImageId, ExteriorOrientation>& initial_orientations,
+      BundleAdjustmentResult* result);
+
+ private:
+  bool Setup(const std::vector<ImageMeasurement>& tie_measurements,
+             const std::map<ImageId, ExteriorOrientation>& initial_orientations);
+  void AddPriors();
+  bool HasDatum() const;
+  void SearchBoresightYaw();
+  double ScoreMounting(const Eigen::Matrix3d& body_from_camera,
+                       const std::vector<int>& sample_points) const;
+  ExteriorOrientation InitialOrientation(const ImageBlock& image,
+                                         const SystemCalibration& calibration)
+      const;
+  void InitializeOrientations();
+  void InitializePoints();
+  void UpdatePointActivity();
+  void BuildProblem(bool robust);
+  bool SolvePass(bool robust, const std::string& label);
+  void EvaluateResiduals();
+  void RejectTieOutliers();
+  bool AnalyseNormals(NormalAnalysis* analysis, bool want_point_covariance);
+  int SnoopingRound(int round);
+  void Finish(const NormalAnalysis* analysis, BundleAdjustmentResult* result);
+  std::string ObservationImage(const Observation& obs) const;
+  std::string ObservationPoint(const Observation& obs) const;
+  void Degenerate(const std::string& message);
+  bool IsEstimatedBlock(const double* block) const;
+
+  const BundleAdjustmentOptions& options_;
+  const BundleAdjustmentConfig& config_;
+  const Project& project_;
+  BundleAdjustmentSummary summary_;
+
+  SystemCalibration calibration_;  // a-priori (after the yaw search)
+  std::vector<CameraBlock> cameras_;
+  std::map<CameraId, int> camera_index_;
+  std::vector<StripBlock> strips_;
+  std::map<StripId, int> strip_index_;
+  std::vector<ImageBlock> images_;
+  std::vector<PointBlock> points_;
+  std::vector<Observation> observations_;
+  double mounting_[4] = {0, 0, 0, 1};
+  double lever_arm_[3] = {};
+  double gnss_shift_[3] = {};
+  double time_offset_[1] = {};
+  std::unordered_set<const double*> point_blocks_;
+  std::unique_ptr<ceres::Problem> problem_;
+  double image_sigma_mm_ = 0.006;
+  double last_final_cost_ = 0.0;
+  bool last_pass_converged_ = false;
+  std::vector<Eigen::Matrix3d> point_covariances_;  // by point, if computed
+  std::vector<bool> point_covariance_valid_;
+};
+
+std::string Adjustment::ObservationImage(const Observation& obs) const {
+  return obs.image >= 0 ? images_[obs.image].image->name : std::string();
+}
+
+std::string Adjustment::ObservationPoint(const Observation& obs) const {
+  if (obs.point < 0) return obs.label;
+  const PointBlock& point = points_[obs.point];
+  if (point.kind == AdjustedPointKind::TIE) {
+    return "tie " + std::to_string(point.id);
+  }
+  return point.name;
+}
+
+void Adjustment::Degenerate(const std::string& message) {
+  summary_.degeneracies.push_back(message);
+  summary_.warnings.push_back(message);
+  LOG(WARNING) << "adjustment: " << message;
+}
+
+bool Adjustment::Setup(
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
+  calibration_ = project_.calibration;
+  const StochasticModel& stochastic = project_.stochastic;
+  image_sigma_mm_ = options_.image_sigma_mm.value_or(stochastic.image_sigma_mm);
+  summary_.image_sigma_um = image_sigma_mm_ * 1e3;
+
+  // Cameras.
+  for (const auto& [id, camera] : project_.cameras) {
+    CameraBlock block;
+    block.id = id;
+    block.certificate = camera;
+    block.a_priori = camera.Params() + calibration_.InteriorCorrection(id);
+    for (int i = 0; i < kNumCameraParams; ++i) block.params[i] = block.a_priori[i];
+    auto fix = [&block](const ParameterGroupConfig& group,
+                        std::initializer_list<int> indices) {
+      if (group.IsEstimated()) return;
+      for (int index : indices) block.constant_indices.push_back(index);
+    };
+    fix(config_.camera_constant, {kParamC});
+    fix(config_.principal_point, {kParamX0, kParamY0});
+    fix(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
+    fix(config_.decentring_distortion, {kParamP1, kParamP2});
+    std::sort(block.constant_indices.begin(), block.constant_indices.end());
+    if (project_.cameras.size() > 1) block.suffix = "[" + std::to_string(id) + "]";
+    camera_index_[id] = static_cast<int>(cameras_.size());
+    cameras_.push_back(block);
+  }
+
+  // Strips: t0 is the a-priori calibration's or the strip's mean time.
+  std::map<StripId, std::vector<double>> strip_times;
+  for (const Image& image : project_.images) {
+    strip_times[image.strip_id].push_back(image.time_s);
+  }
+  for (const auto& [id, times] : strip_times) {
+    StripBlock strip;
+    strip.id = id;
+    const auto it = calibration_.strips.find(id);
+    if (it != calibration_.strips.end()) {
+      strip.a_priori = it->second;
+    } else {
+      double mean = 0.0;
+      for (double t : times) mean += t;
+      strip.a_priori.t0_s = mean / times.size();
+    }
+    strip.t0_s = strip.a_priori.t0_s;
+    for (int i = 0; i < 3; ++i) {
+      strip.gnss_shift[i] = strip.a_priori.gnss_shift_m[i];
+      strip.gnss_drift[i] = strip.a_priori.gnss_drift_m_per_s[i];
+      strip.attitude_shift[i] = strip.a_priori.attitude_shift_rad[i];
+      strip.attitude_drift[i] = strip.a_priori.attitude_drift_rad_per_s[i];
+    }
+    strip_index_[id] = static_cast<int>(strips_.size());
+    strips_.push_back(strip);
+  }
+
+  for (int i = 0; i < 3; ++i) {
+    lever_arm_[i] = calibration_.lever_arm_correction_m[i];
+    gnss_shift_[i] = calibration_.gnss_shift_m[i];
+  }
+  time_offset_[0] = calibration_.time_offset_s;
+  EigenQuaternionFromRotation(BodyFromCameraOf(project_, calibration_),
+                              mounting_);
+
+  // Images.
+  const auto velocities = EstimateVelocities(project_);
+  std::map<ImageId, int> image_index;
+  for (const Image& image : project_.images) {
+    ImageBlock block;
+    block.image = &image;
+    const auto cam = camera_index_.find(image.camera_id);
+    THROW_CHECK_MSG(cam != camera_index_.end(),
+                    "image " << image.name << " has unknown camera");
+    block.camera = cam->second;
+    block.strip = strip_index_.at(image.strip_id);
+    const auto v = velocities.find(image.image_id);
+    if (v != velocities.end()) block.velocity = v->second;
+    block.constant = config_.constant_images.count(image.image_id) > 0;
+    const bool has_initial = initial_orientations.count(image.image_id) > 0;
+    if (!has_initial &&
+        !(image.gnss_imu.has_position && image.gnss_imu.has_attitude)) {
+      summary_.message = "image " + image.name +
+                         " has no GNSS position/attitude and no initial "
+                         "orientation";
+      return false;
+    }
+    image_index[image.image_id] = static_cast<int>(images_.size());
+    images_.push_back(block);
+  }
+  summary_.num_images = static_cast<int>(images_.size());
+
+  // Ground points: control or (optionally) tie.
+  if (config_.control_points) {
+    for (const std::string& name : *config_.control_points) {
+      const GroundPoint* point = project_.FindGroundPoint(name);
+      THROW_CHECK_MSG(point != nullptr, "unknown control point " << name);
+      THROW_CHECK_MSG(point->role == GroundPointRole::CONTROL,
+                      "point " << name << " is a check point");
+    }
+  }
+  std::unordered_map<PointId, int> ground_index;
+  for (const GroundPoint& ground : project_.ground_points) {
+    const bool control =
+        ground.role == GroundPointRole::CONTROL &&
+        (!config_.control_points || config_.control_points->count(ground.name));
+    if (!control && !config_.non_control_points_as_tie_points) continue;
+    PointBlock point;
+    point.kind =
+        control ? AdjustedPointKind::CONTROL : AdjustedPointKind::CHECK_AS_TIE;
+    point.id = ground.point_id;
+    point.name = ground.name;
+    point.ground = &ground;
+    for (int i = 0; i < 3; ++i) point.xyz[i] = ground.position_in_mapping[i];
+    ground_index[ground.point_id] = static_cast<int>(points_.size());
+    points_.push_back(point);
+  }
+
+  auto image_sigma = [&](const ImageMeasurement& m) {
+    if (options_.image_sigma_mm) return *options_.image_sigma_mm;
+    if (options_.use_observation_sigmas && m.sigma_mm > 0.0) return m.sigma_mm;
+    return stochastic.image_sigma_mm;
+  };
+  std::set<std::pair<int, int>> seen;  // (point, image)
+  int duplicates = 0;
+  auto add_image_obs = [&](const ImageMeasurement& m, int point,
+                           ObservationGroup group) {
+    const auto img = image_index.find(m.image_id);
+    THROW_CHECK_MSG(img != image_index.end(),
+                    "measurement of unknown image " << m.image_id);
+    if (!seen.insert({point, img->second}).second) {
+      ++duplicates;
+      return;
+    }
+    Observation obs;
+    obs.group = group;
+    obs.image = img->second;
+    obs.point = point;
+    obs.size = 2;
+    obs.value.head<2>() = m.xy_mm;
+    obs.sigma = Eigen::Vector3d::Constant(image_sigma(m));
+    observations_.push_back(obs);
+  };
+  for (const ImageMeasurement& m : project_.measurements) {
+    const auto it = ground_index.find(m.point_id);
+    if (it == ground_index.end()) continue;  // ICP or unknown: never enters
+    const PointBlock& point = points_[it->second];
+    add_image_obs(m, it->second,
+                  point.kind == AdjustedPointKind::CONTROL
+                      ? ObservationGroup::CONTROL_IMAGE
+                      : ObservationGroup::TIE_IMAGE);
+  }
+  std::unordered_map<PointId, int> tie_index;
+  for (const ImageMeasurement& m : tie_measurements) {
+    auto it = tie_index.find(m.point_id);
+    if (it == tie_index.end()) {
+      PointBlock point;
+      point.kind = AdjustedPointKind::TIE;
+      point.id = m.point_id;
+      it = tie_index.emplace(m.point_id, static_cast<int>(points_.size())).first;
+      points_.push_back(point);
+    }
+    add_image_obs(m, it->second, ObservationGroup::TIE_IMAGE);
+  }
+  if (duplicates > 0) {
+    summary_.warnings.push_back(std::to_string(duplicates) +
+                                " repeated measurements of a point in the "
+                                "same image ignored");
+  }
+
+  // GCP coordinates.
+  for (size_t p = 0; p < points_.size(); ++p) {
+    const PointBlock& point = points_[p];
+    if (point.kind != AdjustedPointKind::CONTROL) continue;
+    Observation obs;
+    obs.group = ObservationGroup::GCP;
+    obs.point = static_cast<int>(p);
+    obs.size = 3;
+    obs.value = point.ground->position_in_mapping;
+    double sxy = stochastic.gcp_sigma_xy_m, sz = stochastic.gcp_sigma_z_m;
+    if (options_.use_observation_sigmas) {
+      sxy = point.ground->sigma_xy_m;
+      sz = point.ground->sigma_z_m;
+    }
+    sxy = options_.gcp_sigma_xy_m.value_or(sxy);
+    sz = options_.gcp_sigma_z_m.value_or(sz);
+    obs.sigma = Eigen::Vector3d(sxy, sxy, sz);
+    observations_.push_back(obs);
+  }
+
+  // GNSS and IMU.
+  for (size_t i = 0; i < images_.size(); ++i) {
+    const GnssImuObservation& g = images_[i].image->gnss_imu;
+    if (config_.use_gnss && g.has_position) {
+      Observation obs;
+      obs.group = ObservationGroup::GNSS;
+      obs.image = static_cast<int>(i);
+      obs.size = 3;
+      obs.value = g.position_in_mapping;
+      obs.sigma = stochastic.gnss_sigma_m;
+      if (options_.use_observation_sigmas && g.position_sigma_m) {
+        obs.sigma = *g.position_sigma_m;
+      }
+      if (options_.gnss_sigma_m) obs.sigma = *options_.gnss_sigma_m;
+      observations_.push_back(obs);
+    }
+    if (config_.use_imu && g.has_attitude) {
+      Observation obs;
+      obs.group = ObservationGroup::IMU;
+      obs.image = static_cast<int>(i);
+      obs.size = 3;
+      obs.value = g.roll_pitch_yaw_rad;
+      obs.sigma = stochastic.imu_sigma_rad;
+      if (options_.use_observation_sigmas && g.attitude_sigma_rad) {
+        obs.sigma = *g.attitude_sigma_rad;
+      }
+      if (options_.imu_sigma_rad) obs.sigma = *options_.imu_sigma_rad;
+      observations_.push_back(obs);
+    }
+  }
+  AddPriors();
+  return true;
+}
+
+void Adjustment::AddPriors() {
+  auto add = [this](const ParameterGroupConfig& group, double* block, int size,
+                    const Eigen::VectorXd& value,
+                    const Eigen::VectorXd& fallback_sigma,
+                    const std::string& label, bool boresight = false) {
+    if (group.mode != ParameterMode::PRIOR) return;
+    Observation obs;
+    obs.group = ObservationGroup::PRIOR;
+    obs.size = size;
+    obs.prior_block = block;
+    obs.prior_value = value;
+    obs.prior_weight = PriorWeights(group, fallback_sigma);
+    obs.prior_is_boresight = boresight;
+    obs.label = label;
+    if (obs.prior_weight.maxCoeff() > 0.0) observations_.push_back(obs);
+  };
+  add(config_.boresight, mounting_, 3, calibration_.boresight_rpy_rad,
+      Eigen::VectorXd::Zero(3), "boresight", true);
+  add(config_.gnss_shift, gnss_shift_, 3, calibration_.gnss_shift_m,
+      Eigen::VectorXd::Zero(3), "gnss_shift");
+  add(config_.lever_arm, lever_arm_, 3, calibration_.lever_arm_correction_m,
+      project_.lever_arm.sigma_m, "lever_arm");
+  add(config_.time_offset, time_offset_, 1,
+      Eigen::VectorXd::Constant(1, calibration_.time_offset_s),
+      Eigen::VectorXd::Zero(1), "time_offset");
+  for (CameraBlock& camera : cameras_) {
+    // One prior over all 8 intrinsics, each component weighted by its own
+    // group's sigma (or the certificate's); fixed components get weight 0.
+    Eigen::VectorXd weight = Eigen::VectorXd::Zero(kNumCameraParams);
+    auto fill = [&](const ParameterGroupConfig& group,
+                    std::initializer_list<int> indices) {
+      if (group.mode != ParameterMode::PRIOR) return;
+      Eigen::VectorXd fallback(indices.size());
+      int k = 0;
+      for (int index : indices) fallback[k++] = camera.certificate.sigma[index];
+      const Eigen::VectorXd w = PriorWeights(group, fallback);
+      k = 0;
+      for (int index : indices) weight[index] = w[k++];
+    };
+    fill(config_.camera_constant, {kParamC});
+    fill(config_.principal_point, {kParamX0, kParamY0});
+    fill(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
+    fill(config_.decentring_distortion, {kParamP1, kParamP2});
+    if (weight.maxCoeff() <= 0.0) continue;
+    Observation obs;
+    obs.group = ObservationGroup::PRIOR;
+    obs.size = kNumCameraParams;
+    obs.prior_block = camera.params;
+    obs.prior_value = camera.a_priori;
+    obs.prior_weight = weight;
+    obs.label = "interior" + camera.suffix;
+    observations_.push_back(obs);
+  }
+  for (StripBlock& strip : strips_) {
+    const std::string s = "strip" + std::to_string(strip.id);
+    add(config_.strip_gnss_shift, strip.gnss_shift, 3,
+        strip.a_priori.gnss_shift_m, Eigen::VectorXd::Zero(3), s + ".gnss_shift");
+    add(config_.strip_gnss_drift, strip.gnss_drift, 3,
+        strip.a_priori.gnss_drift_m_per_s, Eigen::VectorXd::Zero(3),
+        s + ".gnss_drift");
+    add(config_.strip_attitude_shift, strip.attitude_shift, 3,
+        strip.a_priori.attitude_shift_rad, Eigen::VectorXd::Zero(3),
+        s + ".attitude_shift");
+    add(config_.strip_attitude_drift, strip.attitude_drift, 3,
+        strip.a_priori.attitude_drift_rad_per_s, Eigen::VectorXd::Zero(3),
+        s + ".attitude_drift");
+  }
+}
+
+bool Adjustment::HasDatum() const {
+  int gnss = 0, gcps = 0;
+  for (const Observation& obs : observations_) {
+    if (obs.group == ObservationGroup::GNSS) ++gnss;
+    if (obs.group == ObservationGroup::GCP) ++gcps;
+  }
+  return gnss >= 2 || gcps >= 3;
+}
+
+ExteriorOrientation Adjustment::InitialOrientation(
+    const ImageBlock& image, const SystemCalibration& calibration) const {
+  return DirectGeoreference(project_, calibration, *image.image, image.velocity);
+}
+
+void Adjustment::InitializeOrientations() {
+  for (ImageBlock& image : images_) {
+    ExteriorOrientation eo;
+    if (image.image->gnss_imu.has_position && image.image->gnss_imu.has_attitude) {
+      eo = InitialOrientation(image, calibration_);
+    }
+    for (int i = 0; i < 3; ++i) image.center[i] = eo.center_in_mapping[i];
+    EigenQuaternionFromRotation(eo.mapping_from_camera, image.rotation);
+  }
+}
+
+double Adjustment::ScoreMounting(const Eigen::Matrix3d& body_from_camera,
+                                 const std::vector<int>& sample_points) const {
+  SystemCalibration calibration = calibration_;
+  calibration.boresight_rpy_rad =
+      BoresightFromMounting(project_.nominal_body_from_camera, body_from_camera);
+  std::unordered_map<int, ExteriorOrientation> eos;
+  std::vector<Camera> cameras;
+  for (const CameraBlock& block : cameras_) {
+    Camera camera = block.certificate;
+    camera.SetParams(block.a_priori);
+    cameras.push_back(camera);
+  }
+  std::unordered_map<int, std::vector<int>> obs_of_point;
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    const Observation& obs = observations_[k];
+    if (obs.point >= 0 && obs.size == 2) obs_of_point[obs.point].push_back(k);
+  }
+  std::vector<double> scores;
+  for (int p : sample_points) {
+    std::vector<IntersectionRay> rays;
+    for (int k : obs_of_point[p]) {
+      const Observation& obs = observations_[k];
+      const ImageBlock& image = images_[obs.image];
+      if (!image.image->gnss_imu.has_position ||
+          !image.image->gnss_imu.has_attitude) {
+        continue;
+      }
+      auto it = eos.find(obs.image);
+      if (it == eos.end()) {
+        it = eos.emplace(obs.image, InitialOrientation(image, calibration)).first;
+      }
+      IntersectionRay ray;
+      ray.camera = &cameras[image.camera];
+      ray.eo = it->second;
+      ray.xy_mm = obs.value.head<2>();
+      ray.sigma_mm = obs.sigma[0];
+      rays.push_back(ray);
+    }
+    if (rays.size() < 2) continue;
+    Eigen::Vector3d x;
+    double score = 1e6;
+    if (IntersectRaysLinear(rays, &x)) {
+      double sum = 0.0;
+      bool ok = true;
+      for (const IntersectionRay& ray : rays) {
+        Eigen::Vector2d xy;
+        if (!ray.camera->Project(ray.eo.CameraFromMapping(x), &xy)) {
+          ok = false;
+          break;
+        }
+        sum += (xy - ray.xy_mm).squaredNorm();
+      }
+      if (ok) score = std::sqrt(sum / rays.size());
+    }
+    scores.push_back(score);
+  }
+  if (scores.empty()) return 1e6;
+  std::nth_element(scores.begin(), scores.begin() + scores.size() / 2,
+                   scores.end());
+  return scores[scores.size() / 2];
+}
+
+void Adjustment::SearchBoresightYaw() {
+  // Sample: the points with the most rays (at least 3 where possible).
+  std::vector<int> rays(points_.size(), 0);
+  for (const Observation& obs : observations_) {
+    if (obs.point >= 0 && obs.size == 2) ++rays[obs.point];
+  }
+  std::vector<int> order;
+  for (size_t p = 0; p < points_.size(); ++p) {
+    if (rays[p] >= 2) order.push_back(static_cast<int>(p));
+  }
+  if (order.size() < 5) return;
+  std::stable_sort(order.begin(), order.end(),
+                   [&rays](int a, int b) { return rays[a] > rays[b]; });
+  // Spread the sample over the block rather than taking one corner.
+  std::vector<int> sample;
+  const size_t step = std::max<size_t>(1, order.size() / 300);
+  for (size_t i = 0; i < order.size() && sample.size() < 300; i += step) {
+    sample.push_back(order[i]);
+  }
+
+  const Eigen::Matrix3d nominal = project_.nominal_body_from_camera;
+  const Eigen::Vector3d a_priori = calibration_.boresight_rpy_rad;
+  auto mounting_for = [&](double yaw_offset) {
+    return BodyFromCamera(nominal,
+                          a_priori + Eigen::Vector3d(0.0, 0.0, yaw_offset));
+  };
+  const double base_score = ScoreMounting(mounting_for(0.0), sample);
+  const double step_rad = options_.boresight_search_step_rad;
+  double best_offset = 0.0, best_score = base_score;
+  const int n = static_cast<int>(std::ceil(2.0 * kPi / step_rad));
+  for (int k = 1; k < n; ++k) {
+    const double offset = WrapAngle(k * step_rad);
+    const double score = ScoreMounting(mounting_for(offset), sample);
+    if (score < best_score) {
+      best_score = score;
+      best_offset = offset;
+    }
+  }
+  // Refine on a grid ten times finer around the best candidate.
+  const double center = best_offset;
+  for (int k = -10; k <= 10; ++k) {
+    if (k == 0) continue;
+    const double offset = WrapAngle(center + k * step_rad / 10.0);
+    const double score = ScoreMounting(mounting_for(offset), sample);
+    if (score < best_score) {
+      best_score = score;
+      best_offset = offset;
+    }
+  }
+  if (best_offset != 0.0 && best_score < 0.5 * base_score) {
+    calibration_.boresight_rpy_rad = a_priori + Eigen::Vector3d(0, 0, best_offset);
+    calibration_.boresight_rpy_rad.z() =
+        WrapAngle(calibration_.boresight_rpy_rad.z());
+    EigenQuaternionFromRotation(BodyFromCameraOf(project_, calibration_),
+                                mounting_);
+    summary_.initial_boresight_yaw_rad = calibration_.boresight_rpy_rad.z();
+    LOG(INFO) << "adjustment: boresight yaw search moved the initial yaw by "
+              << RadToDeg(best_offset) << " deg (median intersection residual "
+              << base_score * 1e3 << " -> " << best_score * 1e3 << " um)";
+  }
+}
+
+void Adjustment::UpdatePointActivity() {
+  for (PointBlock& point : points_) point.num_rays = 0;
+  for (const Observation& obs : observations_) {
+    if (obs.active && obs.point >= 0 && obs.size == 2 &&
+        points_[obs.point].active) {
+      ++points_[obs.point].num_rays;
+    }
+  }
+  for (PointBlock& point : points_) {
+    if (!point.active) continue;
+    const bool needs_two = point.kind != AdjustedPointKind::CONTROL;
+    if ((needs_two && point.num_rays < 2) || point.num_rays == 0) {
+      point.active = false;
+      if (point.kind != AdjustedPointKind::CONTROL) ++summary_.num_dropped_points;
+    }
+  }
+}
+
+void Adjustment::InitializePoints() {
+  std::vector<Camera> cameras;
+  for (const CameraBlock& block : cameras_) {
+    Camera camera = block.certificate;
+    camera.SetParams(block.a_priori);
+    cameras.push_back(camera);
+  }
+  std::vector<std::vector<int>> obs_of_point(points_.size());
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    const Observation& obs = observations_[k];
+    if (obs.point >= 0 && obs.size == 2) obs_of_point[obs.point].push_back(k);
+  }
+  IntersectionOptions intersection;
+  intersection.min_angle_rad = options_.min_intersection_angle_rad;
+  for (size_t p = 0; p < points_.size(); ++p) {
+    PointBlock& point = points_[p];
+    if (point.kind == AdjustedPointKind::CONTROL) continue;
+    std::vector<IntersectionRay> rays;
+    for (int k : obs_of_point[p]) {
+      const Observation& obs = observations_[k];
+      const ImageBlock& image = images_[obs.image];
+      IntersectionRay ray;
+      ray.camera = &cameras[image.camera];
+      ray.eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
+      ray.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+      ray.xy_mm = obs.value.head<2>();
+      ray.sigma_mm = obs.sigma[0];
+      rays.push_back(ray);
+    }
+    const IntersectionResult result = IntersectRays(rays, intersection);
+    if (!result.success) {
+      LOG(WARNING) << "DEBUG initial intersection failed: point " << point.id
+                   << " rays " << rays.size() << " angle " << result.max_angle_rad;
+      point.active = false;
+      ++summary_.num_dropped_points;
+      continue;
+    }
+    for (int i = 0; i < 3; ++i) point.xyz[i] = result.point_in_mapping[i];
+  }
+}
+
+bool Adjustment::IsEstimatedBlock(const double* block) const {
+  return problem_->HasParameterBlock(block) &&
+         !problem_->IsParameterBlockConstant(block);
+}
+
+void Adjustment::BuildProblem(bool robust) {
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
+  ceres::Problem& problem = *problem_;
+  ceres::LossFunction* loss = nullptr;
+  if (robust) {
+    const double a = options_.tie_point_loss_scale;
+    if (options_.tie_point_loss == LossType::HUBER) loss = new ceres::HuberLoss(a);
+    if (options_.tie_point_loss == LossType::CAUCHY) loss = new ceres::CauchyLoss(a);
+  }
+  bool loss_used = false;
+  const LeverArm& lever = project_.lever_arm;
+  for (Observation& obs : observations_) {
+    obs.residual_block = nullptr;
+    if (!obs.active || (obs.point >= 0 && !points_[obs.point].active)) continue;
+    switch (obs.group) {
+      case ObservationGroup::TIE_IMAGE:
+      case ObservationGroup::CONTROL_IMAGE: {
+        ImageBlock& image = images_[obs.image];
+        const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
+        loss_used |= use_loss;
+        obs.residual_block = problem.AddResidualBlock(
+            ReprojectionCostFunctor::Create(obs.value.head<2>(), obs.sigma[0]),
+            use_loss ? loss : nullptr, cameras_[image.camera].params,
+            image.center, image.rotation, points_[obs.point].xyz);
+        break;
+      }
+      case ObservationGroup::GCP:
+        obs.residual_block = problem.AddResidualBlock(
+            GcpCostFunctor::Create(obs.value, obs.sigma), nullptr,
+            points_[obs.point].xyz);
+        break;
+      case ObservationGroup::GNSS: {
+        ImageBlock& image = images_[obs.image];
+        StripBlock& strip = strips_[image.strip];
+        std::vector<double*> blocks = {image.center,      image.rotation,
+                                       mounting_,         lever_arm_,
+                                       gnss_shift_,       strip.gnss_shift,
+                                       strip.gnss_drift,  time_offset_};
+        obs.residual_block = problem.AddResidualBlock(
+            GnssPositionCostFunctor::Create(
+                obs.value, obs.sigma, lever.offset_m, lever.frame,
+                image.image->time_s - strip.t0_s, image.velocity),
+            nullptr, blocks);
+        break;
+      }
+      case ObservationGroup::IMU: {
+        ImageBlock& image = images_[obs.image];
+        StripBlock& strip = strips_[image.strip];
+        obs.residual_block = problem.AddResidualBlock(
+            ImuAttitudeCostFunctor::Create(
+                obs.value, obs.sigma, image.image->gnss_imu.mapping_from_nav,
+                image.image->time_s - strip.t0_s),
+            nullptr, image.rotation, mounting_, strip.attitude_shift,
+            strip.attitude_drift);
+        break;
+      }
+      case ObservationGroup::PRIOR: {
+        ceres::CostFunction* cost = nullptr;
+        if (obs.prior_is_boresight) {
+          Eigen::Vector3d sigma;
+          for (int i = 0; i < 3; ++i) {
+            sigma[i] = obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
+          }
+          cost = BoresightPriorCostFunctor::Create(
+              project_.nominal_body_from_camera, obs.prior_value, sigma);
+        } else if (obs.size == 1) {
+          cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
+                                                      obs.prior_weight);
+        } else if (obs.size == 3) {
+          cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
+                                                      obs.prior_weight);
+        } else {
+          cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
+              obs.prior_value, obs.prior_weight);
+        }
+        obs.residual_block =
+            problem.AddResidualBlock(cost, nullptr, obs.prior_block);
+        break;
+      }
+    }
+  }
+  if (loss && !loss_used) delete loss;
+
+  // Manifolds and constant blocks.
+  auto set_constant = [&problem](double* block, bool constant) {
+    if (constant && problem.HasParameterBlock(block)) {
+      problem.SetParameterBlockConstant(block);
+    }
+  };
+  for (ImageBlock& image : images_) {
+    if (!problem.HasParameterBlock(image.rotation)) continue;
+    problem.SetManifold(image.rotation, new ceres::EigenQuaternionManifold);
+    set_constant(image.center, image.constant);
+    set_constant(image.rotation, image.constant);
+  }
+  if (problem.HasParameterBlock(mounting_)) {
+    problem.SetManifold(mounting_, new ceres::EigenQuaternionManifold);
+  }
+  set_constant(mounting_, !config_.boresight.IsEstimated());
+  set_constant(lever_arm_, !config_.lever_arm.IsEstimated());
+  set_constant(gnss_shift_, !config_.gnss_shift.IsEstimated());
+  set_constant(time_offset_, !config_.time_offset.IsEstimated());
+  for (StripBlock& strip : strips_) {
+    set_constant(strip.gnss_shift, !config_.strip_gnss_shift.IsEstimated());
+    set_constant(strip.gnss_drift, !config_.strip_gnss_drift.IsEstimated());
+    set_constant(strip.attitude_shift,
+                 !config_.strip_attitude_shift.IsEstimated());
+    set_constant(strip.attitude_drift,
+                 !config_.strip_attitude_drift.IsEstimated());
+  }
+  for (CameraBlock& camera : cameras_) {
+    if (!problem.HasParameterBlock(camera.params)) continue;
+    if (static_cast<int>(camera.constant_indices.size()) == kNumCameraParams) {
+      problem.SetParameterBlockConstant(camera.params);
+    } else if (!camera.constant_indices.empty()) {
+      problem.SetManifold(camera.params,
+                          new ceres::SubsetManifold(kNumCameraParams,
+                                                    camera.constant_indices));
+    }
+  }
+  point_blocks_.clear();
+  for (PointBlock& point : points_) {
+    if (point.active && problem.HasParameterBlock(point.xyz)) {
+      point_blocks_.insert(point.xyz);
+    }
+  }
+}
+
+bool Adjustment::SolvePass(bool robust, const std::string& label) {
+  BuildProblem(robust);
+  ceres::Solver::Options solver_options = options_.solver_options;
+  solver_options.num_threads =
+      options_.num_threads > 0
+          ? options_.num_threads
+          : std::max(1u, std::thread::hardware_concurrency());
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  std::vector<double*> blocks;
+  problem_->GetParameterBlocks(&blocks);
+  for (double* block : blocks) {
+    ordering->AddElementToGroup(block, point_blocks_.count(block) ? 0 : 1);
+  }
+  solver_options.linear_solver_ordering = ordering;
+  ceres::Solver::Summary ceres_summary;
+  const auto start = Clock::now();
+  ceres::Solve(solver_options, problem_.get(), &ceres_summary);
+  summary_.solve_time_s += SecondsSince(start);
+  summary_.num_iterations += static_cast<int>(ceres_summary.iterations.size());
+  ++summary_.num_passes;
+  summary_.initial_cost = ceres_summary.initial_cost;
+  summary_.final_cost = ceres_summary.final_cost;
+  last_final_cost_ = ceres_summary.final_cost;
+  last_pass_converged_ =
+      ceres_summary.termination_type == ceres::CONVERGENCE ||
+      ceres_summary.termination_type == ceres::USER_SUCCESS;
+  VLOG(1) << "adjustment pass '" << label << "': " << ceres_summary.BriefReport();
+  if (!ceres_summary.IsSolutionUsable()) {
+    summary_.message = "solver failed in " + label + ": " + ceres_summary.message;
+    return false;
+  }
+  EvaluateResiduals();
+  return true;
+}
+
+void Adjustment::EvaluateResiduals() {
+  for (Observation& obs : observations_) {
+    obs.whitened.setZero();
+    obs.has_redundancy = false;
+    if (obs.residual_block == nullptr) continue;
+    double cost = 0.0;
+    double residuals[kNumCameraParams];
+    problem_->EvaluateResidualBlock(obs.residual_block, false, &cost, residuals,
+                                    nullptr);
+    for (int i = 0; i < std::min(obs.size, 3); ++i) obs.whitened[i] = residuals[i];
+  }
+}
+
+void Adjustment::RejectTieOutliers() {
+  for (Observation& obs : observations_) {
+    if (obs.group != ObservationGroup::TIE_IMAGE || obs.residual_block == nullptr) {
+      continue;
+    }
+    int component = 0;
+    const double worst = obs.whitened.head<2>().cwiseAbs().maxCoeff(&component);
+    if (worst > options_.tie_point_rejection_threshold) {
+      obs.active = false;
+      RejectedObservation rejected;
+      rejected.group = obs.group;
+      rejected.image = ObservationImage(obs);
+      rejected.point = ObservationPoint(obs);
+      rejected.component = component;
+      rejected.normalized_residual = obs.whitened[component];
+      rejected.stage = "robust pass";
+      summary_.rejected.push_back(rejected);
+    }
+  }
+  UpdatePointActivity();
+}
+
+bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
+                                bool want_point_covariance) {
+  // Column order: point blocks first (3 each), then the others.
+  std::vector<double*> point_cols;
+  std::vector<int> point_of_col;
+  for (size_t p = 0; p < points_.size(); ++p) {
+    if (points_[p].active && IsEstimatedBlock(points_[p].xyz)) {
+      point_cols.push_back(points_[p].xyz);
+      point_of_col.push_back(static_cast<int>(p));
+    }
+  }
+  std::vector<std::pair<double*, std::vector<std::string>>> others;
+  auto names3 = [](const std::string& prefix, const char* const* axes) {
+    return std::vector<std::string>{prefix + axes[0], prefix + axes[1],
+                                    prefix + axes[2]};
+  };
+  for (ImageBlock& image : images_) {
+    const std::string& n = image.image->name;
+    others.push_back({image.center, {n + ".X0", n + ".Y0", n + ".Z0"}});
+    others.push_back({image.rotation, names3(n + ".rotation_", kXyz)});
+  }
+  others.push_back({mounting_, names3("boresight_", kRpy)});
+  others.push_back({gnss_shift_, names3("gnss_shift_", kXyz)});
+  others.push_back({lever_arm_, names3("lever_arm_", kXyz)});
+  others.push_back({time_offset_, {"time_offset"}});
+  for (CameraBlock& camera : cameras_) {
+    std::vector<std::string> names;
+    for (int i = 0; i < kNumCameraParams; ++i) {
+      if (std::binary_search(camera.constant_indices.begin(),
+                             camera.constant_indices.end(), i)) {
+        continue;
+      }
+      std::string name = CameraParamName(i);
+      if (i <= kParamY0) name = "d" + name;
+      names.push_back(name + camera.suffix);
+    }
+    others.push_back({camera.params, names});
+  }
+  for (StripBlock& strip : strips_) {
+    const std::string s = "strip" + std::to_string(strip.id) + ".";
+    others.push_back({strip.gnss_shift, names3(s + "gnss_shift_", kXyz)});
+    others.push_back({strip.gnss_drift, names3(s + "gnss_drift_", kXyz)});
+    others.push_back({strip.attitude_shift, names3(s + "attitude_shift_", kRpy)});
+    others.push_back({strip.attitude_drift, names3(s + "attitude_drift_", kRpy)});
+  }
+  analysis->columns.clear();
+  analysis->column_names.clear();
+  int nc = 0;
+  std::vector<double*> eval_blocks = point_cols;
+  for (auto& [block, names] : others) {
+    if (!IsEstimatedBlock(block)) continue;
+    ColumnBlock column;
+    column.block = block;
+    column.offset = nc;
+    column.size = problem_->ParameterBlockTangentSize(block);
+    THROW_CHECK_EQ(column.size, static_cast<int>(names.size()));
+    analysis->column_of_block[block] = static_cast<int>(analysis->columns.size());
+    analysis->columns.push_back(column);
+    for (const std::string& name : names) analysis->column_names.push_back(name);
+    nc += column.size;
+    eval_blocks.push_back(block);
+  }
+  const int np = 3 * static_cast<int>(point_cols.size());
+  analysis->num_point_columns = np;
+  analysis->num_other_columns = nc;
+  if (nc > options_.max_covariance_parameters) {
+    summary_.warnings.push_back(
+        "covariance skipped: " + std::to_string(nc) +
+        " orientation/calibration parameters exceed max_covariance_parameters");
+    return false;
+  }
+
+  std::vector<int> rows_of_obs;  // observation index of each residual block
+  ceres::Problem::EvaluateOptions eval;
+  eval.parameter_blocks = eval_blocks;
+  eval.apply_loss_function = false;
+  eval.num_threads = std::max(1, options_.num_threads);
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    if (observations_[k].residual_block != nullptr) {
+      eval.residual_blocks.push_back(observations_[k].residual_block);
+      rows_of_obs.push_back(static_cast<int>(k));
+    }
+  }
+  const auto timer = Clock::now();
+  ceres::CRSMatrix crs;
+  if (!problem_->Evaluate(eval, nullptr, nullptr, nullptr, &crs)) return false;
+  THROW_CHECK_EQ(crs.num_cols, np + nc);
+  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor>;
+  using SpMatRow = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+  SpMatRow j_rows(crs.num_rows, crs.num_cols);
+  {
+    std::vector<Eigen::Triplet<double>> triplets;
+    triplets.reserve(crs.values.size());
+    for (int r = 0; r < crs.num_rows; ++r) {
+      for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) {
+        triplets.emplace_back(r, crs.cols[i], crs.values[i]);
+      }
+    }
+    j_rows.setFromTriplets(triplets.begin(), triplets.end());
+  }
+  const SpMat j = j_rows;
+  const SpMat jp = j.leftCols(np);
+  const SpMat jc = j.rightCols(nc);
+
+  // Point blocks of N_pp (block diagonal: each residual sees one point).
+  VLOG(1) << "normal analysis: jacobian done at " << SecondsSince(timer) << " s";
+  const SpMat npp = SpMat(jp.transpose()) * jp;
+  const int num_points = static_cast<int>(point_cols.size());
+  std::vector<Eigen::Matrix3d> npp_inv(num_points);
+  std::vector<Eigen::Triplet<double>> inv_triplets;
+  int undetermined_points = 0;
+  for (int k = 0; k < num_points; ++k) {
+    Eigen::Matrix3d block = Eigen::Matrix3d(npp.block(3 * k, 3 * k, 3, 3));
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(block);
+    if (!lu.isInvertible()) {
+      ++undetermined_points;
+      npp_inv[k].setZero();
+    } else {
+      npp_inv[k] = lu.inverse();
+    }
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        inv_triplets.emplace_back(3 * k + a, 3 * k + b, npp_inv[k](a, b));
+      }
+    }
+  }
+  if (undetermined_points > 0) {
+    Degenerate(std::to_string(undetermined_points) +
+               " object points are not determined (rank deficient)");
+  }
+  SpMat npp_inverse(np, np);
+  npp_inverse.setFromTriplets(inv_triplets.begin(), inv_triplets.end());
+  const SpMat ncp = SpMat(jc.transpose()) * jp;
+  const SpMat t = ncp * npp_inverse;
+  Eigen::MatrixXd s = Eigen::MatrixXd(SpMat(jc.transpose()) * jc);
+  s -= Eigen::MatrixXd(t * SpMat(ncp.transpose()));
+
+  // Unit-diagonal scaling, then Cholesky; on failure the eigen-decomposition
+  // names the rank-deficient directions.
+  Eigen::VectorXd d(nc);
+  const double max_diag = nc > 0 ? s.diagonal().maxCoeff() : 1.0;
+  analysis->unobserved.clear();
+  for (int i = 0; i < nc; ++i) {
+    if (!(s(i, i) > 1e-14 * max_diag)) {
+      analysis->unobserved.push_back(analysis->column_names[i]);
+      d[i] = 1.0;
+    } else {
+      d[i] = 1.0 / std::sqrt(s(i, i));
+    }
+  }
+  for (const std::string& name : analysis->unobserved) {
+    Degenerate(name + " is not determined by the observations");
+  }
+  const Eigen::MatrixXd sn = d.asDiagonal() * s * d.asDiagonal();
+  Eigen::MatrixXd qn;
+  VLOG(1) << "normal analysis: schur done at " << SecondsSince(timer) << " s";
+  Eigen::LLT<Eigen::MatrixXd> llt(sn);
+  bool full_rank = llt.info() == Eigen::Success && analysis->unobserved.empty();
+  if (full_rank) {
+    // LLT::rcond is an estimate of the reciprocal condition number.
+    if (!(llt.rcond() > options_.rank_tolerance)) full_rank = false;
+  }
+  analysis->rank_messages.clear();
+  if (full_rank) {
+    qn = llt.solve(Eigen::MatrixXd::Identity(nc, nc));
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sn);
+    const Eigen::VectorXd& lambda = eigen.eigenvalues();
+    const double lambda_max = lambda.maxCoeff();
+    Eigen::VectorXd inv_lambda = Eigen::VectorXd::Zero(nc);
+    int deficiency = 0;
+    for (int i = 0; i < nc; ++i) {
+      if (lambda[i] > options_.rank_tolerance * lambda_max) {
+        inv_lambda[i] = 1.0 / lambda[i];
+        continue;
+      }
+      ++deficiency;
+      if (deficiency > 5) continue;
+      analysis->rank_messages.push_back(
+          DescribeNullVector(eigen.eigenvectors().col(i), analysis->column_names));
+    }
+    if (deficiency > 5) {
+      analysis->rank_messages.push_back(
+          "rank deficient by " + std::to_string(deficiency) + " in total");
+    }
+    for (const std::string& message : analysis->rank_messages) Degenerate(message);
+    qn = eigen.eigenvectors() * inv_lambda.asDiagonal() *
+         eigen.eigenvectors().transpose();
+  }
+  analysis->q = d.asDiagonal() * qn * d.asDiagonal();
+
+  VLOG(1) << "normal analysis: inverse done at " << SecondsSince(timer) << " s";
+  // Per point: B = N_pp^-1 N_pc over the point's non-zero other-columns.
+  std::vector<std::vector<int>> point_c_cols(num_points);
+  std::vector<Eigen::MatrixXd> point_b(num_points);
+  {
+    const SpMat npc = SpMat(ncp.transpose());  // np x nc, column-major
+    const SpMatRow npc_rows = npc;
+    for (int k = 0; k < num_points; ++k) {
+      std::vector<int>& cols = point_c_cols[k];
+      for (int a = 0; a < 3; ++a) {
+        for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
+          cols.push_back(static_cast<int>(it.col()));
+        }
+      }
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      Eigen::MatrixXd block = Eigen::MatrixXd::Zero(3, cols.size());
+      for (int a = 0; a < 3; ++a) {
+        for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
+          const auto pos =
+              std::lower_bound(cols.begin(), cols.end(), static_cast<int>(it.col()));
+          block(a, pos - cols.begin()) = it.value();
+        }
+      }
+      point_b[k] = npp_inv[k] * block;
+    }
+  }
+
+  VLOG(1) << "normal analysis: point_b done at " << SecondsSince(timer) << " s";
+  // Redundancy numbers r_i = 1 - j_i N^-1 j_i^T. With g = j_c - j_p B:
+  // j N^-1 j^T = j_p N_pp^-1 j_p^T + g Q_cc g^T (points eliminated).
+  const Eigen::MatrixXd& q = analysis->q;
+  std::vector<double> g_dense(nc, 0.0);
+  std::vector<int> touched;
+  int row = 0;
+  for (int obs_index : rows_of_obs) {
+    Observation& obs = observations_[obs_index];
+    obs.has_redundancy = true;
+    const int size = static_cast<int>(
+        problem_->GetCostFunctionForResidualBlock(obs.residual_block)
+            ->num_residuals());
+    for (int i = 0; i < size; ++i, ++row) {
+      Eigen::Vector3d jp_row = Eigen::Vector3d::Zero();
+      int point_col_block = -1;
+      touched.clear();
+      for (SpMatRow::InnerIterator it(j_rows, row); it; ++it) {
+        const int col = static_cast<int>(it.col());
+        if (col < np) {
+          point_col_block = col / 3;
+          jp_row[col % 3] = it.value();
+        } else {
+          const int c = col - np;
+          if (g_dense[c] == 0.0) touched.push_back(c);
+          g_dense[c] += it.value();
+        }
+      }
+      double jqj = 0.0;
+      if (point_col_block >= 0) {
+        jqj += jp_row.dot(npp_inv[point_col_block] * jp_row);
+        const Eigen::VectorXd jb = point_b[point_col_block].transpose() * jp_row;
+        const std::vector<int>& cols = point_c_cols[point_col_block];
+        for (size_t k = 0; k < cols.size(); ++k) {
+          if (g_dense[cols[k]] == 0.0) touched.push_back(cols[k]);
+          g_dense[cols[k]] -= jb[k];
+        }
+      }
+      std::sort(touched.begin(), touched.end());
+      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+      for (int a : touched) {
+        for (int b : touched) jqj += g_dense[a] * q(a, b) * g_dense[b];
+      }
+      for (int a : touched) g_dense[a] = 0.0;
+      if (i < 3) {
+        obs.redundancy[i] = std::clamp(1.0 - jqj, 0.0, 1.0);
+        const double r = obs.redundancy[i];
+        obs.normalized[i] = r >= options_.min_redundancy_number
+                                ? obs.whitened[i] / std::sqrt(r)
+                                : 0.0;
+      }
+    }
+  }
+
+  VLOG(1) << "normal analysis: redundancy done at " << SecondsSince(timer) << " s";
+  // Point covariances (unscaled): N_pp^-1 + B Q_cc B^T.
+  point_covariances_.assign(points_.size(), Eigen::Matrix3d::Zero());
+  point_covariance_valid_.assign(points_.size(), false);
+  for (int k = 0; k < num_points; ++k) {
+    const int p = point_of_col[k];
+    if (!want_point_covariance && points_[p].kind != AdjustedPointKind::CONTROL) {
+      continue;
+    }
+    const std::vector<int>& cols = point_c_cols[k];
+    Eigen::MatrixXd q_sub(cols.size(), cols.size());
+    for (size_t a = 0; a < cols.size(); ++a) {
+      for (size_t b = 0; b < cols.size(); ++b) q_sub(a, b) = q(cols[a], cols[b]);
+    }
+    point_covariances_[p] =
+        npp_inv[k] + point_b[k] * q_sub * point_b[k].transpose();
+    point_covariance_valid_[p] = true;
+  }
+  VLOG(1) << "normal analysis: points done at " << SecondsSince(timer) << " s";
+  analysis->ok = true;
+  return true;
+}
+
+int Adjustment::SnoopingRound(int round) {
+  const std::string stage = "data snooping round " + std::to_string(round);
+  int rejected = 0;
+  auto reject = [&](Observation& obs, int component) {
+    obs.active = false;
+    RejectedObservation r;
+    r.group = obs.group;
+    r.image = ObservationImage(obs);
+    r.point = obs.group == ObservationGroup::GNSS ||
+                      obs.group == ObservationGroup::IMU
+                  ? std::string()
+                  : ObservationPoint(obs);
+    r.component = component;
+    r.normalized_residual = obs.normalized[component];
+    r.redundancy_number = obs.redundancy[component];
+    r.stage = stage;
+    summary_.rejected.push_back(r);
+    ++rejected;
+  };
+  // The worst of the GCP, GNSS, IMU and GCP-image observations.
+  Observation* worst = nullptr;
+  int worst_component = 0;
+  double worst_value = options_.snooping_threshold;
+  std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
+  for (Observation& obs : observations_) {
+    if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
+    if (obs.group == ObservationGroup::PRIOR) continue;
+    const int n = std::min(obs.size, 3);
+    int component = 0;
+    const double value = obs.normalized.head(n).cwiseAbs().maxCoeff(&component);
+    if (obs.group == ObservationGroup::TIE_IMAGE) {
+      if (!options_.snoop_tie_points ||
+          value <= options_.tie_point_snooping_threshold) {
+        continue;
+      }
+      auto it = worst_tie.find(obs.point);
+      if (it == worst_tie.end() ||
+          value > std::abs(it->second.first->normalized[it->second.second])) {
+        worst_tie[obs.point] = {&obs, component};
+      }
+      continue;
+    }
+    if (value > worst_value) {
+      worst_value = value;
+      worst = &obs;
+      worst_component = component;
+    }
+  }
+  if (worst != nullptr) reject(*worst, worst_component);
+  for (auto& [point, entry] : worst_tie) reject(*entry.first, entry.second);
+  if (rejected > 0) UpdatePointActivity();
+  return rejected;
+}
+
+void Adjustment::Finish(const NormalAnalysis* analysis,
+                        BundleAdjustmentResult* result) {
+  // Counts, redundancy and sigma0.
+  int num_residuals = 0;
+  for (const Observation& obs : observations_) {
+    if (obs.residual_block == nullptr) continue;
+    if (obs.group == ObservationGroup::PRIOR) {
+      for (int i = 0; i < obs.prior_weight.size(); ++i) {
+        if (obs.prior_weight[i] > 0.0) ++num_residuals;
+      }
+    } else {
+      num_residuals += obs.size;
+    }
+  }
+  int num_parameters = 0;
+  std::vector<double*> blocks;
+  problem_->GetParameterBlocks(&blocks);
+  for (double* block : blocks) {
+    if (!problem_->IsParameterBlockConstant(block)) {
+      num_parameters += problem_->ParameterBlockTangentSize(block);
+    }
+  }
+  summary_.num_residuals = num_residuals;
+  summary_.num_parameters = num_parameters;
+  summary_.redundancy = num_residuals - num_parameters;
+  summary_.sigma0 = summary_.redundancy > 0
+                        ? std::sqrt(2.0 * last_final_cost_ / summary_.redundancy)
+                        : 0.0;
+  summary_.sigma0_um = summary_.sigma0 * summary_.image_sigma_um;
+  summary_.num_tie_points = 0;
+  summary_.num_control_points = 0;
+  for (const PointBlock& point : points_) {
+    if (!point.active) continue;
+    if (point.kind == AdjustedPointKind::CONTROL) {
+      ++summary_.num_control_points;
+    } else {
+      ++summary_.num_tie_points;
+    }
+  }
+
+  // Residual statistics per group.
+  const ObservationGroup kGroups[] = {
+      ObservationGroup::TIE_IMAGE, ObservationGroup::CONTROL_IMAGE,
+      ObservationGroup::GCP,       ObservationGroup::GNSS,
+      ObservationGroup::IMU,       ObservationGroup::PRIOR};
+  for (ObservationGroup group : kGroups) {
+    ResidualGroupStatistics stats;
+    stats.group = group;
+    const int n = group == ObservationGroup::TIE_IMAGE ||
+                          group == ObservationGroup::CONTROL_IMAGE
+                      ? 2
+                      : 3;
+    stats.rms = Eigen::VectorXd::Zero(n);
+    double sum_normalized = 0.0;
+    int count_components = 0;
+    bool any = false;
+    for (const Observation& obs : observations_) {
+      if (obs.group != group) continue;
+      any = true;
+      if (obs.residual_block == nullptr) continue;
+      ++stats.num_observations;
+      for (int i = 0; i < std::min(obs.size, n); ++i) {
+        double v = obs.whitened[i];
+        sum_normalized += v * v;
+        ++count_components;
+        if (group == ObservationGroup::PRIOR) {
+          stats.rms[i] += v * v;
+          continue;
+        }
+        v *= obs.sigma[i];
+        if (n == 2) v *= 1e3;                              // mm -> um
+        if (group == ObservationGroup::IMU) v = RadToMgon(v);
+        stats.rms[i] += v * v;
+      }
+    }
+    if (!any) continue;
+    for (const RejectedObservation& r : summary_.rejected) {
+      if (r.group == group) ++stats.num_rejected;
+    }
+    if (stats.num_observations > 0) {
+      stats.rms = (stats.rms / stats.num_observations).cwiseSqrt();
+      stats.rms_normalized = std::sqrt(sum_normalized / count_components);
+    }
+    stats.unit = n == 2 ? "um"
+                 : group == ObservationGroup::IMU   ? "mgon"
+                 : group == ObservationGroup::PRIOR ? "sigma"
+                                                    : "m";
+    summary_.groups.push_back(stats);
+  }
+
+  // Scale of the covariance.
+  const double scale = options_.scale_covariance_by_sigma0 && summary_.sigma0 > 0
+                           ? summary_.sigma0 * summary_.sigma0
+                           : 1.0;
+  const bool have_q = analysis != nullptr && analysis->ok;
+  summary_.covariance_computed = have_q;
+  auto q_block = [&](const double* block_a,
+                     const double* block_b) -> std::optional<Eigen::MatrixXd> {
+    if (!have_q) return std::nullopt;
+    const auto a = analysis->column_of_block.find(block_a);
+    const auto b = analysis->column_of_block.find(block_b);
+    if (a == analysis->column_of_block.end() ||
+        b == analysis->column_of_block.end()) {
+      return std::nullopt;
+    }
+    const ColumnBlock& ca = analysis->columns[a->second];
+    const ColumnBlock& cb = analysis->columns[b->second];
+    return Eigen::MatrixXd(
+        scale * analysis->q.block(ca.offset, cb.offset, ca.size, cb.size));
+  };
+
+  // Calibration parameters: (name, unit, value, a priori, block, component,
+  // jacobian row over the block's tangent).
+  struct CalEntry {
+    CalibrationParameterEstimate estimate;
+    const double* block = nullptr;
+    Eigen::VectorXd jacobian;  // over the block's tangent
+  };
+  std::vector<CalEntry> entries;
+  const Eigen::Matrix3d mounting = RotationFromEigenQuaternion(mounting_);
+  const Eigen::Matrix3d nominal = project_.nominal_body_from_camera;
+  const Eigen::Vector3d boresight = BoresightFromMounting(nominal, mounting);
+  const Eigen::Matrix3d boresight_jacobian =
+      AngleJacobian(mounting, [&nominal](const Eigen::Matrix3d& r) {
+        return BoresightFromMounting(nominal, r);
+      });
+  auto add_entry = [&](const std::string& name, const std::string& unit,
+                       double value, double a_priori, const double* block,
+                       const Eigen::VectorXd& jacobian) {
+    CalEntry entry;
+    entry.estimate.name = name;
+    entry.estimate.unit = unit;
+    entry.estimate.value = value;
+    entry.estimate.a_priori = a_priori;
+    entry.block = block;
+    entry.jacobian = jacobian;
+    entries.push_back(entry);
+  };
+  auto unit_row = [](int size, int index) {
+    Eigen::VectorXd row = Eigen::VectorXd::Zero(size);
+    row[index] = 1.0;
+    return row;
+  };
+  const SystemCalibration& prior = project_.calibration;
+  for (int i = 0; i < 3; ++i) {
+    add_entry(std::string("boresight_") + kRpy[i], "rad", boresight[i],
+              prior.boresight_rpy_rad[i], mounting_,
+              boresight_jacobian.row(i).transpose());
+  }
+  for (int i = 0; i < 3; ++i) {
+    add_entry(std::string("gnss_shift_") + kXyz[i], "m", gnss_shift_[i],
+              prior.gnss_shift_m[i], gnss_shift_, unit_row(3, i));
+  }
+  for (int i = 0; i < 3; ++i) {
+    add_entry(std::string("lever_arm_") + kXyz[i], "m", lever_arm_[i],
+              prior.lever_arm_correction_m[i], lever_arm_, unit_row(3, i));
+  }
+  add_entry("time_offset", "s", time_offset_[0], prior.time_offset_s,
+            time_offset_, unit_row(1, 0));
+  for (const CameraBlock& camera : cameras_) {
+    int tangent = 0;
+    const int tangent_size =
+        kNumCameraParams - static_cast<int>(camera.constant_indices.size());
+    const Eigen::Matrix<double, kNumCameraParams, 1> prior_correction =
+        prior.InteriorCorrection(camera.id);
+    for (int i = 0; i < kNumCameraParams; ++i) {
+      std::string name = CameraParamName(i);
+      if (i <= kParamY0) name = "d" + name;
+      const bool fixed = std::binary_search(camera.constant_indices.begin(),
+                                            camera.constant_indices.end(), i);
+      const std::string unit = i <= kParamY0 ? "mm" : "";
+      add_entry(name + camera.suffix, unit,
+                camera.params[i] - camera.certificate.Params()[i],
+                prior_correction[i], fixed ? nullptr : camera.params,
+                fixed ? Eigen::VectorXd() : unit_row(tangent_size, tangent));
+      if (!fixed) ++tangent;
+    }
+  }
+  const bool strips_estimated = config_.strip_gnss_shift.IsEstimated() ||
+                                config_.strip_gnss_drift.IsEstimated() ||
+                                config_.strip_attitude_shift.IsEstimated() ||
+                                config_.strip_attitude_drift.IsEstimated();
+  if (strips_estimated) {
+    for (const StripBlock& strip : strips_) {
+      const std::string s = "strip" + std::to_string(strip.id) + ".";
+      for (int i = 0; i < 3; ++i) {
+        add_entry(s + "gnss_shift_" + kXyz[i], "m", strip.gnss_shift[i],
+                  strip.a_priori.gnss_shift_m[i], strip.gnss_shift,
+                  unit_row(3, i));
+        add_entry(s + "gnss_drift_" + kXyz[i], "m/s", strip.gnss_drift[i],
+                  strip.a_priori.gnss_drift_m_per_s[i], strip.gnss_drift,
+                  unit_row(3, i));
+        add_entry(s + "attitude_shift_" + kRpy[i], "rad", strip.attitude_shift[i],
+                  strip.a_priori.attitude_shift_rad[i], strip.attitude_shift,
+                  unit_row(3, i));
+        add_entry(s + "attitude_drift_" + kRpy[i], "rad/s",
+                  strip.attitude_drift[i],
+                  strip.a_priori.attitude_drift_rad_per_s[i],
+                  strip.attitude_drift, unit_row(3, i));
+      }
+    }
+  }
+  // Covariance of the estimated entries.
+  std::vector<int> estimated;
+  for (size_t k = 0; k < entries.size(); ++k) {
+    if (entries[k].block != nullptr && have_q &&
+        analysis->column_of_block.count(entries[k].block)) {
+      estimated.push_back(static_cast<int>(k));
+    }
+  }
+  const int ne = static_cast<int>(estimated.size());
+  Eigen::MatrixXd cal_cov = Eigen::MatrixXd::Zero(ne, ne);
+  for (int a = 0; a < ne; ++a) {
+    for (int b = 0; b < ne; ++b) {
+      const CalEntry& ea = entries[estimated[a]];
+      const CalEntry& eb = entries[estimated[b]];
+      const auto q = q_block(ea.block, eb.block);
+      cal_cov(a, b) = ea.jacobian.dot(*q * eb.jacobian);
+    }
+  }
+  summary_.calibration.clear();
+  for (CalEntry& entry : entries) summary_.calibration.push_back(entry.estimate);
+  summary_.calibration_correlation_names.clear();
+  summary_.calibration_correlation = Eigen::MatrixXd::Identity(ne, ne);
+  for (int a = 0; a < ne; ++a) {
+    summary_.calibration[estimated[a]].sigma = std::sqrt(std::max(0.0, cal_cov(a, a)));
+    summary_.calibration_correlation_names.push_back(
+        entries[estimated[a]].estimate.name);
+  }
+  for (int a = 0; a < ne; ++a) {
+    for (int b = 0; b < ne; ++b) {
+      const double denom = std::sqrt(cal_cov(a, a) * cal_cov(b, b));
+      summary_.calibration_correlation(a, b) =
+          denom > 0 ? cal_cov(a, b) / denom : (a == b ? 1.0 : 0.0);
+    }
+  }
+  for (int a = 0; a < ne; ++a) {
+    for (int b = a + 1; b < ne; ++b) {
+      const double rho = summary_.calibration_correlation(a, b);
+      if (std::abs(rho) > options_.max_correlation) {
+        Degenerate(summary_.calibration_correlation_names[a] + " vs " +
+                   summary_.calibration_correlation_names[b] +
+                   ": rho = " + FormatDouble(rho, 3) + " (not separable)");
+      }
+    }
+  }
+
+  if (result == nullptr) return;
+  // The adjusted block.
+  result->calibration = project_.calibration;
+  result->calibration.boresight_rpy_rad = boresight;
+  for (int i = 0; i < 3; ++i) {
+    result->calibration.gnss_shift_m[i] = gnss_shift_[i];
+    result->calibration.lever_arm_correction_m[i] = lever_arm_[i];
+  }
+  result->calibration.time_offset_s = time_offset_[0];
+  result->cameras.clear();
+  for (const CameraBlock& camera : cameras_) {
+    Eigen::Matrix<double, kNumCameraParams, 1> params;
+    for (int i = 0; i < kNumCameraParams; ++i) params[i] = camera.params[i];
+    Camera adjusted = camera.certificate;
+    adjusted.SetParams(params);
+    result->cameras[camera.id] = adjusted;
+    const Eigen::Matrix<double, kNumCameraParams, 1> correction =
+        params - camera.certificate.Params();
+    if (correction.cwiseAbs().maxCoeff() > 0.0 ||
+        result->calibration.interior_corrections.count(camera.id)) {
+      result->calibration.interior_corrections[camera.id] = correction;
+    }
+  }
+  if (strips_estimated) {
+    for (const StripBlock& strip : strips_) {
+      StripSystematics& s = result->calibration.strips[strip.id];
+      s.t0_s = strip.t0_s;
+      s.gnss_shift_m = Eigen::Map<const Eigen::Vector3d>(strip.gnss_shift);
+      s.gnss_drift_m_per_s = Eigen::Map<const Eigen::Vector3d>(strip.gnss_drift);
+      s.attitude_shift_rad = Eigen::Map<const Eigen::Vector3d>(strip.attitude_shift);
+      s.attitude_drift_rad_per_s =
+          Eigen::Map<const Eigen::Vector3d>(strip.attitude_drift);
+    }
+  }
+  result->images.clear();
+  for (const ImageBlock& image : images_) {
+    AdjustedImage adjusted;
+    adjusted.image_id = image.image->image_id;
+    adjusted.eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
+    adjusted.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+    const auto qc = q_block(image.center, image.center);
+    const auto qr = q_block(image.rotation, image.rotation);
+    if (qc && qr) {
+      const Eigen::Matrix3d jr = AngleJacobian(
+          adjusted.eo.mapping_from_camera,
+          [](const Eigen::Matrix3d& r) { return OpkFromRotation(r); });
+      const Eigen::Matrix3d opk_cov = jr * Eigen::Matrix3d(*qr) * jr.transpose();
+      Eigen::Matrix<double, 6, 1> sigma;
+      for (int i = 0; i < 3; ++i) {
+        sigma[i] = std::sqrt(std::max(0.0, (*qc)(i, i)));
+        sigma[3 + i] = std::sqrt(std::max(0.0, opk_cov(i, i)));
+      }
+      adjusted.sigma = sigma;
+    } else if (image.constant && have_q) {
+      adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
+    }
+    result->images.push_back(adjusted);
+  }
+  result->points.clear();
+  for (size_t p = 0; p < points_.size(); ++p) {
+    const PointBlock& point = points_[p];
+    if (!point.active) continue;
+    AdjustedPoint adjusted;
+    adjusted.kind = point.kind;
+    adjusted.point_id = point.id;
+    adjusted.name = point.name;
+    adjusted.position_in_mapping = Eigen::Map<const Eigen::Vector3d>(point.xyz);
+    adjusted.num_rays = point.num_rays;
+    if (p < point_covariance_valid_.size() && point_covariance_valid_[p]) {
+      adjusted.covariance = scale * point_covariances_[p];
+    }
+    result->points.push_back(adjusted);
+  }
+}
+
+BundleAdjustmentSummary Adjustment::Run(
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations,
+    BundleAdjustmentResult* result) {
+  const auto start = Clock::now();
+  if (!Setup(tie_measurements, initial_orientations)) return summary_;
+  if (!HasDatum()) {
+    summary_.message =
+        "no datum: the block has no GNSS positions and fewer than three "
+        "control points";
+    summary_.degeneracies.push_back(summary_.message);
+    return summary_;
+  }
+  int num_gcps = 0;
+  for (const Observation& obs : observations_) {
+    if (obs.group == ObservationGroup::GCP) ++num_gcps;
+  }
+  if (config_.gnss_shift.mode == ParameterMode::FREE && num_gcps == 0) {
+    Degenerate(
+        "gnss_shift is free but there are no control points: the shift is "
+        "not separable from the block position");
+  }
+  if (config_.time_offset.IsEstimated()) {
+    bool moving = false;
+    for (const ImageBlock& image : images_) moving |= image.velocity.norm() > 0;
+    if (!moving) Degenerate("time_offset is free but no image has a velocity");
+  }
+  if (options_.strict && !summary_.degeneracies.empty()) {
+    summary_.message = "degenerate (strict): " + summary_.degeneracies.front();
+    summary_.total_time_s = SecondsSince(start);
+    return summary_;
+  }
+
+  // Initial values.
+  if (options_.boresight_yaw_search && config_.boresight.IsEstimated() &&
+      config_.use_imu) {
+    SearchBoresightYaw();
+  }
+  InitializeOrientations();
+  InitializePoints();
+  UpdatePointActivity();
+
+  // Robust pass, rejection, plain pass.
+  bool has_ties = false;
+  for (const Observation& obs : observations_) {
+    has_ties |= obs.group == ObservationGroup::TIE_IMAGE;
+  }
+  if (has_ties && options_.tie_point_loss != LossType::TRIVIAL) {
+    if (!SolvePass(true, "robust")) return summary_;
+    RejectTieOutliers();
+  }
+  if (!SolvePass(false, "least squares")) return summary_;
+
+  // Data snooping; the analysis of the last round is the final one.
+  NormalAnalysis analysis;
+  bool analysed = false;
+  const bool want_analysis = options_.compute_covariance || options_.data_snooping;
+  const auto covariance_start = Clock::now();
+  double covariance_time = 0.0;
+  if (options_.data_snooping) {
+    for (int round = 1; round <= options_.max_snooping_iterations; ++round) {
+      // Degeneracy messages of the intermediate rounds are not kept.
+      const auto degeneracies = summary_.degeneracies;
+      const auto warnings = summary_.warnings;
+      analysis = NormalAnalysis();
+      const auto t0 = Clock::now();
+      analysed = AnalyseNormals(&analysis, options_.compute_point_covariance);
+      covariance_time += SecondsSince(t0);
+      if (!analysed) break;
+      const int rejected = SnoopingRound(round);
+      if (rejected == 0) break;
+      summary_.degeneracies = degeneracies;
+      summary_.warnings = warnings;
+      analysed = false;
+      if (!SolvePass(false, "snooping round " + std::to_string(round))) {
+        return summary_;
+      }
+    }
+  }
+  if (!analysed && want_analysis) {
+    analysis = NormalAnalysis();
+    const auto t0 = Clock::now();
+    analysed = AnalyseNormals(&analysis, options_.compute_point_covariance);
+    covariance_time += SecondsSince(t0);
+  }
+  (void)covariance_start;
+  summary_.covariance_time_s = covariance_time;
+  Finish(analysed && options_.compute_covariance ? &analysis : nullptr, result);
+  summary_.success = last_pass_converged_;
+  if (!last_pass_converged_) {
+    summary_.message = "the solver did not converge";
+  }
+  if (options_.strict && !summary_.degeneracies.empty()) {
+    summary_.success = false;
+    summary_.message = "degenerate (strict): " + summary_.degeneracies.front();
+  }
+  summary_.total_time_s = SecondsSince(start);
+  return summary_;
+}
+
+}  // namespace
+
+std::string BundleAdjustmentSummary::BriefReport() const {
+  std::ostringstream s;
+  s << "Bundle adjustment: " << (success ? "success" : "FAILURE");
+  if (!message.empty()) s << " (" << message << ")";
+  s << "\n  images " << num_images << ", tie points " << num_tie_points
+    << ", control points " << num_control_points << ", dropped points "
+    << num_dropped_points << "\n  observations " << num_residuals
+    << ", parameters " << num_parameters << ", redundancy " << redundancy
+    << "\n  sigma0 " << FormatDouble(sigma0_um, 2) << " um ("
+    << FormatDouble(sigma0, 3) << " x " << FormatDouble(image_sigma_um, 2)
+    << " um)\n  passes " << num_passes << ", iterations " << num_iterations
+    << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
+    << FormatDouble(covariance_time_s, 2) << " s, total "
+    << FormatDouble(total_time_s, 2) << " s\n";
+  for (const ResidualGroupStatistics& g : groups) {
+    s << "  residuals " << ObservationGroupName(g.group) << ": "
+      << g.num_observations << " obs, " << g.num_rejected << " rejected, RMS";
+    for (int i = 0; i < g.rms.size(); ++i) s << " " << FormatDouble(g.rms[i], 4);
+    s << " " << g.unit << " (normalised " << FormatDouble(g.rms_normalized, 3)
+      << ")\n";
+  }
+  for (const CalibrationParameterEstimate& c : calibration) {
+    if (c.sigma <= 0.0) continue;
+    double value = c.value, sigma = c.sigma;
+    std::string unit = c.unit;
+    if (unit == "rad") {
+      value = RadToGon(value);
+      sigma = RadToMgon(sigma);
+      s << "  " << c.name << " = " << FormatDouble(value, 5) << " gon +- "
+        << FormatDouble(sigma, 2) << " mgon\n";
+      continue;
+    }
+    if (unit == "mm") {
+      s << "  " << c.name << " = " << FormatDouble(value * 1e3, 2) << " um +- "
+        << FormatDouble(sigma * 1e3, 2) << " um\n";
+      continue;
+    }
+    s << "  " << c.name << " = " << value << " " << unit << " +- " << sigma
+      << " " << unit << "\n";
+  }
+  for (const std::string& d : degeneracies) s << "  DEGENERACY: " << d << "\n";
+  for (const std::string& w : warnings) {
+    if (std::find(degeneracies.begin(), degeneracies.end(), w) ==
+        degeneracies.end()) {
+      s << "  warning: " << w << "\n";
+    }
+  }
+  s << "  rejected observations: " << rejected.size() << "\n";
+  for (const RejectedObservation& r : rejected) {
+    if (r.group == ObservationGroup::TIE_IMAGE) continue;
+    s << "    " << ObservationGroupName(r.group) << " " << r.image << " " << r.point
+      << " component " << r.component << ": w = "
+      << FormatDouble(r.normalized_residual, 2) << ", r = "
+      << FormatDouble(r.redundancy_number, 3) << " (" << r.stage << ")\n";
+  }
+  return s.str();
+}
+
+BundleAdjuster::BundleAdjuster(const BundleAdjustmentOptions& options,
+                               const BundleAdjustmentConfig& config)
+    : options_(options), config_(config) {
+  THROW_CHECK(options_.Check());
+}
+
+BundleAdjustmentSummary BundleAdjuster::Solve(
+    const Project& project,
+    const std::vector<ImageMeasurement>& tie_measurements,
+    BundleAdjustmentResult* result,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations) const {
+  Adjustment adjustment(options_, config_, project);
+  return adjustment.Run(tie_measurements, initial_orientations, result);
+}
+
+}  // namespace aat

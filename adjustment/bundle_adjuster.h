@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// The integrated bundle adjustment (integrated sensor orientation, DESIGN.md
+// section 3, seed sections 3 and 5): one Ceres problem of image coordinates
+// (tie points and GCPs), GCP coordinates, GNSS positions and IMU attitudes
+// that estimates the exterior orientation of every image, the object points
+// and the system calibration, with precision and blunder detection.
+//
+// Split (STYLE.md): BundleAdjustmentOptions says *how* to solve (loss, sigma
+// overrides, blunder tests, Ceres options); BundleAdjustmentConfig says *what*
+// is free (calibration groups free / fixed / tied to an a-priori value with
+// sigma, constant images, which ground points are control);
+// BundleAdjustmentSummary reports the outcome, BundleAdjustmentResult holds the
+// adjusted block.
+//
+// Parametrisation (adjustment/cost_functors.h): per image X0 and a unit
+// quaternion of R_c^m; the camera mounting R_c^b as a full quaternion (the
+// boresight angles are derived from it, so a mounting off by 160 gon
+// converges); per camera the 8 intrinsics in CameraParam order with a
+// ceres::SubsetManifold holding the fixed ones; GNSS shift, lever arm, time
+// offset and per-strip shift/drift as plain blocks.
+//
+// Procedure of Solve():
+//  1. Checks: a block without datum (no GNSS position and fewer than three
+//     control points) fails before solving; a GNSS shift free without control
+//     points is reported as not determinable.
+//  2. Initial values: EO by direct georeferencing with the a-priori
+//     calibration (core DirectGeoreference), optionally a coarse search of the
+//     boresight yaw (mountings off by any angle about the vertical); object
+//     points: GCPs at their coordinates, tie points by multi-ray forward
+//     intersection (adjustment/intersection.h).
+//  3. A pass with a robust loss on the tie points; tie observations whose
+//     standardised residual exceeds a threshold are rejected; then a plain
+//     least-squares pass without them.
+//  4. Baarda's data snooping: normalised residuals w = v / (sigma sqrt(r))
+//     with redundancy numbers r from the reduced normal matrix; the worst
+//     GCP / GNSS / IMU / GCP-image observation over the threshold is removed
+//     and the block re-solved, until none exceeds it. Tie observations are
+//     tested alongside (at most one per point per round).
+//  5. Precision: the reduced normal matrix (points eliminated by the Schur
+//     complement) is inverted; sigma of EO, calibration (and optionally
+//     points), the correlation matrix of the calibration parameters, rank
+//     deficiency and |rho| above the limit, each named.
+//
+// Units: m, rad, s; image coordinates mm; sigma0 reported dimensionless and in
+// um of image space (scaled by the image sigma).
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <ceres/solver.h>
+
+#include "core/camera.h"
+#include "core/scene.h"
+#include "core/types.h"
+
+namespace aat {
+
+enum class LossType { TRIVIAL, HUBER, CAUCHY };
+
+struct BundleAdjustmentOptions {
+  BundleAdjustmentOptions();
+
+  // Robust loss of the tie-point image observations in the first pass and its
+  // scale in units of the observation's sigma (the residual at which the
+  // loss departs from least squares).
+  LossType tie_point_loss = LossType::CAUCHY;
+  double tie_point_loss_scale = 2.0;
+  // After the robust pass, tie observations with a standardised residual
+  // max(|vx|, |vy|)/sigma above this are rejected; > 0.
+  double tie_point_rejection_threshold = 4.0;
+
+  // Sigma overrides; unset: the project's stochastic model applies (and a
+  // per-observation sigma where the input has one).
+  std::optional<double> image_sigma_mm;
+  std::optional<double> gcp_sigma_xy_m;
+  std::optional<double> gcp_sigma_z_m;
+  std::optional<Eigen::Vector3d> gnss_sigma_m;     // mapping X, Y, Z
+  std::optional<Eigen::Vector3d> imu_sigma_rad;    // roll, pitch, yaw
+  // Use per-observation sigmas of the input (GNSS/IMU rows, GCP rows, image
+  // measurements) when present; an override above wins over both.
+  bool use_observation_sigmas = true;
+
+  // Baarda's data snooping for GCP, GNSS, IMU (and GCP image) observations.
+  bool data_snooping = true;
+  // Critical value of the normalised residual (3.29: alpha = 0.1 %, two
+  // sided, per component); > 0.
+  double snooping_threshold = 3.29;
+  // Also test tie observations (one per point and round), against their own
+  // critical value: with thousands of tie observations 3.29 would reject
+  // about 0.1 % of the clean ones in every round; > 0.
+  bool snoop_tie_points = true;
+  double tie_point_snooping_threshold = 4.0;
+  // Rounds of removal and re-solving; >= 0.
+  int max_snooping_iterations = 30;
+  // Observations with a redundancy number below this are uncontrolled and
+  // not tested; in (0, 1).
+  double min_redundancy_number = 0.01;
+
+  // Degeneracy: calibration parameter pairs with |rho| above this are
+  // reported; in (0, 1].
+  double max_correlation = 0.95;
+  // Relative eigenvalue (of the unit-diagonal reduced normal matrix) below
+  // which a direction counts as rank deficient; in (0, 1).
+  double rank_tolerance = 1e-10;
+  // A detected degeneracy (no datum, rank deficiency, |rho| too high) makes
+  // the adjustment fail (summary.success = false) instead of warning.
+  bool strict = false;
+
+  // Precision. Covariance from the inverted reduced normal matrix, scaled by
+  // sigma0^2 (a posteriori) when `scale_covariance_by_sigma0`.
+  bool compute_covariance = true;
+  bool scale_covariance_by_sigma0 = true;
+  // Also the 3x3 covariance of every object point.
+  bool compute_point_covariance = false;
+  // The reduced normal matrix is dense: above this many EO + calibration
+  // tangent parameters the covariance is skipped (reported as a warning).
+  int max_covariance_parameters = 12000;
+
+  // Initialisation: try boresight yaw angles on a coarse grid (any multiple
+  // of `boresight_search_step_rad`) and keep the one whose tie points
+  // intersect best, when the boresight is not fixed.
+  bool boresight_yaw_search = true;
+  double boresight_search_step_rad = 0.2617993877991494;  // 15 deg
+  // Rays of an initial tie point must span at least this angle, rad.
+  double min_intersection_angle_rad = 0.002;
+
+  // Threads of the solver (0: hardware concurrency).
+  int num_threads = 0;
+  // The Ceres solver options; the constructor sets SPARSE_SCHUR (points
+  // eliminated first), Levenberg-Marquardt and tight tolerances.
+  // ITERATIVE_SCHUR with SCHUR_JACOBI also works for large blocks.
+  // num_threads and linear_solver_ordering are set by the adjuster.
+  ceres::Solver::Options solver_options;
+
+  bool Check() const;
+};
+
+// How a parameter group enters the adjustment.
+enum class ParameterMode {
+  FIXED,  // held at its a-priori value
+  FREE,   // estimated without prior
+  PRIOR,  // estimated, tied to its a-priori value with sigma
+};
+
+struct ParameterGroupConfig {
+  ParameterMode mode = ParameterMode::FIXED;
+  // Sigma of the a-priori value for PRIOR, in the group's unit; one value for
+  // all components or one per component. Empty: the project's sigma (camera
+  // certificate, lever arm sigma); a component without any sigma is free.
+  std::vector<double> sigma;
+
+  bool IsEstimated() const { return mode != ParameterMode::FIXED; }
+};
+
+struct BundleAdjustmentConfig {
+  // System calibration groups (SystemCalibration fields).
+  ParameterGroupConfig boresight;    // droll, dpitch, dyaw, rad
+  ParameterGroupConfig gnss_shift;   // block-wide X, Y, Z, m
+  ParameterGroupConfig lever_arm;    // refinement, lever arm frame, m
+  ParameterGroupConfig time_offset;  // dt, s
+  // Interior orientation of every camera (corrections of the certificate):
+  ParameterGroupConfig camera_constant;   // dc, mm
+  ParameterGroupConfig principal_point;   // dx0, dy0, mm
+  ParameterGroupConfig radial_distortion;      // k1, k2, k3
+  ParameterGroupConfig decentring_distortion;  // p1, p2
+  // Per-strip shift and drift (seed eq. 5).
+  ParameterGroupConfig strip_gnss_shift;      // m
+  ParameterGroupConfig strip_gnss_drift;      // m/s
+  ParameterGroupConfig strip_attitude_shift;  // rad
+  ParameterGroupConfig strip_attitude_drift;  // rad/s
+
+  // Observation groups.
+  bool use_gnss = true;
+  bool use_imu = true;
+  // Images held constant (their EO is not estimated).
+  std::set<ImageId> constant_images;
+  // Names of the ground points that act as control (GCP coordinates enter);
+  // unset: every point of role CONTROL. A point named here must exist and be
+  // a control point (THROW_CHECK in Solve).
+  std::optional<std::set<std::string>> control_points;
+  // Ground points that are not control in this run (ICPs, deselected GCPs)
+  // enter only as tie points through their image measurements, and only when
+  // this is true. By default they do not enter at all.
+  bool non_control_points_as_tie_points = false;
+
+  // The named calibration sets of DESIGN.md section 3: "0" (nothing free),
+  // "6" (boresight + GNSS shift), "9" ("6" + dc, dx0, dy0). std::nullopt for
+  // any other name.
+  static std::optional<BundleAdjustmentConfig> FromCalibrationSet(
+      const std::string& name);
+};
+
+// One estimated (or fixed) calibration parameter, in the order of
+// BundleAdjustmentSummary::calibration_correlation.
+struct CalibrationParameterEstimate {
+  // "boresight_roll", "boresight_pitch", "boresight_yaw", "gnss_shift_x" ...,
+  // "lever_arm_x" ..., "time_offset", "dc", "dx0", "dy0", "k1" ... "p2"
+  // (with "[camera_id]" appended when the project has several cameras),
+  // "strip<S>.gnss_shift_x" ... "strip<S>.attitude_drift_yaw".
+  std::string name;
+  std::string unit;         // "rad", "m", "s", "mm", "m/s", "rad/s", ""
+  double value = 0.0;       // estimate (interior: correction of certificate)
+  double a_priori = 0.0;    // value before the adjustment
+  double sigma = 0.0;       // 0 when not computed
+};
+
+enum class ObservationGroup {
+  TIE_IMAGE,      // image coordinates of tie points
+  CONTROL_IMAGE,  // image coordinates of control points
+  GCP,            // control point coordinates
+  GNSS,           // GNSS antenna positions
+  IMU,            // roll, pitch, yaw
+  PRIOR,          // a-priori values of calibration parameters
+};
+const char* ObservationGroupName(ObservationGroup group);
+
+// An observation removed as a blunder.
+struct RejectedObservation {
+  ObservationGroup group = ObservationGroup::TIE_IMAGE;
+  std::string image;      // image name ("" for GCP coordinates)
+  std::string point;      // point name or tie point id ("" for GNSS/IMU)
+  int component = 0;      // worst component: 0..1 (x', y') or 0..2
+  // Normalised residual (Baarda's w, or the standardised residual v/sigma for
+  // the robust pass, where no redundancy number is available).
+  double normalized_residual = 0.0;
+  double redundancy_number = 0.0;  // 0 when not computed
+  std::string stage;      // "robust pass" or "data snooping round N"
+};
+
+// Residuals of one observation group after the final pass.
+struct ResidualGroupStatistics {
+  ObservationGroup group = ObservationGroup::TIE_IMAGE;
+  int num_observations = 0;   // active observations (points, epochs)
+  int num_rejected = 0;
+  // RMS of each component in `unit` (image: x', y' in um; GCP, GNSS: X, Y, Z
+  // in m; IMU: roll, pitch, yaw in mgon).
+  Eigen::VectorXd rms;
+  std::string unit;
+  double rms_normalized = 0.0;  // RMS of the whitened residual components
+};
+
+struct BundleAdjustmentSummary {
+  bool success = false;
+  std::string message;                 // reason of a failure
+  std::vector<std::string> warnings;   // including the degeneracies
+  // Degeneracies found: rank deficiency and correlated pairs, e.g.
+  // "dc vs gnss_shift_z: rho = 0.99".
+  std::vector<std::string> degeneracies;
+
+  int num_images = 0;
+  int num_tie_points = 0;
+  int num_control_points = 0;
+  int num_dropped_points = 0;      // tie points without two usable rays
+  int num_residuals = 0;           // scalar observations
+  int num_parameters = 0;          // estimated (tangent) parameters
+  int redundancy = 0;
+  double sigma0 = 0.0;             // dimensionless, a posteriori
+  double sigma0_um = 0.0;          // sigma0 times the image sigma, um
+  double image_sigma_um = 0.0;     // the image sigma used
+  double initial_cost = 0.0;       // Ceres cost of the final pass
+  double final_cost = 0.0;
+  int num_iterations = 0;          // all passes
+  int num_passes = 0;
+  double solve_time_s = 0.0;
+  double covariance_time_s = 0.0;
+  double total_time_s = 0.0;
+  // Boresight yaw found by the initial search (rad), when it changed it.
+  std::optional<double> initial_boresight_yaw_rad;
+
+  std::vector<ResidualGroupStatistics> groups;
+  std::vector<CalibrationParameterEstimate> calibration;
+  // Correlation of the estimated calibration parameters, in the order of the
+  // entries of `calibration` with sigma > 0 (names in
+  // calibration_correlation_names).
+  std::vector<std::string> calibration_correlation_names;
+  Eigen::MatrixXd calibration_correlation;
+  bool covariance_computed = false;
+
+  std::vector<RejectedObservation> rejected;
+
+  // A multi-line human-readable account.
+  std::string BriefReport() const;
+};
+
+struct AdjustedImage {
+  ImageId image_id = kInvalidImageId;
+  ExteriorOrientation eo;
+  // sigma of X0, Y0, Z0 (m) and omega, phi, kappa (rad), when computed.
+  std::optional<Eigen::Matrix<double, 6, 1>> sigma;
+};
+
+enum class AdjustedPointKind { TIE, CONTROL, CHECK_AS_TIE };
+
+struct AdjustedPoint {
+  AdjustedPointKind kind = AdjustedPointKind::TIE;
+  PointId point_id = kInvalidPointId;  // tie point id or ground point id
+  std::string name;                    // ground point name, "" for ties
+  Eigen::Vector3d position_in_mapping = Eigen::Vector3d::Zero();
+  std::optional<Eigen::Matrix3d> covariance;  // m^2
+  int num_rays = 0;                           // active image observations
+};
+
+// The adjusted block.
+struct BundleAdjustmentResult {
+  SystemCalibration calibration;       // a-priori calibration, updated
+  std::map<CameraId, Camera> cameras;  // cameras with adjusted intrinsics
+  std::vector<AdjustedImage> images;   // images that entered, by image id
+  std::vector<AdjustedPoint> points;
+};
+
+class BundleAdjuster {
+ public:
+  // THROW_CHECK(options.Check()).
+  BundleAdjuster(const BundleAdjustmentOptions& options,
+                 const BundleAdjustmentConfig& config);
+
+  // Adjusts `project` with the tie-point measurements `tie_measurements`
+  // (image coordinates in mm; point ids are tie-point ids, a namespace of
+  // their own, unrelated to ground point ids). `initial_orientations`
+  // overrides direct georeferencing for the images it names (required for
+  // images without GNSS position or attitude). The a-priori calibration is
+  // project.calibration. Expected failures (no datum, no convergence,
+  // degeneracy with strict) come back in the summary; `result` is filled
+  // whenever a solution was computed.
+  BundleAdjustmentSummary Solve(
+      const Project& project,
+      const std::vector<ImageMeasurement>& tie_measurements,
+      BundleAdjustmentResult* result,
+      const std::map<ImageId, ExteriorOrientation>& initial_orientations = {})
+      const;
+
+ private:
+  BundleAdjustmentOptions options_;
+  BundleAdjustmentConfig config_;
+};
+
+}  // namespace aat

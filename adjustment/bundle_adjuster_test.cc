@@ -1,0 +1,324 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "adjustment/bundle_adjuster.h"
+
+#include <algorithm>
+#include <map>
+#include <random>
+#include <string>
+
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "adjustment/synthetic_block_for_tests.h"
+#include "core/rotation.h"
+
+namespace aat {
+namespace {
+
+using testing::MakeSyntheticBlock;
+using testing::SyntheticBlock;
+using testing::SyntheticBlockOptions;
+using testing::SyntheticFlight;
+
+// Two calibration flights like the seed's: 1:5000 with strips flown in both
+// directions plus a cross strip, and 1:10000.
+SyntheticBlockOptions TwoHeightOptions() {
+  SyntheticBlockOptions options;
+  SyntheticFlight large;
+  large.image_scale = 5000.0;
+  large.num_strips = 2;
+  large.images_per_strip = 7;
+  large.cross_strip = true;
+  SyntheticFlight small;
+  small.image_scale = 10000.0;
+  small.num_strips = 2;
+  small.images_per_strip = 5;
+  small.cross_strip = true;
+  options.flights = {large, small};
+  options.num_tie_points = 900;
+  return options;
+}
+
+const CalibrationParameterEstimate& Find(const BundleAdjustmentSummary& summary,
+                                         const std::string& name) {
+  for (const CalibrationParameterEstimate& c : summary.calibration) {
+    if (c.name == name) return c;
+  }
+  ADD_FAILURE() << "no calibration parameter " << name;
+  static CalibrationParameterEstimate none;
+  return none;
+}
+
+// Truth of the named calibration parameters of a synthetic block.
+std::map<std::string, double> TruthValues(const SyntheticBlockOptions& o) {
+  return {{"boresight_roll", o.boresight_rpy_rad.x()},
+          {"boresight_pitch", o.boresight_rpy_rad.y()},
+          {"boresight_yaw", o.boresight_rpy_rad.z()},
+          {"gnss_shift_x", o.gnss_shift_m.x()},
+          {"gnss_shift_y", o.gnss_shift_m.y()},
+          {"gnss_shift_z", o.gnss_shift_m.z()},
+          {"dc", o.dc_mm},
+          {"dx0", o.dx0_mm},
+          {"dy0", o.dy0_mm}};
+}
+
+bool HasDegeneracy(const BundleAdjustmentSummary& summary,
+                   const std::string& a,
+                   const std::string& b) {
+  for (const std::string& d : summary.degeneracies) {
+    if (d.find(a) != std::string::npos && d.find(b) != std::string::npos) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// A block whose truth has no interior-orientation error (what set 6 models).
+SyntheticBlockOptions SetSixOptions(int num_tie_points) {
+  SyntheticBlockOptions options;
+  options.num_tie_points = num_tie_points;
+  options.dc_mm = options.dx0_mm = options.dy0_mm = 0.0;
+  return options;
+}
+
+BundleAdjustmentOptions TestOptions() {
+  BundleAdjustmentOptions options;
+  options.num_threads = 2;
+  return options;
+}
+
+TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
+  const SyntheticBlockOptions block_options = TwoHeightOptions();
+  const SyntheticBlock block = MakeSyntheticBlock(block_options);
+  const BundleAdjuster adjuster(TestOptions(),
+                                *BundleAdjustmentConfig::FromCalibrationSet("9"));
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary summary =
+      adjuster.Solve(block.project, block.tie_measurements, &result);
+  std::cout << summary.BriefReport();
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  EXPECT_TRUE(summary.covariance_computed);
+  // sigma0 a posteriori ~ 1 (6 um) for correctly simulated noise.
+  EXPECT_NEAR(summary.sigma0, 1.0, 0.1);
+  EXPECT_NEAR(summary.sigma0_um, 6.0, 0.6);
+  for (const auto& [name, truth] : TruthValues(block_options)) {
+    const CalibrationParameterEstimate& c = Find(summary, name);
+    ASSERT_GT(c.sigma, 0.0) << name;
+    EXPECT_LT(std::abs(c.value - truth), 3.0 * c.sigma)
+        << name << ": " << c.value << " vs truth " << truth << " sigma "
+        << c.sigma;
+  }
+  // The seed's table 5 reports boresight sigma of 0.5-1.2 mgon.
+  EXPECT_LT(RadToMgon(Find(summary, "boresight_roll").sigma), 2.0);
+  // No clean observation is rejected by more than the expected rate.
+  int flagged = 0;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE) ++flagged;
+  }
+  EXPECT_LE(flagged, 3);
+  // The correlation matrix is square over the estimated parameters.
+  EXPECT_EQ(summary.calibration_correlation.rows(), 9);
+  EXPECT_EQ(summary.calibration_correlation_names.size(), 9u);
+  // Adjusted EO close to the truth.
+  ASSERT_EQ(result.images.size(), block.project.images.size());
+  // EO errors normalised by their sigma: RMS ~ 1 when the covariance is
+  // right (positions and OPK angles).
+  double sum_sq = 0.0;
+  int count = 0;
+  for (const AdjustedImage& image : result.images) {
+    const ExteriorOrientation& truth = block.truth_eo.at(image.image_id);
+    ASSERT_TRUE(image.sigma.has_value());
+    const Eigen::Vector3d dx =
+        image.eo.center_in_mapping - truth.center_in_mapping;
+    const Eigen::Vector3d dopk = OpkFromRotation(image.eo.mapping_from_camera) -
+                                 OpkFromRotation(truth.mapping_from_camera);
+    for (int i = 0; i < 3; ++i) {
+      sum_sq += std::pow(dx[i] / (*image.sigma)[i], 2) +
+                std::pow(WrapAngle(dopk[i]) / (*image.sigma)[3 + i], 2);
+      count += 2;
+    }
+  }
+  const double rms_normalized = std::sqrt(sum_sq / count);
+  EXPECT_GT(rms_normalized, 0.5);
+  EXPECT_LT(rms_normalized, 1.5);
+}
+
+TEST(BundleAdjuster, SingleFlyingHeightReportsDcVersusGnssShiftZ) {
+  SyntheticBlockOptions block_options;
+  block_options.flights[0].num_strips = 3;
+  block_options.flights[0].images_per_strip = 7;
+  block_options.terrain_relief_m = 10.0;
+  const SyntheticBlock block = MakeSyntheticBlock(block_options);
+  BundleAdjustmentOptions options = TestOptions();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(options, config).Solve(block.project, block.tie_measurements,
+                                            nullptr);
+  std::cout << summary.BriefReport();
+  EXPECT_TRUE(summary.success) << summary.BriefReport();
+  EXPECT_TRUE(HasDegeneracy(summary, "dc", "gnss_shift_z"))
+      << summary.BriefReport();
+  // --strict makes it a failure, reported (not thrown).
+  options.strict = true;
+  const BundleAdjustmentSummary strict =
+      BundleAdjuster(options, config).Solve(block.project, block.tie_measurements,
+                                            nullptr);
+  EXPECT_FALSE(strict.success);
+  EXPECT_NE(strict.message.find("degenerate"), std::string::npos);
+}
+
+TEST(BundleAdjuster, NoDatumDetectedBeforeSolving) {
+  SyntheticBlockOptions block_options;
+  block_options.num_tie_points = 200;
+  const SyntheticBlock block = MakeSyntheticBlock(block_options);
+  BundleAdjustmentConfig config;
+  config.use_gnss = false;
+  config.control_points = std::set<std::string>();
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), config)
+          .Solve(block.project, block.tie_measurements, nullptr);
+  EXPECT_FALSE(summary.success);
+  EXPECT_NE(summary.message.find("no datum"), std::string::npos);
+  EXPECT_EQ(summary.num_passes, 0);
+}
+
+TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
+  const SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(300));
+  // No control points: the GNSS shift cannot be told from a translation.
+  BundleAdjustmentConfig config = *BundleAdjustmentConfig::FromCalibrationSet("6");
+  config.control_points = std::set<std::string>();
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), config)
+          .Solve(block.project, block.tie_measurements, nullptr);
+  EXPECT_FALSE(summary.degeneracies.empty());
+  bool rank = false;
+  for (const std::string& d : summary.degeneracies) {
+    rank |= d.find("rank deficient") != std::string::npos &&
+            d.find("gnss_shift") != std::string::npos;
+  }
+  EXPECT_TRUE(rank) << summary.BriefReport();
+}
+
+TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
+  SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(500));
+  Image& bad = block.project.images[9];
+  bad.gnss_imu.position_in_mapping.z() += 2.0;  // 20 sigma
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+          .Solve(block.project, block.tie_measurements, nullptr);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  bool found = false;
+  int others = 0;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group == ObservationGroup::GNSS && r.image == bad.name) {
+      found = true;
+      EXPECT_EQ(r.component, 2);
+      EXPECT_GT(std::abs(r.normalized_residual), 10.0);
+      EXPECT_GT(r.redundancy_number, 0.0);
+    } else if (r.group != ObservationGroup::TIE_IMAGE) {
+      ++others;
+    }
+  }
+  EXPECT_TRUE(found) << summary.BriefReport();
+  EXPECT_LE(others, 2);
+}
+
+TEST(BundleAdjuster, BoresightOff160GonConverges) {
+  SyntheticBlockOptions block_options = SetSixOptions(500);
+  // The seed's RC30 mounting: kappa offset 161.8 gon.
+  block_options.boresight_rpy_rad =
+      Eigen::Vector3d(GonToRad(0.1032), GonToRad(0.0561), GonToRad(161.8383));
+  const SyntheticBlock block = MakeSyntheticBlock(block_options);
+  // The a-priori calibration is the nominal mounting (zero boresight).
+  ASSERT_EQ(block.project.calibration.boresight_rpy_rad.norm(), 0.0);
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+          .Solve(block.project, block.tie_measurements, nullptr);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
+  for (int i = 0; i < 3; ++i) {
+    const CalibrationParameterEstimate& c =
+        Find(summary, std::string("boresight_") + (i == 0   ? "roll"
+                                                   : i == 1 ? "pitch"
+                                                            : "yaw"));
+    EXPECT_LT(std::abs(WrapAngle(c.value - block_options.boresight_rpy_rad[i])),
+              3.0 * c.sigma)
+        << c.name << " " << RadToGon(c.value);
+  }
+}
+
+TEST(BundleAdjuster, TiePointBlundersRejected) {
+  SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(600));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> size(10.0, 100.0), angle(0, 2 * kPi);
+  std::set<std::pair<ImageId, PointId>> planted;
+  for (size_t k = 0; k < block.tie_measurements.size(); k += 50) {  // 2 %
+    ImageMeasurement& m = block.tie_measurements[k];
+    const double e = size(rng) * 0.006, a = angle(rng);
+    m.xy_mm += e * Eigen::Vector2d(std::cos(a), std::sin(a));
+    planted.insert({m.image_id, m.point_id});
+  }
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+          .Solve(block.project, block.tie_measurements, nullptr);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  int caught = 0, false_alarms = 0, tie_rejections = 0;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE) continue;
+    ++tie_rejections;
+    const ImageId image = static_cast<ImageId>(
+        std::stoul(r.image.substr(4, r.image.find('.') - 4)));
+    const PointId point = std::stoull(r.point.substr(4));
+    if (planted.count({image, point})) {
+      ++caught;
+    } else {
+      ++false_alarms;
+    }
+  }
+  std::cout << "planted " << planted.size() << " caught " << caught
+            << " false alarms " << false_alarms;
+  EXPECT_GE(caught, static_cast<int>(0.9 * planted.size()));
+  EXPECT_LE(false_alarms, static_cast<int>(0.01 * block.tie_measurements.size()));
+  EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
+}
+
+TEST(BundleAdjustmentOptions, Check) {
+  EXPECT_TRUE(BundleAdjustmentOptions().Check());
+  BundleAdjustmentOptions options;
+  options.tie_point_loss_scale = 0.0;
+  EXPECT_FALSE(options.Check());
+  options = BundleAdjustmentOptions();
+  options.snooping_threshold = -1.0;
+  EXPECT_FALSE(options.Check());
+  options = BundleAdjustmentOptions();
+  options.max_correlation = 1.5;
+  EXPECT_FALSE(options.Check());
+  options = BundleAdjustmentOptions();
+  options.image_sigma_mm = 0.0;
+  EXPECT_FALSE(options.Check());
+  options = BundleAdjustmentOptions();
+  options.solver_options.linear_solver_type = ceres::DENSE_QR;
+  EXPECT_FALSE(options.Check());
+  options = BundleAdjustmentOptions();
+  options.num_threads = -1;
+  EXPECT_FALSE(options.Check());
+}
+
+TEST(BundleAdjustmentConfig, NamedCalibrationSets) {
+  const auto six = BundleAdjustmentConfig::FromCalibrationSet("6");
+  ASSERT_TRUE(six.has_value());
+  EXPECT_EQ(six->boresight.mode, ParameterMode::FREE);
+  EXPECT_EQ(six->gnss_shift.mode, ParameterMode::FREE);
+  EXPECT_EQ(six->camera_constant.mode, ParameterMode::FIXED);
+  const auto nine = BundleAdjustmentConfig::FromCalibrationSet("9");
+  ASSERT_TRUE(nine.has_value());
+  EXPECT_EQ(nine->camera_constant.mode, ParameterMode::FREE);
+  EXPECT_EQ(nine->principal_point.mode, ParameterMode::FREE);
+  EXPECT_EQ(nine->radial_distortion.mode, ParameterMode::FIXED);
+  EXPECT_FALSE(BundleAdjustmentConfig::FromCalibrationSet("7").has_value());
+}
+
+}  // namespace
+}  // namespace aat

@@ -1,0 +1,331 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "adjustment/cost_functors.h"
+
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include <ceres/numeric_diff_cost_function.h>
+#include <gtest/gtest.h>
+
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+
+namespace aat {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// A camera pose and a point that it sees, with distortion.
+struct Scene {
+  double intrinsics[kNumCameraParams] = {153.0, -0.007, 0.065, 1e-5,
+                                         -2e-7, 1e-9,   3e-6,  -2e-6};
+  double center[3] = {120.0, -40.0, 800.0};
+  double rotation[4];
+  double point[3] = {230.0, 30.0, 12.0};
+  Eigen::Matrix3d mapping_from_camera;
+  Scene() {
+    mapping_from_camera = RotationFromOpk(0.02, -0.015, 1.3);
+    EigenQuaternionFromRotation(mapping_from_camera, rotation);
+  }
+  Eigen::Vector2d Observed() const {
+    const Eigen::Vector3d p =
+        mapping_from_camera.transpose() *
+        (Eigen::Map<const Eigen::Vector3d>(point) -
+         Eigen::Map<const Eigen::Vector3d>(center));
+    Eigen::Vector2d xy;
+    EXPECT_TRUE(ProjectWithParams(intrinsics, p.data(), xy.data()));
+    return xy;
+  }
+};
+
+// Evaluates `cost` at `blocks`; residuals are filled with NaN first so that a
+// functor that forgets one shows up.
+std::vector<double> Evaluate(const ceres::CostFunction& cost,
+                             const std::vector<double*>& blocks) {
+  std::vector<double> residuals(cost.num_residuals(), kNaN);
+  EXPECT_TRUE(cost.Evaluate(blocks.data(), residuals.data(), nullptr));
+  return residuals;
+}
+
+// Compares the autodiff Jacobian of `autodiff` with central numeric
+// differences of `numeric` (same functor) in the ambient parameters.
+void ExpectJacobiansAgree(const ceres::CostFunction& autodiff,
+                          const ceres::CostFunction& numeric,
+                          const std::vector<double*>& blocks,
+                          double tolerance) {
+  const int m = autodiff.num_residuals();
+  const std::vector<int32_t>& sizes = autodiff.parameter_block_sizes();
+  std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
+  std::vector<double*> pa, pn;
+  for (size_t b = 0; b < sizes.size(); ++b) {
+    ja[b].assign(m * sizes[b], kNaN);
+    jn[b].assign(m * sizes[b], kNaN);
+    pa.push_back(ja[b].data());
+    pn.push_back(jn[b].data());
+  }
+  std::vector<double> ra(m), rn(m);
+  ASSERT_TRUE(autodiff.Evaluate(blocks.data(), ra.data(), pa.data()));
+  ASSERT_TRUE(numeric.Evaluate(blocks.data(), rn.data(), pn.data()));
+  for (size_t b = 0; b < sizes.size(); ++b) {
+    for (int i = 0; i < m * sizes[b]; ++i) {
+      const double scale = std::max(1.0, std::abs(jn[b][i]));
+      EXPECT_NEAR(ja[b][i], jn[b][i], tolerance * scale)
+          << "block " << b << " entry " << i;
+    }
+  }
+}
+
+TEST(ReprojectionCostFunctor, ZeroAtTruth) {
+  Scene s;
+  std::unique_ptr<ceres::CostFunction> cost(
+      ReprojectionCostFunctor::Create(s.Observed(), 0.006));
+  const auto r = Evaluate(*cost, {s.intrinsics, s.center, s.rotation, s.point});
+  EXPECT_NEAR(r[0], 0.0, 1e-9);
+  EXPECT_NEAR(r[1], 0.0, 1e-9);
+}
+
+TEST(ReprojectionCostFunctor, WhitenedBySigma) {
+  Scene s;
+  const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.012, -0.006);
+  std::unique_ptr<ceres::CostFunction> cost(
+      ReprojectionCostFunctor::Create(observed, 0.006));
+  const auto r = Evaluate(*cost, {s.intrinsics, s.center, s.rotation, s.point});
+  EXPECT_NEAR(r[0], -2.0, 1e-6);
+  EXPECT_NEAR(r[1], 1.0, 1e-6);
+}
+
+TEST(ReprojectionCostFunctor, BehindCameraFails) {
+  Scene s;
+  s.point[2] = 1200.0;  // above the camera that looks down
+  std::unique_ptr<ceres::CostFunction> cost(
+      ReprojectionCostFunctor::Create(Eigen::Vector2d::Zero(), 0.006));
+  double r[2];
+  std::vector<double*> blocks = {s.intrinsics, s.center, s.rotation, s.point};
+  EXPECT_FALSE(cost->Evaluate(blocks.data(), r, nullptr));
+}
+
+TEST(ReprojectionCostFunctor, JacobianMatchesNumeric) {
+  Scene s;
+  const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.01, 0.02);
+  std::unique_ptr<ceres::CostFunction> autodiff(
+      ReprojectionCostFunctor::Create(observed, 0.006));
+  ceres::NumericDiffCostFunction<ReprojectionCostFunctor, ceres::RIDDERS, 2,
+                                 kNumCameraParams, 3, 4, 3>
+      numeric(new ReprojectionCostFunctor(observed, 0.006));
+  ExpectJacobiansAgree(*autodiff, numeric,
+                       {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
+}
+
+TEST(GcpCostFunctor, ZeroAtTruthAndJacobian) {
+  double point[3] = {1.0, 2.0, 3.0};
+  std::unique_ptr<ceres::CostFunction> cost(GcpCostFunctor::Create(
+      Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(0.01, 0.01, 0.02)));
+  const auto r = Evaluate(*cost, {point});
+  for (double v : r) EXPECT_EQ(v, 0.0);
+  point[2] = 3.04;
+  EXPECT_NEAR(Evaluate(*cost, {point})[2], 2.0, 1e-9);
+  ceres::NumericDiffCostFunction<GcpCostFunctor, ceres::RIDDERS, 3, 3> numeric(
+      new GcpCostFunctor(Eigen::Vector3d(1.0, 2.0, 3.0),
+                         Eigen::Vector3d(0.01, 0.01, 0.02)));
+  ExpectJacobiansAgree(*cost, numeric, {point}, 1e-6);
+}
+
+// The sensor chain of one exposure with every systematic term non-zero.
+struct GnssImuScene {
+  Eigen::Matrix3d nominal = DefaultBodyFromCameraMounting();
+  Eigen::Vector3d boresight = Eigen::Vector3d(0.0016, 0.0008, GonToRad(161.8));
+  Eigen::Matrix3d body_from_camera = BodyFromCamera(nominal, boresight);
+  Eigen::Matrix3d mapping_from_nav =
+      RotationZ(3e-4) * RotationX(-1e-4) *
+      (Eigen::Matrix3d() << 0, 1, 0, 1, 0, 0, 0, 0, -1).finished();
+  Eigen::Vector3d rpy = Eigen::Vector3d(0.01, -0.02, 3.1414);  // yaw near pi
+  double center[3] = {500.0, -200.0, 780.0};
+  double rotation[4];
+  double mounting[4];
+  double lever_arm[3] = {0.01, -0.02, 0.03};
+  double gnss_shift[3] = {0.1, -0.05, 0.3};
+  double strip_shift[3] = {0.02, 0.01, -0.03};
+  double strip_drift[3] = {1e-4, -2e-4, 3e-4};
+  double time_offset[1] = {0.002};
+  double attitude_shift[3] = {1e-4, -2e-4, 3e-4};
+  double attitude_drift[3] = {1e-6, 2e-6, -3e-6};
+  Eigen::Vector3d lever_offset = Eigen::Vector3d(0.2, 0.1, -1.6);
+  Eigen::Vector3d velocity = Eigen::Vector3d(-70.0, 2.0, 0.5);
+  double dt_strip = 12.5;
+  Eigen::Matrix3d mapping_from_camera;
+
+  GnssImuScene() {
+    mapping_from_camera = MappingFromCamera(mapping_from_nav, rpy, body_from_camera);
+    EigenQuaternionFromRotation(mapping_from_camera, rotation);
+    EigenQuaternionFromRotation(body_from_camera, mounting);
+  }
+  // The observation that core/sensor_orientation.h's model predicts.
+  Eigen::Vector3d ObservedPosition() const {
+    const Eigen::Vector3d lever = body_from_camera.transpose() *
+                                  (lever_offset + Eigen::Map<const Eigen::Vector3d>(lever_arm));
+    Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(center) +
+                        mapping_from_camera * lever;
+    for (int i = 0; i < 3; ++i) {
+      x[i] += gnss_shift[i] + strip_shift[i] + dt_strip * strip_drift[i] +
+              velocity[i] * time_offset[0];
+    }
+    return x;
+  }
+  Eigen::Vector3d ObservedAttitude() const {
+    Eigen::Vector3d obs = rpy;
+    for (int i = 0; i < 3; ++i) {
+      obs[i] = WrapAngle(obs[i] + attitude_shift[i] + dt_strip * attitude_drift[i]);
+    }
+    return obs;
+  }
+  std::vector<double*> GnssBlocks() {
+    return {center, rotation, mounting, lever_arm, gnss_shift,
+            strip_shift, strip_drift, time_offset};
+  }
+  std::vector<double*> ImuBlocks() {
+    return {rotation, mounting, attitude_shift, attitude_drift};
+  }
+};
+
+TEST(GnssPositionCostFunctor, ZeroAtTruth) {
+  GnssImuScene s;
+  std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
+      s.ObservedPosition(), Eigen::Vector3d::Constant(0.1), s.lever_offset,
+      LeverArmFrame::BODY, s.dt_strip, s.velocity));
+  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
+}
+
+TEST(GnssPositionCostFunctor, MatchesDirectGeoreferencing) {
+  // The functor is the exact inverse of core's DirectGeoreference.
+  GnssImuScene s;
+  Project project;
+  project.nominal_body_from_camera = s.nominal;
+  project.lever_arm.offset_m = s.lever_offset;
+  project.lever_arm.frame = LeverArmFrame::BODY;
+  SystemCalibration calibration;
+  calibration.boresight_rpy_rad = s.boresight;
+  calibration.gnss_shift_m = Eigen::Vector3d(0.1, -0.05, 0.3);
+  calibration.time_offset_s = 0.002;
+  calibration.lever_arm_correction_m = Eigen::Vector3d(0.01, -0.02, 0.03);
+  StripSystematics strip;
+  strip.t0_s = 100.0;
+  strip.gnss_shift_m = Eigen::Vector3d(0.02, 0.01, -0.03);
+  strip.gnss_drift_m_per_s = Eigen::Vector3d(1e-4, -2e-4, 3e-4);
+  strip.attitude_shift_rad = Eigen::Vector3d(1e-4, -2e-4, 3e-4);
+  strip.attitude_drift_rad_per_s = Eigen::Vector3d(1e-6, 2e-6, -3e-6);
+  calibration.strips[4] = strip;
+  Image image;
+  image.strip_id = 4;
+  image.time_s = 100.0 + s.dt_strip;
+  image.gnss_imu.has_position = image.gnss_imu.has_attitude = true;
+  image.gnss_imu.mapping_from_nav = s.mapping_from_nav;
+  image.gnss_imu.position_in_mapping = s.ObservedPosition();
+  image.gnss_imu.roll_pitch_yaw_rad = s.ObservedAttitude();
+  const ExteriorOrientation eo =
+      DirectGeoreference(project, calibration, image, s.velocity);
+  EXPECT_NEAR((eo.center_in_mapping - Eigen::Map<Eigen::Vector3d>(s.center)).norm(),
+              0.0, 1e-8);
+  EXPECT_NEAR(RotationAngleBetween(eo.mapping_from_camera, s.mapping_from_camera),
+              0.0, 1e-9);
+}
+
+TEST(GnssPositionCostFunctor, CameraFrameLeverArm) {
+  GnssImuScene s;
+  const Eigen::Vector3d lever_in_camera(0.3, -0.1, 0.5);
+  Eigen::Vector3d observed =
+      Eigen::Map<Eigen::Vector3d>(s.center) +
+      s.mapping_from_camera *
+          (lever_in_camera + Eigen::Map<Eigen::Vector3d>(s.lever_arm));
+  for (int i = 0; i < 3; ++i) {
+    observed[i] += s.gnss_shift[i] + s.strip_shift[i] +
+                   s.dt_strip * s.strip_drift[i] + s.velocity[i] * s.time_offset[0];
+  }
+  std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
+      observed, Eigen::Vector3d::Constant(0.1), lever_in_camera,
+      LeverArmFrame::CAMERA, s.dt_strip, s.velocity));
+  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
+}
+
+TEST(GnssPositionCostFunctor, JacobianMatchesNumeric) {
+  GnssImuScene s;
+  const Eigen::Vector3d observed =
+      s.ObservedPosition() + Eigen::Vector3d(0.1, -0.2, 0.3);
+  std::unique_ptr<ceres::CostFunction> autodiff(GnssPositionCostFunctor::Create(
+      observed, Eigen::Vector3d(0.1, 0.1, 0.15), s.lever_offset,
+      LeverArmFrame::BODY, s.dt_strip, s.velocity));
+  ceres::NumericDiffCostFunction<GnssPositionCostFunctor, ceres::RIDDERS, 3, 3,
+                                 4, 4, 3, 3, 3, 3, 1>
+      numeric(new GnssPositionCostFunctor(
+          observed, Eigen::Vector3d(0.1, 0.1, 0.15), s.lever_offset,
+          LeverArmFrame::BODY, s.dt_strip, s.velocity));
+  ExpectJacobiansAgree(*autodiff, numeric, s.GnssBlocks(), 1e-5);
+}
+
+TEST(ImuAttitudeCostFunctor, ZeroAtTruthWithYawNearPi) {
+  GnssImuScene s;
+  std::unique_ptr<ceres::CostFunction> cost(ImuAttitudeCostFunctor::Create(
+      s.ObservedAttitude(), Eigen::Vector3d(1e-4, 1e-4, 1.4e-4),
+      s.mapping_from_nav, s.dt_strip));
+  // The observed yaw wraps past pi; the residual must not see 2 pi.
+  EXPECT_LT(s.ObservedAttitude().z(), 0.0);
+  for (double v : Evaluate(*cost, s.ImuBlocks())) EXPECT_NEAR(v, 0.0, 1e-6);
+}
+
+TEST(ImuAttitudeCostFunctor, WrappedResidual) {
+  GnssImuScene s;
+  Eigen::Vector3d observed = s.ObservedAttitude();
+  observed.z() = WrapAngle(observed.z() - 2e-4);  // predicted - obs = +2e-4
+  std::unique_ptr<ceres::CostFunction> cost(ImuAttitudeCostFunctor::Create(
+      observed, Eigen::Vector3d(1e-4, 1e-4, 1e-4), s.mapping_from_nav,
+      s.dt_strip));
+  const auto r = Evaluate(*cost, s.ImuBlocks());
+  EXPECT_NEAR(r[2], 2.0, 1e-6);
+}
+
+TEST(ImuAttitudeCostFunctor, JacobianMatchesNumeric) {
+  GnssImuScene s;
+  const Eigen::Vector3d observed =
+      s.ObservedAttitude() + Eigen::Vector3d(1e-4, -1e-4, 2e-4);
+  const Eigen::Vector3d sigma(MgonToRad(5.5), MgonToRad(5.5), MgonToRad(8.9));
+  std::unique_ptr<ceres::CostFunction> autodiff(ImuAttitudeCostFunctor::Create(
+      observed, sigma, s.mapping_from_nav, s.dt_strip));
+  ceres::NumericDiffCostFunction<ImuAttitudeCostFunctor, ceres::RIDDERS, 3, 4,
+                                 4, 3, 3>
+      numeric(new ImuAttitudeCostFunctor(observed, sigma, s.mapping_from_nav,
+                                         s.dt_strip));
+  ExpectJacobiansAgree(*autodiff, numeric, s.ImuBlocks(), 1e-4);
+}
+
+TEST(ParameterPriorCostFunctor, ZeroAtPriorAndWeighted) {
+  double x[3] = {1.0, 2.0, 3.0};
+  std::unique_ptr<ceres::CostFunction> cost(ParameterPriorCostFunctor<3>::Create(
+      Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(10.0, 0.0, 100.0)));
+  for (double v : Evaluate(*cost, {x})) EXPECT_EQ(v, 0.0);
+  x[0] = 1.1;
+  x[1] = 5.0;  // zero weight: unconstrained
+  const auto r = Evaluate(*cost, {x});
+  EXPECT_NEAR(r[0], 1.0, 1e-12);
+  EXPECT_EQ(r[1], 0.0);
+}
+
+TEST(BoresightPriorCostFunctor, ZeroAtPriorAndJacobian) {
+  GnssImuScene s;
+  const Eigen::Vector3d sigma = Eigen::Vector3d::Constant(1e-3);
+  std::unique_ptr<ceres::CostFunction> cost(
+      BoresightPriorCostFunctor::Create(s.nominal, s.boresight, sigma));
+  for (double v : Evaluate(*cost, {s.mounting})) EXPECT_NEAR(v, 0.0, 1e-8);
+  ceres::NumericDiffCostFunction<BoresightPriorCostFunctor, ceres::RIDDERS, 3, 4>
+      numeric(new BoresightPriorCostFunctor(s.nominal, s.boresight, sigma));
+  ExpectJacobiansAgree(*cost, numeric, {s.mounting}, 1e-4);
+}
+
+TEST(WrapAngleT, JetKeepsDerivative) {
+  ceres::Jet<double, 1> x(3.0 * kPi / 2.0, 0);
+  const ceres::Jet<double, 1> w = WrapAngleT(x);
+  EXPECT_NEAR(w.a, -kPi / 2.0, 1e-12);
+  EXPECT_EQ(w.v[0], 1.0);
+}
+
+}  // namespace
+}  // namespace aat

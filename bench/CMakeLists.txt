@@ -1,0 +1,17 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Benchmarks and data tools (not part of the tests).
+
+# Rendering speed of simulation/renderer.h (megapixels per second).
+add_executable(aat_render_bench render_bench.cc)
+target_compile_options(aat_render_bench PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_render_bench PRIVATE aat_simulation)
+
+# SIFT keypoints per megapixel of images (real vs rendered texture density).
+add_executable(aat_sift_density sift_density.cc)
+target_compile_options(aat_sift_density PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_sift_density PRIVATE ${OpenCV_LIBS})
+
+# Makes simulation/data/autzen_reduced.jpg from PDAL's Autzen orthophoto.
+add_executable(aat_prepare_texture prepare_texture.cc)
+target_compile_options(aat_prepare_texture PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_prepare_texture PRIVATE ${OpenCV_LIBS})

@@ -1,0 +1,291 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "matching/features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <numeric>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/logging.h"
+
+namespace aat {
+namespace {
+
+// Quarter-pixel offset of OpenCV 4.6's SIFT (see features.h).
+constexpr float kOpenCvSiftOffsetPx = 0.25f;
+
+cv::Mat ToGrey8(const cv::Mat& image) {
+  THROW_CHECK_MSG(!image.empty(), "empty image");
+  cv::Mat grey;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  } else if (image.channels() == 4) {
+    cv::cvtColor(image, grey, cv::COLOR_BGRA2GRAY);
+  } else {
+    grey = image;
+  }
+  if (grey.depth() == CV_16U) {
+    cv::Mat scaled;
+    grey.convertTo(scaled, CV_8U, 1.0 / 257.0);
+    grey = scaled;
+  }
+  THROW_CHECK_MSG(grey.type() == CV_8UC1, "unsupported image type");
+  return grey;
+}
+
+// Newton iterations for the extremum of the DoG at fixed scale `sigma_px`
+// around (x, y) of the full-resolution image. Returns false (position
+// unchanged) when it does not converge within a pixel of the start.
+bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
+                 float* x, float* y) {
+  const double k = std::pow(2.0, 1.0 / num_octave_layers);
+  const int radius = static_cast<int>(std::ceil(3.0 * k * sigma_px)) + 3;
+  const int cx = static_cast<int>(std::lround(*x));
+  const int cy = static_cast<int>(std::lround(*y));
+  const cv::Rect roi(cx - radius, cy - radius, 2 * radius + 1, 2 * radius + 1);
+  if ((roi & cv::Rect(0, 0, image.cols, image.rows)) != roi) return false;
+  cv::Mat patch, blur1, blur2;
+  image(roi).convertTo(patch, CV_32F);
+  cv::GaussianBlur(patch, blur1, cv::Size(), sigma_px, sigma_px,
+                   cv::BORDER_REPLICATE);
+  cv::GaussianBlur(patch, blur2, cv::Size(), k * sigma_px, k * sigma_px,
+                   cv::BORDER_REPLICATE);
+  const cv::Mat dog = blur2 - blur1;
+  int px = radius, py = radius;
+  for (int iter = 0; iter < 5; ++iter) {
+    if (px < 1 || py < 1 || px >= dog.cols - 1 || py >= dog.rows - 1) {
+      return false;
+    }
+    auto d = [&](int dx, int dy) { return dog.at<float>(py + dy, px + dx); };
+    const double gx = 0.5 * (d(1, 0) - d(-1, 0));
+    const double gy = 0.5 * (d(0, 1) - d(0, -1));
+    const double hxx = d(1, 0) + d(-1, 0) - 2.0 * d(0, 0);
+    const double hyy = d(0, 1) + d(0, -1) - 2.0 * d(0, 0);
+    const double hxy = 0.25 * (d(1, 1) - d(1, -1) - d(-1, 1) + d(-1, -1));
+    const double det = hxx * hyy - hxy * hxy;
+    if (std::abs(det) < 1e-12) return false;
+    const double ox = -(hyy * gx - hxy * gy) / det;
+    const double oy = -(-hxy * gx + hxx * gy) / det;
+    if (std::abs(ox) <= 0.5 && std::abs(oy) <= 0.5) {
+      const float nx = static_cast<float>(cx - radius + px + ox);
+      const float ny = static_cast<float>(cy - radius + py + oy);
+      if (std::hypot(nx - *x, ny - *y) > std::max(1.0, sigma_px)) return false;
+      *x = nx;
+      *y = ny;
+      return true;
+    }
+    px += static_cast<int>(std::lround(ox));
+    py += static_cast<int>(std::lround(oy));
+  }
+  return false;
+}
+
+}  // namespace
+
+bool FeatureExtractionOptions::Check() const {
+  CHECK_OPTION_GE(max_num_features, 1);
+  CHECK_OPTION_GE(grid_cols, 1);
+  CHECK_OPTION_GE(grid_rows, 1);
+  CHECK_OPTION_GE(detection_level, 0);
+  CHECK_OPTION_LE(detection_level, 3);
+  CHECK_OPTION_GT(max_refinement_scale_px, 0.0);
+  CHECK_OPTION_GE(num_octave_layers, 1);
+  CHECK_OPTION_LE(num_octave_layers, 8);
+  CHECK_OPTION_GT(contrast_threshold, 0.0);
+  CHECK_OPTION_LT(contrast_threshold, 1.0);
+  CHECK_OPTION_GT(edge_threshold, 1.0);
+  CHECK_OPTION_GT(sigma, 0.0);
+  CHECK_OPTION_GE(num_threads, 0);
+  return true;
+}
+
+int GridCellOf(double x_px, double y_px, int width_px, int height_px,
+               int grid_cols, int grid_rows) {
+  // Cell boundaries at the pixel edges: pixel centres span [-0.5, W - 0.5).
+  int col = static_cast<int>(std::floor((x_px + 0.5) * grid_cols / width_px));
+  int row = static_cast<int>(std::floor((y_px + 0.5) * grid_rows / height_px));
+  col = std::clamp(col, 0, grid_cols - 1);
+  row = std::clamp(row, 0, grid_rows - 1);
+  return row * grid_cols + col;
+}
+
+std::vector<int> SelectKeypointsOnGrid(
+    const std::vector<Keypoint>& keypoints, int width_px, int height_px,
+    const FeatureExtractionOptions& options) {
+  const int num_cells = options.grid_cols * options.grid_rows;
+  std::vector<std::vector<int>> cells(num_cells);
+  for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
+    cells[GridCellOf(keypoints[i].x_px, keypoints[i].y_px, width_px, height_px,
+                     options.grid_cols, options.grid_rows)]
+        .push_back(i);
+  }
+  // Water-filling: repeatedly give every unsaturated cell an equal share of
+  // the remaining budget; cells that cannot use their share are saturated.
+  std::vector<int> quota(num_cells, 0);
+  std::vector<bool> saturated(num_cells, false);
+  int budget = options.max_num_features;
+  while (budget > 0) {
+    int open = 0;
+    for (int c = 0; c < num_cells; ++c) open += saturated[c] ? 0 : 1;
+    if (open == 0) break;
+    const int share = std::max(1, budget / open);
+    bool changed = false;
+    for (int c = 0; c < num_cells && budget > 0; ++c) {
+      if (saturated[c]) continue;
+      const int available = static_cast<int>(cells[c].size()) - quota[c];
+      const int take = std::min({share, available, budget});
+      quota[c] += take;
+      budget -= take;
+      changed = changed || take > 0;
+      if (quota[c] == static_cast<int>(cells[c].size())) saturated[c] = true;
+    }
+    if (!changed) break;
+  }
+  std::vector<int> selected;
+  for (int c = 0; c < num_cells; ++c) {
+    std::vector<int>& cell = cells[c];
+    std::stable_sort(cell.begin(), cell.end(), [&](int a, int b) {
+      return keypoints[a].response > keypoints[b].response;
+    });
+    selected.insert(selected.end(), cell.begin(), cell.begin() + quota[c]);
+  }
+  std::sort(selected.begin(), selected.end());
+  return selected;
+}
+
+cv::Mat ConvertSiftDescriptors(const cv::Mat& float_descriptors,
+                               bool root_sift) {
+  THROW_CHECK_EQ(float_descriptors.type(), CV_32FC1);
+  cv::Mat out(float_descriptors.rows, float_descriptors.cols, CV_8UC1);
+  for (int r = 0; r < float_descriptors.rows; ++r) {
+    const float* in = float_descriptors.ptr<float>(r);
+    uint8_t* dst = out.ptr<uint8_t>(r);
+    std::vector<double> v(in, in + float_descriptors.cols);
+    if (root_sift) {
+      double l1 = 0.0;
+      for (double x : v) l1 += std::abs(x);
+      for (double& x : v) x = l1 > 0.0 ? std::sqrt(std::abs(x) / l1) : 0.0;
+    } else {
+      double l2 = 0.0;
+      for (double x : v) l2 += x * x;
+      l2 = std::sqrt(l2);
+      for (double& x : v) x = l2 > 0.0 ? x / l2 : 0.0;
+    }
+    for (int c = 0; c < float_descriptors.cols; ++c) {
+      dst[c] = static_cast<uint8_t>(std::min(255.0, std::round(512.0 * v[c])));
+    }
+  }
+  return out;
+}
+
+FeatureSet ExtractFeatures(const cv::Mat& image,
+                           const FeatureExtractionOptions& options) {
+  THROW_CHECK(options.Check());
+  const cv::Mat grey = ToGrey8(image);
+  cv::Ptr<cv::SIFT> sift =
+      cv::SIFT::create(0, options.num_octave_layers, options.contrast_threshold,
+                       options.edge_threshold, options.sigma);
+
+  cv::Mat detection_image = grey;
+  for (int level = 0; level < options.detection_level; ++level) {
+    cv::Mat down;
+    cv::pyrDown(detection_image, down);
+    detection_image = down;
+  }
+  std::vector<cv::KeyPoint> cv_keypoints;
+  sift->detect(detection_image, cv_keypoints);
+
+  if (options.single_orientation) {
+    // OpenCV emits the orientations of one location consecutively.
+    std::vector<cv::KeyPoint> unique;
+    unique.reserve(cv_keypoints.size());
+    for (const cv::KeyPoint& kp : cv_keypoints) {
+      if (!unique.empty() && unique.back().pt == kp.pt &&
+          unique.back().size == kp.size) {
+        continue;
+      }
+      unique.push_back(kp);
+    }
+    cv_keypoints.swap(unique);
+  }
+
+  // To full resolution, in our pixel convention.
+  const float level_scale = static_cast<float>(1 << options.detection_level);
+  std::vector<Keypoint> keypoints(cv_keypoints.size());
+  for (size_t i = 0; i < cv_keypoints.size(); ++i) {
+    const cv::KeyPoint& kp = cv_keypoints[i];
+    Keypoint& out = keypoints[i];
+    out.x_px = level_scale * (kp.pt.x - kOpenCvSiftOffsetPx);
+    out.y_px = level_scale * (kp.pt.y - kOpenCvSiftOffsetPx);
+    out.scale_px = 0.5f * kp.size * level_scale;
+    // OpenCV's angle is in degrees, counter-clockwise in the image as
+    // displayed (y down), i.e. -atan2(dy, dx) of the row/col gradient.
+    out.orientation_rad = static_cast<float>(kp.angle * CV_PI / 180.0);
+    out.response = std::abs(kp.response);
+  }
+
+  const std::vector<int> selected =
+      SelectKeypointsOnGrid(keypoints, grey.cols, grey.rows, options);
+
+  FeatureSet features;
+  features.width_px = grey.cols;
+  features.height_px = grey.rows;
+  std::vector<cv::KeyPoint> to_describe;
+  to_describe.reserve(selected.size());
+  for (int index : selected) {
+    Keypoint kp = keypoints[index];
+    cv::KeyPoint cv_kp = cv_keypoints[index];
+    if (options.detection_level > 0) {
+      if (options.refine_at_full_resolution &&
+          kp.scale_px <= options.max_refinement_scale_px) {
+        RefineOnDog(grey, kp.scale_px, options.num_octave_layers, &kp.x_px,
+                    &kp.y_px);
+      }
+      // The full-resolution pyramid holds this keypoint L octaves higher
+      // (OpenCV packs the octave in the low byte; +L carries correctly for
+      // the negative first octave too).
+      cv_kp.octave += options.detection_level;
+      cv_kp.size *= level_scale;
+    }
+    cv_kp.pt = cv::Point2f(kp.x_px + kOpenCvSiftOffsetPx,
+                           kp.y_px + kOpenCvSiftOffsetPx);
+    features.keypoints.push_back(kp);
+    to_describe.push_back(cv_kp);
+  }
+  cv::Mat float_descriptors;
+  if (!to_describe.empty()) {
+    const size_t before = to_describe.size();
+    sift->compute(grey, to_describe, float_descriptors);
+    // OpenCV's compute keeps provided keypoints; guard the 1:1 assumption.
+    THROW_CHECK_EQ(to_describe.size(), before);
+    features.descriptors =
+        ConvertSiftDescriptors(float_descriptors, options.root_sift);
+  } else {
+    features.descriptors = cv::Mat(0, 128, CV_8UC1);
+  }
+  return features;
+}
+
+cv::Mat ReadImageForExtraction(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) ThrowInputError(path, 0, "", "cannot open image");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)),
+                                         std::istreambuf_iterator<char>());
+  if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8) {
+    // JPEG: must end with EOI (FF D9), possibly followed by padding.
+    size_t end = bytes.size();
+    while (end > 2 && bytes[end - 1] == 0x00) --end;
+    if (end < 4 || bytes[end - 2] != 0xFF || bytes[end - 1] != 0xD9) {
+      ThrowInputError(path, 0, "", "truncated JPEG (no end-of-image marker)");
+    }
+  }
+  cv::Mat image = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) ThrowInputError(path, 0, "", "cannot decode image");
+  return image;
+}
+
+}  // namespace aat

@@ -1,0 +1,450 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "matching/matcher.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <flann/flann.hpp>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <sstream>
+
+#include "core/logging.h"
+
+namespace aat {
+namespace {
+
+const Eigen::Matrix3d kCvFromPhotogrammetric =
+    Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+
+Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+// Distance of point q from the segment [a, b] (2D).
+double DistanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+                         const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double t =
+      length2 > 0.0 ? std::clamp((q - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (q - (a + t * ab)).norm();
+}
+
+// The query-side geometry of one direction of the guided search.
+class GuidanceGeometry {
+ public:
+  // Query image a -> candidate image b. `forward`: a = 1, b = 2.
+  GuidanceGeometry(const EpipolarPrior& prior, bool forward, double focal_b)
+      : prior_(prior), forward_(forward), focal_b_(focal_b) {}
+
+  // Prepares the query with normalised coordinates n_a.
+  void SetQuery(const Eigen::Vector2d& n_a) {
+    const Eigen::Vector3d x(n_a.x(), n_a.y(), 1.0);
+    line_ = forward_ ? Eigen::Vector3d(prior_.essential * x)
+                     : Eigen::Vector3d(prior_.essential.transpose() * x);
+    line_norm_ = line_.head<2>().norm();
+    has_segment_ = false;
+    if (!prior_.HasHeightRange()) return;
+    const ExteriorOrientation& eo_a = forward_ ? prior_.eo1 : prior_.eo2;
+    const ExteriorOrientation& eo_b = forward_ ? prior_.eo2 : prior_.eo1;
+    const Eigen::Vector3d ray_in_mapping =
+        eo_a.mapping_from_camera * (kCvFromPhotogrammetric * x);
+    if (std::abs(ray_in_mapping.z()) < 1e-9) return;
+    const Eigen::Matrix3d cv_from_mapping_b = CvCameraFromMapping(eo_b);
+    Eigen::Vector2d ends[2];
+    const double heights[2] = {prior_.min_height_m, prior_.max_height_m};
+    for (int e = 0; e < 2; ++e) {
+      const double lambda =
+          (heights[e] - eo_a.center_in_mapping.z()) / ray_in_mapping.z();
+      if (lambda <= 0.0) return;
+      const Eigen::Vector3d ground =
+          eo_a.center_in_mapping + lambda * ray_in_mapping;
+      const Eigen::Vector3d p =
+          cv_from_mapping_b * (ground - eo_b.center_in_mapping);
+      if (p.z() <= 0.0) return;
+      ends[e] = p.head<2>() / p.z();
+    }
+    segment_a_ = ends[0];
+    segment_b_ = ends[1];
+    has_segment_ = true;
+  }
+
+  bool Inside(const Eigen::Vector2d& n_b) const {
+    if (has_segment_) {
+      return focal_b_ * DistanceToSegment(n_b, segment_a_, segment_b_) <=
+             prior_.band_px;
+    }
+    if (line_norm_ <= 0.0) return true;
+    const double distance =
+        std::abs(line_.x() * n_b.x() + line_.y() * n_b.y() + line_.z()) /
+        line_norm_;
+    return focal_b_ * distance <= prior_.band_px;
+  }
+
+ private:
+  const EpipolarPrior& prior_;
+  const bool forward_;
+  const double focal_b_;
+  Eigen::Vector3d line_ = Eigen::Vector3d::Zero();
+  double line_norm_ = 0.0;
+  bool has_segment_ = false;
+  Eigen::Vector2d segment_a_, segment_b_;
+};
+
+// Best match in b of every keypoint of a (-1: none), with filter counts.
+std::vector<int> MatchOneWay(const MatchableImage& a, const MatchableImage& b,
+                             const EpipolarPrior* prior, bool forward,
+                             const MatchingOptions& options,
+                             int* num_no_candidate, int* num_ratio_rejected) {
+  const int n = static_cast<int>(a.features.size());
+  std::vector<int> best(n, -1);
+  if (n == 0 || b.index->size() == 0) return best;
+  const int k =
+      std::min(prior ? options.num_guided_neighbours : 2, b.index->size());
+  std::vector<int> indices;
+  std::vector<float> distances;
+  b.index->Search(a.features.descriptors, k, options.num_checks, &indices,
+                  &distances);
+  std::unique_ptr<GuidanceGeometry> guidance;
+  if (prior) {
+    guidance = std::make_unique<GuidanceGeometry>(*prior, forward, b.FocalPx());
+  }
+  const double ratio2 = options.max_ratio * options.max_ratio;
+  const bool all_candidates_seen = k >= b.index->size();
+  for (int i = 0; i < n; ++i) {
+    if (guidance) guidance->SetQuery(a.normalized[i]);
+    int first = -1;
+    double d1 = 0.0, d2 = std::numeric_limits<double>::infinity();
+    bool have_second = false;
+    for (int r = 0; r < k; ++r) {
+      const int j = indices[i * k + r];
+      if (j < 0) break;
+      if (guidance && !guidance->Inside(b.normalized[j])) continue;
+      if (first < 0) {
+        first = j;
+        d1 = distances[i * k + r];
+      } else {
+        d2 = distances[i * k + r];
+        have_second = true;
+        break;
+      }
+    }
+    if (first < 0) {
+      ++*num_no_candidate;
+      continue;
+    }
+    if (!have_second && !all_candidates_seen) {
+      // Lower bound of the second distance inside the band.
+      d2 = distances[i * k + k - 1];
+    }
+    if (std::isfinite(d2) && !(d1 < ratio2 * d2)) {
+      ++*num_ratio_rejected;
+      continue;
+    }
+    best[i] = first;
+  }
+  return best;
+}
+
+}  // namespace
+
+bool MatchingOptions::Check() const {
+  CHECK_OPTION_GT(max_ratio, 0.0);
+  CHECK_OPTION_LE(max_ratio, 1.0);
+  CHECK_OPTION_GE(num_trees, 1);
+  CHECK_OPTION_GE(num_checks, 1);
+  CHECK_OPTION_GE(num_threads, 0);
+  CHECK_OPTION_GE(num_guided_neighbours, 2);
+  CHECK_OPTION_GE(prior_position_sigma_m, 0.0);
+  CHECK_OPTION_GE(prior_attitude_sigma_rad, 0.0);
+  CHECK_OPTION_GT(num_sigmas, 0.0);
+  CHECK_OPTION_GE(min_band_px, 0.0);
+  CHECK_OPTION_GT(max_epipolar_error_px, 0.0);
+  CHECK_OPTION_GT(ransac_confidence, 0.0);
+  CHECK_OPTION_LT(ransac_confidence, 1.0);
+  CHECK_OPTION_GE(ransac_max_iterations, 1);
+  CHECK_OPTION_GE(min_num_inliers, 5);
+  return true;
+}
+
+Eigen::Matrix3d CvCameraFromMapping(const ExteriorOrientation& eo) {
+  return kCvFromPhotogrammetric * eo.mapping_from_camera.transpose();
+}
+
+Eigen::Vector2d NormalizedFromPixel(const Camera& camera,
+                                    const Eigen::Vector2d& col_row) {
+  const Eigen::Vector3d ray =
+      camera.RayFromImage(camera.ImageFromPixel(col_row));
+  // Photogrammetric ray (z' < 0 in front) to CV: (x, -y, -z).
+  return Eigen::Vector2d(ray.x() / -ray.z(), -ray.y() / -ray.z());
+}
+
+Eigen::Vector2d PixelFromNormalized(const Camera& camera,
+                                    const Eigen::Vector2d& normalized) {
+  const Eigen::Vector3d point_in_camera(normalized.x(), -normalized.y(), -1.0);
+  Eigen::Vector2d xy_mm;
+  THROW_CHECK(camera.Project(point_in_camera, &xy_mm));
+  return camera.PixelFromImage(xy_mm);
+}
+
+EpipolarPrior PredictEpipolarGeometry(const Camera& camera1,
+                                      const ExteriorOrientation& eo1,
+                                      const Camera& camera2,
+                                      const ExteriorOrientation& eo2,
+                                      double object_distance_m,
+                                      double min_height_m, double max_height_m,
+                                      const MatchingOptions& options) {
+  THROW_CHECK_GT(object_distance_m, 0.0);
+  EpipolarPrior prior;
+  prior.eo1 = eo1;
+  prior.eo2 = eo2;
+  const Eigen::Matrix3d r1 = CvCameraFromMapping(eo1);
+  const Eigen::Matrix3d r2 = CvCameraFromMapping(eo2);
+  // P2 = R2 (X - C2) = R2 R1^T P1 + R2 (C1 - C2).
+  prior.rotation = r2 * r1.transpose();
+  prior.translation = r2 * (eo1.center_in_mapping - eo2.center_in_mapping);
+  prior.essential = Skew(prior.translation) * prior.rotation;
+  const double focal_px =
+      std::max(camera1.camera_constant_mm / camera1.pixel_pitch_mm,
+               camera2.camera_constant_mm / camera2.pixel_pitch_mm);
+  const double sa = options.prior_attitude_sigma_rad;
+  const double sx = options.prior_position_sigma_m / object_distance_m;
+  prior.band_px =
+      options.num_sigmas * focal_px * std::sqrt(2.0 * (sa * sa + sx * sx)) +
+      options.min_band_px;
+  prior.min_height_m = min_height_m;
+  prior.max_height_m = max_height_m;
+  return prior;
+}
+
+struct FeatureIndex::Impl {
+  std::vector<float> data;
+  std::unique_ptr<flann::Index<flann::L2<float>>> index;
+};
+
+FeatureIndex::FeatureIndex(const cv::Mat& descriptors, int num_trees)
+    : impl_(std::make_unique<Impl>()), size_(descriptors.rows) {
+  THROW_CHECK(descriptors.empty() || descriptors.type() == CV_8UC1);
+  if (size_ == 0) return;
+  THROW_CHECK_EQ(descriptors.cols, 128);
+  impl_->data.resize(static_cast<size_t>(size_) * 128);
+  for (int r = 0; r < size_; ++r) {
+    const uint8_t* row = descriptors.ptr<uint8_t>(r);
+    std::copy(row, row + 128,
+              impl_->data.begin() + static_cast<size_t>(r) * 128);
+  }
+  flann::Matrix<float> data(impl_->data.data(), size_, 128);
+  impl_->index = std::make_unique<flann::Index<flann::L2<float>>>(
+      data, flann::KDTreeIndexParams(num_trees));
+  impl_->index->buildIndex();
+}
+
+FeatureIndex::~FeatureIndex() = default;
+
+void FeatureIndex::Search(const cv::Mat& queries, int k, int num_checks,
+                          std::vector<int>* indices,
+                          std::vector<float>* squared_distances) const {
+  const int n = queries.rows;
+  indices->assign(static_cast<size_t>(n) * k, -1);
+  squared_distances->assign(static_cast<size_t>(n) * k,
+                            std::numeric_limits<float>::infinity());
+  if (n == 0 || size_ == 0) return;
+  THROW_CHECK_EQ(queries.type(), CV_8UC1);
+  THROW_CHECK_EQ(queries.cols, 128);
+  THROW_CHECK_LE(k, size_);
+  std::vector<float> query_data(static_cast<size_t>(n) * 128);
+  for (int r = 0; r < n; ++r) {
+    const uint8_t* row = queries.ptr<uint8_t>(r);
+    std::copy(row, row + 128,
+              query_data.begin() + static_cast<size_t>(r) * 128);
+  }
+  flann::Matrix<float> query(query_data.data(), n, 128);
+  flann::Matrix<int> out_indices(indices->data(), n, k);
+  flann::Matrix<float> out_distances(squared_distances->data(), n, k);
+  flann::SearchParams params(num_checks);
+  params.cores = 1;  // parallelism is over pairs
+  impl_->index->knnSearch(query, out_indices, out_distances, k, params);
+}
+
+MatchableImage PrepareForMatching(ImageId image_id, const Camera& camera,
+                                  FeatureSet features,
+                                  const MatchingOptions& options) {
+  THROW_CHECK(options.Check());
+  MatchableImage image;
+  image.image_id = image_id;
+  image.camera = camera;
+  image.features = std::move(features);
+  image.normalized.reserve(image.features.size());
+  for (const Keypoint& kp : image.features.keypoints) {
+    image.normalized.push_back(NormalizedFromPixel(camera, kp.Pixel()));
+  }
+  image.index = std::make_shared<FeatureIndex>(image.features.descriptors,
+                                               options.num_trees);
+  return image;
+}
+
+std::vector<FeatureMatch> MatchDescriptors(const MatchableImage& image1,
+                                           const MatchableImage& image2,
+                                           const EpipolarPrior* prior,
+                                           const MatchingOptions& options,
+                                           PairMatchStats* stats) {
+  THROW_CHECK(options.Check());
+  PairMatchStats local;
+  if (stats == nullptr) stats = &local;
+  stats->num_features1 = static_cast<int>(image1.features.size());
+  stats->num_features2 = static_cast<int>(image2.features.size());
+  const EpipolarPrior* guidance = options.use_prior_guidance ? prior : nullptr;
+  int no_candidate = 0, ratio_rejected = 0;
+  const std::vector<int> forward = MatchOneWay(
+      image1, image2, guidance, true, options, &no_candidate, &ratio_rejected);
+  stats->num_no_candidate = no_candidate;
+  stats->num_ratio_rejected = ratio_rejected;
+  std::vector<int> backward;
+  if (options.mutual_check) {
+    int unused1 = 0, unused2 = 0;
+    backward = MatchOneWay(image2, image1, guidance, false, options, &unused1,
+                           &unused2);
+  }
+  std::vector<FeatureMatch> matches;
+  int mutual_rejected = 0;
+  for (int i = 0; i < static_cast<int>(forward.size()); ++i) {
+    const int j = forward[i];
+    if (j < 0) continue;
+    if (options.mutual_check && backward[j] != i) {
+      ++mutual_rejected;
+      continue;
+    }
+    matches.push_back({static_cast<uint32_t>(i), static_cast<uint32_t>(j)});
+  }
+  stats->num_mutual_rejected = mutual_rejected;
+  stats->num_putative = static_cast<int>(matches.size());
+  return matches;
+}
+
+TwoViewGeometry VerifyMatches(const MatchableImage& image1,
+                              const MatchableImage& image2,
+                              const std::vector<FeatureMatch>& matches,
+                              const MatchingOptions& options) {
+  THROW_CHECK(options.Check());
+  TwoViewGeometry geometry;
+  if (static_cast<int>(matches.size()) < options.min_num_inliers) {
+    return geometry;
+  }
+  // Normalised coordinates scaled by a common focal length, so that the
+  // threshold is in (approximately) pixels of both images.
+  const double focal = 0.5 * (image1.FocalPx() + image2.FocalPx());
+  std::vector<cv::Point2d> points1, points2;
+  points1.reserve(matches.size());
+  points2.reserve(matches.size());
+  for (const FeatureMatch& m : matches) {
+    const Eigen::Vector2d& a = image1.normalized[m.index1];
+    const Eigen::Vector2d& b = image2.normalized[m.index2];
+    points1.emplace_back(focal * a.x(), focal * a.y());
+    points2.emplace_back(focal * b.x(), focal * b.y());
+  }
+  const cv::Mat k =
+      (cv::Mat_<double>(3, 3) << focal, 0, 0, 0, focal, 0, 0, 0, 1);
+  cv::Mat mask;
+  cv::Mat e_cv;
+  try {
+    e_cv = cv::findEssentialMat(
+        points1, points2, k, cv::USAC_MAGSAC, options.ransac_confidence,
+        options.max_epipolar_error_px, options.ransac_max_iterations, mask);
+  } catch (const cv::Exception& e) {
+    LOG(WARNING) << "essential matrix estimation failed for images "
+                 << image1.image_id << ", " << image2.image_id << ": "
+                 << e.what();
+    return geometry;
+  }
+  if (e_cv.rows < 3 || e_cv.cols != 3) return geometry;
+  Eigen::Matrix3d e;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) e(r, c) = e_cv.at<double>(r, c);
+  }
+  // Inliers by Sampson distance in the scaled normalised coordinates.
+  const double threshold2 =
+      options.max_epipolar_error_px * options.max_epipolar_error_px;
+  std::vector<FeatureMatch> inliers;
+  std::vector<cv::Point2d> in1, in2;
+  for (size_t i = 0; i < matches.size(); ++i) {
+    const Eigen::Vector3d x1(image1.normalized[matches[i].index1].x(),
+                             image1.normalized[matches[i].index1].y(), 1.0);
+    const Eigen::Vector3d x2(image2.normalized[matches[i].index2].x(),
+                             image2.normalized[matches[i].index2].y(), 1.0);
+    const Eigen::Vector3d ex1 = e * x1;
+    const Eigen::Vector3d etx2 = e.transpose() * x2;
+    const double num = x2.dot(ex1);
+    const double den =
+        ex1.head<2>().squaredNorm() + etx2.head<2>().squaredNorm();
+    if (den <= 0.0) continue;
+    const double sampson2 = focal * focal * num * num / den;
+    if (sampson2 <= threshold2) {
+      inliers.push_back(matches[i]);
+      in1.push_back(points1[i]);
+      in2.push_back(points2[i]);
+    }
+  }
+  if (static_cast<int>(inliers.size()) < options.min_num_inliers) {
+    return geometry;
+  }
+  geometry.config = TwoViewConfig::CALIBRATED;
+  geometry.essential = e;
+  geometry.inlier_matches = std::move(inliers);
+  // Relative pose for COLMAP's qvec/tvec.
+  cv::Mat r_cv, t_cv;
+  cv::recoverPose(e_cv.rowRange(0, 3), in1, in2, k, r_cv, t_cv);
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r(i, j) = r_cv.at<double>(i, j);
+  }
+  const Eigen::Quaterniond q(r);
+  geometry.qvec = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
+  geometry.tvec = Eigen::Vector3d(t_cv.at<double>(0), t_cv.at<double>(1),
+                                  t_cv.at<double>(2));
+  // F in COLMAP pixels (distortion ignored): F = K2^-T E K1^-1.
+  auto colmap_k = [](const Camera& camera) {
+    const std::vector<double> p = ColmapParamsFromCamera(camera);
+    Eigen::Matrix3d km;
+    km << p[0], 0.0, p[2], 0.0, p[1], p[3], 0.0, 0.0, 1.0;
+    return km;
+  };
+  geometry.fundamental = colmap_k(image2.camera).inverse().transpose() * e *
+                         colmap_k(image1.camera).inverse();
+  return geometry;
+}
+
+PairMatchResult MatchImagePair(const MatchableImage& image1,
+                               const MatchableImage& image2,
+                               const EpipolarPrior* prior,
+                               const MatchingOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  PairMatchResult result;
+  result.guided = options.use_prior_guidance && prior != nullptr;
+  result.putative =
+      MatchDescriptors(image1, image2, prior, options, &result.stats);
+  result.geometry = VerifyMatches(image1, image2, result.putative, options);
+  result.success = result.geometry.config != TwoViewConfig::UNDEFINED;
+  result.stats.num_inliers =
+      static_cast<int>(result.geometry.inlier_matches.size());
+  result.stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  return result;
+}
+
+std::string PairMatchResult::BriefReport() const {
+  std::ostringstream out;
+  out << (success ? "verified" : "failed") << (guided ? " (guided)" : "")
+      << ": features " << stats.num_features1 << "/" << stats.num_features2
+      << ", no candidate " << stats.num_no_candidate << ", ratio rejected "
+      << stats.num_ratio_rejected << ", mutual rejected "
+      << stats.num_mutual_rejected << ", putative " << stats.num_putative
+      << ", inliers " << stats.num_inliers << ", " << stats.seconds << " s";
+  return out.str();
+}
+
+}  // namespace aat

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// Files of the tie-point stages in a workspace folder (DESIGN.md section 6):
+//   database.db            COLMAP-schema SQLite database (database.h)
+//   pairs.txt              selected pairs, one "name1 name2" per line (the
+//                          format of COLMAP's matches_importer pair lists)
+//   tiepoints_image.csv    image, point, col, row: image measurements of
+//                          the tie points in the project's image
+//                          measurements format (docs/project-file.md;
+//                          pixels, centre of the top-left pixel at (0, 0))
+//   tiepoints_object.csv   point, X_m, Y_m, Z_m (mapping frame), rays,
+//                          max_angle_deg, rms_px (prior-EO triangulation)
+//   tiepoints.json         tie-point quality (tiepoint_quality.h)
+// Every text file is written to a temporary name in the same folder and
+// renamed, so a killed stage never leaves a half-written file behind.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "matching/tracks.h"
+
+namespace aat {
+
+struct WorkspacePaths {
+  explicit WorkspacePaths(const std::string& dir);
+  std::string dir, database, pairs, tiepoints_image, tiepoints_object,
+      tiepoints_json;
+};
+
+// Temporary file + rename. Throws std::runtime_error naming the path.
+void WriteTextAtomically(const std::string& path, const std::string& content);
+
+// pairs.txt: image names, one pair per line; '#' comments.
+void WritePairsFile(
+    const std::string& path,
+    const std::vector<std::pair<std::string, std::string>>& pairs);
+std::vector<std::pair<std::string, std::string>> ReadPairsFile(
+    const std::string& path);
+
+// Tie points with ids 1, 2, ... in `points` order. `names` gives the image
+// name of each image id.
+std::string FormatTiePointImageCsv(
+    const std::vector<TriangulatedTrack>& points,
+    const std::map<ImageId, TriangulationInput>& images,
+    const std::map<ImageId, std::string>& names);
+std::string FormatTiePointObjectCsv(
+    const std::vector<TriangulatedTrack>& points);
+
+}  // namespace aat

@@ -1,0 +1,460 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `aat adjust`: the integrated bundle adjustment (issue 4; adjustment/
+// bundle_adjuster.h). The flags become BundleAdjustmentOptions/Config here and
+// nowhere else.
+//
+//   aat adjust project.yaml [--calibration 6|9|FILE] [--control all|none|ID,ID]
+//              [--strict] [--tie-points FILE] --out DIR
+//
+// --calibration FILE is a YAML file selecting the free parameter groups:
+//
+//   set: "9"                         # optional base: a named set (0, 6, 9)
+//   boresight: free                  # free | fixed | prior
+//   principal_point: {mode: prior, sigma: [0.005]}   # sigma in group units
+//   strip_gnss_drift: free
+//   use_gnss: true                   # observation groups
+//   use_imu: true
+//
+// Group keys: boresight (rad), gnss_shift (m), lever_arm (m), time_offset (s),
+// camera_constant (mm), principal_point (mm), radial_distortion,
+// decentring_distortion, strip_gnss_shift (m), strip_gnss_drift (m/s),
+// strip_attitude_shift (rad), strip_attitude_drift (rad/s).
+//
+// Tie points: --tie-points FILE, else the project's `tie_points` file, else
+// `tie_measurements.csv` beside project.yaml when it exists (columns image,
+// point, col, row, optional sigma_px; docs/project-file.md).
+//
+// Outputs in DIR (each written atomically): orientation.csv (with sigma),
+// calibration.yaml (with sigma and correlations), points.csv and points.ply
+// (adjusted object points) and adjustment.json (summary, residual groups,
+// calibration, degeneracies, rejected observations).
+
+#include <filesystem>
+#include <iostream>
+#include <locale>
+#include <map>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "adjustment/bundle_adjuster.h"
+#include "core/logging.h"
+#include "core/units.h"
+#include "io/csv.h"
+#include "io/json_writer.h"
+#include "io/project_io.h"
+#include "pipeline/commands.h"
+
+namespace aat {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct AdjustArgs {
+  std::string project_path;
+  std::string out_dir;
+  std::string calibration = "9";
+  std::string control = "all";
+  std::string tie_points_path;
+  bool strict = false;
+  bool check_points_as_tie_points = false;
+  bool no_snooping = false;
+  double snooping_threshold = 3.29;
+  int threads = 0;
+};
+
+ParameterGroupConfig ParseGroup(const YAML::Node& node, const std::string& key) {
+  ParameterGroupConfig group;
+  std::string mode;
+  if (node.IsScalar()) {
+    mode = node.as<std::string>();
+  } else if (node.IsMap()) {
+    for (const auto& entry : node) {
+      const std::string k = entry.first.as<std::string>();
+      if (k == "mode") {
+        mode = entry.second.as<std::string>();
+      } else if (k == "sigma") {
+        if (entry.second.IsSequence()) {
+          group.sigma = entry.second.as<std::vector<double>>();
+        } else {
+          group.sigma = {entry.second.as<double>()};
+        }
+      } else {
+        throw std::invalid_argument("--calibration: " + key + ": unknown key '" +
+                                    k + "'");
+      }
+    }
+  }
+  if (mode == "free") {
+    group.mode = ParameterMode::FREE;
+  } else if (mode == "fixed") {
+    group.mode = ParameterMode::FIXED;
+  } else if (mode == "prior") {
+    group.mode = ParameterMode::PRIOR;
+  } else {
+    throw std::invalid_argument("--calibration: " + key +
+                                ": expected free, fixed or prior");
+  }
+  return group;
+}
+
+BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
+  std::optional<BundleAdjustmentConfig> config =
+      BundleAdjustmentConfig::FromCalibrationSet(args.calibration);
+  if (!config) {
+    if (!fs::exists(args.calibration)) {
+      throw std::invalid_argument("--calibration: '" + args.calibration +
+                                  "' is neither 0, 6, 9 nor a file");
+    }
+    const YAML::Node root = YAML::LoadFile(args.calibration);
+    config = BundleAdjustmentConfig();
+    if (root["set"]) {
+      config = BundleAdjustmentConfig::FromCalibrationSet(
+          root["set"].as<std::string>());
+      if (!config) {
+        throw std::invalid_argument("--calibration: unknown set '" +
+                                    root["set"].as<std::string>() + "'");
+      }
+    }
+    std::map<std::string, ParameterGroupConfig*> groups = {
+        {"boresight", &config->boresight},
+        {"gnss_shift", &config->gnss_shift},
+        {"lever_arm", &config->lever_arm},
+        {"time_offset", &config->time_offset},
+        {"camera_constant", &config->camera_constant},
+        {"principal_point", &config->principal_point},
+        {"radial_distortion", &config->radial_distortion},
+        {"decentring_distortion", &config->decentring_distortion},
+        {"strip_gnss_shift", &config->strip_gnss_shift},
+        {"strip_gnss_drift", &config->strip_gnss_drift},
+        {"strip_attitude_shift", &config->strip_attitude_shift},
+        {"strip_attitude_drift", &config->strip_attitude_drift}};
+    for (const auto& entry : root) {
+      const std::string key = entry.first.as<std::string>();
+      if (key == "set") continue;
+      if (key == "use_gnss") {
+        config->use_gnss = entry.second.as<bool>();
+      } else if (key == "use_imu") {
+        config->use_imu = entry.second.as<bool>();
+      } else if (groups.count(key)) {
+        *groups[key] = ParseGroup(entry.second, key);
+      } else {
+        throw std::invalid_argument("--calibration " + args.calibration +
+                                    ": unknown key '" + key + "'");
+      }
+    }
+  }
+  if (args.control == "none") {
+    config->control_points = std::set<std::string>();
+  } else if (args.control != "all") {
+    std::set<std::string> names;
+    std::stringstream ss(args.control);
+    for (std::string name; std::getline(ss, name, ',');) {
+      if (!name.empty()) names.insert(name);
+    }
+    config->control_points = names;
+  }
+  config->non_control_points_as_tie_points = args.check_points_as_tie_points;
+  return *config;
+}
+
+// Reads tie_measurements.csv (image, point, col, row[, sigma_px]); tie point
+// names get ids 1, 2, ... in order of appearance (`names[id - 1]`).
+std::vector<ImageMeasurement> ReadTieMeasurements(const std::string& path,
+                                                  const Project& project,
+                                                  std::vector<std::string>* names) {
+  const CsvTable table =
+      CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
+  std::map<std::string, PointId> ids;
+  std::vector<ImageMeasurement> measurements;
+  for (size_t r = 0; r < table.NumRows(); ++r) {
+    const std::string image_name = table.GetString(r, "image");
+    const Image* image = project.FindImage(image_name);
+    if (image == nullptr) table.Fail(r, "image", "unknown image " + image_name);
+    const std::string point = table.GetString(r, "point");
+    auto it = ids.find(point);
+    if (it == ids.end()) {
+      it = ids.emplace(point, static_cast<PointId>(names->size() + 1)).first;
+      names->push_back(point);
+    }
+    const Camera& camera = project.CameraOf(*image);
+    ImageMeasurement m;
+    m.image_id = image->image_id;
+    m.point_id = it->second;
+    m.xy_mm = camera.ImageFromPixel(
+        Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
+    const std::optional<double> sigma_px = table.GetOptionalDouble(r, "sigma_px");
+    if (sigma_px) m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
+    measurements.push_back(m);
+  }
+  return measurements;
+}
+
+const char* KindName(AdjustedPointKind kind) {
+  switch (kind) {
+    case AdjustedPointKind::TIE:
+      return "tie";
+    case AdjustedPointKind::CONTROL:
+      return "control";
+    case AdjustedPointKind::CHECK_AS_TIE:
+      return "check";
+  }
+  return "?";
+}
+
+std::string PointName(const AdjustedPoint& point,
+                      const std::vector<std::string>& tie_names) {
+  if (point.kind != AdjustedPointKind::TIE) return point.name;
+  if (point.point_id >= 1 && point.point_id <= tie_names.size()) {
+    return tie_names[point.point_id - 1];
+  }
+  return "T" + std::to_string(point.point_id);
+}
+
+std::string Number(double value) { return FormatDouble(value); }
+
+std::string PointsCsv(const Project& project,
+                      const BundleAdjustmentResult& result,
+                      const std::vector<std::string>& tie_names) {
+  std::string out =
+      "point,kind,X,Y,Z,X_m,Y_m,Z_m,sigma_X,sigma_Y,sigma_Z,rays\n";
+  for (const AdjustedPoint& p : result.points) {
+    const Eigen::Vector3d crs =
+        project.frame ? project.frame->CrsFromMapping(p.position_in_mapping)
+                      : p.position_in_mapping;
+    out += QuoteCsvField(PointName(p, tie_names)) + "," + KindName(p.kind);
+    for (int i = 0; i < 3; ++i) out += "," + Number(crs[i]);
+    for (int i = 0; i < 3; ++i) out += "," + Number(p.position_in_mapping[i]);
+    for (int i = 0; i < 3; ++i) {
+      out += ",";
+      if (p.covariance) out += Number(std::sqrt((*p.covariance)(i, i)));
+    }
+    out += "," + std::to_string(p.num_rays) + "\n";
+  }
+  return out;
+}
+
+// ASCII PLY of the adjusted points in the mapping frame; control points red,
+// check points blue, tie points grey.
+std::string PointsPly(const BundleAdjustmentResult& result) {
+  std::string out = "ply\nformat ascii 1.0\ncomment aat adjusted points, mapping frame m\n";
+  out += "element vertex " + std::to_string(result.points.size()) + "\n";
+  out += "property double x\nproperty double y\nproperty double z\n";
+  out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  out += "end_header\n";
+  for (const AdjustedPoint& p : result.points) {
+    const Eigen::Vector3d& x = p.position_in_mapping;
+    out += Number(x.x()) + " " + Number(x.y()) + " " + Number(x.z());
+    out += p.kind == AdjustedPointKind::CONTROL        ? " 255 0 0\n"
+           : p.kind == AdjustedPointKind::CHECK_AS_TIE ? " 0 0 255\n"
+                                                       : " 160 160 160\n";
+  }
+  return out;
+}
+
+// Converts a calibration sigma to the unit the calibration YAML uses for the
+// value (angles in the project's angle unit).
+double SigmaInFileUnit(const CalibrationParameterEstimate& c, AngleUnit unit) {
+  if (c.unit == "rad" || c.unit == "rad/s") return FromRadians(c.sigma, unit);
+  return c.sigma;
+}
+
+std::string AdjustmentJson(const AdjustArgs& args,
+                           const Project& project,
+                           const BundleAdjustmentSummary& s,
+                           const std::vector<std::string>& tie_names) {
+  std::ostringstream text;
+  text.imbue(std::locale::classic());
+  JsonWriter json(&text);
+  json.BeginObject();
+  json.Key("project").Value(fs::absolute(args.project_path).string());
+  json.Key("calibration_set").Value(args.calibration);
+  json.Key("control").Value(args.control);
+  json.Key("success").Value(s.success);
+  json.Key("message").Value(s.message);
+  json.Key("num_images").Value(s.num_images);
+  json.Key("num_tie_points").Value(s.num_tie_points);
+  json.Key("num_control_points").Value(s.num_control_points);
+  json.Key("num_dropped_points").Value(s.num_dropped_points);
+  json.Key("num_observations").Value(s.num_residuals);
+  json.Key("num_parameters").Value(s.num_parameters);
+  json.Key("redundancy").Value(s.redundancy);
+  json.Key("sigma0").Value(s.sigma0);
+  json.Key("sigma0_um").Value(s.sigma0_um);
+  json.Key("image_sigma_um").Value(s.image_sigma_um);
+  json.Key("initial_cost").Value(s.initial_cost);
+  json.Key("final_cost").Value(s.final_cost);
+  json.Key("num_passes").Value(s.num_passes);
+  json.Key("num_iterations").Value(s.num_iterations);
+  json.Key("solve_time_s").Value(s.solve_time_s);
+  json.Key("covariance_time_s").Value(s.covariance_time_s);
+  json.Key("total_time_s").Value(s.total_time_s);
+  json.Key("covariance_computed").Value(s.covariance_computed);
+  json.Key("residual_groups").BeginArray();
+  for (const ResidualGroupStatistics& g : s.groups) {
+    json.BeginObject();
+    json.Key("group").Value(ObservationGroupName(g.group));
+    json.Key("num_observations").Value(g.num_observations);
+    json.Key("num_rejected").Value(g.num_rejected);
+    json.Key("rms").Value(g.rms);
+    json.Key("unit").Value(g.unit);
+    json.Key("rms_normalized").Value(g.rms_normalized);
+    json.EndObject();
+  }
+  json.EndArray();
+  json.Key("calibration").BeginArray();
+  for (const CalibrationParameterEstimate& c : s.calibration) {
+    json.BeginObject();
+    json.Key("name").Value(c.name);
+    json.Key("unit").Value(c.unit);
+    json.Key("value").Value(c.value);
+    json.Key("a_priori").Value(c.a_priori);
+    json.Key("sigma").Value(c.sigma);
+    json.Key("estimated").Value(c.sigma > 0.0);
+    json.EndObject();
+  }
+  json.EndArray();
+  json.Key("correlation_parameters").BeginArray();
+  for (const std::string& name : s.calibration_correlation_names) json.Value(name);
+  json.EndArray();
+  json.Key("correlation").Value(s.calibration_correlation);
+  json.Key("degeneracies").BeginArray();
+  for (const std::string& d : s.degeneracies) json.Value(d);
+  json.EndArray();
+  json.Key("warnings").BeginArray();
+  for (const std::string& w : s.warnings) json.Value(w);
+  json.EndArray();
+  json.Key("rejected").BeginArray();
+  for (const RejectedObservation& r : s.rejected) {
+    json.BeginObject();
+    json.Key("group").Value(ObservationGroupName(r.group));
+    json.Key("image").Value(r.image);
+    std::string point = r.point;
+    if (r.group == ObservationGroup::TIE_IMAGE && point.rfind("tie ", 0) == 0) {
+      const PointId id = std::stoull(point.substr(4));
+      if (id >= 1 && id <= tie_names.size()) point = tie_names[id - 1];
+    }
+    json.Key("point").Value(point);
+    json.Key("component").Value(r.component);
+    json.Key("normalized_residual").Value(r.normalized_residual);
+    json.Key("redundancy_number").Value(r.redundancy_number);
+    json.Key("stage").Value(r.stage);
+    json.Key("action").Value("removed");
+    json.EndObject();
+  }
+  json.EndArray();
+  json.Key("angle_unit").Value(AngleUnitName(project.angle_unit));
+  json.EndObject();
+  text << "\n";
+  return text.str();
+}
+
+void RunAdjust(const AdjustArgs& args) {
+  const Project project = LoadProject(args.project_path);
+  const BundleAdjustmentConfig config = ConfigFromArgs(args);
+  BundleAdjustmentOptions options;
+  options.strict = args.strict;
+  options.data_snooping = !args.no_snooping;
+  options.snooping_threshold = args.snooping_threshold;
+  options.num_threads = args.threads;
+  options.compute_point_covariance = true;
+
+  // Tie points: --tie-points, else the project's `tie_points` file, else
+  // tie_measurements.csv beside project.yaml. The file is read here (rather
+  // than taken from project.tie_measurements) to keep the point names; ids are
+  // given in order of first appearance, as io does.
+  std::vector<std::string> tie_names;
+  std::vector<ImageMeasurement> ties = project.tie_measurements;
+  std::string tie_path = args.tie_points_path;
+  if (tie_path.empty()) tie_path = project.tie_points_path;
+  if (tie_path.empty()) {
+    const fs::path beside = fs::path(project.base_dir) / "tie_measurements.csv";
+    if (fs::exists(beside)) tie_path = beside.string();
+  }
+  if (!tie_path.empty()) ties = ReadTieMeasurements(tie_path, project, &tie_names);
+
+  const BundleAdjuster adjuster(options, config);
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary summary = adjuster.Solve(project, ties, &result);
+  std::cout << summary.BriefReport();
+
+  // Everything is computed before the output folder is touched.
+  fs::create_directories(args.out_dir);
+  const std::string dir = args.out_dir + "/";
+  WriteFileAtomically(dir + "adjustment.json",
+                      AdjustmentJson(args, project, summary, tie_names));
+  if (!result.images.empty()) {
+    std::vector<OrientationRow> rows;
+    for (const AdjustedImage& image : result.images) {
+      OrientationRow row;
+      row.image_id = image.image_id;
+      row.eo = image.eo;
+      row.sigma = image.sigma;
+      rows.push_back(row);
+    }
+    WriteOrientationTable(dir + "orientation.csv", project, rows);
+    CalibrationPrecision precision;
+    std::vector<double> sigmas;
+    for (const std::string& name : summary.calibration_correlation_names) {
+      for (const CalibrationParameterEstimate& c : summary.calibration) {
+        if (c.name == name) sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
+      }
+    }
+    precision.names = summary.calibration_correlation_names;
+    precision.sigma = Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
+    precision.correlation = summary.calibration_correlation;
+    WriteCalibrationYaml(dir + "calibration.yaml", project, result.calibration,
+                         summary.covariance_computed ? &precision : nullptr);
+    WriteFileAtomically(dir + "points.csv", PointsCsv(project, result, tie_names));
+    WriteFileAtomically(dir + "points.ply", PointsPly(result));
+  }
+  if (!summary.success) {
+    throw std::runtime_error("adjustment failed: " + summary.message +
+                             " (details in " + dir + "adjustment.json)");
+  }
+  std::cout << "adjust: " << result.images.size() << " images -> " << args.out_dir
+            << std::endl;
+}
+
+}  // namespace
+
+void AddAdjustCommand(CLI::App* app) {
+  CLI::App* cmd = app->add_subcommand(
+      "adjust",
+      "Integrated bundle adjustment: image coordinates, GCPs, GNSS/IMU and "
+      "system self-calibration with precision and blunder detection");
+  auto args = std::make_shared<AdjustArgs>();
+  cmd->add_option("project", args->project_path, "project.yaml")->required();
+  cmd->add_option("--out", args->out_dir, "Output folder")->required();
+  cmd->add_option("--calibration", args->calibration,
+                  "Free calibration parameters: 0, 6 (boresight + GNSS shift), "
+                  "9 (6 + dc, dx0, dy0) or a YAML file of parameter groups")
+      ->capture_default_str();
+  cmd->add_option("--control", args->control,
+                  "Control points: all, none or a comma-separated list of ids")
+      ->capture_default_str();
+  cmd->add_option("--tie-points", args->tie_points_path,
+                  "Tie measurements CSV (image, point, col, row); default: the "
+                  "project's, else tie_measurements.csv beside project.yaml");
+  cmd->add_flag("--strict", args->strict,
+                "Treat a degenerate block (no datum, rank deficiency, |rho| > "
+                "0.95 between calibration parameters) as an error");
+  cmd->add_flag("--check-points-as-tie-points", args->check_points_as_tie_points,
+                "Intersect the image measurements of check points (and "
+                "deselected GCPs) as tie points");
+  cmd->add_flag("--no-snooping", args->no_snooping,
+                "Skip Baarda's data snooping of GCP/GNSS/IMU observations");
+  cmd->add_option("--snooping-threshold", args->snooping_threshold,
+                  "Critical value of the normalised residual")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "Solver threads (0: all cores)")
+      ->capture_default_str();
+  cmd->callback([args]() { RunAdjust(*args); });
+}
+
+}  // namespace aat

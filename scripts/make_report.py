@@ -1,0 +1,221 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: BSD-3-Clause
+"""Turns the report.json of `aat evaluate` into report.html: the seed paper's
+tables 4-8 in its layout and plots made with matplotlib (Debian's
+python3-matplotlib). Usage: make_report.py report.json report.html"""
+
+import base64
+import html
+import io
+import json
+import math
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+
+def png(fig):
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return '<img src="data:image/png;base64,%s">' % base64.b64encode(
+        buffer.getvalue()).decode("ascii")
+
+
+def table(header, rows):
+    out = ["<table><tr>"]
+    out += ["<th>%s</th>" % html.escape(h) for h in header]
+    out.append("</tr>")
+    for row in rows:
+        out.append("<tr>" + "".join("<td>%s</td>" % html.escape(str(c))
+                                    for c in row) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+def f(x, digits=3):
+    return "-" if x is None else ("%.*f" % (digits, x))
+
+
+def icp_plot(report, title):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+    for ax, key in zip(axes, ("dso", "iso")):
+        points = report[key]["check_points"]["points"]
+        if not points:
+            continue
+        x = [p["known_m"][0] for p in points]
+        y = [p["known_m"][1] for p in points]
+        u = [p["error_m"][0] for p in points]
+        v = [p["error_m"][1] for p in points]
+        dz = [p["error_m"][2] for p in points]
+        scale_m = max(1e-6, max(math.hypot(a, b) for a, b in zip(u, v)))
+        for fp in report.get("footprints", []):
+            ax.add_patch(Polygon(fp["corners_m"], closed=True, fill=False,
+                                 lw=0.3, color="0.8"))
+        sc = ax.scatter(x, y, c=dz, cmap="coolwarm", s=25,
+                        vmin=-max(map(abs, dz)), vmax=max(map(abs, dz)))
+        ax.quiver(x, y, u, v, angles="xy", scale_units="xy",
+                  scale=scale_m / 400.0, width=0.004)
+        ax.set_title("%s: planimetric error (longest %.3f m), colour: dZ [m]"
+                     % (key.upper(), scale_m), fontsize=9)
+        ax.set_aspect("equal")
+        ax.set_xlabel("X (east) [m]")
+        ax.set_ylabel("Y (north) [m]")
+        fig.colorbar(sc, ax=ax, shrink=0.7)
+    fig.suptitle(title)
+    return png(fig)
+
+
+def region_plot(report):
+    grid = report["iso"]["residuals_by_region"]
+    n = grid["grid"]
+    fig, ax = plt.subplots(figsize=(5, 5))
+    xs, ys, us, vs = [], [], [], []
+    for r, row in enumerate(grid["rows_top_to_bottom"]):
+        for c, cell in enumerate(row):
+            xs.append(c + 0.5)
+            ys.append(n - r - 0.5)
+            us.append(cell["mean_vx_um"])
+            vs.append(cell["mean_vy_um"])
+            ax.text(c + 0.5, n - r - 0.85, str(cell["count"]), ha="center",
+                    fontsize=7, color="0.4")
+    longest = max([1e-9] + [math.hypot(a, b) for a, b in zip(us, vs)])
+    ax.quiver(xs, ys, us, vs, angles="xy", scale_units="xy",
+              scale=longest / 0.45)
+    ax.set_xlim(0, n)
+    ax.set_ylim(0, n)
+    ax.set_xticks(range(n + 1))
+    ax.set_yticks(range(n + 1))
+    ax.grid(True)
+    ax.set_aspect("equal")
+    ax.set_title("ISO mean tie-point residual per image region\n"
+                 "(longest %.2f um; counts in grey)" % longest, fontsize=9)
+    return png(fig)
+
+
+def parallax_plot(report):
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for key, colour in (("dso", "tab:red"), ("iso", "tab:blue")):
+        values = [m["rms_y_parallax_um"] for m in
+                  report[key]["stereo_models"]["models"]
+                  if "rms_y_parallax_um" in m]
+        if values:
+            ax.hist(values, bins=30, alpha=0.6, color=colour,
+                    label="%s (%d models)" % (key.upper(), len(values)))
+    for t in report["dso"]["stereo_models"]["thresholds_um"]:
+        ax.axvline(t, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("RMS y-parallax per model [um]")
+    ax.set_ylabel("models")
+    ax.legend()
+    return png(fig)
+
+
+def footprint_plot(report):
+    fig, ax = plt.subplots(figsize=(7, 6))
+    cmap = plt.get_cmap("tab20")
+    for fp in report.get("footprints", []):
+        ax.add_patch(Polygon(fp["corners_m"], closed=True, fill=False, lw=0.6,
+                             color=cmap(fp["strip"] % 20)))
+        ax.plot(fp["center_m"][0], fp["center_m"][1], ".", ms=2,
+                color=cmap(fp["strip"] % 20))
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_title("Image footprints on the mean ground height, by strip",
+                 fontsize=9)
+    ax.set_xlabel("X (east) [m]")
+    ax.set_ylabel("Y (north) [m]")
+    return png(fig)
+
+
+def main():
+    report = json.load(open(sys.argv[1]))
+    parts = ["<html><head><meta charset='utf-8'><title>aat report</title>",
+             "<style>body{font-family:sans-serif;max-width:1150px;margin:auto}"
+             "table{border-collapse:collapse;margin:8px 0}"
+             "td,th{border:1px solid #999;padding:3px 8px;text-align:right}"
+             "</style></head><body>",
+             "<h1>Sensor orientation report</h1>",
+             "<p>Project: %s<br>Calibration: %s<br>Images: %d, image sigma "
+             "%.1f um</p>" % (html.escape(report["project"]),
+                              html.escape(report["calibration_file"] or
+                                          "(project)"),
+                              report["num_images"], report["image_sigma_um"])]
+
+    used = report["calibration_used"]
+    truth = report.get("calibration_truth")
+    rows = []
+    names = ["boresight roll [mgon]", "boresight pitch [mgon]",
+             "boresight yaw [mgon]", "GNSS shift X [m]", "GNSS shift Y [m]",
+             "GNSS shift Z [m]"]
+    values = used["boresight_rpy_mgon"] + used["gnss_shift_m"]
+    truths = (truth["boresight_rpy_mgon"] + truth["gnss_shift_m"]) if truth \
+        else [None] * 6
+    for name, value, t in zip(names, values, truths):
+        rows.append([name, f(value, 4), f(t, 4),
+                     f(None if t is None else value - t, 4)])
+    for cam, corr in used["interior_corrections_um"].items():
+        tcorr = (truth or {}).get("interior_corrections_um", {}).get(cam)
+        for i, name in enumerate(("dc", "dx0", "dy0")):
+            t = tcorr[i] if tcorr else None
+            rows.append(["%s camera %s [um]" % (name, cam), f(corr[i], 2),
+                         f(t, 2), f(None if t is None else corr[i] - t, 2)])
+    parts.append("<h2>Calibration (seed tables 4 and 5)</h2>")
+    parts.append(table(["parameter", "used", "truth", "used - truth"], rows))
+
+    dso = report["dso"]["check_points"]
+    parts.append("<h2>Direct sensor orientation at ICPs (seed table 6)</h2>")
+    parts.append(table(
+        ["ICPs", "sigma0 [um]", "RMS X [m]", "RMS Y [m]", "RMS Z [m]",
+         "max |dX| [m]", "max |dY| [m]", "max |dZ| [m]"],
+        [[dso["num_points"], f(dso["sigma0_um"], 1)] +
+         [f(v) for v in dso["rms_m"]] + [f(v) for v in dso["max_abs_m"]]]))
+
+    parts.append("<h2>Stereo models (seed table 7)</h2>")
+    rows = []
+    for key in ("dso", "iso"):
+        m = report[key]["stereo_models"]
+        cp = m["check_points"]
+        shares = ["%.0f %%" % (100 * s) for s in m["share_above"]]
+        rows.append([key.upper(), m["num_models"]] +
+                    [f(v) for v in cp["rms_m"]] +
+                    [f(m["sigma0_rel_um"], 1)] + shares)
+    thresholds = report["dso"]["stereo_models"]["thresholds_um"]
+    parts.append(table(["orientation", "models", "RMS X [m]", "RMS Y [m]",
+                        "RMS Z [m]", "sigma0,rel [um]"] +
+                       ["> %g um" % t for t in thresholds], rows))
+
+    iso = report["iso"]
+    icp = iso["check_points"]
+    parts.append("<h2>Integrated sensor orientation (seed table 8)</h2>")
+    parts.append("<p>Calibration set %s, control: %s</p>" % (
+        html.escape(iso["calibration_set"]), html.escape(iso["control"])))
+    parts.append(table(
+        ["sigma0 [um]", "ICPs", "RMS X [m]", "RMS Y [m]", "RMS Z [m]",
+         "predicted X [m]", "predicted Y [m]", "predicted Z [m]"],
+        [[f(iso["sigma0_um"], 2), icp["num_points"]] +
+         [f(v) for v in icp["rms_m"]] +
+         [f(v) for v in icp["predicted_rms_m"]]]))
+    if iso["warnings"]:
+        parts.append("<p><b>Warnings:</b><br>" + "<br>".join(
+            html.escape(w) for w in iso["warnings"]) + "</p>")
+    parts.append("<h2>Plots</h2>")
+    parts.append(icp_plot(report, "Errors at independent check points"))
+    parts.append(region_plot(report))
+    parts.append(parallax_plot(report))
+    parts.append(footprint_plot(report))
+    parts.append("<h2>Adjustment summary</h2><pre>%s</pre>" %
+                 html.escape(iso["summary"]))
+    parts.append("</body></html>")
+    tmp = sys.argv[2] + ".tmp"
+    with open(tmp, "w") as out:
+        out.write("\n".join(parts))
+    import os
+    os.replace(tmp, sys.argv[2])
+
+
+if __name__ == "__main__":
+    main()
