@@ -9,3 +9,6 @@ aat_add_library(NAME aat_evaluation
 )
 
 aat_add_test(NAME evaluation/y_parallax_test SRCS y_parallax_test.cc DEPS aat_evaluation)
+aat_add_test(NAME evaluation/fredrikstad_evaluation_test
+             SRCS fredrikstad_evaluation_test.cc
+             DEPS aat_evaluation aat_io aat_simulation)

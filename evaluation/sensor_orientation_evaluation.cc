@@ -258,4 +258,23 @@ StereoModelsReport EvaluateStereoModels(
   return report;
 }
 
+void TieCalibrationToPrior(const std::map<std::string, double>& sigma_of,
+                           BundleAdjustmentConfig* config) {
+  auto tie = [&](const std::vector<std::string>& names,
+                 ParameterGroupConfig* group) {
+    std::vector<double> sigma;
+    for (const std::string& name : names) {
+      const auto it = sigma_of.find(name);
+      if (it == sigma_of.end() || !(it->second > 0)) return;
+      sigma.push_back(it->second);
+    }
+    group->mode = ParameterMode::PRIOR;
+    group->sigma = sigma;
+  };
+  tie({"boresight_roll", "boresight_pitch", "boresight_yaw"}, &config->boresight);
+  tie({"gnss_shift_x", "gnss_shift_y", "gnss_shift_z"}, &config->gnss_shift);
+  tie({"dc"}, &config->camera_constant);
+  tie({"dx0", "dy0"}, &config->principal_point);
+}
+
 }  // namespace aat

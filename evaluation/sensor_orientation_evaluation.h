@@ -20,6 +20,7 @@
 
 #include <Eigen/Core>
 
+#include "adjustment/bundle_adjuster.h"
 #include "adjustment/intersection.h"
 #include "core/scene.h"
 
@@ -125,5 +126,16 @@ StereoModelsReport EvaluateStereoModels(
     const OrientedBlock& block,
     const std::vector<ImageMeasurement>& tie_measurements,
     const EvaluationOptions& options);
+
+// Ties the calibration groups of `config` to their a-priori values (PRIOR)
+// with the given standard deviations, for an ISO that "holds" a calibration
+// from a previous adjustment: its predicted accuracy then includes the
+// calibration's own uncertainty. `sigma_of` maps parameter names of
+// CalibrationParameterEstimate ("boresight_roll", "gnss_shift_x", "dc",
+// "dx0", ...) to sigmas in the adjustment's units (rad, m, mm); a group
+// with any component missing (or sigma <= 0) stays as it is. Correlations
+// between the parameters are not carried over.
+void TieCalibrationToPrior(const std::map<std::string, double>& sigma_of,
+                           BundleAdjustmentConfig* config);
 
 }  // namespace aat
