@@ -24,8 +24,8 @@
 
 namespace aat {
 
-void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
-                                 double* q_xyzw) {
+void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
+                                 double *q_xyzw) {
   Eigen::Quaterniond q(rotation);
   q.normalize();
   q_xyzw[0] = q.x();
@@ -34,24 +34,24 @@ void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
   q_xyzw[3] = q.w();
 }
 
-Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw) {
+Eigen::Matrix3d RotationFromEigenQuaternion(const double *q_xyzw) {
   return RotationFromEigenQuaternion<double>(q_xyzw);
 }
 
-const char* ObservationGroupName(ObservationGroup group) {
+const char *ObservationGroupName(ObservationGroup group) {
   switch (group) {
-    case ObservationGroup::TIE_IMAGE:
-      return "image_tie";
-    case ObservationGroup::CONTROL_IMAGE:
-      return "image_control";
-    case ObservationGroup::GCP:
-      return "gcp";
-    case ObservationGroup::GNSS:
-      return "gnss";
-    case ObservationGroup::IMU:
-      return "imu";
-    case ObservationGroup::PRIOR:
-      return "prior";
+  case ObservationGroup::TIE_IMAGE:
+    return "image_tie";
+  case ObservationGroup::CONTROL_IMAGE:
+    return "image_control";
+  case ObservationGroup::GCP:
+    return "gcp";
+  case ObservationGroup::GNSS:
+    return "gnss";
+  case ObservationGroup::IMU:
+    return "imu";
+  case ObservationGroup::PRIOR:
+    return "prior";
   }
   return "?";
 }
@@ -71,11 +71,16 @@ BundleAdjustmentOptions::BundleAdjustmentOptions() {
 bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GT(tie_point_loss_scale, 0.0);
   CHECK_OPTION_GT(tie_point_rejection_threshold, 0.0);
-  if (image_sigma_mm) CHECK_OPTION_GT(*image_sigma_mm, 0.0);
-  if (gcp_sigma_xy_m) CHECK_OPTION_GT(*gcp_sigma_xy_m, 0.0);
-  if (gcp_sigma_z_m) CHECK_OPTION_GT(*gcp_sigma_z_m, 0.0);
-  if (gnss_sigma_m) CHECK_OPTION(gnss_sigma_m->minCoeff() > 0.0);
-  if (imu_sigma_rad) CHECK_OPTION(imu_sigma_rad->minCoeff() > 0.0);
+  if (image_sigma_mm)
+    CHECK_OPTION_GT(*image_sigma_mm, 0.0);
+  if (gcp_sigma_xy_m)
+    CHECK_OPTION_GT(*gcp_sigma_xy_m, 0.0);
+  if (gcp_sigma_z_m)
+    CHECK_OPTION_GT(*gcp_sigma_z_m, 0.0);
+  if (gnss_sigma_m)
+    CHECK_OPTION(gnss_sigma_m->minCoeff() > 0.0);
+  if (imu_sigma_rad)
+    CHECK_OPTION(imu_sigma_rad->minCoeff() > 0.0);
   CHECK_OPTION_GT(snooping_threshold, 0.0);
   CHECK_OPTION_GT(tie_point_snooping_threshold, 0.0);
   CHECK_OPTION_GE(max_snooping_iterations, 0);
@@ -99,11 +104,13 @@ bool BundleAdjustmentOptions::Check() const {
   return true;
 }
 
-std::optional<BundleAdjustmentConfig> BundleAdjustmentConfig::FromCalibrationSet(
-    const std::string& name) {
+std::optional<BundleAdjustmentConfig>
+BundleAdjustmentConfig::FromCalibrationSet(const std::string &name) {
   BundleAdjustmentConfig config;
-  if (name == "0") return config;
-  if (name != "6" && name != "9") return std::nullopt;
+  if (name == "0")
+    return config;
+  if (name != "6" && name != "9")
+    return std::nullopt;
   config.boresight.mode = ParameterMode::FREE;
   config.gnss_shift.mode = ParameterMode::FREE;
   if (name == "9") {
@@ -128,10 +135,11 @@ std::string FormatDouble(double value, int precision = 3) {
 
 // Small-rotation left update exp(delta) * R (the EigenQuaternionManifold's
 // Plus), used to map tangent covariances to angles.
-Eigen::Matrix3d LeftUpdate(const Eigen::Vector3d& delta,
-                           const Eigen::Matrix3d& rotation) {
+Eigen::Matrix3d LeftUpdate(const Eigen::Vector3d &delta,
+                           const Eigen::Matrix3d &rotation) {
   const double angle = delta.norm();
-  if (angle == 0.0) return rotation;
+  if (angle == 0.0)
+    return rotation;
   return Eigen::AngleAxisd(angle, delta / angle).toRotationMatrix() * rotation;
 }
 
@@ -139,34 +147,36 @@ Eigen::Matrix3d LeftUpdate(const Eigen::Vector3d& delta,
 // differences (angles: any smooth function of the rotation, here OPK or the
 // boresight angles).
 template <typename AnglesFn>
-Eigen::Matrix3d AngleJacobian(const Eigen::Matrix3d& rotation,
-                              const AnglesFn& angles) {
+Eigen::Matrix3d AngleJacobian(const Eigen::Matrix3d &rotation,
+                              const AnglesFn &angles) {
   constexpr double kStep = 1e-6;
   Eigen::Matrix3d jacobian;
   for (int k = 0; k < 3; ++k) {
     const Eigen::Vector3d delta = Eigen::Vector3d::Unit(k) * kStep;
     Eigen::Vector3d diff = angles(LeftUpdate(delta, rotation)) -
                            angles(LeftUpdate(-delta, rotation));
-    for (int i = 0; i < 3; ++i) diff[i] = WrapAngle(diff[i]);
+    for (int i = 0; i < 3; ++i)
+      diff[i] = WrapAngle(diff[i]);
     jacobian.col(k) = diff / (2.0 * kStep);
   }
   return jacobian;
 }
 
-const char* const kXyz[3] = {"x", "y", "z"};
-const char* const kRpy[3] = {"roll", "pitch", "yaw"};
+const char *const kXyz[3] = {"x", "y", "z"};
+const char *const kRpy[3] = {"roll", "pitch", "yaw"};
 
 // Names the parameters of a null-space direction: calibration parameters by
 // name (largest first), orientation parameters of images counted by kind
 // ("24 images' X0").
-std::string DescribeNullVector(const Eigen::VectorXd& v,
-                               const std::vector<std::string>& names) {
+std::string DescribeNullVector(const Eigen::VectorXd &v,
+                               const std::vector<std::string> &names) {
   const double max_abs = v.cwiseAbs().maxCoeff();
   std::vector<int> calibration;
   std::map<std::string, int> eo_kinds;
   for (int k = 0; k < v.size(); ++k) {
-    if (std::abs(v[k]) < 0.1 * max_abs) continue;
-    const std::string& name = names[k];
+    if (std::abs(v[k]) < 0.1 * max_abs)
+      continue;
+    const std::string &name = names[k];
     const size_t dot = name.rfind('.');
     const bool is_eo = dot != std::string::npos && name.rfind("strip", 0) != 0;
     if (is_eo) {
@@ -175,9 +185,8 @@ std::string DescribeNullVector(const Eigen::VectorXd& v,
       calibration.push_back(k);
     }
   }
-  std::sort(calibration.begin(), calibration.end(), [&v](int a, int b) {
-    return std::abs(v[a]) > std::abs(v[b]);
-  });
+  std::sort(calibration.begin(), calibration.end(),
+            [&v](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
   std::vector<std::string> parts;
   for (size_t k = 0; k < calibration.size() && k < 6; ++k) {
     parts.push_back(names[calibration[k]]);
@@ -185,12 +194,13 @@ std::string DescribeNullVector(const Eigen::VectorXd& v,
   if (calibration.size() > 6) {
     parts.push_back(std::to_string(calibration.size() - 6) + " more");
   }
-  for (const auto& [kind, count] : eo_kinds) {
+  for (const auto &[kind, count] : eo_kinds) {
     parts.push_back(std::to_string(count) + " images' " + kind);
   }
   std::ostringstream msg;
   msg << "rank deficient: ";
-  for (size_t k = 0; k < parts.size(); ++k) msg << (k > 0 ? " vs " : "") << parts[k];
+  for (size_t k = 0; k < parts.size(); ++k)
+    msg << (k > 0 ? " vs " : "") << parts[k];
   msg << " not separable";
   return msg.str();
 }
@@ -198,10 +208,10 @@ std::string DescribeNullVector(const Eigen::VectorXd& v,
 struct CameraBlock {
   CameraId id = kInvalidCameraId;
   Camera certificate;
-  Eigen::Matrix<double, kNumCameraParams, 1> a_priori;  // cert + correction
+  Eigen::Matrix<double, kNumCameraParams, 1> a_priori; // cert + correction
   double params[kNumCameraParams] = {};
   std::vector<int> constant_indices;
-  std::string suffix;  // "" or "[id]"
+  std::string suffix; // "" or "[id]"
 };
 
 struct StripBlock {
@@ -215,7 +225,7 @@ struct StripBlock {
 };
 
 struct ImageBlock {
-  const Image* image = nullptr;
+  const Image *image = nullptr;
   int camera = -1;
   int strip = -1;
   double center[3] = {};
@@ -228,10 +238,10 @@ struct PointBlock {
   AdjustedPointKind kind = AdjustedPointKind::TIE;
   PointId id = kInvalidPointId;
   std::string name;
-  const GroundPoint* ground = nullptr;
+  const GroundPoint *ground = nullptr;
   double xyz[3] = {};
   bool active = true;
-  int num_rays = 0;  // active image observations
+  int num_rays = 0; // active image observations
 };
 
 struct Observation {
@@ -243,7 +253,7 @@ struct Observation {
   Eigen::Vector3d sigma = Eigen::Vector3d::Ones();
   bool active = true;
   // PRIOR observations.
-  double* prior_block = nullptr;
+  double *prior_block = nullptr;
   Eigen::VectorXd prior_value;
   Eigen::VectorXd prior_weight;
   bool prior_is_boresight = false;
@@ -258,24 +268,27 @@ struct Observation {
 
 // Weight vector 1/sigma from a group's sigma list (one or n values) or from
 // `fallback` (per component, 0 = none): a component without sigma gets 0.
-Eigen::VectorXd PriorWeights(const ParameterGroupConfig& group,
-                             const Eigen::VectorXd& fallback) {
+Eigen::VectorXd PriorWeights(const ParameterGroupConfig &group,
+                             const Eigen::VectorXd &fallback) {
   const int n = static_cast<int>(fallback.size());
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) {
     double sigma = fallback[i];
-    if (group.sigma.size() == 1) sigma = group.sigma[0];
-    if (static_cast<int>(group.sigma.size()) == n) sigma = group.sigma[i];
-    if (sigma > 0.0) weight[i] = 1.0 / sigma;
+    if (group.sigma.size() == 1)
+      sigma = group.sigma[0];
+    if (static_cast<int>(group.sigma.size()) == n)
+      sigma = group.sigma[i];
+    if (sigma > 0.0)
+      weight[i] = 1.0 / sigma;
   }
   return weight;
 }
 
 // Columns of the reduced normal matrix analysis.
 struct ColumnBlock {
-  double* block = nullptr;
-  int offset = 0;  // first column among the non-point columns
-  int size = 0;    // tangent size
+  double *block = nullptr;
+  int offset = 0; // first column among the non-point columns
+  int size = 0;   // tangent size
 };
 
 struct NormalAnalysis {
@@ -283,57 +296,59 @@ struct NormalAnalysis {
   int num_point_columns = 0;
   int num_other_columns = 0;
   std::vector<ColumnBlock> columns;
-  std::unordered_map<const double*, int> column_of_block;  // -> columns index
+  std::unordered_map<const double *, int> column_of_block; // -> columns index
   std::vector<std::string> column_names;
-  Eigen::MatrixXd q;  // inverse of the reduced normal matrix (unscaled)
+  Eigen::MatrixXd q; // inverse of the reduced normal matrix (unscaled)
   std::vector<std::string> rank_messages;
   std::vector<std::string> unobserved;
 };
 
 class Adjustment {
- public:
-  Adjustment(const BundleAdjustmentOptions& options,
-             const BundleAdjustmentConfig& config,
-             const Project& project)
+public:
+  Adjustment(const BundleAdjustmentOptions &options,
+             const BundleAdjustmentConfig &config, const Project &project)
       : options_(options), config_(config), project_(project) {}
 
-  BundleAdjustmentSummary Run(
-      const std::vector<ImageMeasurement>& tie_measurements,
-      const std::map<ImageId, ExteriorOrientation>& initial_orientations,
-      BundleAdjustmentResult* result);
+  BundleAdjustmentSummary
+  Run(const std::vector<ImageMeasurement> &tie_measurements,
+      const std::map<ImageId, ExteriorOrientation> &initial_orientations,
+      BundleAdjustmentResult *result);
 
- private:
-  bool Setup(const std::vector<ImageMeasurement>& tie_measurements,
-             const std::map<ImageId, ExteriorOrientation>& initial_orientations);
+private:
+  bool
+  Setup(const std::vector<ImageMeasurement> &tie_measurements,
+        const std::map<ImageId, ExteriorOrientation> &initial_orientations);
   void AddPriors();
   bool HasDatum() const;
   void SearchBoresightYaw();
-  double ScoreMounting(const Eigen::Matrix3d& body_from_camera,
-                       const std::vector<int>& sample_points) const;
-  ExteriorOrientation InitialOrientation(const ImageBlock& image,
-                                         const SystemCalibration& calibration)
-      const;
+  double ScoreMounting(const Eigen::Matrix3d &body_from_camera,
+                       const std::vector<int> &sample_points) const;
+  ExteriorOrientation
+  InitialOrientation(const ImageBlock &image,
+                     const SystemCalibration &calibration) const;
   void InitializeOrientations();
   void InitializePoints();
-  void UpdatePointActivity();
+  // Deactivates points with too few active rays; after a rejection stage
+  // (non-empty `stage`) the last ray of such a tie point is listed as removed.
+  void UpdatePointActivity(const std::string &stage = "");
   void BuildProblem(bool robust);
-  bool SolvePass(bool robust, const std::string& label);
+  bool SolvePass(bool robust, const std::string &label);
   void EvaluateResiduals();
   void RejectTieOutliers();
-  bool AnalyseNormals(NormalAnalysis* analysis, bool want_point_covariance);
+  bool AnalyseNormals(NormalAnalysis *analysis, bool want_point_covariance);
   int SnoopingRound(int round);
-  void Finish(const NormalAnalysis* analysis, BundleAdjustmentResult* result);
-  std::string ObservationImage(const Observation& obs) const;
-  std::string ObservationPoint(const Observation& obs) const;
-  void Degenerate(const std::string& message);
-  bool IsEstimatedBlock(const double* block) const;
+  void Finish(const NormalAnalysis *analysis, BundleAdjustmentResult *result);
+  std::string ObservationImage(const Observation &obs) const;
+  std::string ObservationPoint(const Observation &obs) const;
+  void Degenerate(const std::string &message);
+  bool IsEstimatedBlock(const double *block) const;
 
-  const BundleAdjustmentOptions& options_;
-  const BundleAdjustmentConfig& config_;
-  const Project& project_;
+  const BundleAdjustmentOptions &options_;
+  const BundleAdjustmentConfig &config_;
+  const Project &project_;
   BundleAdjustmentSummary summary_;
 
-  SystemCalibration calibration_;  // a-priori (after the yaw search)
+  SystemCalibration calibration_; // a-priori (after the yaw search)
   std::vector<CameraBlock> cameras_;
   std::map<CameraId, int> camera_index_;
   std::vector<StripBlock> strips_;
@@ -345,70 +360,75 @@ class Adjustment {
   double lever_arm_[3] = {};
   double gnss_shift_[3] = {};
   double time_offset_[1] = {};
-  std::unordered_set<const double*> point_blocks_;
+  std::unordered_set<const double *> point_blocks_;
   std::unique_ptr<ceres::Problem> problem_;
   double image_sigma_mm_ = 0.006;
   double last_final_cost_ = 0.0;
   bool last_pass_converged_ = false;
-  std::vector<Eigen::Matrix3d> point_covariances_;  // by point, if computed
+  std::vector<Eigen::Matrix3d> point_covariances_; // by point, if computed
   std::vector<bool> point_covariance_valid_;
 };
 
-std::string Adjustment::ObservationImage(const Observation& obs) const {
+std::string Adjustment::ObservationImage(const Observation &obs) const {
   return obs.image >= 0 ? images_[obs.image].image->name : std::string();
 }
 
-std::string Adjustment::ObservationPoint(const Observation& obs) const {
-  if (obs.point < 0) return obs.label;
-  const PointBlock& point = points_[obs.point];
+std::string Adjustment::ObservationPoint(const Observation &obs) const {
+  if (obs.point < 0)
+    return obs.label;
+  const PointBlock &point = points_[obs.point];
   if (point.kind == AdjustedPointKind::TIE) {
     return "tie " + std::to_string(point.id);
   }
   return point.name;
 }
 
-void Adjustment::Degenerate(const std::string& message) {
+void Adjustment::Degenerate(const std::string &message) {
   summary_.degeneracies.push_back(message);
   summary_.warnings.push_back(message);
   LOG(WARNING) << "adjustment: " << message;
 }
 
 bool Adjustment::Setup(
-    const std::vector<ImageMeasurement>& tie_measurements,
-    const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
+    const std::vector<ImageMeasurement> &tie_measurements,
+    const std::map<ImageId, ExteriorOrientation> &initial_orientations) {
   calibration_ = project_.calibration;
-  const StochasticModel& stochastic = project_.stochastic;
+  const StochasticModel &stochastic = project_.stochastic;
   image_sigma_mm_ = options_.image_sigma_mm.value_or(stochastic.image_sigma_mm);
   summary_.image_sigma_um = image_sigma_mm_ * 1e3;
 
   // Cameras.
-  for (const auto& [id, camera] : project_.cameras) {
+  for (const auto &[id, camera] : project_.cameras) {
     CameraBlock block;
     block.id = id;
     block.certificate = camera;
     block.a_priori = camera.Params() + calibration_.InteriorCorrection(id);
-    for (int i = 0; i < kNumCameraParams; ++i) block.params[i] = block.a_priori[i];
-    auto fix = [&block](const ParameterGroupConfig& group,
+    for (int i = 0; i < kNumCameraParams; ++i)
+      block.params[i] = block.a_priori[i];
+    auto fix = [&block](const ParameterGroupConfig &group,
                         std::initializer_list<int> indices) {
-      if (group.IsEstimated()) return;
-      for (int index : indices) block.constant_indices.push_back(index);
+      if (group.IsEstimated())
+        return;
+      for (int index : indices)
+        block.constant_indices.push_back(index);
     };
     fix(config_.camera_constant, {kParamC});
     fix(config_.principal_point, {kParamX0, kParamY0});
     fix(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
     fix(config_.decentring_distortion, {kParamP1, kParamP2});
     std::sort(block.constant_indices.begin(), block.constant_indices.end());
-    if (project_.cameras.size() > 1) block.suffix = "[" + std::to_string(id) + "]";
+    if (project_.cameras.size() > 1)
+      block.suffix = "[" + std::to_string(id) + "]";
     camera_index_[id] = static_cast<int>(cameras_.size());
     cameras_.push_back(block);
   }
 
   // Strips: t0 is the a-priori calibration's or the strip's mean time.
   std::map<StripId, std::vector<double>> strip_times;
-  for (const Image& image : project_.images) {
+  for (const Image &image : project_.images) {
     strip_times[image.strip_id].push_back(image.time_s);
   }
-  for (const auto& [id, times] : strip_times) {
+  for (const auto &[id, times] : strip_times) {
     StripBlock strip;
     strip.id = id;
     const auto it = calibration_.strips.find(id);
@@ -416,7 +436,8 @@ bool Adjustment::Setup(
       strip.a_priori = it->second;
     } else {
       double mean = 0.0;
-      for (double t : times) mean += t;
+      for (double t : times)
+        mean += t;
       strip.a_priori.t0_s = mean / times.size();
     }
     strip.t0_s = strip.a_priori.t0_s;
@@ -441,7 +462,7 @@ bool Adjustment::Setup(
   // Images.
   const auto velocities = EstimateVelocities(project_);
   std::map<ImageId, int> image_index;
-  for (const Image& image : project_.images) {
+  for (const Image &image : project_.images) {
     ImageBlock block;
     block.image = &image;
     const auto cam = camera_index_.find(image.camera_id);
@@ -450,7 +471,8 @@ bool Adjustment::Setup(
     block.camera = cam->second;
     block.strip = strip_index_.at(image.strip_id);
     const auto v = velocities.find(image.image_id);
-    if (v != velocities.end()) block.velocity = v->second;
+    if (v != velocities.end())
+      block.velocity = v->second;
     block.constant = config_.constant_images.count(image.image_id) > 0;
     const bool has_initial = initial_orientations.count(image.image_id) > 0;
     if (!has_initial &&
@@ -467,38 +489,42 @@ bool Adjustment::Setup(
 
   // Ground points: control or (optionally) tie.
   if (config_.control_points) {
-    for (const std::string& name : *config_.control_points) {
-      const GroundPoint* point = project_.FindGroundPoint(name);
+    for (const std::string &name : *config_.control_points) {
+      const GroundPoint *point = project_.FindGroundPoint(name);
       THROW_CHECK_MSG(point != nullptr, "unknown control point " << name);
       THROW_CHECK_MSG(point->role == GroundPointRole::CONTROL,
                       "point " << name << " is a check point");
     }
   }
   std::unordered_map<PointId, int> ground_index;
-  for (const GroundPoint& ground : project_.ground_points) {
+  for (const GroundPoint &ground : project_.ground_points) {
     const bool control =
         ground.role == GroundPointRole::CONTROL &&
         (!config_.control_points || config_.control_points->count(ground.name));
-    if (!control && !config_.non_control_points_as_tie_points) continue;
+    if (!control && !config_.non_control_points_as_tie_points)
+      continue;
     PointBlock point;
     point.kind =
         control ? AdjustedPointKind::CONTROL : AdjustedPointKind::CHECK_AS_TIE;
     point.id = ground.point_id;
     point.name = ground.name;
     point.ground = &ground;
-    for (int i = 0; i < 3; ++i) point.xyz[i] = ground.position_in_mapping[i];
+    for (int i = 0; i < 3; ++i)
+      point.xyz[i] = ground.position_in_mapping[i];
     ground_index[ground.point_id] = static_cast<int>(points_.size());
     points_.push_back(point);
   }
 
-  auto image_sigma = [&](const ImageMeasurement& m) {
-    if (options_.image_sigma_mm) return *options_.image_sigma_mm;
-    if (options_.use_observation_sigmas && m.sigma_mm > 0.0) return m.sigma_mm;
+  auto image_sigma = [&](const ImageMeasurement &m) {
+    if (options_.image_sigma_mm)
+      return *options_.image_sigma_mm;
+    if (options_.use_observation_sigmas && m.sigma_mm > 0.0)
+      return m.sigma_mm;
     return stochastic.image_sigma_mm;
   };
-  std::set<std::pair<int, int>> seen;  // (point, image)
+  std::set<std::pair<int, int>> seen; // (point, image)
   int duplicates = 0;
-  auto add_image_obs = [&](const ImageMeasurement& m, int point,
+  auto add_image_obs = [&](const ImageMeasurement &m, int point,
                            ObservationGroup group) {
     const auto img = image_index.find(m.image_id);
     THROW_CHECK_MSG(img != image_index.end(),
@@ -516,23 +542,25 @@ bool Adjustment::Setup(
     obs.sigma = Eigen::Vector3d::Constant(image_sigma(m));
     observations_.push_back(obs);
   };
-  for (const ImageMeasurement& m : project_.measurements) {
+  for (const ImageMeasurement &m : project_.measurements) {
     const auto it = ground_index.find(m.point_id);
-    if (it == ground_index.end()) continue;  // ICP or unknown: never enters
-    const PointBlock& point = points_[it->second];
+    if (it == ground_index.end())
+      continue; // ICP or unknown: never enters
+    const PointBlock &point = points_[it->second];
     add_image_obs(m, it->second,
                   point.kind == AdjustedPointKind::CONTROL
                       ? ObservationGroup::CONTROL_IMAGE
                       : ObservationGroup::TIE_IMAGE);
   }
   std::unordered_map<PointId, int> tie_index;
-  for (const ImageMeasurement& m : tie_measurements) {
+  for (const ImageMeasurement &m : tie_measurements) {
     auto it = tie_index.find(m.point_id);
     if (it == tie_index.end()) {
       PointBlock point;
       point.kind = AdjustedPointKind::TIE;
       point.id = m.point_id;
-      it = tie_index.emplace(m.point_id, static_cast<int>(points_.size())).first;
+      it =
+          tie_index.emplace(m.point_id, static_cast<int>(points_.size())).first;
       points_.push_back(point);
     }
     add_image_obs(m, it->second, ObservationGroup::TIE_IMAGE);
@@ -545,8 +573,9 @@ bool Adjustment::Setup(
 
   // GCP coordinates.
   for (size_t p = 0; p < points_.size(); ++p) {
-    const PointBlock& point = points_[p];
-    if (point.kind != AdjustedPointKind::CONTROL) continue;
+    const PointBlock &point = points_[p];
+    if (point.kind != AdjustedPointKind::CONTROL)
+      continue;
     Observation obs;
     obs.group = ObservationGroup::GCP;
     obs.point = static_cast<int>(p);
@@ -565,7 +594,7 @@ bool Adjustment::Setup(
 
   // GNSS and IMU.
   for (size_t i = 0; i < images_.size(); ++i) {
-    const GnssImuObservation& g = images_[i].image->gnss_imu;
+    const GnssImuObservation &g = images_[i].image->gnss_imu;
     if (config_.use_gnss && g.has_position) {
       Observation obs;
       obs.group = ObservationGroup::GNSS;
@@ -576,7 +605,8 @@ bool Adjustment::Setup(
       if (options_.use_observation_sigmas && g.position_sigma_m) {
         obs.sigma = *g.position_sigma_m;
       }
-      if (options_.gnss_sigma_m) obs.sigma = *options_.gnss_sigma_m;
+      if (options_.gnss_sigma_m)
+        obs.sigma = *options_.gnss_sigma_m;
       observations_.push_back(obs);
     }
     if (config_.use_imu && g.has_attitude) {
@@ -589,7 +619,8 @@ bool Adjustment::Setup(
       if (options_.use_observation_sigmas && g.attitude_sigma_rad) {
         obs.sigma = *g.attitude_sigma_rad;
       }
-      if (options_.imu_sigma_rad) obs.sigma = *options_.imu_sigma_rad;
+      if (options_.imu_sigma_rad)
+        obs.sigma = *options_.imu_sigma_rad;
       observations_.push_back(obs);
     }
   }
@@ -598,11 +629,12 @@ bool Adjustment::Setup(
 }
 
 void Adjustment::AddPriors() {
-  auto add = [this](const ParameterGroupConfig& group, double* block, int size,
-                    const Eigen::VectorXd& value,
-                    const Eigen::VectorXd& fallback_sigma,
-                    const std::string& label, bool boresight = false) {
-    if (group.mode != ParameterMode::PRIOR) return;
+  auto add = [this](const ParameterGroupConfig &group, double *block, int size,
+                    const Eigen::VectorXd &value,
+                    const Eigen::VectorXd &fallback_sigma,
+                    const std::string &label, bool boresight = false) {
+    if (group.mode != ParameterMode::PRIOR)
+      return;
     Observation obs;
     obs.group = ObservationGroup::PRIOR;
     obs.size = size;
@@ -611,7 +643,8 @@ void Adjustment::AddPriors() {
     obs.prior_weight = PriorWeights(group, fallback_sigma);
     obs.prior_is_boresight = boresight;
     obs.label = label;
-    if (obs.prior_weight.maxCoeff() > 0.0) observations_.push_back(obs);
+    if (obs.prior_weight.maxCoeff() > 0.0)
+      observations_.push_back(obs);
   };
   add(config_.boresight, mounting_, 3, calibration_.boresight_rpy_rad,
       Eigen::VectorXd::Zero(3), "boresight", true);
@@ -622,25 +655,29 @@ void Adjustment::AddPriors() {
   add(config_.time_offset, time_offset_, 1,
       Eigen::VectorXd::Constant(1, calibration_.time_offset_s),
       Eigen::VectorXd::Zero(1), "time_offset");
-  for (CameraBlock& camera : cameras_) {
+  for (CameraBlock &camera : cameras_) {
     // One prior over all 8 intrinsics, each component weighted by its own
     // group's sigma (or the certificate's); fixed components get weight 0.
     Eigen::VectorXd weight = Eigen::VectorXd::Zero(kNumCameraParams);
-    auto fill = [&](const ParameterGroupConfig& group,
+    auto fill = [&](const ParameterGroupConfig &group,
                     std::initializer_list<int> indices) {
-      if (group.mode != ParameterMode::PRIOR) return;
+      if (group.mode != ParameterMode::PRIOR)
+        return;
       Eigen::VectorXd fallback(indices.size());
       int k = 0;
-      for (int index : indices) fallback[k++] = camera.certificate.sigma[index];
+      for (int index : indices)
+        fallback[k++] = camera.certificate.sigma[index];
       const Eigen::VectorXd w = PriorWeights(group, fallback);
       k = 0;
-      for (int index : indices) weight[index] = w[k++];
+      for (int index : indices)
+        weight[index] = w[k++];
     };
     fill(config_.camera_constant, {kParamC});
     fill(config_.principal_point, {kParamX0, kParamY0});
     fill(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
     fill(config_.decentring_distortion, {kParamP1, kParamP2});
-    if (weight.maxCoeff() <= 0.0) continue;
+    if (weight.maxCoeff() <= 0.0)
+      continue;
     Observation obs;
     obs.group = ObservationGroup::PRIOR;
     obs.size = kNumCameraParams;
@@ -650,10 +687,11 @@ void Adjustment::AddPriors() {
     obs.label = "interior" + camera.suffix;
     observations_.push_back(obs);
   }
-  for (StripBlock& strip : strips_) {
+  for (StripBlock &strip : strips_) {
     const std::string s = "strip" + std::to_string(strip.id);
     add(config_.strip_gnss_shift, strip.gnss_shift, 3,
-        strip.a_priori.gnss_shift_m, Eigen::VectorXd::Zero(3), s + ".gnss_shift");
+        strip.a_priori.gnss_shift_m, Eigen::VectorXd::Zero(3),
+        s + ".gnss_shift");
     add(config_.strip_gnss_drift, strip.gnss_drift, 3,
         strip.a_priori.gnss_drift_m_per_s, Eigen::VectorXd::Zero(3),
         s + ".gnss_drift");
@@ -668,59 +706,67 @@ void Adjustment::AddPriors() {
 
 bool Adjustment::HasDatum() const {
   int gnss = 0, gcps = 0;
-  for (const Observation& obs : observations_) {
-    if (obs.group == ObservationGroup::GNSS) ++gnss;
-    if (obs.group == ObservationGroup::GCP) ++gcps;
+  for (const Observation &obs : observations_) {
+    if (obs.group == ObservationGroup::GNSS)
+      ++gnss;
+    if (obs.group == ObservationGroup::GCP)
+      ++gcps;
   }
   return gnss >= 2 || gcps >= 3;
 }
 
-ExteriorOrientation Adjustment::InitialOrientation(
-    const ImageBlock& image, const SystemCalibration& calibration) const {
-  return DirectGeoreference(project_, calibration, *image.image, image.velocity);
+ExteriorOrientation
+Adjustment::InitialOrientation(const ImageBlock &image,
+                               const SystemCalibration &calibration) const {
+  return DirectGeoreference(project_, calibration, *image.image,
+                            image.velocity);
 }
 
 void Adjustment::InitializeOrientations() {
-  for (ImageBlock& image : images_) {
+  for (ImageBlock &image : images_) {
     ExteriorOrientation eo;
-    if (image.image->gnss_imu.has_position && image.image->gnss_imu.has_attitude) {
+    if (image.image->gnss_imu.has_position &&
+        image.image->gnss_imu.has_attitude) {
       eo = InitialOrientation(image, calibration_);
     }
-    for (int i = 0; i < 3; ++i) image.center[i] = eo.center_in_mapping[i];
+    for (int i = 0; i < 3; ++i)
+      image.center[i] = eo.center_in_mapping[i];
     EigenQuaternionFromRotation(eo.mapping_from_camera, image.rotation);
   }
 }
 
-double Adjustment::ScoreMounting(const Eigen::Matrix3d& body_from_camera,
-                                 const std::vector<int>& sample_points) const {
+double Adjustment::ScoreMounting(const Eigen::Matrix3d &body_from_camera,
+                                 const std::vector<int> &sample_points) const {
   SystemCalibration calibration = calibration_;
-  calibration.boresight_rpy_rad =
-      BoresightFromMounting(project_.nominal_body_from_camera, body_from_camera);
+  calibration.boresight_rpy_rad = BoresightFromMounting(
+      project_.nominal_body_from_camera, body_from_camera);
   std::unordered_map<int, ExteriorOrientation> eos;
   std::vector<Camera> cameras;
-  for (const CameraBlock& block : cameras_) {
+  for (const CameraBlock &block : cameras_) {
     Camera camera = block.certificate;
     camera.SetParams(block.a_priori);
     cameras.push_back(camera);
   }
   std::unordered_map<int, std::vector<int>> obs_of_point;
   for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation& obs = observations_[k];
-    if (obs.point >= 0 && obs.size == 2) obs_of_point[obs.point].push_back(k);
+    const Observation &obs = observations_[k];
+    if (obs.point >= 0 && obs.size == 2)
+      obs_of_point[obs.point].push_back(k);
   }
   std::vector<double> scores;
   for (int p : sample_points) {
     std::vector<IntersectionRay> rays;
     for (int k : obs_of_point[p]) {
-      const Observation& obs = observations_[k];
-      const ImageBlock& image = images_[obs.image];
+      const Observation &obs = observations_[k];
+      const ImageBlock &image = images_[obs.image];
       if (!image.image->gnss_imu.has_position ||
           !image.image->gnss_imu.has_attitude) {
         continue;
       }
       auto it = eos.find(obs.image);
       if (it == eos.end()) {
-        it = eos.emplace(obs.image, InitialOrientation(image, calibration)).first;
+        it = eos.emplace(obs.image, InitialOrientation(image, calibration))
+                 .first;
       }
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
@@ -729,13 +775,14 @@ double Adjustment::ScoreMounting(const Eigen::Matrix3d& body_from_camera,
       ray.sigma_mm = obs.sigma[0];
       rays.push_back(ray);
     }
-    if (rays.size() < 2) continue;
+    if (rays.size() < 2)
+      continue;
     Eigen::Vector3d x;
     double score = 1e6;
     if (IntersectRaysLinear(rays, &x)) {
       double sum = 0.0;
       bool ok = true;
-      for (const IntersectionRay& ray : rays) {
+      for (const IntersectionRay &ray : rays) {
         Eigen::Vector2d xy;
         if (!ray.camera->Project(ray.eo.CameraFromMapping(x), &xy)) {
           ok = false;
@@ -743,11 +790,13 @@ double Adjustment::ScoreMounting(const Eigen::Matrix3d& body_from_camera,
         }
         sum += (xy - ray.xy_mm).squaredNorm();
       }
-      if (ok) score = std::sqrt(sum / rays.size());
+      if (ok)
+        score = std::sqrt(sum / rays.size());
     }
     scores.push_back(score);
   }
-  if (scores.empty()) return 1e6;
+  if (scores.empty())
+    return 1e6;
   std::nth_element(scores.begin(), scores.begin() + scores.size() / 2,
                    scores.end());
   return scores[scores.size() / 2];
@@ -756,14 +805,17 @@ double Adjustment::ScoreMounting(const Eigen::Matrix3d& body_from_camera,
 void Adjustment::SearchBoresightYaw() {
   // Sample: the points with the most rays (at least 3 where possible).
   std::vector<int> rays(points_.size(), 0);
-  for (const Observation& obs : observations_) {
-    if (obs.point >= 0 && obs.size == 2) ++rays[obs.point];
+  for (const Observation &obs : observations_) {
+    if (obs.point >= 0 && obs.size == 2)
+      ++rays[obs.point];
   }
   std::vector<int> order;
   for (size_t p = 0; p < points_.size(); ++p) {
-    if (rays[p] >= 2) order.push_back(static_cast<int>(p));
+    if (rays[p] >= 2)
+      order.push_back(static_cast<int>(p));
   }
-  if (order.size() < 5) return;
+  if (order.size() < 5)
+    return;
   std::stable_sort(order.begin(), order.end(),
                    [&rays](int a, int b) { return rays[a] > rays[b]; });
   // Spread the sample over the block rather than taking one corner.
@@ -794,7 +846,8 @@ void Adjustment::SearchBoresightYaw() {
   // Refine on a grid ten times finer around the best candidate.
   const double center = best_offset;
   for (int k = -10; k <= 10; ++k) {
-    if (k == 0) continue;
+    if (k == 0)
+      continue;
     const double offset = WrapAngle(center + k * step_rad / 10.0);
     const double score = ScoreMounting(mounting_for(offset), sample);
     if (score < best_score) {
@@ -803,7 +856,8 @@ void Adjustment::SearchBoresightYaw() {
     }
   }
   if (best_offset != 0.0 && best_score < 0.5 * base_score) {
-    calibration_.boresight_rpy_rad = a_priori + Eigen::Vector3d(0, 0, best_offset);
+    calibration_.boresight_rpy_rad =
+        a_priori + Eigen::Vector3d(0, 0, best_offset);
     calibration_.boresight_rpy_rad.z() =
         WrapAngle(calibration_.boresight_rpy_rad.z());
     EigenQuaternionFromRotation(BodyFromCameraOf(project_, calibration_),
@@ -815,48 +869,76 @@ void Adjustment::SearchBoresightYaw() {
   }
 }
 
-void Adjustment::UpdatePointActivity() {
-  for (PointBlock& point : points_) point.num_rays = 0;
-  for (const Observation& obs : observations_) {
+void Adjustment::UpdatePointActivity(const std::string &stage) {
+  for (PointBlock &point : points_)
+    point.num_rays = 0;
+  std::vector<int> last_ray(points_.size(), -1);
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    const Observation &obs = observations_[k];
     if (obs.active && obs.point >= 0 && obs.size == 2 &&
         points_[obs.point].active) {
       ++points_[obs.point].num_rays;
+      last_ray[obs.point] = static_cast<int>(k);
     }
   }
-  for (PointBlock& point : points_) {
-    if (!point.active) continue;
+  for (size_t p = 0; p < points_.size(); ++p) {
+    PointBlock &point = points_[p];
+    if (!point.active)
+      continue;
     const bool needs_two = point.kind != AdjustedPointKind::CONTROL;
     if ((needs_two && point.num_rays < 2) || point.num_rays == 0) {
       point.active = false;
-      if (point.kind != AdjustedPointKind::CONTROL) ++summary_.num_dropped_points;
+      if (point.kind != AdjustedPointKind::CONTROL)
+        ++summary_.num_dropped_points;
+      // A tie point left with one ray after a rejection: the error cannot be
+      // attributed to either ray (two rays have one redundant coordinate), so
+      // the remaining ray is listed as removed too.
+      if (!stage.empty() && last_ray[p] >= 0) {
+        Observation &obs = observations_[last_ray[p]];
+        obs.active = false;
+        int component = 0;
+        RejectedObservation rejected;
+        rejected.group = obs.group;
+        rejected.image = ObservationImage(obs);
+        rejected.point = ObservationPoint(obs);
+        rejected.normalized_residual =
+            obs.whitened.head<2>().cwiseAbs().maxCoeff(&component);
+        rejected.normalized_residual = obs.whitened[component];
+        rejected.component = component;
+        rejected.stage = stage + " (last ray of its point)";
+        summary_.rejected.push_back(rejected);
+      }
     }
   }
 }
 
 void Adjustment::InitializePoints() {
   std::vector<Camera> cameras;
-  for (const CameraBlock& block : cameras_) {
+  for (const CameraBlock &block : cameras_) {
     Camera camera = block.certificate;
     camera.SetParams(block.a_priori);
     cameras.push_back(camera);
   }
   std::vector<std::vector<int>> obs_of_point(points_.size());
   for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation& obs = observations_[k];
-    if (obs.point >= 0 && obs.size == 2) obs_of_point[obs.point].push_back(k);
+    const Observation &obs = observations_[k];
+    if (obs.point >= 0 && obs.size == 2)
+      obs_of_point[obs.point].push_back(k);
   }
   IntersectionOptions intersection;
   intersection.min_angle_rad = options_.min_intersection_angle_rad;
   for (size_t p = 0; p < points_.size(); ++p) {
-    PointBlock& point = points_[p];
-    if (point.kind == AdjustedPointKind::CONTROL) continue;
+    PointBlock &point = points_[p];
+    if (point.kind == AdjustedPointKind::CONTROL)
+      continue;
     std::vector<IntersectionRay> rays;
     for (int k : obs_of_point[p]) {
-      const Observation& obs = observations_[k];
-      const ImageBlock& image = images_[obs.image];
+      const Observation &obs = observations_[k];
+      const ImageBlock &image = images_[obs.image];
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
-      ray.eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
+      ray.eo.center_in_mapping =
+          Eigen::Map<const Eigen::Vector3d>(image.center);
       ray.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
       ray.xy_mm = obs.value.head<2>();
       ray.sigma_mm = obs.sigma[0];
@@ -864,17 +946,16 @@ void Adjustment::InitializePoints() {
     }
     const IntersectionResult result = IntersectRays(rays, intersection);
     if (!result.success) {
-      LOG(WARNING) << "DEBUG initial intersection failed: point " << point.id
-                   << " rays " << rays.size() << " angle " << result.max_angle_rad;
       point.active = false;
       ++summary_.num_dropped_points;
       continue;
     }
-    for (int i = 0; i < 3; ++i) point.xyz[i] = result.point_in_mapping[i];
+    for (int i = 0; i < 3; ++i)
+      point.xyz[i] = result.point_in_mapping[i];
   }
 }
 
-bool Adjustment::IsEstimatedBlock(const double* block) const {
+bool Adjustment::IsEstimatedBlock(const double *block) const {
   return problem_->HasParameterBlock(block) &&
          !problem_->IsParameterBlockConstant(block);
 }
@@ -883,95 +964,99 @@ void Adjustment::BuildProblem(bool robust) {
   ceres::Problem::Options problem_options;
   problem_options.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  ceres::Problem& problem = *problem_;
-  ceres::LossFunction* loss = nullptr;
+  ceres::Problem &problem = *problem_;
+  ceres::LossFunction *loss = nullptr;
   if (robust) {
     const double a = options_.tie_point_loss_scale;
-    if (options_.tie_point_loss == LossType::HUBER) loss = new ceres::HuberLoss(a);
-    if (options_.tie_point_loss == LossType::CAUCHY) loss = new ceres::CauchyLoss(a);
+    if (options_.tie_point_loss == LossType::HUBER)
+      loss = new ceres::HuberLoss(a);
+    if (options_.tie_point_loss == LossType::CAUCHY)
+      loss = new ceres::CauchyLoss(a);
   }
   bool loss_used = false;
-  const LeverArm& lever = project_.lever_arm;
-  for (Observation& obs : observations_) {
+  const LeverArm &lever = project_.lever_arm;
+  for (Observation &obs : observations_) {
     obs.residual_block = nullptr;
-    if (!obs.active || (obs.point >= 0 && !points_[obs.point].active)) continue;
+    if (!obs.active || (obs.point >= 0 && !points_[obs.point].active))
+      continue;
     switch (obs.group) {
-      case ObservationGroup::TIE_IMAGE:
-      case ObservationGroup::CONTROL_IMAGE: {
-        ImageBlock& image = images_[obs.image];
-        const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
-        loss_used |= use_loss;
-        obs.residual_block = problem.AddResidualBlock(
-            ReprojectionCostFunctor::Create(obs.value.head<2>(), obs.sigma[0]),
-            use_loss ? loss : nullptr, cameras_[image.camera].params,
-            image.center, image.rotation, points_[obs.point].xyz);
-        break;
-      }
-      case ObservationGroup::GCP:
-        obs.residual_block = problem.AddResidualBlock(
-            GcpCostFunctor::Create(obs.value, obs.sigma), nullptr,
-            points_[obs.point].xyz);
-        break;
-      case ObservationGroup::GNSS: {
-        ImageBlock& image = images_[obs.image];
-        StripBlock& strip = strips_[image.strip];
-        std::vector<double*> blocks = {image.center,      image.rotation,
-                                       mounting_,         lever_arm_,
-                                       gnss_shift_,       strip.gnss_shift,
-                                       strip.gnss_drift,  time_offset_};
-        obs.residual_block = problem.AddResidualBlock(
-            GnssPositionCostFunctor::Create(
-                obs.value, obs.sigma, lever.offset_m, lever.frame,
-                image.image->time_s - strip.t0_s, image.velocity),
-            nullptr, blocks);
-        break;
-      }
-      case ObservationGroup::IMU: {
-        ImageBlock& image = images_[obs.image];
-        StripBlock& strip = strips_[image.strip];
-        obs.residual_block = problem.AddResidualBlock(
-            ImuAttitudeCostFunctor::Create(
-                obs.value, obs.sigma, image.image->gnss_imu.mapping_from_nav,
-                image.image->time_s - strip.t0_s),
-            nullptr, image.rotation, mounting_, strip.attitude_shift,
-            strip.attitude_drift);
-        break;
-      }
-      case ObservationGroup::PRIOR: {
-        ceres::CostFunction* cost = nullptr;
-        if (obs.prior_is_boresight) {
-          Eigen::Vector3d sigma;
-          for (int i = 0; i < 3; ++i) {
-            sigma[i] = obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
-          }
-          cost = BoresightPriorCostFunctor::Create(
-              project_.nominal_body_from_camera, obs.prior_value, sigma);
-        } else if (obs.size == 1) {
-          cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
-                                                      obs.prior_weight);
-        } else if (obs.size == 3) {
-          cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
-                                                      obs.prior_weight);
-        } else {
-          cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
-              obs.prior_value, obs.prior_weight);
+    case ObservationGroup::TIE_IMAGE:
+    case ObservationGroup::CONTROL_IMAGE: {
+      ImageBlock &image = images_[obs.image];
+      const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
+      loss_used |= use_loss;
+      obs.residual_block = problem.AddResidualBlock(
+          ReprojectionCostFunctor::Create(obs.value.head<2>(), obs.sigma[0]),
+          use_loss ? loss : nullptr, cameras_[image.camera].params,
+          image.center, image.rotation, points_[obs.point].xyz);
+      break;
+    }
+    case ObservationGroup::GCP:
+      obs.residual_block =
+          problem.AddResidualBlock(GcpCostFunctor::Create(obs.value, obs.sigma),
+                                   nullptr, points_[obs.point].xyz);
+      break;
+    case ObservationGroup::GNSS: {
+      ImageBlock &image = images_[obs.image];
+      StripBlock &strip = strips_[image.strip];
+      std::vector<double *> blocks = {
+          image.center, image.rotation,   mounting_,        lever_arm_,
+          gnss_shift_,  strip.gnss_shift, strip.gnss_drift, time_offset_};
+      obs.residual_block = problem.AddResidualBlock(
+          GnssPositionCostFunctor::Create(
+              obs.value, obs.sigma, lever.offset_m, lever.frame,
+              image.image->time_s - strip.t0_s, image.velocity),
+          nullptr, blocks);
+      break;
+    }
+    case ObservationGroup::IMU: {
+      ImageBlock &image = images_[obs.image];
+      StripBlock &strip = strips_[image.strip];
+      obs.residual_block = problem.AddResidualBlock(
+          ImuAttitudeCostFunctor::Create(obs.value, obs.sigma,
+                                         image.image->gnss_imu.mapping_from_nav,
+                                         image.image->time_s - strip.t0_s),
+          nullptr, image.rotation, mounting_, strip.attitude_shift,
+          strip.attitude_drift);
+      break;
+    }
+    case ObservationGroup::PRIOR: {
+      ceres::CostFunction *cost = nullptr;
+      if (obs.prior_is_boresight) {
+        Eigen::Vector3d sigma;
+        for (int i = 0; i < 3; ++i) {
+          sigma[i] = obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
         }
-        obs.residual_block =
-            problem.AddResidualBlock(cost, nullptr, obs.prior_block);
-        break;
+        cost = BoresightPriorCostFunctor::Create(
+            project_.nominal_body_from_camera, obs.prior_value, sigma);
+      } else if (obs.size == 1) {
+        cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
+                                                    obs.prior_weight);
+      } else if (obs.size == 3) {
+        cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
+                                                    obs.prior_weight);
+      } else {
+        cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
+            obs.prior_value, obs.prior_weight);
       }
+      obs.residual_block =
+          problem.AddResidualBlock(cost, nullptr, obs.prior_block);
+      break;
+    }
     }
   }
-  if (loss && !loss_used) delete loss;
+  if (loss && !loss_used)
+    delete loss;
 
   // Manifolds and constant blocks.
-  auto set_constant = [&problem](double* block, bool constant) {
+  auto set_constant = [&problem](double *block, bool constant) {
     if (constant && problem.HasParameterBlock(block)) {
       problem.SetParameterBlockConstant(block);
     }
   };
-  for (ImageBlock& image : images_) {
-    if (!problem.HasParameterBlock(image.rotation)) continue;
+  for (ImageBlock &image : images_) {
+    if (!problem.HasParameterBlock(image.rotation))
+      continue;
     problem.SetManifold(image.rotation, new ceres::EigenQuaternionManifold);
     set_constant(image.center, image.constant);
     set_constant(image.rotation, image.constant);
@@ -983,7 +1068,7 @@ void Adjustment::BuildProblem(bool robust) {
   set_constant(lever_arm_, !config_.lever_arm.IsEstimated());
   set_constant(gnss_shift_, !config_.gnss_shift.IsEstimated());
   set_constant(time_offset_, !config_.time_offset.IsEstimated());
-  for (StripBlock& strip : strips_) {
+  for (StripBlock &strip : strips_) {
     set_constant(strip.gnss_shift, !config_.strip_gnss_shift.IsEstimated());
     set_constant(strip.gnss_drift, !config_.strip_gnss_drift.IsEstimated());
     set_constant(strip.attitude_shift,
@@ -991,25 +1076,26 @@ void Adjustment::BuildProblem(bool robust) {
     set_constant(strip.attitude_drift,
                  !config_.strip_attitude_drift.IsEstimated());
   }
-  for (CameraBlock& camera : cameras_) {
-    if (!problem.HasParameterBlock(camera.params)) continue;
+  for (CameraBlock &camera : cameras_) {
+    if (!problem.HasParameterBlock(camera.params))
+      continue;
     if (static_cast<int>(camera.constant_indices.size()) == kNumCameraParams) {
       problem.SetParameterBlockConstant(camera.params);
     } else if (!camera.constant_indices.empty()) {
-      problem.SetManifold(camera.params,
-                          new ceres::SubsetManifold(kNumCameraParams,
-                                                    camera.constant_indices));
+      problem.SetManifold(
+          camera.params,
+          new ceres::SubsetManifold(kNumCameraParams, camera.constant_indices));
     }
   }
   point_blocks_.clear();
-  for (PointBlock& point : points_) {
+  for (PointBlock &point : points_) {
     if (point.active && problem.HasParameterBlock(point.xyz)) {
       point_blocks_.insert(point.xyz);
     }
   }
 }
 
-bool Adjustment::SolvePass(bool robust, const std::string& label) {
+bool Adjustment::SolvePass(bool robust, const std::string &label) {
   BuildProblem(robust);
   ceres::Solver::Options solver_options = options_.solver_options;
   solver_options.num_threads =
@@ -1017,9 +1103,9 @@ bool Adjustment::SolvePass(bool robust, const std::string& label) {
           ? options_.num_threads
           : std::max(1u, std::thread::hardware_concurrency());
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  std::vector<double*> blocks;
+  std::vector<double *> blocks;
   problem_->GetParameterBlocks(&blocks);
-  for (double* block : blocks) {
+  for (double *block : blocks) {
     ordering->AddElementToGroup(block, point_blocks_.count(block) ? 0 : 1);
   }
   solver_options.linear_solver_ordering = ordering;
@@ -1032,12 +1118,13 @@ bool Adjustment::SolvePass(bool robust, const std::string& label) {
   summary_.initial_cost = ceres_summary.initial_cost;
   summary_.final_cost = ceres_summary.final_cost;
   last_final_cost_ = ceres_summary.final_cost;
-  last_pass_converged_ =
-      ceres_summary.termination_type == ceres::CONVERGENCE ||
-      ceres_summary.termination_type == ceres::USER_SUCCESS;
-  VLOG(1) << "adjustment pass '" << label << "': " << ceres_summary.BriefReport();
+  last_pass_converged_ = ceres_summary.termination_type == ceres::CONVERGENCE ||
+                         ceres_summary.termination_type == ceres::USER_SUCCESS;
+  VLOG(1) << "adjustment pass '" << label
+          << "': " << ceres_summary.BriefReport();
   if (!ceres_summary.IsSolutionUsable()) {
-    summary_.message = "solver failed in " + label + ": " + ceres_summary.message;
+    summary_.message =
+        "solver failed in " + label + ": " + ceres_summary.message;
     return false;
   }
   EvaluateResiduals();
@@ -1045,21 +1132,24 @@ bool Adjustment::SolvePass(bool robust, const std::string& label) {
 }
 
 void Adjustment::EvaluateResiduals() {
-  for (Observation& obs : observations_) {
+  for (Observation &obs : observations_) {
     obs.whitened.setZero();
     obs.has_redundancy = false;
-    if (obs.residual_block == nullptr) continue;
+    if (obs.residual_block == nullptr)
+      continue;
     double cost = 0.0;
     double residuals[kNumCameraParams];
     problem_->EvaluateResidualBlock(obs.residual_block, false, &cost, residuals,
                                     nullptr);
-    for (int i = 0; i < std::min(obs.size, 3); ++i) obs.whitened[i] = residuals[i];
+    for (int i = 0; i < std::min(obs.size, 3); ++i)
+      obs.whitened[i] = residuals[i];
   }
 }
 
 void Adjustment::RejectTieOutliers() {
-  for (Observation& obs : observations_) {
-    if (obs.group != ObservationGroup::TIE_IMAGE || obs.residual_block == nullptr) {
+  for (Observation &obs : observations_) {
+    if (obs.group != ObservationGroup::TIE_IMAGE ||
+        obs.residual_block == nullptr) {
       continue;
     }
     int component = 0;
@@ -1076,13 +1166,13 @@ void Adjustment::RejectTieOutliers() {
       summary_.rejected.push_back(rejected);
     }
   }
-  UpdatePointActivity();
+  UpdatePointActivity("robust pass");
 }
 
-bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
+bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
                                 bool want_point_covariance) {
   // Column order: point blocks first (3 each), then the others.
-  std::vector<double*> point_cols;
+  std::vector<double *> point_cols;
   std::vector<int> point_of_col;
   for (size_t p = 0; p < points_.size(); ++p) {
     if (points_[p].active && IsEstimatedBlock(points_[p].xyz)) {
@@ -1090,13 +1180,13 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
       point_of_col.push_back(static_cast<int>(p));
     }
   }
-  std::vector<std::pair<double*, std::vector<std::string>>> others;
-  auto names3 = [](const std::string& prefix, const char* const* axes) {
+  std::vector<std::pair<double *, std::vector<std::string>>> others;
+  auto names3 = [](const std::string &prefix, const char *const *axes) {
     return std::vector<std::string>{prefix + axes[0], prefix + axes[1],
                                     prefix + axes[2]};
   };
-  for (ImageBlock& image : images_) {
-    const std::string& n = image.image->name;
+  for (ImageBlock &image : images_) {
+    const std::string &n = image.image->name;
     others.push_back({image.center, {n + ".X0", n + ".Y0", n + ".Z0"}});
     others.push_back({image.rotation, names3(n + ".rotation_", kXyz)});
   }
@@ -1104,7 +1194,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   others.push_back({gnss_shift_, names3("gnss_shift_", kXyz)});
   others.push_back({lever_arm_, names3("lever_arm_", kXyz)});
   others.push_back({time_offset_, {"time_offset"}});
-  for (CameraBlock& camera : cameras_) {
+  for (CameraBlock &camera : cameras_) {
     std::vector<std::string> names;
     for (int i = 0; i < kNumCameraParams; ++i) {
       if (std::binary_search(camera.constant_indices.begin(),
@@ -1112,32 +1202,38 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
         continue;
       }
       std::string name = CameraParamName(i);
-      if (i <= kParamY0) name = "d" + name;
+      if (i <= kParamY0)
+        name = "d" + name;
       names.push_back(name + camera.suffix);
     }
     others.push_back({camera.params, names});
   }
-  for (StripBlock& strip : strips_) {
+  for (StripBlock &strip : strips_) {
     const std::string s = "strip" + std::to_string(strip.id) + ".";
     others.push_back({strip.gnss_shift, names3(s + "gnss_shift_", kXyz)});
     others.push_back({strip.gnss_drift, names3(s + "gnss_drift_", kXyz)});
-    others.push_back({strip.attitude_shift, names3(s + "attitude_shift_", kRpy)});
-    others.push_back({strip.attitude_drift, names3(s + "attitude_drift_", kRpy)});
+    others.push_back(
+        {strip.attitude_shift, names3(s + "attitude_shift_", kRpy)});
+    others.push_back(
+        {strip.attitude_drift, names3(s + "attitude_drift_", kRpy)});
   }
   analysis->columns.clear();
   analysis->column_names.clear();
   int nc = 0;
-  std::vector<double*> eval_blocks = point_cols;
-  for (auto& [block, names] : others) {
-    if (!IsEstimatedBlock(block)) continue;
+  std::vector<double *> eval_blocks = point_cols;
+  for (auto &[block, names] : others) {
+    if (!IsEstimatedBlock(block))
+      continue;
     ColumnBlock column;
     column.block = block;
     column.offset = nc;
     column.size = problem_->ParameterBlockTangentSize(block);
     THROW_CHECK_EQ(column.size, static_cast<int>(names.size()));
-    analysis->column_of_block[block] = static_cast<int>(analysis->columns.size());
+    analysis->column_of_block[block] =
+        static_cast<int>(analysis->columns.size());
     analysis->columns.push_back(column);
-    for (const std::string& name : names) analysis->column_names.push_back(name);
+    for (const std::string &name : names)
+      analysis->column_names.push_back(name);
     nc += column.size;
     eval_blocks.push_back(block);
   }
@@ -1151,7 +1247,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
     return false;
   }
 
-  std::vector<int> rows_of_obs;  // observation index of each residual block
+  std::vector<int> rows_of_obs; // observation index of each residual block
   ceres::Problem::EvaluateOptions eval;
   eval.parameter_blocks = eval_blocks;
   eval.apply_loss_function = false;
@@ -1164,7 +1260,8 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   }
   const auto timer = Clock::now();
   ceres::CRSMatrix crs;
-  if (!problem_->Evaluate(eval, nullptr, nullptr, nullptr, &crs)) return false;
+  if (!problem_->Evaluate(eval, nullptr, nullptr, nullptr, &crs))
+    return false;
   THROW_CHECK_EQ(crs.num_cols, np + nc);
   using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor>;
   using SpMatRow = Eigen::SparseMatrix<double, Eigen::RowMajor>;
@@ -1184,7 +1281,8 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   const SpMat jc = j.rightCols(nc);
 
   // Point blocks of N_pp (block diagonal: each residual sees one point).
-  VLOG(1) << "normal analysis: jacobian done at " << SecondsSince(timer) << " s";
+  VLOG(1) << "normal analysis: jacobian done at " << SecondsSince(timer)
+          << " s";
   const SpMat npp = SpMat(jp.transpose()) * jp;
   const int num_points = static_cast<int>(point_cols.size());
   std::vector<Eigen::Matrix3d> npp_inv(num_points);
@@ -1229,7 +1327,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
       d[i] = 1.0 / std::sqrt(s(i, i));
     }
   }
-  for (const std::string& name : analysis->unobserved) {
+  for (const std::string &name : analysis->unobserved) {
     Degenerate(name + " is not determined by the observations");
   }
   const Eigen::MatrixXd sn = d.asDiagonal() * s * d.asDiagonal();
@@ -1239,14 +1337,15 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   bool full_rank = llt.info() == Eigen::Success && analysis->unobserved.empty();
   if (full_rank) {
     // LLT::rcond is an estimate of the reciprocal condition number.
-    if (!(llt.rcond() > options_.rank_tolerance)) full_rank = false;
+    if (!(llt.rcond() > options_.rank_tolerance))
+      full_rank = false;
   }
   analysis->rank_messages.clear();
   if (full_rank) {
     qn = llt.solve(Eigen::MatrixXd::Identity(nc, nc));
   } else {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sn);
-    const Eigen::VectorXd& lambda = eigen.eigenvalues();
+    const Eigen::VectorXd &lambda = eigen.eigenvalues();
     const double lambda_max = lambda.maxCoeff();
     Eigen::VectorXd inv_lambda = Eigen::VectorXd::Zero(nc);
     int deficiency = 0;
@@ -1256,15 +1355,17 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
         continue;
       }
       ++deficiency;
-      if (deficiency > 5) continue;
-      analysis->rank_messages.push_back(
-          DescribeNullVector(eigen.eigenvectors().col(i), analysis->column_names));
+      if (deficiency > 5)
+        continue;
+      analysis->rank_messages.push_back(DescribeNullVector(
+          eigen.eigenvectors().col(i), analysis->column_names));
     }
     if (deficiency > 5) {
       analysis->rank_messages.push_back(
           "rank deficient by " + std::to_string(deficiency) + " in total");
     }
-    for (const std::string& message : analysis->rank_messages) Degenerate(message);
+    for (const std::string &message : analysis->rank_messages)
+      Degenerate(message);
     qn = eigen.eigenvectors() * inv_lambda.asDiagonal() *
          eigen.eigenvectors().transpose();
   }
@@ -1275,10 +1376,10 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   std::vector<std::vector<int>> point_c_cols(num_points);
   std::vector<Eigen::MatrixXd> point_b(num_points);
   {
-    const SpMat npc = SpMat(ncp.transpose());  // np x nc, column-major
+    const SpMat npc = SpMat(ncp.transpose()); // np x nc, column-major
     const SpMatRow npc_rows = npc;
     for (int k = 0; k < num_points; ++k) {
-      std::vector<int>& cols = point_c_cols[k];
+      std::vector<int> &cols = point_c_cols[k];
       for (int a = 0; a < 3; ++a) {
         for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
           cols.push_back(static_cast<int>(it.col()));
@@ -1289,8 +1390,8 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
       Eigen::MatrixXd block = Eigen::MatrixXd::Zero(3, cols.size());
       for (int a = 0; a < 3; ++a) {
         for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
-          const auto pos =
-              std::lower_bound(cols.begin(), cols.end(), static_cast<int>(it.col()));
+          const auto pos = std::lower_bound(cols.begin(), cols.end(),
+                                            static_cast<int>(it.col()));
           block(a, pos - cols.begin()) = it.value();
         }
       }
@@ -1301,12 +1402,12 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
   VLOG(1) << "normal analysis: point_b done at " << SecondsSince(timer) << " s";
   // Redundancy numbers r_i = 1 - j_i N^-1 j_i^T. With g = j_c - j_p B:
   // j N^-1 j^T = j_p N_pp^-1 j_p^T + g Q_cc g^T (points eliminated).
-  const Eigen::MatrixXd& q = analysis->q;
+  const Eigen::MatrixXd &q = analysis->q;
   std::vector<double> g_dense(nc, 0.0);
   std::vector<int> touched;
   int row = 0;
   for (int obs_index : rows_of_obs) {
-    Observation& obs = observations_[obs_index];
+    Observation &obs = observations_[obs_index];
     obs.has_redundancy = true;
     const int size = static_cast<int>(
         problem_->GetCostFunctionForResidualBlock(obs.residual_block)
@@ -1322,26 +1423,31 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
           jp_row[col % 3] = it.value();
         } else {
           const int c = col - np;
-          if (g_dense[c] == 0.0) touched.push_back(c);
+          if (g_dense[c] == 0.0)
+            touched.push_back(c);
           g_dense[c] += it.value();
         }
       }
       double jqj = 0.0;
       if (point_col_block >= 0) {
         jqj += jp_row.dot(npp_inv[point_col_block] * jp_row);
-        const Eigen::VectorXd jb = point_b[point_col_block].transpose() * jp_row;
-        const std::vector<int>& cols = point_c_cols[point_col_block];
+        const Eigen::VectorXd jb =
+            point_b[point_col_block].transpose() * jp_row;
+        const std::vector<int> &cols = point_c_cols[point_col_block];
         for (size_t k = 0; k < cols.size(); ++k) {
-          if (g_dense[cols[k]] == 0.0) touched.push_back(cols[k]);
+          if (g_dense[cols[k]] == 0.0)
+            touched.push_back(cols[k]);
           g_dense[cols[k]] -= jb[k];
         }
       }
       std::sort(touched.begin(), touched.end());
       touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
       for (int a : touched) {
-        for (int b : touched) jqj += g_dense[a] * q(a, b) * g_dense[b];
+        for (int b : touched)
+          jqj += g_dense[a] * q(a, b) * g_dense[b];
       }
-      for (int a : touched) g_dense[a] = 0.0;
+      for (int a : touched)
+        g_dense[a] = 0.0;
       if (i < 3) {
         obs.redundancy[i] = std::clamp(1.0 - jqj, 0.0, 1.0);
         const double r = obs.redundancy[i];
@@ -1352,19 +1458,22 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
     }
   }
 
-  VLOG(1) << "normal analysis: redundancy done at " << SecondsSince(timer) << " s";
+  VLOG(1) << "normal analysis: redundancy done at " << SecondsSince(timer)
+          << " s";
   // Point covariances (unscaled): N_pp^-1 + B Q_cc B^T.
   point_covariances_.assign(points_.size(), Eigen::Matrix3d::Zero());
   point_covariance_valid_.assign(points_.size(), false);
   for (int k = 0; k < num_points; ++k) {
     const int p = point_of_col[k];
-    if (!want_point_covariance && points_[p].kind != AdjustedPointKind::CONTROL) {
+    if (!want_point_covariance &&
+        points_[p].kind != AdjustedPointKind::CONTROL) {
       continue;
     }
-    const std::vector<int>& cols = point_c_cols[k];
+    const std::vector<int> &cols = point_c_cols[k];
     Eigen::MatrixXd q_sub(cols.size(), cols.size());
     for (size_t a = 0; a < cols.size(); ++a) {
-      for (size_t b = 0; b < cols.size(); ++b) q_sub(a, b) = q(cols[a], cols[b]);
+      for (size_t b = 0; b < cols.size(); ++b)
+        q_sub(a, b) = q(cols[a], cols[b]);
     }
     point_covariances_[p] =
         npp_inv[k] + point_b[k] * q_sub * point_b[k].transpose();
@@ -1378,7 +1487,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
 int Adjustment::SnoopingRound(int round) {
   const std::string stage = "data snooping round " + std::to_string(round);
   int rejected = 0;
-  auto reject = [&](Observation& obs, int component) {
+  auto reject = [&](Observation &obs, int component) {
     obs.active = false;
     RejectedObservation r;
     r.group = obs.group;
@@ -1395,13 +1504,15 @@ int Adjustment::SnoopingRound(int round) {
     ++rejected;
   };
   // The worst of the GCP, GNSS, IMU and GCP-image observations.
-  Observation* worst = nullptr;
+  Observation *worst = nullptr;
   int worst_component = 0;
   double worst_value = options_.snooping_threshold;
-  std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
-  for (Observation& obs : observations_) {
-    if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
-    if (obs.group == ObservationGroup::PRIOR) continue;
+  std::unordered_map<int, std::pair<Observation *, int>> worst_tie; // by point
+  for (Observation &obs : observations_) {
+    if (obs.residual_block == nullptr || !obs.has_redundancy)
+      continue;
+    if (obs.group == ObservationGroup::PRIOR)
+      continue;
     const int n = std::min(obs.size, 3);
     int component = 0;
     const double value = obs.normalized.head(n).cwiseAbs().maxCoeff(&component);
@@ -1423,30 +1534,35 @@ int Adjustment::SnoopingRound(int round) {
       worst_component = component;
     }
   }
-  if (worst != nullptr) reject(*worst, worst_component);
-  for (auto& [point, entry] : worst_tie) reject(*entry.first, entry.second);
-  if (rejected > 0) UpdatePointActivity();
+  if (worst != nullptr)
+    reject(*worst, worst_component);
+  for (auto &[point, entry] : worst_tie)
+    reject(*entry.first, entry.second);
+  if (rejected > 0)
+    UpdatePointActivity(stage);
   return rejected;
 }
 
-void Adjustment::Finish(const NormalAnalysis* analysis,
-                        BundleAdjustmentResult* result) {
+void Adjustment::Finish(const NormalAnalysis *analysis,
+                        BundleAdjustmentResult *result) {
   // Counts, redundancy and sigma0.
   int num_residuals = 0;
-  for (const Observation& obs : observations_) {
-    if (obs.residual_block == nullptr) continue;
+  for (const Observation &obs : observations_) {
+    if (obs.residual_block == nullptr)
+      continue;
     if (obs.group == ObservationGroup::PRIOR) {
       for (int i = 0; i < obs.prior_weight.size(); ++i) {
-        if (obs.prior_weight[i] > 0.0) ++num_residuals;
+        if (obs.prior_weight[i] > 0.0)
+          ++num_residuals;
       }
     } else {
       num_residuals += obs.size;
     }
   }
   int num_parameters = 0;
-  std::vector<double*> blocks;
+  std::vector<double *> blocks;
   problem_->GetParameterBlocks(&blocks);
-  for (double* block : blocks) {
+  for (double *block : blocks) {
     if (!problem_->IsParameterBlockConstant(block)) {
       num_parameters += problem_->ParameterBlockTangentSize(block);
     }
@@ -1454,14 +1570,16 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   summary_.num_residuals = num_residuals;
   summary_.num_parameters = num_parameters;
   summary_.redundancy = num_residuals - num_parameters;
-  summary_.sigma0 = summary_.redundancy > 0
-                        ? std::sqrt(2.0 * last_final_cost_ / summary_.redundancy)
-                        : 0.0;
+  summary_.sigma0 =
+      summary_.redundancy > 0
+          ? std::sqrt(2.0 * last_final_cost_ / summary_.redundancy)
+          : 0.0;
   summary_.sigma0_um = summary_.sigma0 * summary_.image_sigma_um;
   summary_.num_tie_points = 0;
   summary_.num_control_points = 0;
-  for (const PointBlock& point : points_) {
-    if (!point.active) continue;
+  for (const PointBlock &point : points_) {
+    if (!point.active)
+      continue;
     if (point.kind == AdjustedPointKind::CONTROL) {
       ++summary_.num_control_points;
     } else {
@@ -1485,10 +1603,12 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
     double sum_normalized = 0.0;
     int count_components = 0;
     bool any = false;
-    for (const Observation& obs : observations_) {
-      if (obs.group != group) continue;
+    for (const Observation &obs : observations_) {
+      if (obs.group != group)
+        continue;
       any = true;
-      if (obs.residual_block == nullptr) continue;
+      if (obs.residual_block == nullptr)
+        continue;
       ++stats.num_observations;
       for (int i = 0; i < std::min(obs.size, n); ++i) {
         double v = obs.whitened[i];
@@ -1499,20 +1619,24 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
           continue;
         }
         v *= obs.sigma[i];
-        if (n == 2) v *= 1e3;                              // mm -> um
-        if (group == ObservationGroup::IMU) v = RadToMgon(v);
+        if (n == 2)
+          v *= 1e3; // mm -> um
+        if (group == ObservationGroup::IMU)
+          v = RadToMgon(v);
         stats.rms[i] += v * v;
       }
     }
-    if (!any) continue;
-    for (const RejectedObservation& r : summary_.rejected) {
-      if (r.group == group) ++stats.num_rejected;
+    if (!any)
+      continue;
+    for (const RejectedObservation &r : summary_.rejected) {
+      if (r.group == group)
+        ++stats.num_rejected;
     }
     if (stats.num_observations > 0) {
       stats.rms = (stats.rms / stats.num_observations).cwiseSqrt();
       stats.rms_normalized = std::sqrt(sum_normalized / count_components);
     }
-    stats.unit = n == 2 ? "um"
+    stats.unit = n == 2                             ? "um"
                  : group == ObservationGroup::IMU   ? "mgon"
                  : group == ObservationGroup::PRIOR ? "sigma"
                                                     : "m";
@@ -1520,22 +1644,24 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   }
 
   // Scale of the covariance.
-  const double scale = options_.scale_covariance_by_sigma0 && summary_.sigma0 > 0
-                           ? summary_.sigma0 * summary_.sigma0
-                           : 1.0;
+  const double scale =
+      options_.scale_covariance_by_sigma0 && summary_.sigma0 > 0
+          ? summary_.sigma0 * summary_.sigma0
+          : 1.0;
   const bool have_q = analysis != nullptr && analysis->ok;
   summary_.covariance_computed = have_q;
-  auto q_block = [&](const double* block_a,
-                     const double* block_b) -> std::optional<Eigen::MatrixXd> {
-    if (!have_q) return std::nullopt;
+  auto q_block = [&](const double *block_a,
+                     const double *block_b) -> std::optional<Eigen::MatrixXd> {
+    if (!have_q)
+      return std::nullopt;
     const auto a = analysis->column_of_block.find(block_a);
     const auto b = analysis->column_of_block.find(block_b);
     if (a == analysis->column_of_block.end() ||
         b == analysis->column_of_block.end()) {
       return std::nullopt;
     }
-    const ColumnBlock& ca = analysis->columns[a->second];
-    const ColumnBlock& cb = analysis->columns[b->second];
+    const ColumnBlock &ca = analysis->columns[a->second];
+    const ColumnBlock &cb = analysis->columns[b->second];
     return Eigen::MatrixXd(
         scale * analysis->q.block(ca.offset, cb.offset, ca.size, cb.size));
   };
@@ -1544,20 +1670,20 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   // jacobian row over the block's tangent).
   struct CalEntry {
     CalibrationParameterEstimate estimate;
-    const double* block = nullptr;
-    Eigen::VectorXd jacobian;  // over the block's tangent
+    const double *block = nullptr;
+    Eigen::VectorXd jacobian; // over the block's tangent
   };
   std::vector<CalEntry> entries;
   const Eigen::Matrix3d mounting = RotationFromEigenQuaternion(mounting_);
   const Eigen::Matrix3d nominal = project_.nominal_body_from_camera;
   const Eigen::Vector3d boresight = BoresightFromMounting(nominal, mounting);
   const Eigen::Matrix3d boresight_jacobian =
-      AngleJacobian(mounting, [&nominal](const Eigen::Matrix3d& r) {
+      AngleJacobian(mounting, [&nominal](const Eigen::Matrix3d &r) {
         return BoresightFromMounting(nominal, r);
       });
-  auto add_entry = [&](const std::string& name, const std::string& unit,
-                       double value, double a_priori, const double* block,
-                       const Eigen::VectorXd& jacobian) {
+  auto add_entry = [&](const std::string &name, const std::string &unit,
+                       double value, double a_priori, const double *block,
+                       const Eigen::VectorXd &jacobian) {
     CalEntry entry;
     entry.estimate.name = name;
     entry.estimate.unit = unit;
@@ -1572,7 +1698,7 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
     row[index] = 1.0;
     return row;
   };
-  const SystemCalibration& prior = project_.calibration;
+  const SystemCalibration &prior = project_.calibration;
   for (int i = 0; i < 3; ++i) {
     add_entry(std::string("boresight_") + kRpy[i], "rad", boresight[i],
               prior.boresight_rpy_rad[i], mounting_,
@@ -1588,7 +1714,7 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   }
   add_entry("time_offset", "s", time_offset_[0], prior.time_offset_s,
             time_offset_, unit_row(1, 0));
-  for (const CameraBlock& camera : cameras_) {
+  for (const CameraBlock &camera : cameras_) {
     int tangent = 0;
     const int tangent_size =
         kNumCameraParams - static_cast<int>(camera.constant_indices.size());
@@ -1596,7 +1722,8 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
         prior.InteriorCorrection(camera.id);
     for (int i = 0; i < kNumCameraParams; ++i) {
       std::string name = CameraParamName(i);
-      if (i <= kParamY0) name = "d" + name;
+      if (i <= kParamY0)
+        name = "d" + name;
       const bool fixed = std::binary_search(camera.constant_indices.begin(),
                                             camera.constant_indices.end(), i);
       const std::string unit = i <= kParamY0 ? "mm" : "";
@@ -1604,7 +1731,8 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
                 camera.params[i] - camera.certificate.Params()[i],
                 prior_correction[i], fixed ? nullptr : camera.params,
                 fixed ? Eigen::VectorXd() : unit_row(tangent_size, tangent));
-      if (!fixed) ++tangent;
+      if (!fixed)
+        ++tangent;
     }
   }
   const bool strips_estimated = config_.strip_gnss_shift.IsEstimated() ||
@@ -1612,7 +1740,7 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
                                 config_.strip_attitude_shift.IsEstimated() ||
                                 config_.strip_attitude_drift.IsEstimated();
   if (strips_estimated) {
-    for (const StripBlock& strip : strips_) {
+    for (const StripBlock &strip : strips_) {
       const std::string s = "strip" + std::to_string(strip.id) + ".";
       for (int i = 0; i < 3; ++i) {
         add_entry(s + "gnss_shift_" + kXyz[i], "m", strip.gnss_shift[i],
@@ -1621,9 +1749,9 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
         add_entry(s + "gnss_drift_" + kXyz[i], "m/s", strip.gnss_drift[i],
                   strip.a_priori.gnss_drift_m_per_s[i], strip.gnss_drift,
                   unit_row(3, i));
-        add_entry(s + "attitude_shift_" + kRpy[i], "rad", strip.attitude_shift[i],
-                  strip.a_priori.attitude_shift_rad[i], strip.attitude_shift,
-                  unit_row(3, i));
+        add_entry(s + "attitude_shift_" + kRpy[i], "rad",
+                  strip.attitude_shift[i], strip.a_priori.attitude_shift_rad[i],
+                  strip.attitude_shift, unit_row(3, i));
         add_entry(s + "attitude_drift_" + kRpy[i], "rad/s",
                   strip.attitude_drift[i],
                   strip.a_priori.attitude_drift_rad_per_s[i],
@@ -1643,18 +1771,20 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   Eigen::MatrixXd cal_cov = Eigen::MatrixXd::Zero(ne, ne);
   for (int a = 0; a < ne; ++a) {
     for (int b = 0; b < ne; ++b) {
-      const CalEntry& ea = entries[estimated[a]];
-      const CalEntry& eb = entries[estimated[b]];
+      const CalEntry &ea = entries[estimated[a]];
+      const CalEntry &eb = entries[estimated[b]];
       const auto q = q_block(ea.block, eb.block);
       cal_cov(a, b) = ea.jacobian.dot(*q * eb.jacobian);
     }
   }
   summary_.calibration.clear();
-  for (CalEntry& entry : entries) summary_.calibration.push_back(entry.estimate);
+  for (CalEntry &entry : entries)
+    summary_.calibration.push_back(entry.estimate);
   summary_.calibration_correlation_names.clear();
   summary_.calibration_correlation = Eigen::MatrixXd::Identity(ne, ne);
   for (int a = 0; a < ne; ++a) {
-    summary_.calibration[estimated[a]].sigma = std::sqrt(std::max(0.0, cal_cov(a, a)));
+    summary_.calibration[estimated[a]].sigma =
+        std::sqrt(std::max(0.0, cal_cov(a, a)));
     summary_.calibration_correlation_names.push_back(
         entries[estimated[a]].estimate.name);
   }
@@ -1676,7 +1806,8 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
     }
   }
 
-  if (result == nullptr) return;
+  if (result == nullptr)
+    return;
   // The adjusted block.
   result->calibration = project_.calibration;
   result->calibration.boresight_rpy_rad = boresight;
@@ -1686,9 +1817,10 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   }
   result->calibration.time_offset_s = time_offset_[0];
   result->cameras.clear();
-  for (const CameraBlock& camera : cameras_) {
+  for (const CameraBlock &camera : cameras_) {
     Eigen::Matrix<double, kNumCameraParams, 1> params;
-    for (int i = 0; i < kNumCameraParams; ++i) params[i] = camera.params[i];
+    for (int i = 0; i < kNumCameraParams; ++i)
+      params[i] = camera.params[i];
     Camera adjusted = camera.certificate;
     adjusted.SetParams(params);
     result->cameras[camera.id] = adjusted;
@@ -1700,29 +1832,34 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
     }
   }
   if (strips_estimated) {
-    for (const StripBlock& strip : strips_) {
-      StripSystematics& s = result->calibration.strips[strip.id];
+    for (const StripBlock &strip : strips_) {
+      StripSystematics &s = result->calibration.strips[strip.id];
       s.t0_s = strip.t0_s;
       s.gnss_shift_m = Eigen::Map<const Eigen::Vector3d>(strip.gnss_shift);
-      s.gnss_drift_m_per_s = Eigen::Map<const Eigen::Vector3d>(strip.gnss_drift);
-      s.attitude_shift_rad = Eigen::Map<const Eigen::Vector3d>(strip.attitude_shift);
+      s.gnss_drift_m_per_s =
+          Eigen::Map<const Eigen::Vector3d>(strip.gnss_drift);
+      s.attitude_shift_rad =
+          Eigen::Map<const Eigen::Vector3d>(strip.attitude_shift);
       s.attitude_drift_rad_per_s =
           Eigen::Map<const Eigen::Vector3d>(strip.attitude_drift);
     }
   }
   result->images.clear();
-  for (const ImageBlock& image : images_) {
+  for (const ImageBlock &image : images_) {
     AdjustedImage adjusted;
     adjusted.image_id = image.image->image_id;
-    adjusted.eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
-    adjusted.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+    adjusted.eo.center_in_mapping =
+        Eigen::Map<const Eigen::Vector3d>(image.center);
+    adjusted.eo.mapping_from_camera =
+        RotationFromEigenQuaternion(image.rotation);
     const auto qc = q_block(image.center, image.center);
     const auto qr = q_block(image.rotation, image.rotation);
     if (qc && qr) {
       const Eigen::Matrix3d jr = AngleJacobian(
           adjusted.eo.mapping_from_camera,
-          [](const Eigen::Matrix3d& r) { return OpkFromRotation(r); });
-      const Eigen::Matrix3d opk_cov = jr * Eigen::Matrix3d(*qr) * jr.transpose();
+          [](const Eigen::Matrix3d &r) { return OpkFromRotation(r); });
+      const Eigen::Matrix3d opk_cov =
+          jr * Eigen::Matrix3d(*qr) * jr.transpose();
       Eigen::Matrix<double, 6, 1> sigma;
       for (int i = 0; i < 3; ++i) {
         sigma[i] = std::sqrt(std::max(0.0, (*qc)(i, i)));
@@ -1736,8 +1873,9 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
   }
   result->points.clear();
   for (size_t p = 0; p < points_.size(); ++p) {
-    const PointBlock& point = points_[p];
-    if (!point.active) continue;
+    const PointBlock &point = points_[p];
+    if (!point.active)
+      continue;
     AdjustedPoint adjusted;
     adjusted.kind = point.kind;
     adjusted.point_id = point.id;
@@ -1752,11 +1890,12 @@ void Adjustment::Finish(const NormalAnalysis* analysis,
 }
 
 BundleAdjustmentSummary Adjustment::Run(
-    const std::vector<ImageMeasurement>& tie_measurements,
-    const std::map<ImageId, ExteriorOrientation>& initial_orientations,
-    BundleAdjustmentResult* result) {
+    const std::vector<ImageMeasurement> &tie_measurements,
+    const std::map<ImageId, ExteriorOrientation> &initial_orientations,
+    BundleAdjustmentResult *result) {
   const auto start = Clock::now();
-  if (!Setup(tie_measurements, initial_orientations)) return summary_;
+  if (!Setup(tie_measurements, initial_orientations))
+    return summary_;
   if (!HasDatum()) {
     summary_.message =
         "no datum: the block has no GNSS positions and fewer than three "
@@ -1765,8 +1904,9 @@ BundleAdjustmentSummary Adjustment::Run(
     return summary_;
   }
   int num_gcps = 0;
-  for (const Observation& obs : observations_) {
-    if (obs.group == ObservationGroup::GCP) ++num_gcps;
+  for (const Observation &obs : observations_) {
+    if (obs.group == ObservationGroup::GCP)
+      ++num_gcps;
   }
   if (config_.gnss_shift.mode == ParameterMode::FREE && num_gcps == 0) {
     Degenerate(
@@ -1775,8 +1915,10 @@ BundleAdjustmentSummary Adjustment::Run(
   }
   if (config_.time_offset.IsEstimated()) {
     bool moving = false;
-    for (const ImageBlock& image : images_) moving |= image.velocity.norm() > 0;
-    if (!moving) Degenerate("time_offset is free but no image has a velocity");
+    for (const ImageBlock &image : images_)
+      moving |= image.velocity.norm() > 0;
+    if (!moving)
+      Degenerate("time_offset is free but no image has a velocity");
   }
   if (options_.strict && !summary_.degeneracies.empty()) {
     summary_.message = "degenerate (strict): " + summary_.degeneracies.front();
@@ -1795,19 +1937,28 @@ BundleAdjustmentSummary Adjustment::Run(
 
   // Robust pass, rejection, plain pass.
   bool has_ties = false;
-  for (const Observation& obs : observations_) {
+  for (const Observation &obs : observations_) {
     has_ties |= obs.group == ObservationGroup::TIE_IMAGE;
   }
   if (has_ties && options_.tie_point_loss != LossType::TRIVIAL) {
-    if (!SolvePass(true, "robust")) return summary_;
+    // A plain pass first: from direct georeferencing every residual is large
+    // and a redescending loss started there can settle a point on its
+    // blunder (all other rays down-weighted); from the least-squares
+    // solution the robust pass only has the blunders to down-weight.
+    if (!SolvePass(false, "initial least squares"))
+      return summary_;
+    if (!SolvePass(true, "robust"))
+      return summary_;
     RejectTieOutliers();
   }
-  if (!SolvePass(false, "least squares")) return summary_;
+  if (!SolvePass(false, "least squares"))
+    return summary_;
 
   // Data snooping; the analysis of the last round is the final one.
   NormalAnalysis analysis;
   bool analysed = false;
-  const bool want_analysis = options_.compute_covariance || options_.data_snooping;
+  const bool want_analysis =
+      options_.compute_covariance || options_.data_snooping;
   const auto covariance_start = Clock::now();
   double covariance_time = 0.0;
   if (options_.data_snooping) {
@@ -1819,9 +1970,11 @@ BundleAdjustmentSummary Adjustment::Run(
       const auto t0 = Clock::now();
       analysed = AnalyseNormals(&analysis, options_.compute_point_covariance);
       covariance_time += SecondsSince(t0);
-      if (!analysed) break;
+      if (!analysed)
+        break;
       const int rejected = SnoopingRound(round);
-      if (rejected == 0) break;
+      if (rejected == 0)
+        break;
       summary_.degeneracies = degeneracies;
       summary_.warnings = warnings;
       analysed = false;
@@ -1851,12 +2004,13 @@ BundleAdjustmentSummary Adjustment::Run(
   return summary_;
 }
 
-}  // namespace
+} // namespace
 
 std::string BundleAdjustmentSummary::BriefReport() const {
   std::ostringstream s;
   s << "Bundle adjustment: " << (success ? "success" : "FAILURE");
-  if (!message.empty()) s << " (" << message << ")";
+  if (!message.empty())
+    s << " (" << message << ")";
   s << "\n  images " << num_images << ", tie points " << num_tie_points
     << ", control points " << num_control_points << ", dropped points "
     << num_dropped_points << "\n  observations " << num_residuals
@@ -1867,15 +2021,17 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
     << FormatDouble(covariance_time_s, 2) << " s, total "
     << FormatDouble(total_time_s, 2) << " s\n";
-  for (const ResidualGroupStatistics& g : groups) {
+  for (const ResidualGroupStatistics &g : groups) {
     s << "  residuals " << ObservationGroupName(g.group) << ": "
       << g.num_observations << " obs, " << g.num_rejected << " rejected, RMS";
-    for (int i = 0; i < g.rms.size(); ++i) s << " " << FormatDouble(g.rms[i], 4);
+    for (int i = 0; i < g.rms.size(); ++i)
+      s << " " << FormatDouble(g.rms[i], 4);
     s << " " << g.unit << " (normalised " << FormatDouble(g.rms_normalized, 3)
       << ")\n";
   }
-  for (const CalibrationParameterEstimate& c : calibration) {
-    if (c.sigma <= 0.0) continue;
+  for (const CalibrationParameterEstimate &c : calibration) {
+    if (c.sigma <= 0.0)
+      continue;
     double value = c.value, sigma = c.sigma;
     std::string unit = c.unit;
     if (unit == "rad") {
@@ -1893,37 +2049,40 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     s << "  " << c.name << " = " << value << " " << unit << " +- " << sigma
       << " " << unit << "\n";
   }
-  for (const std::string& d : degeneracies) s << "  DEGENERACY: " << d << "\n";
-  for (const std::string& w : warnings) {
+  for (const std::string &d : degeneracies)
+    s << "  DEGENERACY: " << d << "\n";
+  for (const std::string &w : warnings) {
     if (std::find(degeneracies.begin(), degeneracies.end(), w) ==
         degeneracies.end()) {
       s << "  warning: " << w << "\n";
     }
   }
   s << "  rejected observations: " << rejected.size() << "\n";
-  for (const RejectedObservation& r : rejected) {
-    if (r.group == ObservationGroup::TIE_IMAGE) continue;
-    s << "    " << ObservationGroupName(r.group) << " " << r.image << " " << r.point
-      << " component " << r.component << ": w = "
-      << FormatDouble(r.normalized_residual, 2) << ", r = "
-      << FormatDouble(r.redundancy_number, 3) << " (" << r.stage << ")\n";
+  for (const RejectedObservation &r : rejected) {
+    if (r.group == ObservationGroup::TIE_IMAGE)
+      continue;
+    s << "    " << ObservationGroupName(r.group) << " " << r.image << " "
+      << r.point << " component " << r.component
+      << ": w = " << FormatDouble(r.normalized_residual, 2)
+      << ", r = " << FormatDouble(r.redundancy_number, 3) << " (" << r.stage
+      << ")\n";
   }
   return s.str();
 }
 
-BundleAdjuster::BundleAdjuster(const BundleAdjustmentOptions& options,
-                               const BundleAdjustmentConfig& config)
+BundleAdjuster::BundleAdjuster(const BundleAdjustmentOptions &options,
+                               const BundleAdjustmentConfig &config)
     : options_(options), config_(config) {
   THROW_CHECK(options_.Check());
 }
 
 BundleAdjustmentSummary BundleAdjuster::Solve(
-    const Project& project,
-    const std::vector<ImageMeasurement>& tie_measurements,
-    BundleAdjustmentResult* result,
-    const std::map<ImageId, ExteriorOrientation>& initial_orientations) const {
+    const Project &project,
+    const std::vector<ImageMeasurement> &tie_measurements,
+    BundleAdjustmentResult *result,
+    const std::map<ImageId, ExteriorOrientation> &initial_orientations) const {
   Adjustment adjustment(options_, config_, project);
   return adjustment.Run(tie_measurements, initial_orientations, result);
 }
 
-}  // namespace aat
+} // namespace aat

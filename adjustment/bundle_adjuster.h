@@ -80,8 +80,8 @@ struct BundleAdjustmentOptions {
   std::optional<double> image_sigma_mm;
   std::optional<double> gcp_sigma_xy_m;
   std::optional<double> gcp_sigma_z_m;
-  std::optional<Eigen::Vector3d> gnss_sigma_m;     // mapping X, Y, Z
-  std::optional<Eigen::Vector3d> imu_sigma_rad;    // roll, pitch, yaw
+  std::optional<Eigen::Vector3d> gnss_sigma_m;  // mapping X, Y, Z
+  std::optional<Eigen::Vector3d> imu_sigma_rad; // roll, pitch, yaw
   // Use per-observation sigmas of the input (GNSS/IMU rows, GCP rows, image
   // measurements) when present; an override above wins over both.
   bool use_observation_sigmas = true;
@@ -126,7 +126,7 @@ struct BundleAdjustmentOptions {
   // of `boresight_search_step_rad`) and keep the one whose tie points
   // intersect best, when the boresight is not fixed.
   bool boresight_yaw_search = true;
-  double boresight_search_step_rad = 0.2617993877991494;  // 15 deg
+  double boresight_search_step_rad = 0.2617993877991494; // 15 deg
   // Rays of an initial tie point must span at least this angle, rad.
   double min_intersection_angle_rad = 0.002;
 
@@ -143,9 +143,9 @@ struct BundleAdjustmentOptions {
 
 // How a parameter group enters the adjustment.
 enum class ParameterMode {
-  FIXED,  // held at its a-priori value
-  FREE,   // estimated without prior
-  PRIOR,  // estimated, tied to its a-priori value with sigma
+  FIXED, // held at its a-priori value
+  FREE,  // estimated without prior
+  PRIOR, // estimated, tied to its a-priori value with sigma
 };
 
 struct ParameterGroupConfig {
@@ -160,20 +160,20 @@ struct ParameterGroupConfig {
 
 struct BundleAdjustmentConfig {
   // System calibration groups (SystemCalibration fields).
-  ParameterGroupConfig boresight;    // droll, dpitch, dyaw, rad
-  ParameterGroupConfig gnss_shift;   // block-wide X, Y, Z, m
-  ParameterGroupConfig lever_arm;    // refinement, lever arm frame, m
-  ParameterGroupConfig time_offset;  // dt, s
+  ParameterGroupConfig boresight;   // droll, dpitch, dyaw, rad
+  ParameterGroupConfig gnss_shift;  // block-wide X, Y, Z, m
+  ParameterGroupConfig lever_arm;   // refinement, lever arm frame, m
+  ParameterGroupConfig time_offset; // dt, s
   // Interior orientation of every camera (corrections of the certificate):
-  ParameterGroupConfig camera_constant;   // dc, mm
-  ParameterGroupConfig principal_point;   // dx0, dy0, mm
-  ParameterGroupConfig radial_distortion;      // k1, k2, k3
-  ParameterGroupConfig decentring_distortion;  // p1, p2
+  ParameterGroupConfig camera_constant;       // dc, mm
+  ParameterGroupConfig principal_point;       // dx0, dy0, mm
+  ParameterGroupConfig radial_distortion;     // k1, k2, k3
+  ParameterGroupConfig decentring_distortion; // p1, p2
   // Per-strip shift and drift (seed eq. 5).
-  ParameterGroupConfig strip_gnss_shift;      // m
-  ParameterGroupConfig strip_gnss_drift;      // m/s
-  ParameterGroupConfig strip_attitude_shift;  // rad
-  ParameterGroupConfig strip_attitude_drift;  // rad/s
+  ParameterGroupConfig strip_gnss_shift;     // m
+  ParameterGroupConfig strip_gnss_drift;     // m/s
+  ParameterGroupConfig strip_attitude_shift; // rad
+  ParameterGroupConfig strip_attitude_drift; // rad/s
 
   // Observation groups.
   bool use_gnss = true;
@@ -192,8 +192,8 @@ struct BundleAdjustmentConfig {
   // The named calibration sets of DESIGN.md section 3: "0" (nothing free),
   // "6" (boresight + GNSS shift), "9" ("6" + dc, dx0, dy0). std::nullopt for
   // any other name.
-  static std::optional<BundleAdjustmentConfig> FromCalibrationSet(
-      const std::string& name);
+  static std::optional<BundleAdjustmentConfig>
+  FromCalibrationSet(const std::string &name);
 };
 
 // One estimated (or fixed) calibration parameter, in the order of
@@ -204,51 +204,51 @@ struct CalibrationParameterEstimate {
   // (with "[camera_id]" appended when the project has several cameras),
   // "strip<S>.gnss_shift_x" ... "strip<S>.attitude_drift_yaw".
   std::string name;
-  std::string unit;         // "rad", "m", "s", "mm", "m/s", "rad/s", ""
-  double value = 0.0;       // estimate (interior: correction of certificate)
-  double a_priori = 0.0;    // value before the adjustment
-  double sigma = 0.0;       // 0 when not computed
+  std::string unit;      // "rad", "m", "s", "mm", "m/s", "rad/s", ""
+  double value = 0.0;    // estimate (interior: correction of certificate)
+  double a_priori = 0.0; // value before the adjustment
+  double sigma = 0.0;    // 0 when not computed
 };
 
 enum class ObservationGroup {
-  TIE_IMAGE,      // image coordinates of tie points
-  CONTROL_IMAGE,  // image coordinates of control points
-  GCP,            // control point coordinates
-  GNSS,           // GNSS antenna positions
-  IMU,            // roll, pitch, yaw
-  PRIOR,          // a-priori values of calibration parameters
+  TIE_IMAGE,     // image coordinates of tie points
+  CONTROL_IMAGE, // image coordinates of control points
+  GCP,           // control point coordinates
+  GNSS,          // GNSS antenna positions
+  IMU,           // roll, pitch, yaw
+  PRIOR,         // a-priori values of calibration parameters
 };
-const char* ObservationGroupName(ObservationGroup group);
+const char *ObservationGroupName(ObservationGroup group);
 
 // An observation removed as a blunder.
 struct RejectedObservation {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
-  std::string image;      // image name ("" for GCP coordinates)
-  std::string point;      // point name or tie point id ("" for GNSS/IMU)
-  int component = 0;      // worst component: 0..1 (x', y') or 0..2
+  std::string image; // image name ("" for GCP coordinates)
+  std::string point; // point name or tie point id ("" for GNSS/IMU)
+  int component = 0; // worst component: 0..1 (x', y') or 0..2
   // Normalised residual (Baarda's w, or the standardised residual v/sigma for
   // the robust pass, where no redundancy number is available).
   double normalized_residual = 0.0;
-  double redundancy_number = 0.0;  // 0 when not computed
-  std::string stage;      // "robust pass" or "data snooping round N"
+  double redundancy_number = 0.0; // 0 when not computed
+  std::string stage;              // "robust pass" or "data snooping round N"
 };
 
 // Residuals of one observation group after the final pass.
 struct ResidualGroupStatistics {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
-  int num_observations = 0;   // active observations (points, epochs)
+  int num_observations = 0; // active observations (points, epochs)
   int num_rejected = 0;
   // RMS of each component in `unit` (image: x', y' in um; GCP, GNSS: X, Y, Z
   // in m; IMU: roll, pitch, yaw in mgon).
   Eigen::VectorXd rms;
   std::string unit;
-  double rms_normalized = 0.0;  // RMS of the whitened residual components
+  double rms_normalized = 0.0; // RMS of the whitened residual components
 };
 
 struct BundleAdjustmentSummary {
   bool success = false;
-  std::string message;                 // reason of a failure
-  std::vector<std::string> warnings;   // including the degeneracies
+  std::string message;               // reason of a failure
+  std::vector<std::string> warnings; // including the degeneracies
   // Degeneracies found: rank deficiency and correlated pairs, e.g.
   // "dc vs gnss_shift_z: rho = 0.99".
   std::vector<std::string> degeneracies;
@@ -256,16 +256,16 @@ struct BundleAdjustmentSummary {
   int num_images = 0;
   int num_tie_points = 0;
   int num_control_points = 0;
-  int num_dropped_points = 0;      // tie points without two usable rays
-  int num_residuals = 0;           // scalar observations
-  int num_parameters = 0;          // estimated (tangent) parameters
+  int num_dropped_points = 0; // tie points without two usable rays
+  int num_residuals = 0;      // scalar observations
+  int num_parameters = 0;     // estimated (tangent) parameters
   int redundancy = 0;
-  double sigma0 = 0.0;             // dimensionless, a posteriori
-  double sigma0_um = 0.0;          // sigma0 times the image sigma, um
-  double image_sigma_um = 0.0;     // the image sigma used
-  double initial_cost = 0.0;       // Ceres cost of the final pass
+  double sigma0 = 0.0;         // dimensionless, a posteriori
+  double sigma0_um = 0.0;      // sigma0 times the image sigma, um
+  double image_sigma_um = 0.0; // the image sigma used
+  double initial_cost = 0.0;   // Ceres cost of the final pass
   double final_cost = 0.0;
-  int num_iterations = 0;          // all passes
+  int num_iterations = 0; // all passes
   int num_passes = 0;
   double solve_time_s = 0.0;
   double covariance_time_s = 0.0;
@@ -299,26 +299,26 @@ enum class AdjustedPointKind { TIE, CONTROL, CHECK_AS_TIE };
 
 struct AdjustedPoint {
   AdjustedPointKind kind = AdjustedPointKind::TIE;
-  PointId point_id = kInvalidPointId;  // tie point id or ground point id
-  std::string name;                    // ground point name, "" for ties
+  PointId point_id = kInvalidPointId; // tie point id or ground point id
+  std::string name;                   // ground point name, "" for ties
   Eigen::Vector3d position_in_mapping = Eigen::Vector3d::Zero();
-  std::optional<Eigen::Matrix3d> covariance;  // m^2
-  int num_rays = 0;                           // active image observations
+  std::optional<Eigen::Matrix3d> covariance; // m^2
+  int num_rays = 0;                          // active image observations
 };
 
 // The adjusted block.
 struct BundleAdjustmentResult {
-  SystemCalibration calibration;       // a-priori calibration, updated
-  std::map<CameraId, Camera> cameras;  // cameras with adjusted intrinsics
-  std::vector<AdjustedImage> images;   // images that entered, by image id
+  SystemCalibration calibration;      // a-priori calibration, updated
+  std::map<CameraId, Camera> cameras; // cameras with adjusted intrinsics
+  std::vector<AdjustedImage> images;  // images that entered, by image id
   std::vector<AdjustedPoint> points;
 };
 
 class BundleAdjuster {
- public:
+public:
   // THROW_CHECK(options.Check()).
-  BundleAdjuster(const BundleAdjustmentOptions& options,
-                 const BundleAdjustmentConfig& config);
+  BundleAdjuster(const BundleAdjustmentOptions &options,
+                 const BundleAdjustmentConfig &config);
 
   // Adjusts `project` with the tie-point measurements `tie_measurements`
   // (image coordinates in mm; point ids are tie-point ids, a namespace of
@@ -328,16 +328,16 @@ class BundleAdjuster {
   // project.calibration. Expected failures (no datum, no convergence,
   // degeneracy with strict) come back in the summary; `result` is filled
   // whenever a solution was computed.
-  BundleAdjustmentSummary Solve(
-      const Project& project,
-      const std::vector<ImageMeasurement>& tie_measurements,
-      BundleAdjustmentResult* result,
-      const std::map<ImageId, ExteriorOrientation>& initial_orientations = {})
+  BundleAdjustmentSummary
+  Solve(const Project &project,
+        const std::vector<ImageMeasurement> &tie_measurements,
+        BundleAdjustmentResult *result,
+        const std::map<ImageId, ExteriorOrientation> &initial_orientations = {})
       const;
 
- private:
+private:
   BundleAdjustmentOptions options_;
   BundleAdjustmentConfig config_;
 };
 
-}  // namespace aat
+} // namespace aat

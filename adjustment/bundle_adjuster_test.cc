@@ -40,10 +40,11 @@ SyntheticBlockOptions TwoHeightOptions() {
   return options;
 }
 
-const CalibrationParameterEstimate& Find(const BundleAdjustmentSummary& summary,
-                                         const std::string& name) {
-  for (const CalibrationParameterEstimate& c : summary.calibration) {
-    if (c.name == name) return c;
+const CalibrationParameterEstimate &Find(const BundleAdjustmentSummary &summary,
+                                         const std::string &name) {
+  for (const CalibrationParameterEstimate &c : summary.calibration) {
+    if (c.name == name)
+      return c;
   }
   ADD_FAILURE() << "no calibration parameter " << name;
   static CalibrationParameterEstimate none;
@@ -51,7 +52,7 @@ const CalibrationParameterEstimate& Find(const BundleAdjustmentSummary& summary,
 }
 
 // Truth of the named calibration parameters of a synthetic block.
-std::map<std::string, double> TruthValues(const SyntheticBlockOptions& o) {
+std::map<std::string, double> TruthValues(const SyntheticBlockOptions &o) {
   return {{"boresight_roll", o.boresight_rpy_rad.x()},
           {"boresight_pitch", o.boresight_rpy_rad.y()},
           {"boresight_yaw", o.boresight_rpy_rad.z()},
@@ -63,10 +64,9 @@ std::map<std::string, double> TruthValues(const SyntheticBlockOptions& o) {
           {"dy0", o.dy0_mm}};
 }
 
-bool HasDegeneracy(const BundleAdjustmentSummary& summary,
-                   const std::string& a,
-                   const std::string& b) {
-  for (const std::string& d : summary.degeneracies) {
+bool HasDegeneracy(const BundleAdjustmentSummary &summary, const std::string &a,
+                   const std::string &b) {
+  for (const std::string &d : summary.degeneracies) {
     if (d.find(a) != std::string::npos && d.find(b) != std::string::npos) {
       return true;
     }
@@ -91,8 +91,8 @@ BundleAdjustmentOptions TestOptions() {
 TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   const SyntheticBlockOptions block_options = TwoHeightOptions();
   const SyntheticBlock block = MakeSyntheticBlock(block_options);
-  const BundleAdjuster adjuster(TestOptions(),
-                                *BundleAdjustmentConfig::FromCalibrationSet("9"));
+  const BundleAdjuster adjuster(
+      TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("9"));
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary summary =
       adjuster.Solve(block.project, block.tie_measurements, &result);
@@ -102,8 +102,8 @@ TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   // sigma0 a posteriori ~ 1 (6 um) for correctly simulated noise.
   EXPECT_NEAR(summary.sigma0, 1.0, 0.1);
   EXPECT_NEAR(summary.sigma0_um, 6.0, 0.6);
-  for (const auto& [name, truth] : TruthValues(block_options)) {
-    const CalibrationParameterEstimate& c = Find(summary, name);
+  for (const auto &[name, truth] : TruthValues(block_options)) {
+    const CalibrationParameterEstimate &c = Find(summary, name);
     ASSERT_GT(c.sigma, 0.0) << name;
     EXPECT_LT(std::abs(c.value - truth), 3.0 * c.sigma)
         << name << ": " << c.value << " vs truth " << truth << " sigma "
@@ -113,8 +113,9 @@ TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   EXPECT_LT(RadToMgon(Find(summary, "boresight_roll").sigma), 2.0);
   // No clean observation is rejected by more than the expected rate.
   int flagged = 0;
-  for (const RejectedObservation& r : summary.rejected) {
-    if (r.group != ObservationGroup::TIE_IMAGE) ++flagged;
+  for (const RejectedObservation &r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE)
+      ++flagged;
   }
   EXPECT_LE(flagged, 3);
   // The correlation matrix is square over the estimated parameters.
@@ -126,8 +127,8 @@ TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   // right (positions and OPK angles).
   double sum_sq = 0.0;
   int count = 0;
-  for (const AdjustedImage& image : result.images) {
-    const ExteriorOrientation& truth = block.truth_eo.at(image.image_id);
+  for (const AdjustedImage &image : result.images) {
+    const ExteriorOrientation &truth = block.truth_eo.at(image.image_id);
     ASSERT_TRUE(image.sigma.has_value());
     const Eigen::Vector3d dx =
         image.eo.center_in_mapping - truth.center_in_mapping;
@@ -154,8 +155,8 @@ TEST(BundleAdjuster, SingleFlyingHeightReportsDcVersusGnssShiftZ) {
   const BundleAdjustmentConfig config =
       *BundleAdjustmentConfig::FromCalibrationSet("9");
   const BundleAdjustmentSummary summary =
-      BundleAdjuster(options, config).Solve(block.project, block.tie_measurements,
-                                            nullptr);
+      BundleAdjuster(options, config)
+          .Solve(block.project, block.tie_measurements, nullptr);
   std::cout << summary.BriefReport();
   EXPECT_TRUE(summary.success) << summary.BriefReport();
   EXPECT_TRUE(HasDegeneracy(summary, "dc", "gnss_shift_z"))
@@ -163,8 +164,8 @@ TEST(BundleAdjuster, SingleFlyingHeightReportsDcVersusGnssShiftZ) {
   // --strict makes it a failure, reported (not thrown).
   options.strict = true;
   const BundleAdjustmentSummary strict =
-      BundleAdjuster(options, config).Solve(block.project, block.tie_measurements,
-                                            nullptr);
+      BundleAdjuster(options, config)
+          .Solve(block.project, block.tie_measurements, nullptr);
   EXPECT_FALSE(strict.success);
   EXPECT_NE(strict.message.find("degenerate"), std::string::npos);
 }
@@ -187,14 +188,15 @@ TEST(BundleAdjuster, NoDatumDetectedBeforeSolving) {
 TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
   const SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(300));
   // No control points: the GNSS shift cannot be told from a translation.
-  BundleAdjustmentConfig config = *BundleAdjustmentConfig::FromCalibrationSet("6");
+  BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
   config.control_points = std::set<std::string>();
   const BundleAdjustmentSummary summary =
       BundleAdjuster(TestOptions(), config)
           .Solve(block.project, block.tie_measurements, nullptr);
   EXPECT_FALSE(summary.degeneracies.empty());
   bool rank = false;
-  for (const std::string& d : summary.degeneracies) {
+  for (const std::string &d : summary.degeneracies) {
     rank |= d.find("rank deficient") != std::string::npos &&
             d.find("gnss_shift") != std::string::npos;
   }
@@ -203,15 +205,17 @@ TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
 
 TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
   SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(500));
-  Image& bad = block.project.images[9];
-  bad.gnss_imu.position_in_mapping.z() += 2.0;  // 20 sigma
+  Image &bad = block.project.images[9];
+  bad.gnss_imu.position_in_mapping.z() += 2.0; // 20 sigma
   const BundleAdjustmentSummary summary =
-      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+      BundleAdjuster(TestOptions(),
+                     *BundleAdjustmentConfig::FromCalibrationSet("6"))
           .Solve(block.project, block.tie_measurements, nullptr);
+  std::cout << summary.BriefReport();
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   bool found = false;
   int others = 0;
-  for (const RejectedObservation& r : summary.rejected) {
+  for (const RejectedObservation &r : summary.rejected) {
     if (r.group == ObservationGroup::GNSS && r.image == bad.name) {
       found = true;
       EXPECT_EQ(r.component, 2);
@@ -234,12 +238,14 @@ TEST(BundleAdjuster, BoresightOff160GonConverges) {
   // The a-priori calibration is the nominal mounting (zero boresight).
   ASSERT_EQ(block.project.calibration.boresight_rpy_rad.norm(), 0.0);
   const BundleAdjustmentSummary summary =
-      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+      BundleAdjuster(TestOptions(),
+                     *BundleAdjustmentConfig::FromCalibrationSet("6"))
           .Solve(block.project, block.tie_measurements, nullptr);
+  std::cout << summary.BriefReport();
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
   for (int i = 0; i < 3; ++i) {
-    const CalibrationParameterEstimate& c =
+    const CalibrationParameterEstimate &c =
         Find(summary, std::string("boresight_") + (i == 0   ? "roll"
                                                    : i == 1 ? "pitch"
                                                             : "yaw"));
@@ -254,19 +260,21 @@ TEST(BundleAdjuster, TiePointBlundersRejected) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> size(10.0, 100.0), angle(0, 2 * kPi);
   std::set<std::pair<ImageId, PointId>> planted;
-  for (size_t k = 0; k < block.tie_measurements.size(); k += 50) {  // 2 %
-    ImageMeasurement& m = block.tie_measurements[k];
+  for (size_t k = 0; k < block.tie_measurements.size(); k += 50) { // 2 %
+    ImageMeasurement &m = block.tie_measurements[k];
     const double e = size(rng) * 0.006, a = angle(rng);
     m.xy_mm += e * Eigen::Vector2d(std::cos(a), std::sin(a));
     planted.insert({m.image_id, m.point_id});
   }
   const BundleAdjustmentSummary summary =
-      BundleAdjuster(TestOptions(), *BundleAdjustmentConfig::FromCalibrationSet("6"))
+      BundleAdjuster(TestOptions(),
+                     *BundleAdjustmentConfig::FromCalibrationSet("6"))
           .Solve(block.project, block.tie_measurements, nullptr);
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   int caught = 0, false_alarms = 0, tie_rejections = 0;
-  for (const RejectedObservation& r : summary.rejected) {
-    if (r.group != ObservationGroup::TIE_IMAGE) continue;
+  for (const RejectedObservation &r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE)
+      continue;
     ++tie_rejections;
     const ImageId image = static_cast<ImageId>(
         std::stoul(r.image.substr(4, r.image.find('.') - 4)));
@@ -278,9 +286,10 @@ TEST(BundleAdjuster, TiePointBlundersRejected) {
     }
   }
   std::cout << "planted " << planted.size() << " caught " << caught
-            << " false alarms " << false_alarms;
+            << " false alarms " << false_alarms << "\n";
   EXPECT_GE(caught, static_cast<int>(0.9 * planted.size()));
-  EXPECT_LE(false_alarms, static_cast<int>(0.01 * block.tie_measurements.size()));
+  EXPECT_LE(false_alarms,
+            static_cast<int>(0.01 * block.tie_measurements.size()));
   EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
 }
 
@@ -320,5 +329,5 @@ TEST(BundleAdjustmentConfig, NamedCalibrationSets) {
   EXPECT_FALSE(BundleAdjustmentConfig::FromCalibrationSet("7").has_value());
 }
 
-}  // namespace
-}  // namespace aat
+} // namespace
+} // namespace aat

@@ -53,14 +53,12 @@ namespace aat {
 // The scalar value of a double or a ceres::Jet (for branch decisions that must
 // not carry derivatives).
 inline double ScalarPart(double x) { return x; }
-template <typename T, int N>
-double ScalarPart(const ceres::Jet<T, N>& x) {
+template <typename T, int N> double ScalarPart(const ceres::Jet<T, N> &x) {
   return x.a;
 }
 
 // Wraps an angle (double or Jet) to (-pi, pi]; the derivative passes through.
-template <typename T>
-T WrapAngleT(const T& angle) {
+template <typename T> T WrapAngleT(const T &angle) {
   const double a = ScalarPart(angle);
   const double wrapped = WrapAngle(a);
   return angle + T(wrapped - a);
@@ -69,7 +67,7 @@ T WrapAngleT(const T& angle) {
 // Rotation matrix of a unit quaternion stored as (x, y, z, w) (Eigen's memory
 // order). The quaternion is normalised first, so any non-zero 4-vector works.
 template <typename T>
-Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T* q_xyzw) {
+Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T *q_xyzw) {
   const T q_wxyz[4] = {q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]};
   Eigen::Matrix<T, 3, 3, Eigen::RowMajor> r;
   ceres::QuaternionToRotation(q_wxyz, r.data());
@@ -77,9 +75,9 @@ Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T* q_xyzw) {
 }
 
 // Quaternion (x, y, z, w) of a rotation matrix (for initial values).
-void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
-                                 double* q_xyzw);
-Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw);
+void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
+                                 double *q_xyzw);
+Eigen::Matrix3d RotationFromEigenQuaternion(const double *q_xyzw);
 
 // ---------------------------------------------------------------------------
 // Image coordinates (seed eq. 1): x' = x0 + u + dx, y' = y0 + v + dy with
@@ -90,21 +88,17 @@ Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw);
 //
 // Returns false (numerical failure) for a point behind the camera.
 struct ReprojectionCostFunctor {
-  ReprojectionCostFunctor(const Eigen::Vector2d& observed_xy_mm,
+  ReprojectionCostFunctor(const Eigen::Vector2d &observed_xy_mm,
                           double sigma_mm)
       : observed_xy_mm_(observed_xy_mm), inv_sigma_(1.0 / sigma_mm) {}
 
   template <typename T>
-  bool operator()(const T* intrinsics,
-                  const T* center,
-                  const T* rotation,
-                  const T* point,
-                  T* residuals) const {
+  bool operator()(const T *intrinsics, const T *center, const T *rotation,
+                  const T *point, T *residuals) const {
     const Eigen::Matrix<T, 3, 3> mapping_from_camera =
         RotationFromEigenQuaternion(rotation);
-    const Eigen::Matrix<T, 3, 1> delta(point[0] - center[0],
-                                       point[1] - center[1],
-                                       point[2] - center[2]);
+    const Eigen::Matrix<T, 3, 1> delta(
+        point[0] - center[0], point[1] - center[1], point[2] - center[2]);
     const Eigen::Matrix<T, 3, 1> point_in_camera =
         mapping_from_camera.transpose() * delta;
     T xy[2];
@@ -116,14 +110,14 @@ struct ReprojectionCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_xy_mm,
+  static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
                                      double sigma_mm) {
     return new ceres::AutoDiffCostFunction<ReprojectionCostFunctor, 2,
                                            kNumCameraParams, 3, 4, 3>(
         new ReprojectionCostFunctor(observed_xy_mm, sigma_mm));
   }
 
- private:
+private:
   Eigen::Vector2d observed_xy_mm_;
   double inv_sigma_;
 };
@@ -134,25 +128,24 @@ struct ReprojectionCostFunctor {
 //   residual[3] = (X - X_obs) / sigma        per axis of the mapping frame
 //   blocks: point[3]
 struct GcpCostFunctor {
-  GcpCostFunctor(const Eigen::Vector3d& observed_in_mapping,
-                 const Eigen::Vector3d& sigma_m)
+  GcpCostFunctor(const Eigen::Vector3d &observed_in_mapping,
+                 const Eigen::Vector3d &sigma_m)
       : observed_(observed_in_mapping), inv_sigma_(sigma_m.cwiseInverse()) {}
 
-  template <typename T>
-  bool operator()(const T* point, T* residuals) const {
+  template <typename T> bool operator()(const T *point, T *residuals) const {
     for (int i = 0; i < 3; ++i) {
       residuals[i] = (point[i] - T(observed_[i])) * T(inv_sigma_[i]);
     }
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_in_mapping,
-                                     const Eigen::Vector3d& sigma_m) {
+  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_in_mapping,
+                                     const Eigen::Vector3d &sigma_m) {
     return new ceres::AutoDiffCostFunction<GcpCostFunctor, 3, 3>(
         new GcpCostFunctor(observed_in_mapping, sigma_m));
   }
 
- private:
+private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
 };
@@ -172,29 +165,21 @@ struct GcpCostFunctor {
 // and frame, t - t0_s of the exposure (s) and the trajectory velocity v (m/s,
 // mapping frame) used by the time offset.
 struct GnssPositionCostFunctor {
-  GnssPositionCostFunctor(const Eigen::Vector3d& observed_in_mapping,
-                          const Eigen::Vector3d& sigma_m,
-                          const Eigen::Vector3d& lever_offset_m,
+  GnssPositionCostFunctor(const Eigen::Vector3d &observed_in_mapping,
+                          const Eigen::Vector3d &sigma_m,
+                          const Eigen::Vector3d &lever_offset_m,
                           LeverArmFrame lever_frame,
                           double time_since_strip_t0_s,
-                          const Eigen::Vector3d& velocity_m_per_s)
-      : observed_(observed_in_mapping),
-        inv_sigma_(sigma_m.cwiseInverse()),
-        lever_offset_(lever_offset_m),
-        lever_frame_(lever_frame),
-        dt_strip_(time_since_strip_t0_s),
-        velocity_(velocity_m_per_s) {}
+                          const Eigen::Vector3d &velocity_m_per_s)
+      : observed_(observed_in_mapping), inv_sigma_(sigma_m.cwiseInverse()),
+        lever_offset_(lever_offset_m), lever_frame_(lever_frame),
+        dt_strip_(time_since_strip_t0_s), velocity_(velocity_m_per_s) {}
 
   template <typename T>
-  bool operator()(const T* center,
-                  const T* rotation,
-                  const T* mounting,
-                  const T* lever_arm,
-                  const T* gnss_shift,
-                  const T* strip_shift,
-                  const T* strip_drift,
-                  const T* time_offset,
-                  T* residuals) const {
+  bool operator()(const T *center, const T *rotation, const T *mounting,
+                  const T *lever_arm, const T *gnss_shift, const T *strip_shift,
+                  const T *strip_drift, const T *time_offset,
+                  T *residuals) const {
     Eigen::Matrix<T, 3, 1> lever(T(lever_offset_.x()) + lever_arm[0],
                                  T(lever_offset_.y()) + lever_arm[1],
                                  T(lever_offset_.z()) + lever_arm[2]);
@@ -212,12 +197,12 @@ struct GnssPositionCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_in_mapping,
-                                     const Eigen::Vector3d& sigma_m,
-                                     const Eigen::Vector3d& lever_offset_m,
+  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_in_mapping,
+                                     const Eigen::Vector3d &sigma_m,
+                                     const Eigen::Vector3d &lever_offset_m,
                                      LeverArmFrame lever_frame,
                                      double time_since_strip_t0_s,
-                                     const Eigen::Vector3d& velocity_m_per_s) {
+                                     const Eigen::Vector3d &velocity_m_per_s) {
     return new ceres::AutoDiffCostFunction<GnssPositionCostFunctor, 3, 3, 4, 4,
                                            3, 3, 3, 3, 1>(
         new GnssPositionCostFunctor(observed_in_mapping, sigma_m,
@@ -225,7 +210,7 @@ struct GnssPositionCostFunctor {
                                     time_since_strip_t0_s, velocity_m_per_s));
   }
 
- private:
+private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
   Eigen::Vector3d lever_offset_;
@@ -237,8 +222,9 @@ struct GnssPositionCostFunctor {
 // ---------------------------------------------------------------------------
 // IMU attitude (seed eqs. 4 and 5, core/sensor_orientation.h):
 //
-//   rpy_pred = T[ R_m^n R_c^m (R_c^b)^-1 ] + att_shift_s + (t - t0_s) att_drift_s
-//   residual[3] = wrap(rpy_pred - rpy_obs) / sigma,  wrap to (-pi, pi]
+//   rpy_pred = T[ R_m^n R_c^m (R_c^b)^-1 ] + att_shift_s + (t - t0_s)
+//   att_drift_s residual[3] = wrap(rpy_pred - rpy_obs) / sigma,  wrap to (-pi,
+//   pi]
 //
 // T[] extracts (roll, pitch, yaw) of R_b^n = Rz(yaw) Ry(pitch) Rx(roll)
 // (RollPitchYawFromRotation). R_n^m is the exposure's own mapping_from_nav
@@ -246,21 +232,17 @@ struct GnssPositionCostFunctor {
 //
 //   blocks: rotation[4], mounting[4], attitude_shift[3], attitude_drift[3]
 struct ImuAttitudeCostFunctor {
-  ImuAttitudeCostFunctor(const Eigen::Vector3d& observed_rpy_rad,
-                         const Eigen::Vector3d& sigma_rad,
-                         const Eigen::Matrix3d& mapping_from_nav,
+  ImuAttitudeCostFunctor(const Eigen::Vector3d &observed_rpy_rad,
+                         const Eigen::Vector3d &sigma_rad,
+                         const Eigen::Matrix3d &mapping_from_nav,
                          double time_since_strip_t0_s)
-      : observed_(observed_rpy_rad),
-        inv_sigma_(sigma_rad.cwiseInverse()),
+      : observed_(observed_rpy_rad), inv_sigma_(sigma_rad.cwiseInverse()),
         nav_from_mapping_(mapping_from_nav.transpose()),
         dt_strip_(time_since_strip_t0_s) {}
 
   template <typename T>
-  bool operator()(const T* rotation,
-                  const T* mounting,
-                  const T* attitude_shift,
-                  const T* attitude_drift,
-                  T* residuals) const {
+  bool operator()(const T *rotation, const T *mounting, const T *attitude_shift,
+                  const T *attitude_drift, T *residuals) const {
     const Eigen::Matrix<T, 3, 3> nav_from_body =
         nav_from_mapping_.cast<T>() * RotationFromEigenQuaternion(rotation) *
         RotationFromEigenQuaternion(mounting).transpose();
@@ -274,17 +256,16 @@ struct ImuAttitudeCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_rpy_rad,
-                                     const Eigen::Vector3d& sigma_rad,
-                                     const Eigen::Matrix3d& mapping_from_nav,
+  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_rpy_rad,
+                                     const Eigen::Vector3d &sigma_rad,
+                                     const Eigen::Matrix3d &mapping_from_nav,
                                      double time_since_strip_t0_s) {
     return new ceres::AutoDiffCostFunction<ImuAttitudeCostFunctor, 3, 4, 4, 3,
-                                           3>(
-        new ImuAttitudeCostFunctor(observed_rpy_rad, sigma_rad,
-                                   mapping_from_nav, time_since_strip_t0_s));
+                                           3>(new ImuAttitudeCostFunctor(
+        observed_rpy_rad, sigma_rad, mapping_from_nav, time_since_strip_t0_s));
   }
 
- private:
+private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
   Eigen::Matrix3d nav_from_mapping_;
@@ -299,27 +280,26 @@ struct ImuAttitudeCostFunctor {
 //   blocks: x[N]
 //
 // A zero weight leaves that component unconstrained (its residual is 0).
-template <int N>
-struct ParameterPriorCostFunctor {
-  ParameterPriorCostFunctor(const Eigen::Matrix<double, N, 1>& prior,
-                            const Eigen::Matrix<double, N, 1>& weight)
+template <int N> struct ParameterPriorCostFunctor {
+  ParameterPriorCostFunctor(const Eigen::Matrix<double, N, 1> &prior,
+                            const Eigen::Matrix<double, N, 1> &weight)
       : prior_(prior), weight_(weight) {}
 
-  template <typename T>
-  bool operator()(const T* x, T* residuals) const {
+  template <typename T> bool operator()(const T *x, T *residuals) const {
     for (int i = 0; i < N; ++i) {
       residuals[i] = (x[i] - T(prior_[i])) * T(weight_[i]);
     }
     return true;
   }
 
-  static ceres::CostFunction* Create(const Eigen::Matrix<double, N, 1>& prior,
-                                     const Eigen::Matrix<double, N, 1>& weight) {
+  static ceres::CostFunction *
+  Create(const Eigen::Matrix<double, N, 1> &prior,
+         const Eigen::Matrix<double, N, 1> &weight) {
     return new ceres::AutoDiffCostFunction<ParameterPriorCostFunctor, N, N>(
         new ParameterPriorCostFunctor(prior, weight));
   }
 
- private:
+private:
   Eigen::Matrix<double, N, 1> prior_;
   Eigen::Matrix<double, N, 1> weight_;
 };
@@ -330,17 +310,15 @@ struct ParameterPriorCostFunctor {
 //   residual[3] = wrap(boresight - boresight_prior) / sigma
 //   blocks: mounting[4]
 struct BoresightPriorCostFunctor {
-  BoresightPriorCostFunctor(const Eigen::Matrix3d& nominal_body_from_camera,
-                            const Eigen::Vector3d& prior_rpy_rad,
-                            const Eigen::Vector3d& sigma_rad)
-      : nominal_(nominal_body_from_camera),
-        prior_(prior_rpy_rad),
+  BoresightPriorCostFunctor(const Eigen::Matrix3d &nominal_body_from_camera,
+                            const Eigen::Vector3d &prior_rpy_rad,
+                            const Eigen::Vector3d &sigma_rad)
+      : nominal_(nominal_body_from_camera), prior_(prior_rpy_rad),
         inv_sigma_(sigma_rad.cwiseInverse()) {}
 
-  template <typename T>
-  bool operator()(const T* mounting, T* residuals) const {
-    const Eigen::Matrix<T, 3, 3> delta = RotationFromEigenQuaternion(mounting) *
-                                         nominal_.transpose().cast<T>();
+  template <typename T> bool operator()(const T *mounting, T *residuals) const {
+    const Eigen::Matrix<T, 3, 3> delta =
+        RotationFromEigenQuaternion(mounting) * nominal_.transpose().cast<T>();
     const Eigen::Matrix<T, 3, 1> rpy = RollPitchYawFromRotation(delta);
     for (int i = 0; i < 3; ++i) {
       residuals[i] = WrapAngleT(T(rpy[i] - T(prior_[i]))) * T(inv_sigma_[i]);
@@ -348,19 +326,19 @@ struct BoresightPriorCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction* Create(
-      const Eigen::Matrix3d& nominal_body_from_camera,
-      const Eigen::Vector3d& prior_rpy_rad,
-      const Eigen::Vector3d& sigma_rad) {
+  static ceres::CostFunction *
+  Create(const Eigen::Matrix3d &nominal_body_from_camera,
+         const Eigen::Vector3d &prior_rpy_rad,
+         const Eigen::Vector3d &sigma_rad) {
     return new ceres::AutoDiffCostFunction<BoresightPriorCostFunctor, 3, 4>(
         new BoresightPriorCostFunctor(nominal_body_from_camera, prior_rpy_rad,
                                       sigma_rad));
   }
 
- private:
+private:
   Eigen::Matrix3d nominal_;
   Eigen::Vector3d prior_;
   Eigen::Vector3d inv_sigma_;
 };
 
-}  // namespace aat
+} // namespace aat

@@ -29,10 +29,9 @@ struct Scene {
     EigenQuaternionFromRotation(mapping_from_camera, rotation);
   }
   Eigen::Vector2d Observed() const {
-    const Eigen::Vector3d p =
-        mapping_from_camera.transpose() *
-        (Eigen::Map<const Eigen::Vector3d>(point) -
-         Eigen::Map<const Eigen::Vector3d>(center));
+    const Eigen::Vector3d p = mapping_from_camera.transpose() *
+                              (Eigen::Map<const Eigen::Vector3d>(point) -
+                               Eigen::Map<const Eigen::Vector3d>(center));
     Eigen::Vector2d xy;
     EXPECT_TRUE(ProjectWithParams(intrinsics, p.data(), xy.data()));
     return xy;
@@ -41,8 +40,8 @@ struct Scene {
 
 // Evaluates `cost` at `blocks`; residuals are filled with NaN first so that a
 // functor that forgets one shows up.
-std::vector<double> Evaluate(const ceres::CostFunction& cost,
-                             const std::vector<double*>& blocks) {
+std::vector<double> Evaluate(const ceres::CostFunction &cost,
+                             const std::vector<double *> &blocks) {
   std::vector<double> residuals(cost.num_residuals(), kNaN);
   EXPECT_TRUE(cost.Evaluate(blocks.data(), residuals.data(), nullptr));
   return residuals;
@@ -50,14 +49,14 @@ std::vector<double> Evaluate(const ceres::CostFunction& cost,
 
 // Compares the autodiff Jacobian of `autodiff` with central numeric
 // differences of `numeric` (same functor) in the ambient parameters.
-void ExpectJacobiansAgree(const ceres::CostFunction& autodiff,
-                          const ceres::CostFunction& numeric,
-                          const std::vector<double*>& blocks,
+void ExpectJacobiansAgree(const ceres::CostFunction &autodiff,
+                          const ceres::CostFunction &numeric,
+                          const std::vector<double *> &blocks,
                           double tolerance) {
   const int m = autodiff.num_residuals();
-  const std::vector<int32_t>& sizes = autodiff.parameter_block_sizes();
+  const std::vector<int32_t> &sizes = autodiff.parameter_block_sizes();
   std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
-  std::vector<double*> pa, pn;
+  std::vector<double *> pa, pn;
   for (size_t b = 0; b < sizes.size(); ++b) {
     ja[b].assign(m * sizes[b], kNaN);
     jn[b].assign(m * sizes[b], kNaN);
@@ -87,7 +86,8 @@ TEST(ReprojectionCostFunctor, ZeroAtTruth) {
 
 TEST(ReprojectionCostFunctor, WhitenedBySigma) {
   Scene s;
-  const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.012, -0.006);
+  const Eigen::Vector2d observed =
+      s.Observed() + Eigen::Vector2d(0.012, -0.006);
   std::unique_ptr<ceres::CostFunction> cost(
       ReprojectionCostFunctor::Create(observed, 0.006));
   const auto r = Evaluate(*cost, {s.intrinsics, s.center, s.rotation, s.point});
@@ -97,11 +97,11 @@ TEST(ReprojectionCostFunctor, WhitenedBySigma) {
 
 TEST(ReprojectionCostFunctor, BehindCameraFails) {
   Scene s;
-  s.point[2] = 1200.0;  // above the camera that looks down
+  s.point[2] = 1200.0; // above the camera that looks down
   std::unique_ptr<ceres::CostFunction> cost(
       ReprojectionCostFunctor::Create(Eigen::Vector2d::Zero(), 0.006));
   double r[2];
-  std::vector<double*> blocks = {s.intrinsics, s.center, s.rotation, s.point};
+  std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation, s.point};
   EXPECT_FALSE(cost->Evaluate(blocks.data(), r, nullptr));
 }
 
@@ -122,7 +122,8 @@ TEST(GcpCostFunctor, ZeroAtTruthAndJacobian) {
   std::unique_ptr<ceres::CostFunction> cost(GcpCostFunctor::Create(
       Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(0.01, 0.01, 0.02)));
   const auto r = Evaluate(*cost, {point});
-  for (double v : r) EXPECT_EQ(v, 0.0);
+  for (double v : r)
+    EXPECT_EQ(v, 0.0);
   point[2] = 3.04;
   EXPECT_NEAR(Evaluate(*cost, {point})[2], 2.0, 1e-9);
   ceres::NumericDiffCostFunction<GcpCostFunctor, ceres::RIDDERS, 3, 3> numeric(
@@ -139,7 +140,7 @@ struct GnssImuScene {
   Eigen::Matrix3d mapping_from_nav =
       RotationZ(3e-4) * RotationX(-1e-4) *
       (Eigen::Matrix3d() << 0, 1, 0, 1, 0, 0, 0, 0, -1).finished();
-  Eigen::Vector3d rpy = Eigen::Vector3d(0.01, -0.02, 3.1414);  // yaw near pi
+  Eigen::Vector3d rpy = Eigen::Vector3d(0.01, -0.02, 3.1414); // yaw near pi
   double center[3] = {500.0, -200.0, 780.0};
   double rotation[4];
   double mounting[4];
@@ -156,16 +157,18 @@ struct GnssImuScene {
   Eigen::Matrix3d mapping_from_camera;
 
   GnssImuScene() {
-    mapping_from_camera = MappingFromCamera(mapping_from_nav, rpy, body_from_camera);
+    mapping_from_camera =
+        MappingFromCamera(mapping_from_nav, rpy, body_from_camera);
     EigenQuaternionFromRotation(mapping_from_camera, rotation);
     EigenQuaternionFromRotation(body_from_camera, mounting);
   }
   // The observation that core/sensor_orientation.h's model predicts.
   Eigen::Vector3d ObservedPosition() const {
-    const Eigen::Vector3d lever = body_from_camera.transpose() *
-                                  (lever_offset + Eigen::Map<const Eigen::Vector3d>(lever_arm));
-    Eigen::Vector3d x = Eigen::Map<const Eigen::Vector3d>(center) +
-                        mapping_from_camera * lever;
+    const Eigen::Vector3d lever =
+        body_from_camera.transpose() *
+        (lever_offset + Eigen::Map<const Eigen::Vector3d>(lever_arm));
+    Eigen::Vector3d x =
+        Eigen::Map<const Eigen::Vector3d>(center) + mapping_from_camera * lever;
     for (int i = 0; i < 3; ++i) {
       x[i] += gnss_shift[i] + strip_shift[i] + dt_strip * strip_drift[i] +
               velocity[i] * time_offset[0];
@@ -175,15 +178,16 @@ struct GnssImuScene {
   Eigen::Vector3d ObservedAttitude() const {
     Eigen::Vector3d obs = rpy;
     for (int i = 0; i < 3; ++i) {
-      obs[i] = WrapAngle(obs[i] + attitude_shift[i] + dt_strip * attitude_drift[i]);
+      obs[i] =
+          WrapAngle(obs[i] + attitude_shift[i] + dt_strip * attitude_drift[i]);
     }
     return obs;
   }
-  std::vector<double*> GnssBlocks() {
-    return {center, rotation, mounting, lever_arm, gnss_shift,
-            strip_shift, strip_drift, time_offset};
+  std::vector<double *> GnssBlocks() {
+    return {center,     rotation,    mounting,    lever_arm,
+            gnss_shift, strip_shift, strip_drift, time_offset};
   }
-  std::vector<double*> ImuBlocks() {
+  std::vector<double *> ImuBlocks() {
     return {rotation, mounting, attitude_shift, attitude_drift};
   }
 };
@@ -193,7 +197,8 @@ TEST(GnssPositionCostFunctor, ZeroAtTruth) {
   std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
       s.ObservedPosition(), Eigen::Vector3d::Constant(0.1), s.lever_offset,
       LeverArmFrame::BODY, s.dt_strip, s.velocity));
-  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
+  for (double v : Evaluate(*cost, s.GnssBlocks()))
+    EXPECT_NEAR(v, 0.0, 1e-8);
 }
 
 TEST(GnssPositionCostFunctor, MatchesDirectGeoreferencing) {
@@ -224,10 +229,12 @@ TEST(GnssPositionCostFunctor, MatchesDirectGeoreferencing) {
   image.gnss_imu.roll_pitch_yaw_rad = s.ObservedAttitude();
   const ExteriorOrientation eo =
       DirectGeoreference(project, calibration, image, s.velocity);
-  EXPECT_NEAR((eo.center_in_mapping - Eigen::Map<Eigen::Vector3d>(s.center)).norm(),
-              0.0, 1e-8);
-  EXPECT_NEAR(RotationAngleBetween(eo.mapping_from_camera, s.mapping_from_camera),
-              0.0, 1e-9);
+  EXPECT_NEAR(
+      (eo.center_in_mapping - Eigen::Map<Eigen::Vector3d>(s.center)).norm(),
+      0.0, 1e-8);
+  EXPECT_NEAR(
+      RotationAngleBetween(eo.mapping_from_camera, s.mapping_from_camera), 0.0,
+      1e-9);
 }
 
 TEST(GnssPositionCostFunctor, CameraFrameLeverArm) {
@@ -239,12 +246,14 @@ TEST(GnssPositionCostFunctor, CameraFrameLeverArm) {
           (lever_in_camera + Eigen::Map<Eigen::Vector3d>(s.lever_arm));
   for (int i = 0; i < 3; ++i) {
     observed[i] += s.gnss_shift[i] + s.strip_shift[i] +
-                   s.dt_strip * s.strip_drift[i] + s.velocity[i] * s.time_offset[0];
+                   s.dt_strip * s.strip_drift[i] +
+                   s.velocity[i] * s.time_offset[0];
   }
   std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
       observed, Eigen::Vector3d::Constant(0.1), lever_in_camera,
       LeverArmFrame::CAMERA, s.dt_strip, s.velocity));
-  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
+  for (double v : Evaluate(*cost, s.GnssBlocks()))
+    EXPECT_NEAR(v, 0.0, 1e-8);
 }
 
 TEST(GnssPositionCostFunctor, JacobianMatchesNumeric) {
@@ -269,13 +278,14 @@ TEST(ImuAttitudeCostFunctor, ZeroAtTruthWithYawNearPi) {
       s.mapping_from_nav, s.dt_strip));
   // The observed yaw wraps past pi; the residual must not see 2 pi.
   EXPECT_LT(s.ObservedAttitude().z(), 0.0);
-  for (double v : Evaluate(*cost, s.ImuBlocks())) EXPECT_NEAR(v, 0.0, 1e-6);
+  for (double v : Evaluate(*cost, s.ImuBlocks()))
+    EXPECT_NEAR(v, 0.0, 1e-6);
 }
 
 TEST(ImuAttitudeCostFunctor, WrappedResidual) {
   GnssImuScene s;
   Eigen::Vector3d observed = s.ObservedAttitude();
-  observed.z() = WrapAngle(observed.z() - 2e-4);  // predicted - obs = +2e-4
+  observed.z() = WrapAngle(observed.z() - 2e-4); // predicted - obs = +2e-4
   std::unique_ptr<ceres::CostFunction> cost(ImuAttitudeCostFunctor::Create(
       observed, Eigen::Vector3d(1e-4, 1e-4, 1e-4), s.mapping_from_nav,
       s.dt_strip));
@@ -299,11 +309,13 @@ TEST(ImuAttitudeCostFunctor, JacobianMatchesNumeric) {
 
 TEST(ParameterPriorCostFunctor, ZeroAtPriorAndWeighted) {
   double x[3] = {1.0, 2.0, 3.0};
-  std::unique_ptr<ceres::CostFunction> cost(ParameterPriorCostFunctor<3>::Create(
-      Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(10.0, 0.0, 100.0)));
-  for (double v : Evaluate(*cost, {x})) EXPECT_EQ(v, 0.0);
+  std::unique_ptr<ceres::CostFunction> cost(
+      ParameterPriorCostFunctor<3>::Create(Eigen::Vector3d(1.0, 2.0, 3.0),
+                                           Eigen::Vector3d(10.0, 0.0, 100.0)));
+  for (double v : Evaluate(*cost, {x}))
+    EXPECT_EQ(v, 0.0);
   x[0] = 1.1;
-  x[1] = 5.0;  // zero weight: unconstrained
+  x[1] = 5.0; // zero weight: unconstrained
   const auto r = Evaluate(*cost, {x});
   EXPECT_NEAR(r[0], 1.0, 1e-12);
   EXPECT_EQ(r[1], 0.0);
@@ -314,8 +326,10 @@ TEST(BoresightPriorCostFunctor, ZeroAtPriorAndJacobian) {
   const Eigen::Vector3d sigma = Eigen::Vector3d::Constant(1e-3);
   std::unique_ptr<ceres::CostFunction> cost(
       BoresightPriorCostFunctor::Create(s.nominal, s.boresight, sigma));
-  for (double v : Evaluate(*cost, {s.mounting})) EXPECT_NEAR(v, 0.0, 1e-8);
-  ceres::NumericDiffCostFunction<BoresightPriorCostFunctor, ceres::RIDDERS, 3, 4>
+  for (double v : Evaluate(*cost, {s.mounting}))
+    EXPECT_NEAR(v, 0.0, 1e-8);
+  ceres::NumericDiffCostFunction<BoresightPriorCostFunctor, ceres::RIDDERS, 3,
+                                 4>
       numeric(new BoresightPriorCostFunctor(s.nominal, s.boresight, sigma));
   ExpectJacobiansAgree(*cost, numeric, {s.mounting}, 1e-4);
 }
@@ -327,5 +341,5 @@ TEST(WrapAngleT, JetKeepsDerivative) {
   EXPECT_EQ(w.v[0], 1.0);
 }
 
-}  // namespace
-}  // namespace aat
+} // namespace
+} // namespace aat

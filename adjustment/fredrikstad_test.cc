@@ -29,13 +29,15 @@ namespace {
 // The project's tie points (`tie_points` in project.yaml), else
 // tie_measurements.csv beside project.yaml (docs/project-file.md, "Simulated
 // tie points"); tie point "T000123" gets id 123.
-std::vector<ImageMeasurement> ReadTies(const Project& project) {
-  if (!project.tie_measurements.empty()) return project.tie_measurements;
-  const CsvTable table = CsvTable::Read(
-      project.base_dir + "/tie_measurements.csv", {"image", "point", "col", "row"});
+std::vector<ImageMeasurement> ReadTies(const Project &project) {
+  if (!project.tie_measurements.empty())
+    return project.tie_measurements;
+  const CsvTable table =
+      CsvTable::Read(project.base_dir + "/tie_measurements.csv",
+                     {"image", "point", "col", "row"});
   std::vector<ImageMeasurement> ties;
   for (size_t r = 0; r < table.NumRows(); ++r) {
-    const Image* image = project.FindImage(table.GetString(r, "image"));
+    const Image *image = project.FindImage(table.GetString(r, "image"));
     EXPECT_NE(image, nullptr);
     ImageMeasurement m;
     m.image_id = image->image_id;
@@ -54,14 +56,15 @@ struct Simulated {
   std::map<std::string, std::vector<ImageMeasurement>> ties;
 };
 
-const Simulated& Fredrikstad() {
-  static const Simulated* simulated = [] {
-    auto* s = new Simulated;
+const Simulated &Fredrikstad() {
+  static const Simulated *simulated = [] {
+    auto *s = new Simulated;
     const SimulationPreset preset = FredrikstadPreset();
     s->block = SimulateBlock(preset.options);
     s->dir = std::make_unique<testing::TempDir>();
-    for (const SimulatedProjectSpec& spec : preset.projects) {
-      if (spec.name != "cal_both" && spec.name != "cal5000") continue;
+    for (const SimulatedProjectSpec &spec : preset.projects) {
+      if (spec.name != "cal_both" && spec.name != "cal5000")
+        continue;
       const std::string folder = *s->dir / spec.name;
       WriteSimulatedProject(s->block, spec, folder);
       s->projects[spec.name] = LoadProject(folder + "/project.yaml");
@@ -72,10 +75,11 @@ const Simulated& Fredrikstad() {
   return *simulated;
 }
 
-const CalibrationParameterEstimate* Find(const BundleAdjustmentSummary& summary,
-                                         const std::string& name) {
-  for (const CalibrationParameterEstimate& c : summary.calibration) {
-    if (c.name == name) return &c;
+const CalibrationParameterEstimate *Find(const BundleAdjustmentSummary &summary,
+                                         const std::string &name) {
+  for (const CalibrationParameterEstimate &c : summary.calibration) {
+    if (c.name == name)
+      return &c;
   }
   return nullptr;
 }
@@ -87,10 +91,10 @@ BundleAdjustmentOptions Options() {
 }
 
 TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
-  const Simulated& sim = Fredrikstad();
-  const Project& project = sim.projects.at("cal_both");
-  const BundleAdjuster adjuster(Options(),
-                                *BundleAdjustmentConfig::FromCalibrationSet("9"));
+  const Simulated &sim = Fredrikstad();
+  const Project &project = sim.projects.at("cal_both");
+  const BundleAdjuster adjuster(
+      Options(), *BundleAdjustmentConfig::FromCalibrationSet("9"));
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary summary =
       adjuster.Solve(project, sim.ties.at("cal_both"), &result);
@@ -98,7 +102,7 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
   ASSERT_TRUE(summary.success) << summary.message;
   ASSERT_TRUE(summary.covariance_computed);
 
-  const SystemCalibration& truth = sim.block.true_calibration;
+  const SystemCalibration &truth = sim.block.true_calibration;
   const auto interior = truth.InteriorCorrection(1);
   const std::map<std::string, double> expected = {
       {"boresight_roll", truth.boresight_rpy_rad.x()},
@@ -110,18 +114,19 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
       {"dc", interior[kParamC]},
       {"dx0", interior[kParamX0]},
       {"dy0", interior[kParamY0]}};
-  for (const auto& [name, value] : expected) {
-    const CalibrationParameterEstimate* c = Find(summary, name);
+  for (const auto &[name, value] : expected) {
+    const CalibrationParameterEstimate *c = Find(summary, name);
     ASSERT_NE(c, nullptr) << name;
     ASSERT_GT(c->sigma, 0.0) << name;
-    const double error = c->unit == "rad" ? WrapAngle(c->value - value)
-                                          : c->value - value;
+    const double error =
+        c->unit == "rad" ? WrapAngle(c->value - value) : c->value - value;
     EXPECT_LT(std::abs(error), 3.0 * c->sigma)
-        << name << ": estimate " << c->value << " truth " << value
-        << " sigma " << c->sigma;
+        << name << ": estimate " << c->value << " truth " << value << " sigma "
+        << c->sigma;
   }
   // The seed's table 5: boresight sigma 0.5-1.2 mgon; here at most 1 mgon.
-  for (const char* name : {"boresight_roll", "boresight_pitch", "boresight_yaw"}) {
+  for (const char *name :
+       {"boresight_roll", "boresight_pitch", "boresight_yaw"}) {
     EXPECT_LE(RadToMgon(Find(summary, name)->sigma), 1.0) << name;
   }
   // sigma0 within 10 % of the simulated 6 um.
@@ -129,14 +134,14 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
 }
 
 TEST(Fredrikstad, SingleFlyingHeightDcVersusGnssShiftZNotSeparable) {
-  const Simulated& sim = Fredrikstad();
-  const BundleAdjuster adjuster(Options(),
-                                *BundleAdjustmentConfig::FromCalibrationSet("9"));
+  const Simulated &sim = Fredrikstad();
+  const BundleAdjuster adjuster(
+      Options(), *BundleAdjustmentConfig::FromCalibrationSet("9"));
   const BundleAdjustmentSummary summary = adjuster.Solve(
       sim.projects.at("cal5000"), sim.ties.at("cal5000"), nullptr);
   std::cout << summary.BriefReport();
   bool reported = false;
-  for (const std::string& d : summary.degeneracies) {
+  for (const std::string &d : summary.degeneracies) {
     reported |= d.find("dc") != std::string::npos &&
                 d.find("gnss_shift_z") != std::string::npos;
   }
@@ -144,15 +149,18 @@ TEST(Fredrikstad, SingleFlyingHeightDcVersusGnssShiftZNotSeparable) {
 }
 
 // RMS (3D, m) of the adjusted check points against their true coordinates.
-double CheckPointRms(const Simulated& sim, const BundleAdjustmentResult& result) {
+double CheckPointRms(const Simulated &sim,
+                     const BundleAdjustmentResult &result) {
   std::map<std::string, Eigen::Vector3d> truth;
-  for (const SimulatedPoint& p : sim.block.points) {
-    if (p.kind == SimulatedPointKind::GROUND) truth[p.name] = p.true_in_mapping;
+  for (const SimulatedPoint &p : sim.block.points) {
+    if (p.kind == SimulatedPointKind::GROUND)
+      truth[p.name] = p.true_in_mapping;
   }
   double sum = 0.0;
   int n = 0;
-  for (const AdjustedPoint& p : result.points) {
-    if (p.kind != AdjustedPointKind::CHECK_AS_TIE) continue;
+  for (const AdjustedPoint &p : result.points) {
+    if (p.kind != AdjustedPointKind::CHECK_AS_TIE)
+      continue;
     sum += (p.position_in_mapping - truth.at(p.name)).squaredNorm();
     ++n;
   }
@@ -161,13 +169,14 @@ double CheckPointRms(const Simulated& sim, const BundleAdjustmentResult& result)
 }
 
 TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
-  const Simulated& sim = Fredrikstad();
+  const Simulated &sim = Fredrikstad();
   Project project = sim.projects.at("cal_both");
   std::vector<ImageMeasurement> ties = sim.ties.at("cal_both");
 
   // 12 control points, the other ground points are check points that enter
   // as tie points only.
-  BundleAdjustmentConfig config = *BundleAdjustmentConfig::FromCalibrationSet("9");
+  BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
   std::set<std::string> control;
   for (size_t i = 0; i < project.ground_points.size(); i += 4) {
     control.insert(project.ground_points[i].name);
@@ -195,67 +204,72 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
     planted_ties.insert({ties[k].image_id, ties[k].point_id});
     planted_size[{ties[k].image_id, ties[k].point_id}] = e / sigma_mm;
   }
-  GroundPoint& moved_gcp = project.ground_points[8];  // a control point
+  GroundPoint &moved_gcp = project.ground_points[8]; // a control point
   ASSERT_TRUE(control.count(moved_gcp.name));
   moved_gcp.position_in_mapping.x() += 1.0;
-  Image& bad_epoch = project.images[40];
+  Image &bad_epoch = project.images[40];
   bad_epoch.gnss_imu.position_in_mapping.z() += 2.0;
 
   BundleAdjustmentResult result;
-  const BundleAdjustmentSummary summary = adjuster.Solve(project, ties, &result);
+  const BundleAdjustmentSummary summary =
+      adjuster.Solve(project, ties, &result);
   std::cout << summary.BriefReport();
   ASSERT_TRUE(summary.success) << summary.message;
 
   std::set<std::pair<ImageId, PointId>> caught;
   std::map<std::string, ImageId> image_ids;
-  for (const Image& image : project.images) image_ids[image.name] = image.image_id;
+  for (const Image &image : project.images)
+    image_ids[image.name] = image.image_id;
   int ties_caught = 0, tie_false_alarms = 0, clean_flagged = 0;
   bool gcp_caught = false, gnss_caught = false;
-  for (const RejectedObservation& r : summary.rejected) {
+  for (const RejectedObservation &r : summary.rejected) {
     switch (r.group) {
-      case ObservationGroup::TIE_IMAGE: {
-        if (r.point.rfind("tie ", 0) != 0) break;  // a check point's ray
-        const PointId id = std::stoull(r.point.substr(4));
-        if (planted_ties.count({image_ids.at(r.image), id})) {
-          ++ties_caught;
-          caught.insert({image_ids.at(r.image), id});
-        } else {
-          ++tie_false_alarms;
-        }
-        break;
+    case ObservationGroup::TIE_IMAGE: {
+      if (r.point.rfind("tie ", 0) != 0)
+        break; // a check point's ray
+      const PointId id = std::stoull(r.point.substr(4));
+      if (planted_ties.count({image_ids.at(r.image), id})) {
+        ++ties_caught;
+        caught.insert({image_ids.at(r.image), id});
+      } else {
+        ++tie_false_alarms;
       }
-      case ObservationGroup::GCP:
-        if (r.point == moved_gcp.name) {
-          gcp_caught = true;
-        } else {
-          ++clean_flagged;
-        }
-        break;
-      case ObservationGroup::GNSS:
-        if (r.image == bad_epoch.name) {
-          gnss_caught = true;
-        } else {
-          ++clean_flagged;
-        }
-        break;
-      case ObservationGroup::IMU:
+      break;
+    }
+    case ObservationGroup::GCP:
+      if (r.point == moved_gcp.name) {
+        gcp_caught = true;
+      } else {
         ++clean_flagged;
-        break;
-      default:
-        break;
+      }
+      break;
+    case ObservationGroup::GNSS:
+      if (r.image == bad_epoch.name) {
+        gnss_caught = true;
+      } else {
+        ++clean_flagged;
+      }
+      break;
+    case ObservationGroup::IMU:
+      ++clean_flagged;
+      break;
+    default:
+      break;
     }
   }
-  const int num_clean = static_cast<int>(control.size() + 2 * project.images.size()) - 2;
+  const int num_clean =
+      static_cast<int>(control.size() + 2 * project.images.size()) - 2;
   std::cout << "planted tie blunders " << planted_ties.size() << ", caught "
             << ties_caught << ", tie false alarms " << tie_false_alarms
             << ", clean GCP/GNSS/IMU flagged " << clean_flagged << " of "
             << num_clean << ", ICP RMS clean " << clean_rms << " m\n";
   std::map<PointId, int> rays;
-  for (const ImageMeasurement& m : ties) ++rays[m.point_id];
-  for (const auto& [key, e] : planted_size) {
+  for (const ImageMeasurement &m : ties)
+    ++rays[m.point_id];
+  for (const auto &[key, e] : planted_size) {
     if (!caught.count(key)) {
       int active_rays = -1;
-      for (const AdjustedPoint& p : result.points) {
+      for (const AdjustedPoint &p : result.points) {
         if (p.kind == AdjustedPointKind::TIE && p.point_id == key.second) {
           active_rays = p.num_rays;
         }
@@ -274,5 +288,5 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
   EXPECT_LT(std::abs(rms - clean_rms), 0.1 * clean_rms);
 }
 
-}  // namespace
-}  // namespace aat
+} // namespace
+} // namespace aat

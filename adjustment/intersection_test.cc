@@ -24,11 +24,9 @@ Camera TestCamera() {
 }
 
 // Rays of `point` from `n` cameras along a line at 765 m, with noise.
-std::vector<IntersectionRay> MakeRays(const Camera& camera,
-                                      const Eigen::Vector3d& point,
-                                      int n,
-                                      double sigma_mm,
-                                      std::mt19937* rng) {
+std::vector<IntersectionRay> MakeRays(const Camera &camera,
+                                      const Eigen::Vector3d &point, int n,
+                                      double sigma_mm, std::mt19937 *rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<IntersectionRay> rays;
   for (int i = 0; i < n; ++i) {
@@ -56,7 +54,7 @@ TEST(IntersectRays, Nominal) {
   const IntersectionResult result = IntersectRays(rays);
   ASSERT_TRUE(result.success);
   EXPECT_LT((result.point_in_mapping - point).norm(), 1e-6);
-  EXPECT_EQ(result.redundancy, 3);  // 2 * 3 rays - 3 unknowns
+  EXPECT_EQ(result.redundancy, 3); // 2 * 3 rays - 3 unknowns
   EXPECT_EQ(result.residuals_mm.size(), 3u);
   EXPECT_GT(result.max_angle_rad, 0.5);
 }
@@ -68,20 +66,21 @@ TEST(IntersectRays, NoisySigma0AndCovariance) {
   double sum_sigma0_sq = 0.0, sum_chi2 = 0.0;
   const int n = 400;
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d point(std::uniform_real_distribution<double>(-300, 300)(rng),
-                                std::uniform_real_distribution<double>(-300, 300)(rng),
-                                10.0);
+    const Eigen::Vector3d point(
+        std::uniform_real_distribution<double>(-300, 300)(rng),
+        std::uniform_real_distribution<double>(-300, 300)(rng), 10.0);
     const auto rays = MakeRays(camera, point, 3, 0.006, &rng);
     const IntersectionResult result = IntersectRays(rays);
     ASSERT_TRUE(result.success);
     sum_sigma0_sq += result.sigma0 * result.sigma0;
     // With sigma0 = 1 the covariance is (A^T A)^-1.
-    const Eigen::Matrix3d unscaled = result.covariance / (result.sigma0 * result.sigma0);
+    const Eigen::Matrix3d unscaled =
+        result.covariance / (result.sigma0 * result.sigma0);
     const Eigen::Vector3d e = result.point_in_mapping - point;
     sum_chi2 += e.dot(unscaled.inverse() * e);
   }
   EXPECT_NEAR(sum_sigma0_sq / n, 1.0, 0.15);
-  EXPECT_NEAR(sum_chi2 / n, 3.0, 0.5);  // chi-square with 3 dof
+  EXPECT_NEAR(sum_chi2 / n, 3.0, 0.5); // chi-square with 3 dof
 }
 
 TEST(IntersectRays, TooFewOrParallelRays) {
@@ -104,5 +103,5 @@ TEST(IntersectionOptions, Check) {
   EXPECT_FALSE(options.Check());
 }
 
-}  // namespace
-}  // namespace aat
+} // namespace
+} // namespace aat

@@ -28,12 +28,12 @@
 namespace aat::testing {
 
 struct SyntheticFlight {
-  double image_scale = 5000.0;  // flying height above ground = c * scale
+  double image_scale = 5000.0; // flying height above ground = c * scale
   int num_strips = 3;
   int images_per_strip = 8;
-  bool alternate_directions = true;  // every other strip flown back
-  bool cross_strip = false;          // one extra strip along north
-  double overlap = 0.6;              // forward and side
+  bool alternate_directions = true; // every other strip flown back
+  bool cross_strip = false;         // one extra strip along north
+  double overlap = 0.6;             // forward and side
 };
 
 struct SyntheticBlockOptions {
@@ -74,7 +74,7 @@ inline double SyntheticTerrainHeight(double x, double y, double relief) {
                    0.4 * std::sin((x + y) / 350.0));
 }
 
-inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
+inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const double noise = options.add_noise ? 1.0 : 0.0;
@@ -82,7 +82,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
 
   SyntheticBlock block;
-  Project& project = block.project;
+  Project &project = block.project;
   project.crs = "local";
   project.frame = MappingFrame::Local();
   project.angle_unit = AngleUnit::GON;
@@ -109,7 +109,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
   project.stochastic.gcp_sigma_z_m = options.gcp_sigma_m;
   project.strip_options.from_column = true;
 
-  SystemCalibration& truth = block.truth_calibration;
+  SystemCalibration &truth = block.truth_calibration;
   truth.boresight_rpy_rad = options.boresight_rpy_rad;
   truth.gnss_shift_m = options.gnss_shift_m;
   Eigen::Matrix<double, kNumCameraParams, 1> correction =
@@ -118,8 +118,8 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
   correction[kParamX0] = options.dx0_mm;
   correction[kParamY0] = options.dy0_mm;
   truth.interior_corrections[1] = correction;
-  const Eigen::Matrix3d body_from_camera = BodyFromCamera(
-      project.nominal_body_from_camera, truth.boresight_rpy_rad);
+  const Eigen::Matrix3d body_from_camera =
+      BodyFromCamera(project.nominal_body_from_camera, truth.boresight_rpy_rad);
   const Eigen::Matrix3d enu_from_ned =
       (Eigen::Matrix3d() << 0, 1, 0, 1, 0, 0, 0, 0, -1).finished();
 
@@ -129,15 +129,15 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
   double time = 0.0;
   StripId strip_id = 0;
   const double speed = 70.0;
-  for (const SyntheticFlight& flight : options.flights) {
+  for (const SyntheticFlight &flight : options.flights) {
     const double height = camera.camera_constant_mm * flight.image_scale * 1e-3;
     const double footprint = format_mm * flight.image_scale * 1e-3;
     const double base = footprint * (1.0 - flight.overlap);
     const double length = base * (flight.images_per_strip - 1);
     const double spacing = footprint * (1.0 - flight.overlap);
     area_half_x = std::max(area_half_x, 0.5 * length + 0.3 * footprint);
-    area_half_y = std::max(area_half_y,
-                           0.5 * spacing * (flight.num_strips - 1) + 0.3 * footprint);
+    area_half_y = std::max(
+        area_half_y, 0.5 * spacing * (flight.num_strips - 1) + 0.3 * footprint);
     const int strips = flight.num_strips + (flight.cross_strip ? 1 : 0);
     for (int s = 0; s < strips; ++s) {
       ++strip_id;
@@ -149,9 +149,10 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
         Eigen::Vector3d center;
         double heading;
         if (!cross) {
-          const double y = -0.5 * spacing * (flight.num_strips - 1) + spacing * s;
+          const double y =
+              -0.5 * spacing * (flight.num_strips - 1) + spacing * s;
           center = Eigen::Vector3d(along, y, 0.0);
-          heading = back ? -kPi / 2 : kPi / 2;  // west / east
+          heading = back ? -kPi / 2 : kPi / 2; // west / east
         } else {
           center = Eigen::Vector3d(0.0, along, 0.0);
           heading = back ? kPi : 0.0;
@@ -178,14 +179,14 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
         eo.mapping_from_camera =
             MappingFromCamera(mapping_from_nav, rpy, body_from_camera);
         block.truth_eo[image.image_id] = eo;
-        const Eigen::Vector3d lever_in_camera =
-            LeverArmInCamera(project.lever_arm, Eigen::Vector3d::Zero(),
-                             body_from_camera);
-        GnssImuObservation& g = image.gnss_imu;
+        const Eigen::Vector3d lever_in_camera = LeverArmInCamera(
+            project.lever_arm, Eigen::Vector3d::Zero(), body_from_camera);
+        GnssImuObservation &g = image.gnss_imu;
         g.has_position = true;
         g.has_attitude = true;
         g.mapping_from_nav = mapping_from_nav;
-        g.position_in_mapping = center + eo.mapping_from_camera * lever_in_camera +
+        g.position_in_mapping = center +
+                                eo.mapping_from_camera * lever_in_camera +
                                 truth.gnss_shift_m;
         for (int i = 0; i < 3; ++i) {
           g.position_in_mapping[i] += options.gnss_sigma_m[i] * gauss();
@@ -198,19 +199,21 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
         g.roll_pitch_yaw_rad.z() = WrapAngle(g.roll_pitch_yaw_rad.z());
         project.images.push_back(image);
       }
-      time += 120.0;  // turn
+      time += 120.0; // turn
     }
   }
 
   // Object points and their image measurements.
-  auto measure = [&](const Eigen::Vector3d& x, PointId id,
-                     std::vector<ImageMeasurement>* out) {
+  auto measure = [&](const Eigen::Vector3d &x, PointId id,
+                     std::vector<ImageMeasurement> *out) {
     int rays = 0;
-    for (const Image& image : project.images) {
-      const ExteriorOrientation& eo = block.truth_eo[image.image_id];
+    for (const Image &image : project.images) {
+      const ExteriorOrientation &eo = block.truth_eo[image.image_id];
       Eigen::Vector2d xy;
-      if (!block.truth_camera.Project(eo.CameraFromMapping(x), &xy)) continue;
-      if (!block.truth_camera.IsInsideFormat(xy * 1.02)) continue;
+      if (!block.truth_camera.Project(eo.CameraFromMapping(x), &xy))
+        continue;
+      if (!block.truth_camera.IsInsideFormat(xy * 1.02))
+        continue;
       ImageMeasurement m;
       m.image_id = image.image_id;
       m.point_id = id;
@@ -230,7 +233,8 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
     const Eigen::Vector3d x = random_ground(0.0);
     std::vector<ImageMeasurement> ms;
     const PointId id = static_cast<PointId>(t + 1);
-    if (measure(x, id, &ms) < 2) continue;
+    if (measure(x, id, &ms) < 2)
+      continue;
     block.truth_tie_points[id] = x;
     block.tie_measurements.insert(block.tie_measurements.end(), ms.begin(),
                                   ms.end());
@@ -244,8 +248,8 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
       const double a = 2.0 * kPi * g / std::max(1, options.num_gcps);
       const double px = 0.75 * area_half_x * std::cos(a);
       const double py = 0.75 * area_half_y * std::sin(a);
-      x = Eigen::Vector3d(px, py,
-                          SyntheticTerrainHeight(px, py, options.terrain_relief_m));
+      x = Eigen::Vector3d(
+          px, py, SyntheticTerrainHeight(px, py, options.terrain_relief_m));
     } else {
       x = random_ground(0.2 * area_half_y);
     }
@@ -261,10 +265,11 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
     point.position_in_crs = point.position_in_mapping;
     std::vector<ImageMeasurement> ms;
     measure(x, point.point_id, &ms);
-    project.measurements.insert(project.measurements.end(), ms.begin(), ms.end());
+    project.measurements.insert(project.measurements.end(), ms.begin(),
+                                ms.end());
     project.ground_points.push_back(point);
   }
   return block;
 }
 
-}  // namespace aat::testing
+} // namespace aat::testing

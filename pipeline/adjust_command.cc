@@ -68,13 +68,14 @@ struct AdjustArgs {
   int threads = 0;
 };
 
-ParameterGroupConfig ParseGroup(const YAML::Node& node, const std::string& key) {
+ParameterGroupConfig ParseGroup(const YAML::Node &node,
+                                const std::string &key) {
   ParameterGroupConfig group;
   std::string mode;
   if (node.IsScalar()) {
     mode = node.as<std::string>();
   } else if (node.IsMap()) {
-    for (const auto& entry : node) {
+    for (const auto &entry : node) {
       const std::string k = entry.first.as<std::string>();
       if (k == "mode") {
         mode = entry.second.as<std::string>();
@@ -85,8 +86,8 @@ ParameterGroupConfig ParseGroup(const YAML::Node& node, const std::string& key) 
           group.sigma = {entry.second.as<double>()};
         }
       } else {
-        throw std::invalid_argument("--calibration: " + key + ": unknown key '" +
-                                    k + "'");
+        throw std::invalid_argument("--calibration: " + key +
+                                    ": unknown key '" + k + "'");
       }
     }
   }
@@ -103,7 +104,7 @@ ParameterGroupConfig ParseGroup(const YAML::Node& node, const std::string& key) 
   return group;
 }
 
-BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
+BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
   std::optional<BundleAdjustmentConfig> config =
       BundleAdjustmentConfig::FromCalibrationSet(args.calibration);
   if (!config) {
@@ -121,7 +122,7 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
                                     root["set"].as<std::string>() + "'");
       }
     }
-    std::map<std::string, ParameterGroupConfig*> groups = {
+    std::map<std::string, ParameterGroupConfig *> groups = {
         {"boresight", &config->boresight},
         {"gnss_shift", &config->gnss_shift},
         {"lever_arm", &config->lever_arm},
@@ -134,9 +135,10 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
         {"strip_gnss_drift", &config->strip_gnss_drift},
         {"strip_attitude_shift", &config->strip_attitude_shift},
         {"strip_attitude_drift", &config->strip_attitude_drift}};
-    for (const auto& entry : root) {
+    for (const auto &entry : root) {
       const std::string key = entry.first.as<std::string>();
-      if (key == "set") continue;
+      if (key == "set")
+        continue;
       if (key == "use_gnss") {
         config->use_gnss = entry.second.as<bool>();
       } else if (key == "use_imu") {
@@ -155,7 +157,8 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
     std::set<std::string> names;
     std::stringstream ss(args.control);
     for (std::string name; std::getline(ss, name, ',');) {
-      if (!name.empty()) names.insert(name);
+      if (!name.empty())
+        names.insert(name);
     }
     config->control_points = names;
   }
@@ -165,51 +168,55 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
 
 // Reads tie_measurements.csv (image, point, col, row[, sigma_px]); tie point
 // names get ids 1, 2, ... in order of appearance (`names[id - 1]`).
-std::vector<ImageMeasurement> ReadTieMeasurements(const std::string& path,
-                                                  const Project& project,
-                                                  std::vector<std::string>* names) {
+std::vector<ImageMeasurement>
+ReadTieMeasurements(const std::string &path, const Project &project,
+                    std::vector<std::string> *names) {
   const CsvTable table =
       CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
   std::map<std::string, PointId> ids;
   std::vector<ImageMeasurement> measurements;
   for (size_t r = 0; r < table.NumRows(); ++r) {
     const std::string image_name = table.GetString(r, "image");
-    const Image* image = project.FindImage(image_name);
-    if (image == nullptr) table.Fail(r, "image", "unknown image " + image_name);
+    const Image *image = project.FindImage(image_name);
+    if (image == nullptr)
+      table.Fail(r, "image", "unknown image " + image_name);
     const std::string point = table.GetString(r, "point");
     auto it = ids.find(point);
     if (it == ids.end()) {
       it = ids.emplace(point, static_cast<PointId>(names->size() + 1)).first;
       names->push_back(point);
     }
-    const Camera& camera = project.CameraOf(*image);
+    const Camera &camera = project.CameraOf(*image);
     ImageMeasurement m;
     m.image_id = image->image_id;
     m.point_id = it->second;
     m.xy_mm = camera.ImageFromPixel(
         Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
-    const std::optional<double> sigma_px = table.GetOptionalDouble(r, "sigma_px");
-    if (sigma_px) m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
+    const std::optional<double> sigma_px =
+        table.GetOptionalDouble(r, "sigma_px");
+    if (sigma_px)
+      m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
     measurements.push_back(m);
   }
   return measurements;
 }
 
-const char* KindName(AdjustedPointKind kind) {
+const char *KindName(AdjustedPointKind kind) {
   switch (kind) {
-    case AdjustedPointKind::TIE:
-      return "tie";
-    case AdjustedPointKind::CONTROL:
-      return "control";
-    case AdjustedPointKind::CHECK_AS_TIE:
-      return "check";
+  case AdjustedPointKind::TIE:
+    return "tie";
+  case AdjustedPointKind::CONTROL:
+    return "control";
+  case AdjustedPointKind::CHECK_AS_TIE:
+    return "check";
   }
   return "?";
 }
 
-std::string PointName(const AdjustedPoint& point,
-                      const std::vector<std::string>& tie_names) {
-  if (point.kind != AdjustedPointKind::TIE) return point.name;
+std::string PointName(const AdjustedPoint &point,
+                      const std::vector<std::string> &tie_names) {
+  if (point.kind != AdjustedPointKind::TIE)
+    return point.name;
   if (point.point_id >= 1 && point.point_id <= tie_names.size()) {
     return tie_names[point.point_id - 1];
   }
@@ -218,21 +225,24 @@ std::string PointName(const AdjustedPoint& point,
 
 std::string Number(double value) { return FormatDouble(value); }
 
-std::string PointsCsv(const Project& project,
-                      const BundleAdjustmentResult& result,
-                      const std::vector<std::string>& tie_names) {
+std::string PointsCsv(const Project &project,
+                      const BundleAdjustmentResult &result,
+                      const std::vector<std::string> &tie_names) {
   std::string out =
       "point,kind,X,Y,Z,X_m,Y_m,Z_m,sigma_X,sigma_Y,sigma_Z,rays\n";
-  for (const AdjustedPoint& p : result.points) {
+  for (const AdjustedPoint &p : result.points) {
     const Eigen::Vector3d crs =
         project.frame ? project.frame->CrsFromMapping(p.position_in_mapping)
                       : p.position_in_mapping;
     out += QuoteCsvField(PointName(p, tie_names)) + "," + KindName(p.kind);
-    for (int i = 0; i < 3; ++i) out += "," + Number(crs[i]);
-    for (int i = 0; i < 3; ++i) out += "," + Number(p.position_in_mapping[i]);
+    for (int i = 0; i < 3; ++i)
+      out += "," + Number(crs[i]);
+    for (int i = 0; i < 3; ++i)
+      out += "," + Number(p.position_in_mapping[i]);
     for (int i = 0; i < 3; ++i) {
       out += ",";
-      if (p.covariance) out += Number(std::sqrt((*p.covariance)(i, i)));
+      if (p.covariance)
+        out += Number(std::sqrt((*p.covariance)(i, i)));
     }
     out += "," + std::to_string(p.num_rays) + "\n";
   }
@@ -241,14 +251,15 @@ std::string PointsCsv(const Project& project,
 
 // ASCII PLY of the adjusted points in the mapping frame; control points red,
 // check points blue, tie points grey.
-std::string PointsPly(const BundleAdjustmentResult& result) {
-  std::string out = "ply\nformat ascii 1.0\ncomment aat adjusted points, mapping frame m\n";
+std::string PointsPly(const BundleAdjustmentResult &result) {
+  std::string out =
+      "ply\nformat ascii 1.0\ncomment aat adjusted points, mapping frame m\n";
   out += "element vertex " + std::to_string(result.points.size()) + "\n";
   out += "property double x\nproperty double y\nproperty double z\n";
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "end_header\n";
-  for (const AdjustedPoint& p : result.points) {
-    const Eigen::Vector3d& x = p.position_in_mapping;
+  for (const AdjustedPoint &p : result.points) {
+    const Eigen::Vector3d &x = p.position_in_mapping;
     out += Number(x.x()) + " " + Number(x.y()) + " " + Number(x.z());
     out += p.kind == AdjustedPointKind::CONTROL        ? " 255 0 0\n"
            : p.kind == AdjustedPointKind::CHECK_AS_TIE ? " 0 0 255\n"
@@ -259,15 +270,15 @@ std::string PointsPly(const BundleAdjustmentResult& result) {
 
 // Converts a calibration sigma to the unit the calibration YAML uses for the
 // value (angles in the project's angle unit).
-double SigmaInFileUnit(const CalibrationParameterEstimate& c, AngleUnit unit) {
-  if (c.unit == "rad" || c.unit == "rad/s") return FromRadians(c.sigma, unit);
+double SigmaInFileUnit(const CalibrationParameterEstimate &c, AngleUnit unit) {
+  if (c.unit == "rad" || c.unit == "rad/s")
+    return FromRadians(c.sigma, unit);
   return c.sigma;
 }
 
-std::string AdjustmentJson(const AdjustArgs& args,
-                           const Project& project,
-                           const BundleAdjustmentSummary& s,
-                           const std::vector<std::string>& tie_names) {
+std::string AdjustmentJson(const AdjustArgs &args, const Project &project,
+                           const BundleAdjustmentSummary &s,
+                           const std::vector<std::string> &tie_names) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
   JsonWriter json(&text);
@@ -296,7 +307,7 @@ std::string AdjustmentJson(const AdjustArgs& args,
   json.Key("total_time_s").Value(s.total_time_s);
   json.Key("covariance_computed").Value(s.covariance_computed);
   json.Key("residual_groups").BeginArray();
-  for (const ResidualGroupStatistics& g : s.groups) {
+  for (const ResidualGroupStatistics &g : s.groups) {
     json.BeginObject();
     json.Key("group").Value(ObservationGroupName(g.group));
     json.Key("num_observations").Value(g.num_observations);
@@ -308,7 +319,7 @@ std::string AdjustmentJson(const AdjustArgs& args,
   }
   json.EndArray();
   json.Key("calibration").BeginArray();
-  for (const CalibrationParameterEstimate& c : s.calibration) {
+  for (const CalibrationParameterEstimate &c : s.calibration) {
     json.BeginObject();
     json.Key("name").Value(c.name);
     json.Key("unit").Value(c.unit);
@@ -320,24 +331,28 @@ std::string AdjustmentJson(const AdjustArgs& args,
   }
   json.EndArray();
   json.Key("correlation_parameters").BeginArray();
-  for (const std::string& name : s.calibration_correlation_names) json.Value(name);
+  for (const std::string &name : s.calibration_correlation_names)
+    json.Value(name);
   json.EndArray();
   json.Key("correlation").Value(s.calibration_correlation);
   json.Key("degeneracies").BeginArray();
-  for (const std::string& d : s.degeneracies) json.Value(d);
+  for (const std::string &d : s.degeneracies)
+    json.Value(d);
   json.EndArray();
   json.Key("warnings").BeginArray();
-  for (const std::string& w : s.warnings) json.Value(w);
+  for (const std::string &w : s.warnings)
+    json.Value(w);
   json.EndArray();
   json.Key("rejected").BeginArray();
-  for (const RejectedObservation& r : s.rejected) {
+  for (const RejectedObservation &r : s.rejected) {
     json.BeginObject();
     json.Key("group").Value(ObservationGroupName(r.group));
     json.Key("image").Value(r.image);
     std::string point = r.point;
     if (r.group == ObservationGroup::TIE_IMAGE && point.rfind("tie ", 0) == 0) {
       const PointId id = std::stoull(point.substr(4));
-      if (id >= 1 && id <= tie_names.size()) point = tie_names[id - 1];
+      if (id >= 1 && id <= tie_names.size())
+        point = tie_names[id - 1];
     }
     json.Key("point").Value(point);
     json.Key("component").Value(r.component);
@@ -354,7 +369,7 @@ std::string AdjustmentJson(const AdjustArgs& args,
   return text.str();
 }
 
-void RunAdjust(const AdjustArgs& args) {
+void RunAdjust(const AdjustArgs &args) {
   const Project project = LoadProject(args.project_path);
   const BundleAdjustmentConfig config = ConfigFromArgs(args);
   BundleAdjustmentOptions options;
@@ -371,16 +386,20 @@ void RunAdjust(const AdjustArgs& args) {
   std::vector<std::string> tie_names;
   std::vector<ImageMeasurement> ties = project.tie_measurements;
   std::string tie_path = args.tie_points_path;
-  if (tie_path.empty()) tie_path = project.tie_points_path;
+  if (tie_path.empty())
+    tie_path = project.tie_points_path;
   if (tie_path.empty()) {
     const fs::path beside = fs::path(project.base_dir) / "tie_measurements.csv";
-    if (fs::exists(beside)) tie_path = beside.string();
+    if (fs::exists(beside))
+      tie_path = beside.string();
   }
-  if (!tie_path.empty()) ties = ReadTieMeasurements(tie_path, project, &tie_names);
+  if (!tie_path.empty())
+    ties = ReadTieMeasurements(tie_path, project, &tie_names);
 
   const BundleAdjuster adjuster(options, config);
   BundleAdjustmentResult result;
-  const BundleAdjustmentSummary summary = adjuster.Solve(project, ties, &result);
+  const BundleAdjustmentSummary summary =
+      adjuster.Solve(project, ties, &result);
   std::cout << summary.BriefReport();
 
   // Everything is computed before the output folder is touched.
@@ -390,7 +409,7 @@ void RunAdjust(const AdjustArgs& args) {
                       AdjustmentJson(args, project, summary, tie_names));
   if (!result.images.empty()) {
     std::vector<OrientationRow> rows;
-    for (const AdjustedImage& image : result.images) {
+    for (const AdjustedImage &image : result.images) {
       OrientationRow row;
       row.image_id = image.image_id;
       row.eo = image.eo;
@@ -400,31 +419,34 @@ void RunAdjust(const AdjustArgs& args) {
     WriteOrientationTable(dir + "orientation.csv", project, rows);
     CalibrationPrecision precision;
     std::vector<double> sigmas;
-    for (const std::string& name : summary.calibration_correlation_names) {
-      for (const CalibrationParameterEstimate& c : summary.calibration) {
-        if (c.name == name) sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
+    for (const std::string &name : summary.calibration_correlation_names) {
+      for (const CalibrationParameterEstimate &c : summary.calibration) {
+        if (c.name == name)
+          sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
       }
     }
     precision.names = summary.calibration_correlation_names;
-    precision.sigma = Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
+    precision.sigma =
+        Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
     precision.correlation = summary.calibration_correlation;
     WriteCalibrationYaml(dir + "calibration.yaml", project, result.calibration,
                          summary.covariance_computed ? &precision : nullptr);
-    WriteFileAtomically(dir + "points.csv", PointsCsv(project, result, tie_names));
+    WriteFileAtomically(dir + "points.csv",
+                        PointsCsv(project, result, tie_names));
     WriteFileAtomically(dir + "points.ply", PointsPly(result));
   }
   if (!summary.success) {
     throw std::runtime_error("adjustment failed: " + summary.message +
                              " (details in " + dir + "adjustment.json)");
   }
-  std::cout << "adjust: " << result.images.size() << " images -> " << args.out_dir
-            << std::endl;
+  std::cout << "adjust: " << result.images.size() << " images -> "
+            << args.out_dir << std::endl;
 }
 
-}  // namespace
+} // namespace
 
-void AddAdjustCommand(CLI::App* app) {
-  CLI::App* cmd = app->add_subcommand(
+void AddAdjustCommand(CLI::App *app) {
+  CLI::App *cmd = app->add_subcommand(
       "adjust",
       "Integrated bundle adjustment: image coordinates, GCPs, GNSS/IMU and "
       "system self-calibration with precision and blunder detection");
@@ -444,7 +466,8 @@ void AddAdjustCommand(CLI::App* app) {
   cmd->add_flag("--strict", args->strict,
                 "Treat a degenerate block (no datum, rank deficiency, |rho| > "
                 "0.95 between calibration parameters) as an error");
-  cmd->add_flag("--check-points-as-tie-points", args->check_points_as_tie_points,
+  cmd->add_flag("--check-points-as-tie-points",
+                args->check_points_as_tie_points,
                 "Intersect the image measurements of check points (and "
                 "deselected GCPs) as tie points");
   cmd->add_flag("--no-snooping", args->no_snooping,
@@ -457,4 +480,4 @@ void AddAdjustCommand(CLI::App* app) {
   cmd->callback([args]() { RunAdjust(*args); });
 }
 
-}  // namespace aat
+} // namespace aat
