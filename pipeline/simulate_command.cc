@@ -45,6 +45,12 @@ struct SimulateFlags {
   std::vector<int> tie_points_per_position;
   bool no_tie_points = false;
   bool noise_free = false;
+  // Rendered presets.
+  std::vector<int> jpeg_quality;
+  std::vector<double> image_noise_grey;
+  std::vector<int> supersampling;
+  std::vector<int> render_threads;
+  bool no_images = false;
 };
 
 Eigen::Vector3d Vec3(const std::vector<double>& v) {
@@ -115,6 +121,22 @@ void ApplyFlags(const SimulateFlags& f, SimulationOptions* options) {
     options->tie_points.points_per_position = f.tie_points_per_position[0];
   }
   if (f.no_tie_points) options->tie_points.enabled = false;
+}
+
+// Applies the image overrides of the rendered presets.
+void ApplyImageFlags(const SimulateFlags& f, SimulatedImageOptions* images) {
+  if (!f.jpeg_quality.empty()) images->jpeg_quality = f.jpeg_quality[0];
+  if (!f.image_noise_grey.empty()) {
+    images->render.noise_sigma = f.image_noise_grey[0];
+  }
+  if (f.noise_free) images->render.noise_sigma = 0.0;
+  if (!f.supersampling.empty()) {
+    images->render.supersampling = f.supersampling[0];
+  }
+  if (!f.render_threads.empty()) {
+    images->render.num_threads = f.render_threads[0];
+  }
+  if (f.no_images) images->enabled = false;
 }
 
 std::string JoinNames(const std::vector<std::string>& names) {
@@ -211,7 +233,30 @@ void AddSimulateCommand(CLI::App* app) {
   cmd->add_flag("--no-tie-points", f->no_tie_points, "Simulate no tie points");
   cmd->add_flag("--noise-free",
                 f->noise_free,
-                "No observation noise (systematic errors stay)");
+                "No observation noise (systematic errors stay; rendered "
+                "images without pixel noise)");
+  cmd->add_option("--jpeg-quality",
+                  f->jpeg_quality,
+                  "Rendered presets: JPEG quality of the images, 1-100 "
+                  "(default 92)")
+      ->expected(1);
+  cmd->add_option("--image-noise-grey",
+                  f->image_noise_grey,
+                  "Rendered presets: Gaussian pixel noise, grey levels "
+                  "(default 1.5)")
+      ->expected(1);
+  cmd->add_option("--supersampling",
+                  f->supersampling,
+                  "Rendered presets: s x s samples per pixel, 1-8 (default 1)")
+      ->expected(1);
+  cmd->add_option("--render-threads",
+                  f->render_threads,
+                  "Rendered presets: rendering threads (default: all cores)")
+      ->expected(1);
+  cmd->add_flag("--no-images",
+                f->no_images,
+                "Rendered presets: write the project without rendering the "
+                "images");
   cmd->callback([f]() {
     std::optional<SimulationPreset> preset = MakeSimulationPreset(f->preset);
     if (!preset) {
@@ -219,7 +264,9 @@ void AddSimulateCommand(CLI::App* app) {
                                JoinNames(SimulationPresetNames()) + ")");
     }
     ApplyFlags(*f, &preset->options);
-    if (!preset->options.Check()) {
+    ApplyImageFlags(*f, &preset->images);
+    if (!preset->options.Check() ||
+        (preset->images.enabled && !preset->images.Check())) {
       throw std::runtime_error("invalid simulation options (see the log)");
     }
     std::vector<SimulatedProjectSpec> specs;
@@ -240,13 +287,30 @@ void AddSimulateCommand(CLI::App* app) {
       }
     }
     const SimulatedBlock block = SimulateBlock(preset->options);
-    WriteSimulation(block, preset->description, specs, f->out_dir);
+    SimulatedImagesSummary rendering;
+    WriteSimulation(block,
+                    preset->description,
+                    specs,
+                    f->out_dir,
+                    preset->images,
+                    &rendering);
     for (const SimulatedProjectSpec& spec : specs) {
       int images = 0;
       for (const int flight : spec.flight_indices)
         images += block.NumExposures(flight);
       std::cout << "simulate: " << f->out_dir << "/" << spec.name << ": "
                 << images << " images" << std::endl;
+    }
+    if (rendering.num_images > 0) {
+      std::ostringstream line;
+      line.setf(std::ios::fixed);
+      line.precision(2);
+      line << "simulate: rendered " << rendering.num_images << " images ("
+           << rendering.megapixels << " MP) in " << rendering.render_seconds
+           << " s (" << rendering.megapixels / rendering.render_seconds
+           << " MP/s), JPEG encoding and writing " << rendering.write_seconds
+           << " s";
+      std::cout << line.str() << std::endl;
     }
   });
 }

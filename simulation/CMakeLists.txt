@@ -26,3 +26,7 @@ aat_add_test(NAME simulation/renderer_test SRCS renderer_test.cc DEPS aat_simula
 aat_add_test(NAME simulation/block_simulator_test SRCS block_simulator_test.cc DEPS aat_simulation)
 aat_add_test(NAME simulation/simulation_writer_test SRCS simulation_writer_test.cc DEPS aat_simulation aat_io)
 aat_add_test(NAME simulation/simulate_cli_test SRCS simulate_cli_test.cc DEPS aat_simulation aat_io)
+
+# Rendered presets (issue 3 item 2): images, project, GCPs where the truth
+# says (renders rendered-small, about 20 s on 2 cores).
+aat_add_test(NAME simulation/rendered_preset_test SRCS rendered_preset_test.cc DEPS aat_simulation aat_io TIMEOUT 300)

@@ -188,6 +188,7 @@ bool SimulationOptions::Check() const {
   CHECK_OPTION_LT(format_margin_mm,
                   0.5 * std::min(camera.WidthMm(), camera.HeightMm()));
   CHECK_OPTION(relief.Check());
+  CHECK_OPTION(image_name_suffix.find_first_of("/\\,\"") == std::string::npos);
   CHECK_OPTION(ground_points.Check());
   CHECK_OPTION(tie_points.Check());
   CHECK_OPTION(trajectory.Check());
@@ -201,6 +202,15 @@ bool SimulationOptions::Check() const {
     }
   }
   return true;
+}
+
+double SimulationOptions::TerrainHeightAt(double x_m, double y_m) const {
+  return terrain ? terrain->HeightAt(x_m, y_m)
+                 : ReliefHeight(relief, x_m, y_m);
+}
+
+double SimulationOptions::MeanTerrainHeight() const {
+  return terrain ? terrain->MeanHeight() : relief.mean_height_m;
 }
 
 int SimulatedBlock::NumExposures(int flight_index) const {
@@ -303,7 +313,7 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
     point.true_in_mapping = Eigen::Vector3d(
         ground_xy[i].x(),
         ground_xy[i].y(),
-        ReliefHeight(options.relief, ground_xy[i].x(), ground_xy[i].y()));
+        options.TerrainHeightAt(ground_xy[i].x(), ground_xy[i].y()));
     Eigen::Vector3d noise;
     for (int axis = 0; axis < 3; ++axis) {
       noise[axis] = survey_rng.Gaussian(gp.survey_sigma_m);
@@ -321,7 +331,7 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
     const FlightSpec& flight = options.flights[f];
     const double base = AirBaseM(flight, camera);
     const double flying_z =
-        options.relief.mean_height_m +
+        options.MeanTerrainHeight() +
         camera.camera_constant_mm * 1e-3 * flight.scale_number;
     const double exposure_interval_s = base / flight.ground_speed_m_per_s;
     double t = flight.start_time_s;
@@ -397,7 +407,8 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
               Eigen::Vector3d(direction.x(), direction.y(), 0.0);
           Image& image = exposure.image;
           image.image_id = static_cast<ImageId>(block.exposures.size() + 1);
-          image.name = ImageName(flight.name, strip_id, j + 1);
+          image.name = ImageName(flight.name, strip_id, j + 1) +
+                       options.image_name_suffix;
           image.camera_id = camera.camera_id;
           image.time_s = t + j * exposure_interval_s;
           image.strip_id = strip_id;
@@ -509,7 +520,7 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
                                          (s + ds) * line.direction +
                                          (across * across_m + dq) * right;
               const Eigen::Vector3d x(
-                  xy.x(), xy.y(), ReliefHeight(options.relief, xy.x(), xy.y()));
+                  xy.x(), xy.y(), options.TerrainHeightAt(xy.x(), xy.y()));
               std::vector<SimulatedMeasurement> rays =
                   measure(x, static_cast<int>(f), block.points.size());
               if (static_cast<int>(rays.size()) < tie.min_rays) continue;

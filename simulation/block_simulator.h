@@ -2,7 +2,7 @@
 #pragma once
 
 // Block simulator with ground truth (issue 3): flights of straight strips over
-// an analytic terrain, a frame camera, signalised ground points, tie points in
+// an analytic terrain (or a DEM, SimulationOptions::terrain), a frame camera, signalised ground points, tie points in
 // the von Gruber positions, the true exterior orientation of every exposure,
 // a true system calibration, and the observations an aerial triangulation
 // with GNSS/IMU gets (image coordinates, GNSS antenna positions, IMU
@@ -79,6 +79,7 @@
 #include "core/rotation.h"
 #include "core/scene.h"
 #include "core/units.h"
+#include "simulation/terrain.h"
 
 namespace aat {
 
@@ -276,8 +277,17 @@ struct SimulationOptions {
   // A measurement is simulated only where the true image point lies inside
   // the format less this margin, mm; >= 0.
   double format_margin_mm = 2.0;
+  // Appended to every image name ("" or e.g. ".jpg" when the project's
+  // images are rendered into files of these names).
+  std::string image_name_suffix;
 
+  // The terrain is the analytic `relief` unless `terrain` (a DEM, e.g. the
+  // one the images are rendered on, simulation/renderer.h) is set; then every
+  // height (ground points, tie points) is terrain->HeightAt(x, y) and the
+  // flying heights refer to terrain->MeanHeight() instead of
+  // relief.mean_height_m.
   ReliefOptions relief;
+  std::shared_ptr<const Terrain> terrain;
   GroundPointOptions ground_points;
   TiePointOptions tie_points;
   TrajectoryOptions trajectory;
@@ -286,6 +296,10 @@ struct SimulationOptions {
   std::vector<FlightSpec> flights;
 
   static LeverArm DefaultLeverArm();
+  // Terrain height at (x, y) of the mapping frame, m (relief or DEM).
+  double TerrainHeightAt(double x_m, double y_m) const;
+  // Reference height of the flying heights, m (relief mean or DEM mean).
+  double MeanTerrainHeight() const;
   bool Check() const;
 };
 

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/presets.h"
 
+#include <memory>
+
+#include "simulation/terrain.h"
+
 namespace aat {
 namespace {
 
@@ -27,7 +31,168 @@ StripSpec SouthNorth(double x, double y_min, double y_max, bool both) {
   return strip;
 }
 
+// Parameters of a rendered preset (see presets.h).
+struct RenderedPresetParams {
+  std::string name;
+  std::string description;
+  int width_px = 1600;
+  int height_px = 1200;
+  double pixel_pitch_mm = 0.0115;
+  int num_strips = 3;
+  int images_per_strip = 6;
+  int ground_columns = 4;
+  int ground_rows = 3;
+  double terrain_spacing_m = 4.0;
+  double texel_size_m = 0.3048;
+};
+
+constexpr double kRenderedGsdM = 0.12;
+constexpr double kRenderedCameraConstantMm = 35.0;
+constexpr double kRenderedForwardOverlap = 0.7;
+constexpr double kRenderedSideOverlap = 0.4;
+constexpr double kRenderedReliefFraction = 0.03;
+constexpr double kRenderedMeanHeightM = 115.0;
+
+SimulationPreset MakeRenderedPreset(const RenderedPresetParams& params) {
+  SimulationPreset preset;
+  preset.name = params.name;
+  preset.description = params.description;
+  SimulationOptions& options = preset.options;
+  options.crs = "EPSG:32610";
+  options.origin_lat_lon_h = Eigen::Vector3d(44.058, -123.068, 0.0);
+  options.angle_unit = AngleUnit::DEG;
+  options.image_name_suffix = ".jpg";
+  options.format_margin_mm = 20.0 * params.pixel_pitch_mm;  // 20 px
+
+  Camera& camera = options.camera;
+  camera.camera_id = 1;
+  camera.name = "simulated digital frame camera " +
+                std::to_string(params.width_px) + " x " +
+                std::to_string(params.height_px);
+  camera.camera_constant_mm = kRenderedCameraConstantMm;
+  camera.principal_point_mm = Eigen::Vector2d::Zero();
+  camera.pixel_pitch_mm = params.pixel_pitch_mm;
+  camera.width_px = params.width_px;
+  camera.height_px = params.height_px;
+
+  // Scale and flying height for the ground sampling distance.
+  const double scale_number = kRenderedGsdM / (params.pixel_pitch_mm * 1e-3);
+  const double flying_height_m =
+      kRenderedCameraConstantMm * 1e-3 * scale_number;
+  const double footprint_across_m = camera.WidthMm() * 1e-3 * scale_number;
+  const double footprint_along_m = camera.HeightMm() * 1e-3 * scale_number;
+  const double base_m = (1.0 - kRenderedForwardOverlap) * footprint_along_m;
+  const double spacing_m = (1.0 - kRenderedSideOverlap) * footprint_across_m;
+  const double half_length_m = 0.5 * (params.images_per_strip - 1) * base_m;
+
+  FlightSpec flight;
+  flight.name = "r";
+  flight.scale_number = scale_number;
+  flight.forward_overlap = kRenderedForwardOverlap;
+  flight.extra_exposures_per_end = 0;
+  flight.ground_speed_m_per_s = 60.0;
+  flight.start_time_s = 36000.0;
+  flight.turn_time_s = 120.0;
+  for (int k = 0; k < params.num_strips; ++k) {
+    const double y = (k - 0.5 * (params.num_strips - 1)) * spacing_m;
+    // Alternating directions: even strips eastwards, odd ones westwards.
+    const bool east = k % 2 == 0;
+    flight.strips.push_back(EastWest(y,
+                                     east ? -half_length_m : half_length_m,
+                                     east ? half_length_m : -half_length_m,
+                                     false));
+  }
+  options.flights = {flight};
+
+  // Coverage of the block (nominal), m.
+  const Eigen::Vector2d coverage_half(
+      half_length_m + 0.5 * footprint_along_m,
+      0.5 * (params.num_strips - 1) * spacing_m + 0.5 * footprint_across_m);
+
+  TerrainOptions terrain;
+  const Eigen::Vector2d terrain_half =
+      coverage_half + Eigen::Vector2d::Constant(0.25 * flying_height_m);
+  terrain.min_corner_in_mapping = -terrain_half;
+  terrain.size_m = 2.0 * terrain_half;
+  terrain.spacing_m = params.terrain_spacing_m;
+  terrain.mean_height_m = kRenderedMeanHeightM;
+  terrain.relief_m = kRenderedReliefFraction * flying_height_m;
+  terrain.seed = 1;
+  options.terrain = std::make_shared<const Terrain>(MakeTerrain(terrain));
+  options.relief.mean_height_m = kRenderedMeanHeightM;
+
+  GroundPointOptions& gp = options.ground_points;
+  gp.field_min_xy_m = -0.8 * coverage_half;
+  gp.field_max_xy_m = 0.8 * coverage_half;
+  gp.grid_columns = params.ground_columns;
+  gp.grid_rows = params.ground_rows;
+  gp.inset_m = 0.0;
+  gp.jitter_fraction = 0.15;
+  gp.extra_points_xy_m.clear();
+  gp.survey_sigma_m = 0.01;
+
+  options.tie_points.enabled = false;
+
+  TrueCalibrationOptions& truth = options.truth;
+  // Misalignment only: the mounting of a digital camera is known (nominal
+  // R_c^b0), unlike the seed's 161.8 gon yaw "boresight".
+  truth.boresight_rpy_rad =
+      Eigen::Vector3d(GonToRad(0.1032), GonToRad(0.0561), GonToRad(0.0900));
+  truth.dc_mm = -0.012;
+  truth.dx0_mm = 0.006;
+  truth.dy0_mm = -0.009;
+  truth.k1 = -0.02;
+  truth.k2 = 0.01;
+  truth.p1 = 1e-4;
+  truth.p2 = -5e-5;
+
+  options.noise.image_sigma_mm = 0.3 * params.pixel_pitch_mm;
+  options.noise.gnss_sigma_m = Eigen::Vector3d::Constant(0.05);
+
+  SimulatedImageOptions& images = preset.images;
+  images.enabled = true;
+  images.jpeg_quality = 92;
+  images.texture.texel_size_m = params.texel_size_m;
+  images.render.noise_sigma = 1.5;
+  images.render.supersampling = 1;
+
+  preset.projects = {{params.name,
+                      params.description,
+                      {0},
+                      CheckPointRule::CHECKERBOARD}};
+  return preset;
+}
+
 }  // namespace
+
+SimulationPreset RenderedSmallPreset() {
+  RenderedPresetParams params;
+  params.name = "rendered-small";
+  params.description =
+      "rendered block for CI: 3 strips x 6 images (alternating directions), "
+      "1600 x 1200 px, ground sampling 0.12 m, 365 m above ground, relief 3 "
+      "%; no simulated tie points";
+  return MakeRenderedPreset(params);
+}
+
+SimulationPreset RenderedPreset() {
+  RenderedPresetParams params;
+  params.name = "rendered";
+  params.description =
+      "rendered benchmark block: 5 strips x 12 images (alternating "
+      "directions), 4000 x 3000 px, ground sampling 0.12 m, 913 m above "
+      "ground, relief 3 %; no simulated tie points";
+  params.width_px = 4000;
+  params.height_px = 3000;
+  params.pixel_pitch_mm = 0.0046;
+  params.num_strips = 5;
+  params.images_per_strip = 12;
+  params.ground_columns = 6;
+  params.ground_rows = 5;
+  params.terrain_spacing_m = 5.0;
+  params.texel_size_m = 0.55;
+  return MakeRenderedPreset(params);
+}
 
 SimulationPreset FredrikstadPreset() {
   SimulationPreset preset;
@@ -105,9 +270,13 @@ SimulationPreset FredrikstadPreset() {
 
 std::optional<SimulationPreset> MakeSimulationPreset(const std::string& name) {
   if (name == "fredrikstad") return FredrikstadPreset();
+  if (name == "rendered-small") return RenderedSmallPreset();
+  if (name == "rendered") return RenderedPreset();
   return std::nullopt;
 }
 
-std::vector<std::string> SimulationPresetNames() { return {"fredrikstad"}; }
+std::vector<std::string> SimulationPresetNames() {
+  return {"fredrikstad", "rendered-small", "rendered"};
+}
 
 }  // namespace aat

@@ -44,10 +44,50 @@ struct SimulationPreset {
   std::string description;
   SimulationOptions options;
   std::vector<SimulatedProjectSpec> projects;
+  // Rendered images (rendered presets only).
+  SimulatedImageOptions images;
 };
 
 // The `fredrikstad` preset (see above).
 SimulationPreset FredrikstadPreset();
+
+// Rendered presets (issue 3 item 2; the matching path). One project (named
+// after the preset) of a single flight of east-west strips flown in
+// ALTERNATING directions (strip 1 eastwards, strip 2 westwards, ...; so a
+// dy0 is separable from a GNSS shift), forward overlap 70 %, side overlap
+// 40 %, over a generated DEM (simulation/terrain.h MakeTerrain, peak-to-peak
+// relief 3 % of the flying height, 4-5 m grid) draped with the shipped
+// Autzen orthophoto (simulation/texture.h MakeDefaultTexture, centred at the
+// origin). The same DEM is SimulationOptions::terrain, so ground points and
+// truth/ agree with the rendered images exactly; it is written to
+// truth/terrain.tif. Origin 44.058 N 123.068 W (Autzen, Eugene OR), CRS
+// EPSG:32610 (UTM 10N, ellipsoidal heights), angles in degrees.
+//
+// A digital frame camera (certificate: no distortion, principal point at
+// the centre) with a 18.4 x 13.8 mm sensor, c = 35 mm, image y' (the short
+// side) along the track; ground sampling 0.12 m. True interior corrections
+// dc = -12 um, dx0 = +6 um, dy0 = -9 um and lens distortion k1 = -0.02,
+// k2 = 0.01, p1 = 1e-4, p2 = -5e-5 (about -2.2 px (small) / -5.4 px
+// (rendered) radial at the corners); boresight misalignment 0.1032 /
+// 0.0561 / 0.0900 gon (the seed's roll and pitch; the nominal mounting is
+// known, so no 161.8 gon yaw), GNSS shift of the seed's table 5. Noise: GCP/ICP image
+// measurements 0.3 px (analytic: true projection + noise), GNSS 0.05 m, IMU
+// 5.5 / 5.5 / 8.9 mgon; rendered images with sigma 1.5 grey levels of
+// Gaussian noise and JPEG quality 92. No simulated tie points (they come
+// from matching); truth/ keeps the true EO, calibration and points. Ground
+// points: a jittered grid over 80 % of the block's coverage, alternately
+// control and check (CheckPointRule::CHECKERBOARD).
+//
+//   rendered-small  3 strips x 6 images, 1600 x 1200 px of 11.5 um, flying
+//                   height 365 m (1:10435), block about 360 x 420 m, relief
+//                   11 m, 4 x 3 ground points. For CI.
+//   rendered        5 strips x 12 images, 4000 x 3000 px of 4.6 um, flying
+//                   height 913 m (1:26087), block about 1550 x 1630 m,
+//                   relief 27 m, 6 x 5 ground points; the texture stretched
+//                   to 0.55 m texels (1760 m square) so it does not repeat
+//                   over the block. The benchmark block.
+SimulationPreset RenderedSmallPreset();
+SimulationPreset RenderedPreset();
 
 // The preset of a name, std::nullopt when unknown.
 std::optional<SimulationPreset> MakeSimulationPreset(const std::string& name);

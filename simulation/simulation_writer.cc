@@ -3,10 +3,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <stdexcept>
 
@@ -56,12 +59,14 @@ std::string YamlQuoted(const std::string& text) {
   return out + "\"";
 }
 
-void WriteTextAtomically(const std::string& path, const std::string& text) {
+void WriteBytesAtomically(const std::string& path,
+                          const char* data,
+                          size_t size) {
   const std::string temporary = path + ".tmp";
   {
     std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
     if (!stream) throw std::runtime_error("cannot write " + temporary);
-    stream << text;
+    stream.write(data, static_cast<std::streamsize>(size));
     stream.close();
     if (!stream) throw std::runtime_error("cannot write " + temporary);
   }
@@ -71,6 +76,10 @@ void WriteTextAtomically(const std::string& path, const std::string& text) {
     throw std::runtime_error("cannot rename " + temporary + " to " + path +
                              ": " + error.message());
   }
+}
+
+void WriteTextAtomically(const std::string& path, const std::string& text) {
+  WriteBytesAtomically(path, text.data(), text.size());
 }
 
 // Decimals of angles in the written unit: 1e-8 gon or degree, 1e-10 rad.
@@ -136,7 +145,8 @@ ProjectContent SelectContent(const SimulatedBlock& block,
 }
 
 std::string ProjectYaml(const SimulatedBlock& block,
-                        const SimulatedProjectSpec& spec) {
+                        const SimulatedProjectSpec& spec,
+                        bool with_images) {
   const SimulationOptions& options = block.options;
   const Camera& camera = block.certificate_camera;
   std::string y;
@@ -149,10 +159,11 @@ std::string ProjectYaml(const SimulatedBlock& block,
   y += "origin: [" + Fixed(options.origin_lat_lon_h.x(), 10) + ", " +
        Fixed(options.origin_lat_lon_h.y(), 10) + ", " +
        Fixed(options.origin_lat_lon_h.z(), 4) + "]\n";
+  if (with_images) y += "images: images\n";
   y += "gnss_imu: gnss_imu.csv\n";
   y += "ground_points: ground_points.csv\n";
   y += "image_measurements: image_measurements.csv\n";
-  y += "tie_points: tie_measurements.csv\n";
+  if (options.tie_points.enabled) y += "tie_points: tie_measurements.csv\n";
   y += "cameras:\n";
   y += "  - id: " + std::to_string(camera.camera_id) + "\n";
   y += "    name: " + YamlQuoted(camera.name) + "\n";
@@ -264,7 +275,99 @@ std::string CalibrationYaml(const SimulatedBlock& block,
   return y;
 }
 
+// truth/terrain.tif (32-bit float heights, m, row 0 = northern edge, as
+// simulation/terrain.h LoadTerrain reads it) and truth/terrain.yaml.
+void WriteTerrainTruth(const Terrain& terrain, const std::string& truth) {
+  cv::Mat heights(terrain.rows(), terrain.cols(), CV_32FC1);
+  for (int r = 0; r < terrain.rows(); ++r) {
+    for (int i = 0; i < terrain.cols(); ++i) {
+      heights.at<float>(r, i) =
+          static_cast<float>(terrain.NodeHeight(i, terrain.rows() - 1 - r));
+    }
+  }
+  std::vector<uchar> bytes;
+  if (!cv::imencode(".tif", heights, bytes)) {
+    throw std::runtime_error("cannot encode " + truth + "/terrain.tif");
+  }
+  WriteBytesAtomically(truth + "/terrain.tif",
+                       reinterpret_cast<const char*>(bytes.data()),
+                       bytes.size());
+  const Eigen::Vector2d top_left =
+      terrain.origin_in_mapping() +
+      Eigen::Vector2d(0.0, (terrain.rows() - 1) * terrain.spacing_m());
+  std::string y =
+      "# True terrain (DEM) of the simulated block, mapping frame (ENU at "
+      "the project's origin, m).\n"
+      "# terrain.tif: 32-bit float heights, m; pixel (0, 0) is the "
+      "north-west node; rows run southwards (simulation/terrain.h "
+      "LoadTerrain).\n";
+  y += "file: terrain.tif\n";
+  y += "top_left_in_mapping_m: [" + Fixed(top_left.x(), 4) + ", " +
+       Fixed(top_left.y(), 4) + "]\n";
+  y += "spacing_m: " + Fixed(terrain.spacing_m(), 6) + "\n";
+  y += "size_px: [" + std::to_string(terrain.cols()) + ", " +
+       std::to_string(terrain.rows()) + "]\n";
+  WriteTextAtomically(truth + "/terrain.yaml", y);
+}
+
+// Renders and writes images/<name> of every exposure of the project.
+void WriteImages(const SimulatedBlock& block,
+                 const ProjectContent& content,
+                 const SimulatedImageOptions& images,
+                 const std::string& dir,
+                 SimulatedImagesSummary* summary) {
+  THROW_CHECK(images.Check());
+  THROW_CHECK(block.options.terrain != nullptr);
+  const std::string images_dir = dir + "/images";
+  std::error_code error;
+  fs::create_directories(images_dir, error);
+  if (error) {
+    throw std::runtime_error("cannot create " + images_dir + ": " +
+                             error.message());
+  }
+  const Texture texture = MakeDefaultTexture(images.texture);
+  for (const size_t e : content.exposures) {
+    const SimulatedExposure& exposure = block.exposures[e];
+    RenderOptions render = images.render;
+    render.seed = block.options.seed * 1000003ULL +
+                  static_cast<uint64_t>(exposure.image.image_id);
+    RenderSummary render_summary;
+    const cv::Mat image = RenderImage(block.true_camera,
+                                      exposure.true_eo,
+                                      *block.options.terrain,
+                                      texture,
+                                      render,
+                                      &render_summary);
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<uint8_t> jpeg = EncodeJpeg(image, images.jpeg_quality);
+    const std::string path = images_dir + "/" + exposure.image.name;
+    WriteBytesAtomically(
+        path, reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+    const double write_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    VLOG(1) << "rendered " << path << " in " << render_summary.seconds
+            << " s (" << render_summary.MegapixelsPerSecond() << " MP/s)";
+    if (summary != nullptr) {
+      ++summary->num_images;
+      summary->megapixels +=
+          1e-6 * render_summary.width_px * render_summary.height_px;
+      summary->render_seconds += render_summary.seconds;
+      summary->write_seconds += write_seconds;
+    }
+  }
+}
+
 }  // namespace
+
+bool SimulatedImageOptions::Check() const {
+  CHECK_OPTION_GE(jpeg_quality, 1);
+  CHECK_OPTION_LE(jpeg_quality, 100);
+  CHECK_OPTION(texture.Check());
+  CHECK_OPTION(render.Check());
+  CHECK_OPTION(render.jpeg_quality == 0);
+  return true;
+}
 
 bool SimulatedProjectSpec::Check(int num_flights) const {
   CHECK_OPTION(!name.empty());
@@ -284,6 +387,21 @@ std::vector<GroundPointRole> GroundPointRoles(const SimulatedBlock& block,
   std::vector<GroundPointRole> roles(block.points.size(),
                                      GroundPointRole::CONTROL);
   if (rule == CheckPointRule::NONE) return roles;
+  const GroundPointOptions& grid = block.options.ground_points;
+  if (rule == CheckPointRule::CHECKERBOARD) {
+    const int num_grid = grid.grid_columns * grid.grid_rows;
+    int index = 0;
+    for (size_t p = 0; p < block.points.size(); ++p) {
+      if (block.points[p].kind != SimulatedPointKind::GROUND) continue;
+      const int row = index / grid.grid_columns;
+      const int col = index % grid.grid_columns;
+      if (index < num_grid && (row + col) % 2 == 1) {
+        roles[p] = GroundPointRole::CHECK;
+      }
+      ++index;
+    }
+    return roles;
+  }
   const GroundPointOptions& gp = block.options.ground_points;
   const Eigen::Vector2d corners[2] = {gp.field_min_xy_m, gp.field_max_xy_m};
   size_t nearest[2] = {0, 0};
@@ -307,7 +425,9 @@ std::vector<GroundPointRole> GroundPointRoles(const SimulatedBlock& block,
 
 void WriteSimulatedProject(const SimulatedBlock& block,
                            const SimulatedProjectSpec& spec,
-                           const std::string& dir) {
+                           const std::string& dir,
+                           const SimulatedImageOptions& images,
+                           SimulatedImagesSummary* summary) {
   THROW_CHECK(spec.Check(static_cast<int>(block.options.flights.size())));
   const SimulationOptions& options = block.options;
   const MappingFrame& frame = *block.frame;
@@ -326,7 +446,10 @@ void WriteSimulatedProject(const SimulatedBlock& block,
   }
   const std::string truth = dir + "/truth";
 
-  WriteTextAtomically(dir + "/project.yaml", ProjectYaml(block, spec));
+  // The images first: project.yaml (naming them) is written only once they
+  // all exist.
+  if (images.enabled) WriteImages(block, content, images, dir, summary);
+  if (options.terrain) WriteTerrainTruth(*options.terrain, truth);
 
   // GNSS/IMU observations and their truth.
   std::string gnss = "image,time,strip,X,Y,Z,roll,pitch,yaw\n";
@@ -439,17 +562,23 @@ void WriteSimulatedProject(const SimulatedBlock& block,
   };
   WriteTextAtomically(dir + "/image_measurements.csv",
                       measurement_rows(content.ground_measurements));
-  WriteTextAtomically(dir + "/tie_measurements.csv",
-                      measurement_rows(content.tie_measurements));
+  if (options.tie_points.enabled) {
+    WriteTextAtomically(dir + "/tie_measurements.csv",
+                        measurement_rows(content.tie_measurements));
+  }
   WriteTextAtomically(truth + "/image_points.csv", image_points);
   WriteTextAtomically(truth + "/calibration.yaml",
                       CalibrationYaml(block, content));
+  WriteTextAtomically(dir + "/project.yaml",
+                      ProjectYaml(block, spec, images.enabled));
 }
 
 void WriteSimulation(const SimulatedBlock& block,
                      const std::string& description,
                      const std::vector<SimulatedProjectSpec>& specs,
-                     const std::string& out_dir) {
+                     const std::string& out_dir,
+                     const SimulatedImageOptions& images,
+                     SimulatedImagesSummary* summary) {
   std::string readme = "# Simulated projects (aat simulate)\n\n" + description +
                        "\n\nSeed: " + std::to_string(block.options.seed) +
                        ". Each folder is a complete project (`project.yaml`) "
@@ -464,7 +593,8 @@ void WriteSimulation(const SimulatedBlock& block,
                              error.message());
   }
   for (const SimulatedProjectSpec& spec : specs) {
-    WriteSimulatedProject(block, spec, out_dir + "/" + spec.name);
+    WriteSimulatedProject(
+        block, spec, out_dir + "/" + spec.name, images, summary);
     int images = 0;
     for (const int f : spec.flight_indices) images += block.NumExposures(f);
     int ties = 0;
