@@ -232,6 +232,8 @@ struct ImageBlock {
   double rotation[4] = {};
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   bool constant = false;
+  // The caller's initial orientation, which overrides direct georeferencing.
+  std::optional<ExteriorOrientation> initial;
 };
 
 struct PointBlock {
@@ -474,7 +476,9 @@ bool Adjustment::Setup(
     if (v != velocities.end())
       block.velocity = v->second;
     block.constant = config_.constant_images.count(image.image_id) > 0;
-    const bool has_initial = initial_orientations.count(image.image_id) > 0;
+    const auto initial = initial_orientations.find(image.image_id);
+    const bool has_initial = initial != initial_orientations.end();
+    if (has_initial) block.initial = initial->second;
     if (!has_initial &&
         !(image.gnss_imu.has_position && image.gnss_imu.has_attitude)) {
       summary_.message = "image " + image.name +
@@ -725,8 +729,10 @@ Adjustment::InitialOrientation(const ImageBlock &image,
 void Adjustment::InitializeOrientations() {
   for (ImageBlock &image : images_) {
     ExteriorOrientation eo;
-    if (image.image->gnss_imu.has_position &&
-        image.image->gnss_imu.has_attitude) {
+    if (image.initial) {
+      eo = *image.initial;
+    } else if (image.image->gnss_imu.has_position &&
+               image.image->gnss_imu.has_attitude) {
       eo = InitialOrientation(image, calibration_);
     }
     for (int i = 0; i < 3; ++i)

@@ -2,6 +2,7 @@
 #include "adjustment/bundle_adjuster.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 #include <string>
@@ -183,6 +184,52 @@ TEST(BundleAdjuster, NoDatumDetectedBeforeSolving) {
   EXPECT_FALSE(summary.success);
   EXPECT_NE(summary.message.find("no datum"), std::string::npos);
   EXPECT_EQ(summary.num_passes, 0);
+}
+
+TEST(BundleAdjuster, InitialOrientationOfAnImageWithoutGnssImu) {
+  // Image 3 loses its GNSS/IMU observation; the caller's initial orientation
+  // (the truth moved by 1 m and turned by 5 mrad) must be used instead of
+  // direct georeferencing, and the tie points and GCPs orient it.
+  SyntheticBlockOptions block_options;
+  block_options.num_tie_points = 300;
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  const ImageId id = 3;
+  block.project.images[id - 1].gnss_imu.has_position = false;
+  block.project.images[id - 1].gnss_imu.has_attitude = false;
+  ExteriorOrientation initial = block.truth_eo.at(id);
+  initial.center_in_mapping += Eigen::Vector3d(1.0, -0.5, 0.5);
+  initial.mapping_from_camera =
+      initial.mapping_from_camera * RotationFromOpk(0.005, -0.003, 0.004);
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(), BundleAdjustmentConfig())
+          .Solve(block.project, block.tie_measurements, &result, {{id, initial}});
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  // The block carries the uncalibrated boresight and GNSS shift (set "0"),
+  // so every image is off the truth by some decimetres: image 3 must end up
+  // as close to the truth as the others, far from its initial 1.2 m offset.
+  double others_sum = 0.0, error_of_image = -1.0;
+  int others = 0;
+  bool found = false;
+  for (const AdjustedImage& image : result.images) {
+    const double error = (image.eo.center_in_mapping -
+                          block.truth_eo.at(image.image_id).center_in_mapping)
+                             .norm();
+    if (image.image_id == id) {
+      found = true;
+      error_of_image = error;
+    } else {
+      others_sum += error * error;
+      ++others;
+    }
+  }
+  ASSERT_GT(others, 0);
+  const double others_rms = std::sqrt(others_sum / others);
+  std::cout << "image without GNSS/IMU: " << error_of_image
+            << " m from truth; other images RMS " << others_rms << " m\n";
+  EXPECT_LT(error_of_image, 2.0 * others_rms + 0.05);
+  EXPECT_LT(error_of_image, 0.8);
+  EXPECT_TRUE(found);
 }
 
 TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
