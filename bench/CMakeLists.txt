@@ -15,3 +15,13 @@ target_link_libraries(aat_sift_density PRIVATE ${OpenCV_LIBS})
 add_executable(aat_prepare_texture prepare_texture.cc)
 target_compile_options(aat_prepare_texture PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat_prepare_texture PRIVATE ${OpenCV_LIBS})
+
+# Bundle adjustment of a simulated 1,000-image block (time, memory, covariance).
+add_executable(aat_ba_bench ba_bench.cc)
+target_compile_options(aat_ba_bench PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_ba_bench PRIVATE aat_adjustment aat_io aat_simulation)
+
+# BAL Ladybug problem: plain Ceres vs our adjustment engine.
+add_executable(aat_bal_bench bal_bench.cc)
+target_compile_options(aat_bal_bench PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_bal_bench PRIVATE aat_adjustment Ceres::ceres)

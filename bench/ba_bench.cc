@@ -1,0 +1,288 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Bundle adjustment benchmark (issue 4, "Benchmark"): a simulated 1:5000
+// block of about 1,000 images (25 strips x 40 images, 60 % / 60 % overlap)
+// with about 200,000 tie points in the von Gruber positions, GNSS/IMU with
+// the seed's noise, written as a project and read back with LoadProject (the
+// route of adjustment/fredrikstad_test.cc), adjusted with BundleAdjuster.
+// Prints the wall time to converge, iterations, passes, sigma0, the peak
+// memory, the covariance time, the core count and the load average.
+//
+//   aat_ba_bench [--images N] [--strips S] [--tie-points-per-position P]
+//                [--threads T] [--no-covariance] [--calibration-set 9|6|0]
+//                [--iterative-schur] [--function-tolerance F]
+//                [--trivial-loss] [--no-snooping] [--out DIR]
+// --images: total images (default 1000), spread over --strips (default 25).
+// --iterative-schur: ITERATIVE_SCHUR with SCHUR_JACOBI instead of
+//   SPARSE_SCHUR. --trivial-loss: no robust pass (one least-squares pass).
+// --no-snooping: no data snooping. --out: project folder (default a folder
+//   under /tmp, removed at the end).
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "adjustment/bundle_adjuster.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "simulation/block_simulator.h"
+#include "simulation/simulation_writer.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string LoadAverage() {
+  std::ifstream file("/proc/loadavg");
+  std::string line;
+  std::getline(file, line);
+  return line;
+}
+
+// VmHWM and VmRSS of /proc/self/status, MiB.
+double StatusMib(const std::string& key) {
+  std::ifstream file("/proc/self/status");
+  std::string line;
+  while (std::getline(file, line)) {
+    if (line.rfind(key + ":", 0) == 0)
+      return std::atof(line.c_str() + key.size() + 1) / 1024.0;
+  }
+  return 0.0;
+}
+
+double MaxRssMib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // kB on Linux
+}
+
+// The project's tie points, else tie_measurements.csv beside project.yaml;
+// tie point "T000123" gets id 123 (as adjustment/fredrikstad_test.cc).
+std::vector<aat::ImageMeasurement> ReadTies(const aat::Project& project) {
+  if (!project.tie_measurements.empty())
+    return project.tie_measurements;
+  const aat::CsvTable table =
+      aat::CsvTable::Read(project.base_dir + "/tie_measurements.csv",
+                          {"image", "point", "col", "row"});
+  std::vector<aat::ImageMeasurement> ties;
+  ties.reserve(table.NumRows());
+  for (size_t r = 0; r < table.NumRows(); ++r) {
+    const aat::Image* image = project.FindImage(table.GetString(r, "image"));
+    if (image == nullptr)
+      throw std::runtime_error("unknown image in tie_measurements.csv");
+    aat::ImageMeasurement m;
+    m.image_id = image->image_id;
+    m.point_id = std::stoull(table.GetString(r, "point").substr(1));
+    m.xy_mm = project.CameraOf(*image).ImageFromPixel(
+        Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
+    ties.push_back(m);
+  }
+  return ties;
+}
+
+// A 1:5000 block of `num_strips` east-west strips of about
+// `images_per_strip` exposures, alternating directions, over the default
+// relief; ground points on a grid over the block.
+aat::SimulationOptions BlockOptions(int num_strips,
+                                    int images_per_strip,
+                                    int points_per_position) {
+  aat::SimulationOptions options;
+  aat::FlightSpec flight;
+  flight.name = "b";
+  flight.scale_number = 5000.0;
+  flight.forward_overlap = 0.6;
+  flight.extra_exposures_per_end = 1;
+  const double format_m = options.camera.WidthMm() * 1e-3;
+  const double base_m = (1.0 - flight.forward_overlap) * format_m * 5000.0;
+  const double spacing_m = 0.4 * format_m * 5000.0;
+  // N = ceil(L / B) + 1 + 2 (extra exposures): L = (N - 3) B.
+  const double length_m = std::max(1, images_per_strip - 3) * base_m;
+  const double width_m = (num_strips - 1) * spacing_m;
+  for (int k = 0; k < num_strips; ++k) {
+    aat::StripSpec strip;
+    const double y = -0.5 * width_m + k * spacing_m;
+    const bool east = k % 2 == 0;
+    strip.start_xy_m = Eigen::Vector2d(east ? -0.5 : 0.5, 0.0) * length_m;
+    strip.start_xy_m.y() = y;
+    strip.end_xy_m = Eigen::Vector2d(east ? 0.5 : -0.5, 0.0) * length_m;
+    strip.end_xy_m.y() = y;
+    flight.strips.push_back(strip);
+  }
+  options.flights = {flight};
+  options.ground_points.field_min_xy_m =
+      Eigen::Vector2d(-0.5 * length_m, -0.5 * width_m);
+  options.ground_points.field_max_xy_m =
+      Eigen::Vector2d(0.5 * length_m, 0.5 * width_m);
+  options.ground_points.inset_m = 100.0;
+  options.ground_points.grid_columns = 9;
+  options.ground_points.grid_rows = 7;
+  options.ground_points.extra_points_xy_m.clear();
+  options.tie_points.points_per_position = points_per_position;
+  return options;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int num_images = 1000;
+  int num_strips = 25;
+  int points_per_position = 34;
+  int num_threads = 2;
+  bool covariance = true;
+  bool iterative_schur = false;
+  bool trivial_loss = false;
+  bool snooping = true;
+  double function_tolerance = 0.0;  // 0: the adjuster's default
+  std::string calibration_set = "9";
+  std::string out_dir;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto next = [&]() { return i + 1 < argc ? std::string(argv[++i]) : ""; };
+    if (arg == "--images") {
+      num_images = std::atoi(next().c_str());
+    } else if (arg == "--strips") {
+      num_strips = std::atoi(next().c_str());
+    } else if (arg == "--tie-points-per-position") {
+      points_per_position = std::atoi(next().c_str());
+    } else if (arg == "--threads") {
+      num_threads = std::atoi(next().c_str());
+    } else if (arg == "--no-covariance") {
+      covariance = false;
+    } else if (arg == "--calibration-set") {
+      calibration_set = next();
+    } else if (arg == "--iterative-schur") {
+      iterative_schur = true;
+    } else if (arg == "--function-tolerance") {
+      function_tolerance = std::atof(next().c_str());
+    } else if (arg == "--trivial-loss") {
+      trivial_loss = true;
+    } else if (arg == "--no-snooping") {
+      snooping = false;
+    } else if (arg == "--out") {
+      out_dir = next();
+    } else {
+      std::cerr << "unknown argument " << arg << "\n";
+      return 2;
+    }
+  }
+  if (num_strips < 1 || num_images < num_strips || points_per_position < 1) {
+    std::cerr << "need --strips >= 1, --images >= strips, "
+                 "--tie-points-per-position >= 1\n";
+    return 2;
+  }
+
+  std::printf("cores (hardware_concurrency): %u\n",
+              std::thread::hardware_concurrency());
+  std::printf("load average at start: %s\n", LoadAverage().c_str());
+
+  try {
+    const auto sim_start = Clock::now();
+    const aat::SimulationOptions options =
+        BlockOptions(num_strips, num_images / num_strips, points_per_position);
+    const aat::SimulatedBlock block = aat::SimulateBlock(options);
+    const double sim_s = SecondsSince(sim_start);
+
+    const bool remove_dir = out_dir.empty();
+    if (out_dir.empty()) {
+      out_dir = (std::filesystem::temp_directory_path() /
+                 ("aat_ba_bench_" + std::to_string(::getpid())))
+                    .string();
+    }
+    aat::SimulatedProjectSpec spec;
+    spec.name = "bench";
+    spec.description = "aat_ba_bench block";
+    spec.flight_indices = {0};
+    const auto io_start = Clock::now();
+    aat::WriteSimulatedProject(block, spec, out_dir);
+    const aat::Project project = aat::LoadProject(out_dir + "/project.yaml");
+    const std::vector<aat::ImageMeasurement> ties = ReadTies(project);
+    const double io_s = SecondsSince(io_start);
+    if (remove_dir)
+      std::filesystem::remove_all(out_dir);
+
+    std::printf(
+        "block: %zu images, %d strips, %d tie points, %d ground points, "
+        "%zu tie observations, %zu GCP observations\n",
+        project.images.size(), num_strips, block.NumTiePoints(),
+        block.NumGroundPoints(), ties.size(), project.measurements.size());
+    std::printf("simulation %.1f s, write + load %.1f s; memory before "
+                "adjustment: VmRSS %.0f MiB, VmHWM %.0f MiB\n",
+                sim_s, io_s, StatusMib("VmRSS"), StatusMib("VmHWM"));
+
+    auto config = aat::BundleAdjustmentConfig::FromCalibrationSet(
+        calibration_set);
+    if (!config) {
+      std::cerr << "unknown calibration set " << calibration_set << "\n";
+      return 2;
+    }
+    aat::BundleAdjustmentOptions ba_options;
+    ba_options.num_threads = num_threads;
+    ba_options.compute_covariance = covariance;
+    ba_options.max_covariance_parameters = 20000;
+    ba_options.data_snooping = snooping;
+    if (trivial_loss)
+      ba_options.tie_point_loss = aat::LossType::TRIVIAL;
+    if (iterative_schur) {
+      ba_options.solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+      ba_options.solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+    }
+    if (function_tolerance > 0.0)
+      ba_options.solver_options.function_tolerance = function_tolerance;
+    std::printf("calibration set %s, linear solver %s, function tolerance "
+                "%g, loss %s, snooping %s, covariance %s, threads %d\n",
+                calibration_set.c_str(),
+                iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI"
+                                : "SPARSE_SCHUR",
+                ba_options.solver_options.function_tolerance,
+                trivial_loss ? "trivial" : "cauchy (robust pass)",
+                snooping ? "on" : "off", covariance ? "on" : "off",
+                num_threads);
+    std::fflush(stdout);
+
+    const aat::BundleAdjuster adjuster(ba_options, *config);
+    aat::BundleAdjustmentResult result;
+    const auto ba_start = Clock::now();
+    const aat::BundleAdjustmentSummary summary =
+        adjuster.Solve(project, ties, &result);
+    const double ba_wall_s = SecondsSince(ba_start);
+
+    std::cout << summary.BriefReport() << "\n";
+    std::printf("success: %s %s\n", summary.success ? "yes" : "no",
+                summary.message.c_str());
+    std::printf("parameters %d, residuals %d, redundancy %d\n",
+                summary.num_parameters, summary.num_residuals,
+                summary.redundancy);
+    std::printf("wall time of Solve(): %.1f s (solve %.1f s, covariance "
+                "%.1f s, total %.1f s)\n",
+                ba_wall_s, summary.solve_time_s, summary.covariance_time_s,
+                summary.total_time_s);
+    std::printf("iterations %d, passes %d, sigma0 %.3f (%.2f um)\n",
+                summary.num_iterations, summary.num_passes, summary.sigma0,
+                summary.sigma0_um);
+    std::printf("covariance computed: %s\n",
+                summary.covariance_computed ? "yes" : "no");
+    for (const std::string& warning : summary.warnings)
+      std::printf("warning: %s\n", warning.c_str());
+    for (const std::string& degeneracy : summary.degeneracies)
+      std::printf("degeneracy: %s\n", degeneracy.c_str());
+    std::printf("peak memory: ru_maxrss %.0f MiB, VmHWM %.0f MiB\n",
+                MaxRssMib(), StatusMib("VmHWM"));
+    std::printf("load average at end: %s\n", LoadAverage().c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
