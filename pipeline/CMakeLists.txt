@@ -6,6 +6,7 @@ aat_add_library(NAME aat_pipeline
     adjust_command.cc
     simulate_command.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
+    run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
   DEPS
     aat_core
     aat_io

@@ -18,5 +18,6 @@ void AddExtractCommand(CLI::App* app);
 void AddPairsCommand(CLI::App* app);
 void AddMatchCommand(CLI::App* app);
 void AddTracksCommand(CLI::App* app);
+void AddRunCommand(CLI::App* app);
 
 }  // namespace aat

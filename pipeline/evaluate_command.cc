@@ -18,6 +18,7 @@
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "io/project_io.h"
 #include "pipeline/commands.h"
+#include "pipeline/run_evaluation.h"
 #include "io/json_writer.h"
 
 namespace aat {
@@ -196,11 +197,42 @@ CheckPointAccuracy IsoCheckPoints(const Project& project,
   return accuracy;
 }
 
-void RunEvaluate(const EvaluateArgs& args) {
-  Project project = LoadProject(args.project_path);
-  if (!args.calibration_path.empty()) {
-    project.calibration = ReadCalibrationYaml(args.calibration_path, project);
-  }
+// A calibration "held" in the ISO is tied to its values with the sigmas of
+// the calibration file (when it has them) instead of being fixed, so the
+// predicted accuracy includes the calibration's own uncertainty; groups
+// without sigmas stay fixed. Correlations between the groups are ignored.
+void TieHeldCalibration(const std::optional<CalibrationPrecision>& precision,
+                        AngleUnit angle_unit,
+                        BundleAdjustmentConfig* config) {
+  if (!precision) return;
+  auto tie = [&](const std::vector<std::string>& names, double to_group_unit,
+                 ParameterGroupConfig* group) {
+    std::vector<double> sigma;
+    for (const std::string& name : names) {
+      for (size_t i = 0; i < precision->names.size(); ++i) {
+        if (precision->names[i] == name && precision->sigma[i] > 0) {
+          sigma.push_back(precision->sigma[i] * to_group_unit);
+        }
+      }
+    }
+    if (sigma.size() != names.size()) return;  // not all given: stays fixed
+    group->mode = ParameterMode::PRIOR;
+    group->sigma = sigma;
+  };
+  tie({"boresight_roll", "boresight_pitch", "boresight_yaw"},
+      RadiansPerUnit(angle_unit), &config->boresight);
+  tie({"gnss_shift_x", "gnss_shift_y", "gnss_shift_z"}, 1.0, &config->gnss_shift);
+  tie({"dc"}, 1.0, &config->camera_constant);
+  tie({"dx0", "dy0"}, 1.0, &config->principal_point);
+}
+
+}  // namespace
+
+EvaluationHeadline RunEvaluation(const Project& project,
+                                 const EvaluationRequest& args,
+                                 const std::string& out_dir,
+                                 std::ostream& out,
+                                 const PrecomputedIso* iso_input) {
   std::optional<SystemCalibration> truth;
   const fs::path truth_path =
       fs::path(project.base_dir) / "truth" / "calibration.yaml";
@@ -215,28 +247,39 @@ void RunEvaluate(const EvaluateArgs& args) {
   const StereoModelsReport dso_models =
       EvaluateStereoModels(project, dso, project.tie_measurements, options);
 
-  // ISO: tie points + GNSS/IMU, no GCPs (or a named few).
-  auto config = BundleAdjustmentConfig::FromCalibrationSet(args.iso_calibration);
-  if (!config) {
-    throw std::invalid_argument("--iso-calibration: unknown set '" +
-                                args.iso_calibration + "' (0, 6 or 9)");
+  // ISO: tie points + GNSS/IMU, no GCPs (or a named few); or the adjustment
+  // of the caller.
+  BundleAdjustmentResult own_result;
+  BundleAdjustmentSummary own_summary;
+  if (iso_input == nullptr) {
+    auto config = BundleAdjustmentConfig::FromCalibrationSet(args.iso_calibration);
+    if (!config) {
+      throw std::invalid_argument("--iso-calibration: unknown set '" +
+                                  args.iso_calibration + "' (0, 6 or 9)");
+    }
+    if (args.control == "none") {
+      config->control_points = std::set<std::string>();
+    } else if (args.control != "all") {
+      std::set<std::string> names;
+      std::stringstream ss(args.control);
+      for (std::string name; std::getline(ss, name, ',');) names.insert(name);
+      config->control_points = names;
+    }
+    config->non_control_points_as_tie_points = true;
+    if (args.iso_calibration == "0" && !args.calibration_path.empty()) {
+      TieHeldCalibration(ReadCalibrationPrecision(args.calibration_path),
+                         project.angle_unit, &*config);
+    }
+    BundleAdjustmentOptions ba_options;
+    ba_options.compute_point_covariance = true;
+    ba_options.strict = args.strict;
+    BundleAdjuster adjuster(ba_options, *config);
+    own_summary = adjuster.Solve(project, project.tie_measurements, &own_result);
   }
-  if (args.control == "none") {
-    config->control_points = std::set<std::string>();
-  } else if (args.control != "all") {
-    std::set<std::string> names;
-    std::stringstream ss(args.control);
-    for (std::string name; std::getline(ss, name, ',');) names.insert(name);
-    config->control_points = names;
-  }
-  config->non_control_points_as_tie_points = true;
-  BundleAdjustmentOptions ba_options;
-  ba_options.compute_point_covariance = true;
-  ba_options.strict = args.strict;
-  BundleAdjuster adjuster(ba_options, *config);
-  BundleAdjustmentResult iso_result;
-  const BundleAdjustmentSummary iso =
-      adjuster.Solve(project, project.tie_measurements, &iso_result);
+  const BundleAdjustmentResult& iso_result =
+      iso_input ? *iso_input->result : own_result;
+  const BundleAdjustmentSummary& iso =
+      iso_input ? *iso_input->summary : own_summary;
   if (!iso.success) {
     throw std::runtime_error("integrated adjustment failed: " + iso.message);
   }
@@ -266,8 +309,9 @@ void RunEvaluate(const EvaluateArgs& args) {
   WriteModels(dso_models, &json);
   json.EndObject();
   json.Key("iso").BeginObject();
-  json.Key("calibration_set").Value(args.iso_calibration);
-  json.Key("control").Value(args.control);
+  json.Key("calibration_set")
+      .Value(iso_input ? iso_input->calibration_set : args.iso_calibration);
+  json.Key("control").Value(iso_input ? iso_input->control : args.control);
   json.Key("sigma0_um").Value(iso.sigma0_um);
   json.Key("redundancy").Value(iso.redundancy);
   json.Key("warnings").BeginArray();
@@ -320,11 +364,21 @@ void RunEvaluate(const EvaluateArgs& args) {
   WriteFootprints(project, dso, &json);
   json.EndObject();
 
-  fs::create_directories(args.out_dir);
-  const std::string report_json = (fs::path(args.out_dir) / "report.json").string();
+  fs::create_directories(out_dir);
+  EvaluationHeadline headline;
+  const std::string report_json = (fs::path(out_dir) / "report.json").string();
+  headline.report_json = report_json;
+  headline.num_dso_check_points = dso_icp.num_points;
+  headline.dso_icp_rms_m = dso_icp.rms_m;
+  headline.num_iso_check_points = iso_icp.num_points;
+  headline.iso_icp_rms_m = iso_icp.rms_m;
+  headline.iso_icp_predicted_rms_m = iso_icp.predicted_rms_m;
+  headline.iso_sigma0_um = iso.sigma0_um;
   WriteFileAtomically(report_json, text.str() + "\n");
-  std::cout << "evaluate: " << report_json << "\n";
-  std::cout << std::fixed << std::setprecision(3)
+  out << "evaluate: " << report_json << "\n";
+  const std::ios_base::fmtflags flags = out.flags();
+  const std::streamsize precision = out.precision();
+  out << std::fixed << std::setprecision(3)
             << "  DSO  ICP RMS X/Y/Z [m]: " << dso_icp.rms_m.transpose()
             << "  (" << dso_icp.num_points << " ICPs, sigma0 "
             << dso_icp.sigma0_um << " um)\n"
@@ -335,18 +389,39 @@ void RunEvaluate(const EvaluateArgs& args) {
             << "  ISO  ICP RMS X/Y/Z [m]: " << iso_icp.rms_m.transpose()
             << "  predicted " << iso_icp.predicted_rms_m.transpose()
             << "  (sigma0 " << iso.sigma0_um << " um)\n";
-  if (!args.no_html) {
-    const std::string html = (fs::path(args.out_dir) / "report.html").string();
-    const std::string command = "python3 '" AAT_SCRIPTS_DIR
+  out.flags(flags);
+  out.precision(precision);
+  if (args.write_html) {
+    const std::string html = (fs::path(out_dir) / "report.html").string();
+    const std::string command = "/usr/bin/python3 '" AAT_SCRIPTS_DIR
                                 "/make_report.py' '" + report_json + "' '" +
                                 html + "'";
     if (std::system(command.c_str()) != 0) {
       LOG(WARNING) << "report.html not written (python3 with matplotlib "
                       "needed): " << command;
     } else {
-      std::cout << "  report: " << html << "\n";
+      out << "  report: " << html << "\n";
+      headline.report_html = html;
     }
   }
+  return headline;
+}
+
+namespace {
+
+void RunEvaluate(const EvaluateArgs& args) {
+  Project project = LoadProject(args.project_path);
+  if (!args.calibration_path.empty()) {
+    project.calibration = ReadCalibrationYaml(args.calibration_path, project);
+  }
+  EvaluationRequest request;
+  request.project_path = args.project_path;
+  request.calibration_path = args.calibration_path;
+  request.iso_calibration = args.iso_calibration;
+  request.control = args.control;
+  request.strict = args.strict;
+  request.write_html = !args.no_html;
+  RunEvaluation(project, request, args.out_dir, std::cout);
 }
 
 }  // namespace

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   aat::AddPairsCommand(&app);
   aat::AddMatchCommand(&app);
   aat::AddTracksCommand(&app);
+  aat::AddRunCommand(&app);
 
   try {
     app.parse(argc, argv);

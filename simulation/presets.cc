@@ -141,10 +141,13 @@ SimulationPreset MakeRenderedPreset(const RenderedPresetParams& params) {
   truth.dc_mm = -0.012;
   truth.dx0_mm = 0.006;
   truth.dy0_mm = -0.009;
-  truth.k1 = -0.02;
-  truth.k2 = 0.01;
-  truth.p1 = 1e-4;
-  truth.p2 = -5e-5;
+  // The lens distortion is in the camera certificate (a digital camera's
+  // calibration report has it); the flight-condition truth differs from the
+  // certificate only by dc, dx0, dy0, which sets 6 and 9 can model.
+  options.camera.k1 = -0.02;
+  options.camera.k2 = 0.01;
+  options.camera.p1 = 1e-4;
+  options.camera.p2 = -5e-5;
 
   options.noise.image_sigma_mm = 0.3 * params.pixel_pitch_mm;
   options.noise.gnss_sigma_m = Eigen::Vector3d::Constant(0.05);

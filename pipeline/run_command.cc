@@ -1,0 +1,80 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `aat run`: the whole job on one project (pipeline/run_pipeline.h):
+// tie points, initial orientation, integrated adjustment, report and COLMAP
+// export, resumable after an interruption.
+//
+//   aat run project.yaml --out DIR [--calibration 6|9|FILE] [--control ...]
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "pipeline/commands.h"
+#include "pipeline/run_pipeline.h"
+
+namespace aat {
+
+void AddRunCommand(CLI::App* app) {
+  CLI::App* cmd = app->add_subcommand(
+      "run",
+      "Everything: extract, pairs, match, tracks, initial orientation, "
+      "integrated adjustment, report, COLMAP export (resumable)");
+  auto o = std::make_shared<RunPipelineOptions>();
+  cmd->add_option("project", o->project_path, "project.yaml")->required();
+  cmd->add_option("--out", o->out_dir, "Output folder")->required();
+  cmd->add_option("--calibration",
+                  o->calibration,
+                  "Free calibration parameters: 0, 6, 9 or a YAML file of "
+                  "parameter groups (as `aat adjust`)")
+      ->capture_default_str();
+  cmd->add_option("--control",
+                  o->control,
+                  "Control points: all, none or comma-separated names")
+      ->capture_default_str();
+  cmd->add_option("--terrain-height",
+                  o->terrain_height_m,
+                  "Mean terrain height, mapping frame Z (m); default: mean of "
+                  "the ground points, else 0");
+  cmd->add_option("--terrain-range",
+                  o->terrain_range_m,
+                  "Terrain heights within +- this of the mean (m)")
+      ->capture_default_str();
+  cmd->add_option("--boresight-sigma",
+                  o->boresight_sigma_deg,
+                  "Extra attitude uncertainty in the matching prior (deg)")
+      ->capture_default_str();
+  cmd->add_option("--max-features",
+                  o->extraction.max_num_features,
+                  "Keypoints per image")
+      ->capture_default_str();
+  cmd->add_option("--detection-level",
+                  o->extraction.detection_level,
+                  "Pyramid level of feature detection (0 = full resolution)")
+      ->capture_default_str();
+  cmd->add_option("--min-overlap",
+                  o->pairs.min_overlap_share,
+                  "Minimum footprint overlap share of a pair")
+      ->capture_default_str();
+  cmd->add_option("--threads",
+                  o->num_threads,
+                  "Threads of extraction, matching and the solver (0: all)")
+      ->capture_default_str();
+  cmd->add_flag("--strict", o->strict, "Treat a degenerate block as an error");
+  cmd->add_flag(
+      "--no-html",
+      [o](int64_t) { o->write_html = false; },
+      "Write report.json only");
+  cmd->add_flag("--force", o->force, "Redo every stage");
+  cmd->callback([o]() {
+    if (o->num_threads > 0) {
+      o->extraction.num_threads = o->num_threads;
+      o->matching.num_threads = o->num_threads;
+    }
+    if (!o->Check()) throw std::runtime_error("invalid run options");
+    const RunPipelineSummary summary = RunPipeline(*o, std::cerr);
+    std::cout << summary.BriefReport() << std::flush;
+    if (!summary.success) throw std::runtime_error(summary.message);
+  });
+}
+
+}  // namespace aat

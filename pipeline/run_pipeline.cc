@@ -1,0 +1,991 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "pipeline/run_pipeline.h"
+
+#include <opencv2/core.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <locale>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "adjustment/bundle_adjuster.h"
+#include "core/logging.h"
+#include "core/units.h"
+#include "evaluation/sensor_orientation_evaluation.h"
+#include "io/colmap_model.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "matching/parallel.h"
+#include "matching/progress.h"
+#include "matching/tiepoint_quality.h"
+#include "matching/workspace.h"
+#include "pipeline/run_evaluation.h"
+
+namespace aat {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string ReadFileOrEmpty(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "";
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// DIR/run_state.txt: one "stage hash" line per finished stage.
+class StageState {
+ public:
+  explicit StageState(std::string path) : path_(std::move(path)) {
+    std::ifstream in(path_);
+    std::string stage, hash;
+    while (in >> stage >> hash) hashes_[stage] = hash;
+  }
+  bool Done(const std::string& stage, const std::string& hash) const {
+    const auto it = hashes_.find(stage);
+    return it != hashes_.end() && it->second == hash;
+  }
+  // Records the stage and rewrites the file atomically.
+  void Finish(const std::string& stage, const std::string& hash) {
+    hashes_[stage] = hash;
+    std::string text;
+    for (const auto& [s, h] : hashes_) text += s + " " + h + "\n";
+    WriteFileAtomically(path_, text);
+  }
+  void Forget(const std::string& stage) { hashes_.erase(stage); }
+
+ private:
+  std::string path_;
+  std::map<std::string, std::string> hashes_;
+};
+
+// Every input file of the project (not the images: the extraction hashes
+// cover those).
+std::string ProjectHash(const Project& project) {
+  InputHasher h;
+  for (const std::string& path : {project.path,
+                                  project.gnss_imu_path,
+                                  project.ground_points_path,
+                                  project.measurements_path,
+                                  project.gcp_list_path,
+                                  project.tie_points_path}) {
+    h.Add(path).Add(path.empty() ? std::string() : ReadFileOrEmpty(path));
+  }
+  for (const Image& image : project.images) h.Add(image.name);
+  return h.Hex();
+}
+
+std::string ExtractionHash(const std::string& path,
+                           const FeatureExtractionOptions& o) {
+  // Same inputs as `aat extract` (extract_command.cc), so that the two share
+  // the workspace's skip state.
+  InputHasher h;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto mtime = fs::last_write_time(path, ec);
+  h.Add(fs::path(path).filename().string())
+      .Add(static_cast<int64_t>(ec ? -1 : static_cast<int64_t>(size)))
+      .Add(static_cast<int64_t>(mtime.time_since_epoch().count()))
+      .Add(static_cast<int64_t>(o.max_num_features))
+      .Add(static_cast<int64_t>(o.grid_cols))
+      .Add(static_cast<int64_t>(o.grid_rows))
+      .Add(static_cast<int64_t>(o.root_sift))
+      .Add(static_cast<int64_t>(o.single_orientation))
+      .Add(static_cast<int64_t>(o.detection_level))
+      .Add(static_cast<int64_t>(o.refine_at_full_resolution))
+      .Add(o.max_refinement_scale_px)
+      .Add(static_cast<int64_t>(o.num_octave_layers))
+      .Add(o.contrast_threshold)
+      .Add(o.edge_threshold)
+      .Add(o.sigma);
+  return h.Hex();
+}
+
+void HashEo(InputHasher* h, const ExteriorOrientation& eo) {
+  h->Add(eo.center_in_mapping.data(), 3 * sizeof(double));
+  h->Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
+}
+
+// As match_command.cc's.
+std::string MatchingHash(const std::string& features1,
+                         const std::string& features2,
+                         const ExteriorOrientation* eo1,
+                         const ExteriorOrientation* eo2,
+                         double terrain_height_m,
+                         double terrain_range_m,
+                         const MatchingOptions& o) {
+  InputHasher h;
+  h.Add(features1).Add(features2);
+  h.Add(static_cast<int64_t>(eo1 != nullptr && eo2 != nullptr));
+  if (eo1 && eo2) {
+    HashEo(&h, *eo1);
+    HashEo(&h, *eo2);
+  }
+  h.Add(terrain_height_m).Add(terrain_range_m);
+  h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
+  h.Add(static_cast<int64_t>(o.num_trees))
+      .Add(static_cast<int64_t>(o.num_checks));
+  h.Add(static_cast<int64_t>(o.use_prior_guidance))
+      .Add(static_cast<int64_t>(o.num_guided_neighbours));
+  h.Add(o.prior_position_sigma_m).Add(o.prior_attitude_sigma_rad);
+  h.Add(o.num_sigmas).Add(o.min_band_px).Add(o.max_epipolar_error_px);
+  h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
+  h.Add(static_cast<int64_t>(o.min_num_inliers));
+  return h.Hex();
+}
+
+// extract: features of every image (skipping unchanged ones). Returns the
+// number of images extracted.
+int ExtractStage(const Project& project,
+                 const FeatureExtractionOptions& options,
+                 bool force,
+                 Database* db,
+                 std::ostream& log) {
+  {
+    Database::Transaction transaction(db);
+    for (const auto& [id, camera] : project.cameras) db->WriteCamera(camera);
+    for (const Image& image : project.images) {
+      db->WriteImage(image.image_id, image.name, image.camera_id);
+    }
+    transaction.Commit();
+  }
+  std::mutex mutex;
+  int num_skipped = 0, num_extracted = 0, num_failed = 0;
+  ProgressBar bar(
+      "extract", static_cast<int64_t>(project.images.size()), "img", &log, 1.0);
+  ParallelFor(
+      static_cast<int64_t>(project.images.size()),
+      options.num_threads,
+      [&](int64_t i) {
+        const Image& image = project.images[i];
+        const std::string path = project.images_dir + "/" + image.name;
+        const std::string hash = ExtractionHash(path, options);
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
+              db->NumKeypoints(image.image_id) > 0) {
+            ++num_skipped;
+            bar.Increment();
+            return;
+          }
+        }
+        try {
+          const FeatureSet features =
+              ExtractFeatures(ReadImageForExtraction(path), options);
+          std::lock_guard<std::mutex> lock(mutex);
+          Database::Transaction transaction(db);
+          db->WriteFeatures(image.image_id, features);
+          db->WriteStageHash("extract", image.image_id, hash);
+          transaction.Commit();
+          ++num_extracted;
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          LOG(ERROR) << "image " << image.name << " skipped: " << e.what();
+          ++num_failed;
+        }
+        bar.Increment();
+      });
+  bar.Finish();
+  log << "extract: " << num_extracted << " extracted, " << num_skipped
+      << " unchanged, " << num_failed << " failed" << std::endl;
+  return num_extracted;
+}
+
+// match: every pair of pairs.txt (skipping unchanged ones). Returns the
+// number of pairs matched.
+int MatchStage(const Project& project,
+               const WorkspacePaths& paths,
+               const std::map<ImageId, ExteriorOrientation>& eos,
+               const RunPipelineOptions& run,
+               const MatchingOptions& options,
+               double terrain_height_m,
+               Database* db,
+               std::ostream& log) {
+  std::map<std::string, ImageId> id_of;
+  for (const Image& image : project.images) id_of[image.name] = image.image_id;
+  std::vector<std::pair<ImageId, ImageId>> pairs;
+  for (const auto& [a, b] : ReadPairsFile(paths.pairs)) {
+    const auto ia = id_of.find(a), ib = id_of.find(b);
+    if (ia == id_of.end() || ib == id_of.end()) {
+      throw InputError(paths.pairs + ": unknown image in pair " + a + " " + b);
+    }
+    pairs.emplace_back(std::min(ia->second, ib->second),
+                       std::max(ia->second, ib->second));
+  }
+  std::mutex mutex;
+  std::map<ImageId, std::shared_ptr<const MatchableImage>> cache;
+  auto load = [&](ImageId id) -> std::shared_ptr<const MatchableImage> {
+    std::optional<FeatureSet> features;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto it = cache.find(id);
+      if (it != cache.end()) return it->second;
+      features = db->ReadFeatures(id);
+    }
+    if (!features) return nullptr;
+    const Image& image = project.images[id - 1];
+    std::shared_ptr<const MatchableImage> prepared;
+    {
+      // FLANN's randomised kd-trees draw from std::rand: seeding it per
+      // image (one image at a time) makes an image's index the same whatever
+      // order the images are loaded in, so a resumed run matches exactly as
+      // an uninterrupted one.
+      static std::mutex index_mutex;
+      std::lock_guard<std::mutex> index_lock(index_mutex);
+      std::srand(static_cast<unsigned>(id));
+      prepared = std::make_shared<const MatchableImage>(PrepareForMatching(
+          id, project.CameraOf(image), std::move(*features), options));
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    return cache.emplace(id, prepared).first->second;
+  };
+  int num_skipped = 0, num_verified = 0, num_failed = 0, num_missing = 0;
+  ProgressBar bar(
+      "match", static_cast<int64_t>(pairs.size()), "pair", &log, 1.0);
+  ParallelFor(
+      static_cast<int64_t>(pairs.size()), options.num_threads, [&](int64_t i) {
+        const auto [id1, id2] = pairs[i];
+        const auto e1 = eos.find(id1), e2 = eos.find(id2);
+        const ExteriorOrientation* eo1 =
+            e1 == eos.end() ? nullptr : &e1->second;
+        const ExteriorOrientation* eo2 =
+            e2 == eos.end() ? nullptr : &e2->second;
+        std::string hash;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          hash = MatchingHash(db->ReadStageHash("extract", id1),
+                              db->ReadStageHash("extract", id2),
+                              eo1,
+                              eo2,
+                              terrain_height_m,
+                              run.terrain_range_m,
+                              options);
+          if (!run.force &&
+              db->ReadStageHash("match", Database::PairId(id1, id2)) == hash) {
+            ++num_skipped;
+            bar.Increment();
+            return;
+          }
+        }
+        const auto m1 = load(id1), m2 = load(id2);
+        if (!m1 || !m2) {
+          std::lock_guard<std::mutex> lock(mutex);
+          ++num_missing;
+          bar.Increment();
+          return;
+        }
+        std::optional<EpipolarPrior> prior;
+        if (eo1 && eo2) {
+          const double distance = std::max(
+              1.0,
+              0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
+                  terrain_height_m);
+          prior =
+              PredictEpipolarGeometry(m1->camera,
+                                      *eo1,
+                                      m2->camera,
+                                      *eo2,
+                                      distance,
+                                      terrain_height_m - run.terrain_range_m,
+                                      terrain_height_m + run.terrain_range_m,
+                                      options);
+        }
+        // OpenCV's robust estimators draw from the thread's cv::theRNG():
+        // seeded per pair, a pair's result does not depend on which pairs
+        // the thread matched before (resumption gives the same matches).
+        cv::theRNG().state = 0x9E3779B97F4A7C15ull ^ Database::PairId(id1, id2);
+        const PairMatchResult result =
+            MatchImagePair(*m1, *m2, prior ? &*prior : nullptr, options);
+        std::lock_guard<std::mutex> lock(mutex);
+        // Matches and hash in one transaction: a kill leaves the pair undone.
+        Database::Transaction transaction(db);
+        db->WriteMatches(id1, id2, result.putative);
+        db->WriteTwoViewGeometry(id1, id2, result.geometry);
+        db->WriteMatchStats(id1, id2, result.stats);
+        db->WriteStageHash("match", Database::PairId(id1, id2), hash);
+        transaction.Commit();
+        (result.success ? num_verified : num_failed)++;
+        bar.Increment();
+      });
+  bar.Finish();
+  log << "match: " << pairs.size() << " pairs: " << num_verified
+      << " verified, " << num_failed << " failed verification, " << num_skipped
+      << " unchanged, " << num_missing << " without features" << std::endl;
+  return num_verified + num_failed;
+}
+
+// The match hashes of every pair of pairs.txt: the input of `tracks`.
+std::string MatchStateHash(const Project& project,
+                           const WorkspacePaths& paths,
+                           const Database& db) {
+  std::map<std::string, ImageId> id_of;
+  for (const Image& image : project.images) id_of[image.name] = image.image_id;
+  InputHasher h;
+  for (const auto& [a, b] : ReadPairsFile(paths.pairs)) {
+    const ImageId i = id_of.at(a), j = id_of.at(b);
+    h.Add(db.ReadStageHash("match",
+                           Database::PairId(std::min(i, j), std::max(i, j))));
+  }
+  return h.Hex();
+}
+
+void TracksStage(const Project& project,
+                 const WorkspacePaths& paths,
+                 const std::map<ImageId, ExteriorOrientation>& eos,
+                 const RunPipelineOptions& run,
+                 const Database& db,
+                 std::ostream& log) {
+  FilterFunnel funnel;
+  std::vector<PairMatches> pairs;
+  for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
+    const auto stats = db.ReadMatchStats(id1, id2);
+    if (stats) funnel.Add(*stats);
+    const auto geometry = db.ReadTwoViewGeometry(id1, id2);
+    if (!geometry || geometry->inlier_matches.empty()) continue;
+    pairs.push_back({id1, id2, geometry->inlier_matches});
+  }
+  const std::vector<FeatureTrack> tracks =
+      BuildTracks(pairs, run.tracks, &funnel.tracks);
+  std::map<ImageId, std::vector<Keypoint>> keypoints;
+  std::map<ImageId, TriangulationInput> inputs;
+  std::map<ImageId, std::string> names;
+  for (const Image& image : project.images) {
+    names[image.image_id] = image.name;
+    const auto eo = eos.find(image.image_id);
+    if (eo == eos.end()) continue;
+    keypoints[image.image_id] = db.ReadKeypoints(image.image_id);
+    inputs[image.image_id] = TriangulationInput{
+        &project.CameraOf(image), eo->second, &keypoints[image.image_id]};
+  }
+  const std::vector<TriangulatedTrack> points = TriangulateTracks(
+      tracks, inputs, run.triangulation, &funnel.triangulation);
+  const TiePointQuality quality =
+      ComputeTiePointQuality(points, inputs, names, funnel);
+  WriteTextAtomically(paths.tiepoints_image,
+                      FormatTiePointImageCsv(points, inputs, names));
+  WriteTextAtomically(paths.tiepoints_object, FormatTiePointObjectCsv(points));
+  WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
+  log << "tracks: " << funnel.tracks.BriefReport() << "\n"
+      << "tracks: " << funnel.triangulation.BriefReport() << "\n"
+      << "tracks: " << quality.BriefReport() << std::endl;
+}
+
+// tiepoints_image.csv (image, point, col, row[, sigma_px]); tie point names
+// get ids 1, 2, ... in order of appearance (`names[id - 1]`).
+std::vector<ImageMeasurement> ReadTieMeasurements(
+    const std::string& path,
+    const Project& project,
+    std::vector<std::string>* names) {
+  const CsvTable table =
+      CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
+  std::map<std::string, PointId> ids;
+  std::vector<ImageMeasurement> measurements;
+  for (size_t r = 0; r < table.NumRows(); ++r) {
+    const std::string image_name = table.GetString(r, "image");
+    const Image* image = project.FindImage(image_name);
+    if (image == nullptr) table.Fail(r, "image", "unknown image " + image_name);
+    const std::string point = table.GetString(r, "point");
+    auto it = ids.find(point);
+    if (it == ids.end()) {
+      it = ids.emplace(point, static_cast<PointId>(names->size() + 1)).first;
+      names->push_back(point);
+    }
+    const Camera& camera = project.CameraOf(*image);
+    ImageMeasurement m;
+    m.image_id = image->image_id;
+    m.point_id = it->second;
+    m.xy_mm = camera.ImageFromPixel(
+        Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
+    const std::optional<double> sigma_px =
+        table.GetOptionalDouble(r, "sigma_px");
+    if (sigma_px) m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
+    measurements.push_back(m);
+  }
+  return measurements;
+}
+
+BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
+  std::optional<BundleAdjustmentConfig> config =
+      BundleAdjustmentConfig::FromCalibrationSet(o.calibration);
+  if (!config) {
+    // A calibration-groups file: the same format as `aat adjust`'s, read by
+    // the shared groups parser there is not exposed, so only `set:` and the
+    // observation switches are read here.
+    if (!fs::exists(o.calibration)) {
+      throw std::invalid_argument("--calibration: '" + o.calibration +
+                                  "' is neither 0, 6, 9 nor a file");
+    }
+    const YAML::Node root = YAML::LoadFile(o.calibration);
+    config = BundleAdjustmentConfig::FromCalibrationSet(
+        root["set"] ? root["set"].as<std::string>() : "0");
+    if (!config) throw std::invalid_argument("--calibration: unknown set");
+    auto mode = [&](const char* key, ParameterGroupConfig* group) {
+      if (!root[key]) return;
+      const std::string m = root[key].IsMap()
+                                ? root[key]["mode"].as<std::string>()
+                                : root[key].as<std::string>();
+      group->mode = m == "free"    ? ParameterMode::FREE
+                    : m == "prior" ? ParameterMode::PRIOR
+                                   : ParameterMode::FIXED;
+      if (root[key].IsMap() && root[key]["sigma"]) {
+        group->sigma =
+            root[key]["sigma"].IsSequence()
+                ? root[key]["sigma"].as<std::vector<double>>()
+                : std::vector<double>{root[key]["sigma"].as<double>()};
+      }
+    };
+    mode("boresight", &config->boresight);
+    mode("gnss_shift", &config->gnss_shift);
+    mode("lever_arm", &config->lever_arm);
+    mode("time_offset", &config->time_offset);
+    mode("camera_constant", &config->camera_constant);
+    mode("principal_point", &config->principal_point);
+    mode("radial_distortion", &config->radial_distortion);
+    mode("decentring_distortion", &config->decentring_distortion);
+    mode("strip_gnss_shift", &config->strip_gnss_shift);
+    mode("strip_gnss_drift", &config->strip_gnss_drift);
+    mode("strip_attitude_shift", &config->strip_attitude_shift);
+    mode("strip_attitude_drift", &config->strip_attitude_drift);
+    if (root["use_gnss"]) config->use_gnss = root["use_gnss"].as<bool>();
+    if (root["use_imu"]) config->use_imu = root["use_imu"].as<bool>();
+  }
+  if (o.control == "none") {
+    config->control_points = std::set<std::string>();
+  } else if (o.control != "all") {
+    std::set<std::string> names;
+    std::stringstream ss(o.control);
+    for (std::string name; std::getline(ss, name, ',');) {
+      if (!name.empty()) names.insert(name);
+    }
+    config->control_points = names;
+  }
+  // Check points enter through their image measurements (as tie points) and
+  // are compared with their known coordinates in the report.
+  config->non_control_points_as_tie_points = true;
+  return *config;
+}
+
+double SigmaInFileUnit(const CalibrationParameterEstimate& c, AngleUnit unit) {
+  if (c.unit == "rad" || c.unit == "rad/s") return FromRadians(c.sigma, unit);
+  return c.sigma;
+}
+
+// Writes DIR/adjustment/: orientation.csv, calibration.yaml (with sigmas and
+// correlations), summary.txt.
+void WriteAdjustment(const std::string& dir,
+                     const Project& project,
+                     const BundleAdjustmentSummary& summary,
+                     const BundleAdjustmentResult& result) {
+  fs::create_directories(dir);
+  std::vector<OrientationRow> rows;
+  for (const AdjustedImage& image : result.images) {
+    OrientationRow row;
+    row.image_id = image.image_id;
+    row.eo = image.eo;
+    row.sigma = image.sigma;
+    rows.push_back(row);
+  }
+  WriteOrientationTable(dir + "/orientation.csv", project, rows);
+  CalibrationPrecision precision;
+  std::vector<double> sigmas;
+  for (const std::string& name : summary.calibration_correlation_names) {
+    for (const CalibrationParameterEstimate& c : summary.calibration) {
+      if (c.name == name)
+        sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
+    }
+  }
+  precision.names = summary.calibration_correlation_names;
+  precision.sigma =
+      Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
+  precision.correlation = summary.calibration_correlation;
+  WriteCalibrationYaml(dir + "/calibration.yaml",
+                       project,
+                       result.calibration,
+                       summary.covariance_computed ? &precision : nullptr);
+  WriteFileAtomically(dir + "/summary.txt", summary.BriefReport());
+}
+
+// The tie points of the adjusted block with their active observations.
+std::vector<ColmapExportPoint> ExportPoints(
+    const Project& project,
+    const std::vector<ImageMeasurement>& ties,
+    const BundleAdjustmentSummary& summary,
+    const BundleAdjustmentResult& result) {
+  std::set<std::pair<std::string, std::string>> rejected;  // image, "tie N"
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group == ObservationGroup::TIE_IMAGE)
+      rejected.insert({r.image, r.point});
+  }
+  std::map<PointId, std::vector<ImageMeasurement>> observations;
+  for (const ImageMeasurement& m : ties) {
+    const std::string image = project.images.at(m.image_id - 1).name;
+    if (rejected.count({image, "tie " + std::to_string(m.point_id)})) continue;
+    observations[m.point_id].push_back(m);
+  }
+  std::map<ImageId, const ExteriorOrientation*> eos;
+  for (const AdjustedImage& image : result.images)
+    eos[image.image_id] = &image.eo;
+  std::vector<ColmapExportPoint> points;
+  for (const AdjustedPoint& p : result.points) {
+    if (p.kind != AdjustedPointKind::TIE) continue;
+    ColmapExportPoint point;
+    point.point_id = p.point_id;
+    point.position_in_mapping = p.position_in_mapping;
+    double sum_px = 0.0;
+    for (const ImageMeasurement& m : observations[p.point_id]) {
+      const auto eo = eos.find(m.image_id);
+      if (eo == eos.end()) continue;
+      const Camera& camera =
+          result.cameras.at(project.images.at(m.image_id - 1).camera_id);
+      Eigen::Vector2d xy;
+      if (!camera.Project(eo->second->CameraFromMapping(p.position_in_mapping),
+                          &xy)) {
+        continue;
+      }
+      sum_px += (xy - m.xy_mm).norm() / camera.pixel_pitch_mm;
+      point.observations.push_back(m);
+    }
+    if (point.observations.size() < 2) continue;
+    point.mean_reprojection_error_px = sum_px / point.observations.size();
+    points.push_back(point);
+  }
+  return points;
+}
+
+std::string Fixed(double value, int digits) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << std::fixed << std::setprecision(digits) << value;
+  return s.str();
+}
+
+std::string Vec(const Eigen::Vector3d& v, int digits) {
+  return "[" + Fixed(v.x(), digits) + ", " + Fixed(v.y(), digits) + ", " +
+         Fixed(v.z(), digits) + "]";
+}
+
+// DIR/summary.yaml: the headline figures (read back when the later stages
+// are skipped) and the calibration against the simulator's truth.
+std::string SummaryYaml(
+    const RunPipelineSummary& s,
+    const BundleAdjustmentSummary& adjustment,
+    const std::optional<SystemCalibration>& truth,
+    const std::vector<std::pair<std::string, Eigen::Vector3d>>&
+        gnss_residuals) {
+  std::string y = "# aat run: headline figures\n";
+  y += "num_images: " + std::to_string(s.num_images) + "\n";
+  y += "num_oriented_images: " + std::to_string(s.num_oriented_images) + "\n";
+  y += "num_tie_points: " + std::to_string(s.num_tie_points) + "\n";
+  y += "sigma0: " + Fixed(s.sigma0, 6) + "\n";
+  y += "sigma0_um: " + Fixed(s.sigma0_um, 4) + "\n";
+  y += "reprojection_rms_px: " + Fixed(s.reprojection_rms_px, 4) + "\n";
+  y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
+  y += "dso_icp_rms_m: " + Vec(s.dso_icp_rms_m, 5) + "\n";
+  y += "iso_icp_rms_m: " + Vec(s.iso_icp_rms_m, 5) + "\n";
+  y += "iso_icp_predicted_rms_m: " + Vec(s.iso_icp_predicted_rms_m, 5) + "\n";
+  y += "report_json: '" + s.report_json + "'\n";
+  y += "report_html: '" + s.report_html + "'\n";
+  y += "colmap_dir: '" + s.colmap_dir + "'\n";
+  y += "# value, sigma and truth in the parameter's unit (rad, m, s, mm)\n";
+  y += "calibration:\n";
+  for (const CalibrationParameterEstimate& c : adjustment.calibration) {
+    y += "  - {name: " + c.name + ", unit: '" + c.unit +
+         "', value: " + FormatDouble(c.value) +
+         ", sigma: " + FormatDouble(c.sigma);
+    if (truth) {
+      std::optional<double> t;
+      const std::map<std::string, double> known = {
+          {"boresight_roll", truth->boresight_rpy_rad.x()},
+          {"boresight_pitch", truth->boresight_rpy_rad.y()},
+          {"boresight_yaw", truth->boresight_rpy_rad.z()},
+          {"gnss_shift_x", truth->gnss_shift_m.x()},
+          {"gnss_shift_y", truth->gnss_shift_m.y()},
+          {"gnss_shift_z", truth->gnss_shift_m.z()},
+          {"time_offset", truth->time_offset_s}};
+      const auto it = known.find(c.name);
+      if (it != known.end()) y += ", truth: " + FormatDouble(it->second);
+    }
+    y += "}\n";
+  }
+  y += "gnss_residuals:\n";
+  for (const ResidualGroupStatistics& g : adjustment.groups) {
+    if (g.group != ObservationGroup::GNSS) continue;
+    y += "  rms_m: " +
+         Vec(g.rms.size() == 3 ? Eigen::Vector3d(g.rms)
+                               : Eigen::Vector3d::Zero(),
+             4) +
+         "\n";
+  }
+  // Per image: adjusted projection centre minus the GNSS-derived one (a-priori
+  // calibration; includes any estimated GNSS shift), mapping frame, m.
+  y += "  per_image_m:\n";
+  for (const auto& [name, d] : gnss_residuals) {
+    y += "    '" + name + "': " + Vec(d, 4) + "\n";
+  }
+  return y;
+}
+
+void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
+  const YAML::Node n = YAML::LoadFile(path);
+  auto vec = [&](const char* key) {
+    const auto v = n[key].as<std::vector<double>>();
+    return Eigen::Vector3d(v.at(0), v.at(1), v.at(2));
+  };
+  s->num_images = n["num_images"].as<int>();
+  s->num_oriented_images = n["num_oriented_images"].as<int>();
+  s->num_tie_points = n["num_tie_points"].as<int>();
+  s->sigma0 = n["sigma0"].as<double>();
+  s->sigma0_um = n["sigma0_um"].as<double>();
+  s->reprojection_rms_px = n["reprojection_rms_px"].as<double>();
+  s->num_check_points = n["num_check_points"].as<int>();
+  s->dso_icp_rms_m = vec("dso_icp_rms_m");
+  s->iso_icp_rms_m = vec("iso_icp_rms_m");
+  s->iso_icp_predicted_rms_m = vec("iso_icp_predicted_rms_m");
+  s->report_json = n["report_json"].as<std::string>();
+  s->report_html = n["report_html"].as<std::string>();
+  s->colmap_dir = n["colmap_dir"].as<std::string>();
+}
+
+}  // namespace
+
+bool RunPipelineOptions::Check() const {
+  if (project_path.empty()) {
+    LOG(ERROR) << "RunPipelineOptions: project_path empty";
+    return false;
+  }
+  if (out_dir.empty()) {
+    LOG(ERROR) << "RunPipelineOptions: out_dir empty";
+    return false;
+  }
+  if (!(terrain_range_m >= 0.0)) {
+    LOG(ERROR) << "RunPipelineOptions: terrain_range_m must be >= 0";
+    return false;
+  }
+  if (!(boresight_sigma_deg >= 0.0)) {
+    LOG(ERROR) << "RunPipelineOptions: boresight_sigma_deg must be >= 0";
+    return false;
+  }
+  if (num_threads < 0) {
+    LOG(ERROR) << "RunPipelineOptions: num_threads must be >= 0";
+    return false;
+  }
+  return extraction.Check() && pairs.Check() && tracks.Check() &&
+         triangulation.Check();
+}
+
+std::string RunPipelineSummary::BriefReport() const {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << std::fixed;
+  s << "run: " << (success ? "done" : "FAILED: " + message) << " in "
+    << std::setprecision(1) << total_seconds << " s\n";
+  s << "  images oriented: " << num_oriented_images << " of " << num_images
+    << ", tie points: " << num_tie_points << "\n";
+  s << std::setprecision(3) << "  sigma0: " << sigma0 << " (" << sigma0_um
+    << " um), reprojection RMS " << reprojection_rms_px << " px\n";
+  if (num_check_points > 0) {
+    s << "  ICP RMS X/Y/Z [m]: DSO " << dso_icp_rms_m.transpose() << " | ISO "
+      << iso_icp_rms_m.transpose() << " (predicted "
+      << iso_icp_predicted_rms_m.transpose() << ", " << num_check_points
+      << " ICPs)\n";
+  }
+  if (!report_json.empty()) s << "  report: " << report_json << "\n";
+  if (!report_html.empty()) s << "  report: " << report_html << "\n";
+  if (!colmap_dir.empty()) s << "  COLMAP model: " << colmap_dir << "\n";
+  return s.str();
+}
+
+RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
+                               std::ostream& log) {
+  THROW_CHECK(options.Check());
+  const Clock::time_point run_start = Clock::now();
+  RunPipelineSummary summary;
+  Project project = LoadProject(options.project_path);
+  summary.num_images = static_cast<int>(project.images.size());
+  fs::create_directories(options.out_dir);
+  const std::string out = fs::absolute(options.out_dir).string();
+  StageState state(out + "/run_state.txt");
+  if (options.force) {
+    for (const char* s :
+         {"pairs", "tracks", "orientation", "adjust", "evaluate", "export"}) {
+      state.Forget(s);
+    }
+  }
+  const std::string project_hash = ProjectHash(project);
+  auto timed =
+      [&](const std::string& name, bool skipped, Clock::time_point start) {
+        StageTiming t{name, skipped ? 0.0 : SecondsSince(start), skipped};
+        summary.stages.push_back(t);
+        log << "stage " << name << ": " << Fixed(t.seconds, 1) << " s"
+            << (skipped ? " (done before, skipped)" : "") << std::endl;
+      };
+
+  double terrain_height_m = options.terrain_height_m;
+  if (!std::isfinite(terrain_height_m)) {
+    terrain_height_m = 0.0;
+    for (const GroundPoint& p : project.ground_points) {
+      terrain_height_m +=
+          p.position_in_mapping.z() / project.ground_points.size();
+    }
+  }
+  const auto prior_eos = PriorExteriorOrientations(project);
+
+  // Tie points: the matching stages when the project has images, else the
+  // project's own tie measurements.
+  const bool match_images = !project.images_dir.empty();
+  const WorkspacePaths paths(out + "/workspace");
+  std::vector<std::string> tie_names;
+  std::vector<ImageMeasurement> ties;
+  std::string ties_hash;
+  if (match_images) {
+    fs::create_directories(paths.dir);
+    Database db(paths.database);
+    Clock::time_point start = Clock::now();
+    const int extracted =
+        ExtractStage(project, options.extraction, options.force, &db, log);
+    timed("extract", extracted == 0, start);
+
+    start = Clock::now();
+    InputHasher pairs_hash;
+    pairs_hash.Add(project_hash)
+        .Add(terrain_height_m)
+        .Add(options.pairs.min_overlap_share)
+        .Add(static_cast<int64_t>(options.pairs.footprint_samples_per_edge))
+        .Add(static_cast<int64_t>(options.pairs.exhaustive_without_priors));
+    if (state.Done("pairs", pairs_hash.Hex()) && fs::exists(paths.pairs)) {
+      timed("pairs", true, start);
+    } else {
+      const ConstantTerrainHeight terrain(terrain_height_m);
+      PairSelectionReport report;
+      const std::vector<ImagePair> pairs =
+          SelectPairsForProject(project, terrain, options.pairs, &report);
+      std::vector<std::pair<std::string, std::string>> names;
+      for (const ImagePair& p : pairs) {
+        names.emplace_back(project.images[p.image_id1 - 1].name,
+                           project.images[p.image_id2 - 1].name);
+      }
+      WritePairsFile(paths.pairs, names);
+      log << "pairs: " << report.BriefReport() << std::endl;
+      state.Finish("pairs", pairs_hash.Hex());
+      timed("pairs", false, start);
+    }
+
+    start = Clock::now();
+    MatchingOptions matching = options.matching;
+    matching.prior_position_sigma_m =
+        project.stochastic.gnss_sigma_m.maxCoeff();
+    const double sa = project.stochastic.imu_sigma_rad.maxCoeff();
+    const double sb = DegToRad(options.boresight_sigma_deg);
+    matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
+    if (!matching.Check()) throw std::runtime_error("invalid matching options");
+    const int matched = MatchStage(project,
+                                   paths,
+                                   prior_eos,
+                                   options,
+                                   matching,
+                                   terrain_height_m,
+                                   &db,
+                                   log);
+    timed("match", matched == 0, start);
+
+    start = Clock::now();
+    InputHasher tracks_hash;
+    tracks_hash.Add(project_hash)
+        .Add(MatchStateHash(project, paths, db))
+        .Add(static_cast<int64_t>(options.tracks.conflict_policy))
+        .Add(static_cast<int64_t>(options.tracks.min_track_length))
+        .Add(options.triangulation.max_reprojection_error_px)
+        .Add(options.triangulation.min_intersection_angle_deg);
+    if (state.Done("tracks", tracks_hash.Hex()) &&
+        fs::exists(paths.tiepoints_image)) {
+      timed("tracks", true, start);
+    } else {
+      TracksStage(project, paths, prior_eos, options, db, log);
+      state.Finish("tracks", tracks_hash.Hex());
+      timed("tracks", false, start);
+    }
+    ties = ReadTieMeasurements(paths.tiepoints_image, project, &tie_names);
+    ties_hash = InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
+    project.tie_measurements = ties;
+  } else {
+    if (project.tie_measurements.empty()) {
+      throw std::runtime_error(options.project_path +
+                               ": the project names neither an images folder "
+                               "nor tie points");
+    }
+    ties = project.tie_measurements;
+    ties_hash = "project";
+    log << "run: no images folder; " << ties.size()
+        << " tie measurements of the project" << std::endl;
+  }
+
+  // Initial orientation: direct georeferencing with the a-priori
+  // calibration.
+  {
+    const Clock::time_point start = Clock::now();
+    const std::string table = out + "/initial/orientation.csv";
+    if (state.Done("orientation", project_hash) && fs::exists(table)) {
+      timed("orientation", true, start);
+    } else {
+      std::vector<OrientationRow> rows;
+      for (const auto& [id, eo] : prior_eos) {
+        OrientationRow row;
+        row.image_id = id;
+        row.eo = eo;
+        rows.push_back(row);
+      }
+      fs::create_directories(out + "/initial");
+      WriteOrientationTable(table, project, rows);
+      log << "orientation: " << rows.size() << " of " << project.images.size()
+          << " images by direct georeferencing" << std::endl;
+      state.Finish("orientation", project_hash);
+      timed("orientation", false, start);
+    }
+  }
+
+  // Integrated adjustment.
+  InputHasher adjust_hasher;
+  adjust_hasher.Add(project_hash)
+      .Add(ties_hash)
+      .Add(options.calibration)
+      .Add(fs::exists(options.calibration)
+               ? ReadFileOrEmpty(options.calibration)
+               : std::string())
+      .Add(options.control)
+      .Add(static_cast<int64_t>(options.strict));
+  const std::string adjust_hash = adjust_hasher.Hex();
+  const std::string evaluate_hash =
+      InputHasher()
+          .Add(adjust_hash)
+          .Add(static_cast<int64_t>(options.write_html))
+          .Hex();
+  const std::string adjustment_dir = out + "/adjustment";
+  const std::string report_dir = out + "/report";
+  const std::string colmap_dir = out + "/colmap";
+  const bool adjust_done = state.Done("adjust", adjust_hash) &&
+                           fs::exists(adjustment_dir + "/orientation.csv") &&
+                           fs::exists(out + "/summary.yaml");
+  const bool evaluate_done = state.Done("evaluate", evaluate_hash) &&
+                             fs::exists(report_dir + "/report.json");
+  const bool export_done = state.Done("export", adjust_hash) &&
+                           fs::exists(colmap_dir + "/points3D.txt");
+  if (adjust_done && evaluate_done && export_done) {
+    const Clock::time_point start = Clock::now();
+    ReadSummaryYaml(out + "/summary.yaml", &summary);
+    timed("adjust", true, start);
+    timed("evaluate", true, start);
+    timed("export", true, start);
+    summary.success = true;
+    summary.total_seconds = SecondsSince(run_start);
+    return summary;
+  }
+
+  Clock::time_point start = Clock::now();
+  const BundleAdjustmentConfig config = MakeConfig(options);
+  BundleAdjustmentOptions ba_options;
+  ba_options.strict = options.strict;
+  ba_options.num_threads = options.num_threads;
+  ba_options.compute_point_covariance = true;
+  const BundleAdjuster adjuster(ba_options, config);
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary adjustment =
+      adjuster.Solve(project, ties, &result, prior_eos);
+  log << adjustment.BriefReport();
+  if (!result.images.empty()) {
+    WriteAdjustment(adjustment_dir, project, adjustment, result);
+  }
+  if (!adjustment.success) {
+    summary.message = "adjustment failed: " + adjustment.message;
+    summary.total_seconds = SecondsSince(run_start);
+    timed("adjust", false, start);
+    return summary;
+  }
+  summary.num_oriented_images = static_cast<int>(result.images.size());
+  summary.num_tie_points = adjustment.num_tie_points;
+  summary.sigma0 = adjustment.sigma0;
+  summary.sigma0_um = adjustment.sigma0_um;
+  for (const ResidualGroupStatistics& g : adjustment.groups) {
+    if (g.group != ObservationGroup::TIE_IMAGE || g.rms.size() < 2) continue;
+    const double pitch_um =
+        project.cameras.begin()->second.pixel_pitch_mm * 1e3;
+    summary.reprojection_rms_px =
+        std::sqrt(0.5 * (g.rms[0] * g.rms[0] + g.rms[1] * g.rms[1])) / pitch_um;
+  }
+  timed("adjust", adjust_done, start);
+  if (!adjust_done) state.Finish("adjust", adjust_hash);
+
+  // Evaluation: the report of `aat evaluate` with this adjustment as ISO;
+  // DSO under the project's a-priori calibration.
+  start = Clock::now();
+  EvaluationRequest request;
+  request.project_path = options.project_path;
+  request.write_html = options.write_html;
+  request.strict = options.strict;
+  PrecomputedIso iso{
+      &adjustment, &result, options.calibration, options.control};
+  std::ostringstream evaluation_log;
+  const EvaluationHeadline headline =
+      RunEvaluation(project, request, report_dir, evaluation_log, &iso);
+  log << evaluation_log.str();
+  summary.report_json = headline.report_json;
+  summary.report_html = headline.report_html;
+  summary.num_check_points = headline.num_iso_check_points;
+  summary.dso_icp_rms_m = headline.dso_icp_rms_m;
+  summary.iso_icp_rms_m = headline.iso_icp_rms_m;
+  summary.iso_icp_predicted_rms_m = headline.iso_icp_predicted_rms_m;
+  state.Finish("evaluate", evaluate_hash);
+  timed("evaluate", false, start);
+
+  // COLMAP text model of the adjusted block.
+  start = Clock::now();
+  std::map<ImageId, ExteriorOrientation> eos;
+  for (const AdjustedImage& image : result.images)
+    eos[image.image_id] = image.eo;
+  const std::vector<ColmapExportPoint> points =
+      ExportPoints(project, ties, adjustment, result);
+  WriteColmapTextModel(colmap_dir, project, result.cameras, eos, points);
+  summary.colmap_dir = colmap_dir;
+  log << "export: " << eos.size() << " images, " << points.size()
+      << " points -> " << colmap_dir << std::endl;
+  state.Finish("export", adjust_hash);
+  timed("export", false, start);
+
+  std::optional<SystemCalibration> truth;
+  const fs::path truth_path =
+      fs::path(project.base_dir) / "truth" / "calibration.yaml";
+  if (fs::exists(truth_path))
+    truth = ReadCalibrationYaml(truth_path.string(), project);
+  std::vector<std::pair<std::string, Eigen::Vector3d>> gnss_residuals;
+  for (const AdjustedImage& image : result.images) {
+    const auto prior = prior_eos.find(image.image_id);
+    if (prior == prior_eos.end()) continue;
+    gnss_residuals.emplace_back(
+        project.images.at(image.image_id - 1).name,
+        image.eo.center_in_mapping - prior->second.center_in_mapping);
+  }
+  summary.success = true;
+  WriteFileAtomically(out + "/summary.yaml",
+                      SummaryYaml(summary, adjustment, truth, gnss_residuals));
+  summary.total_seconds = SecondsSince(run_start);
+  return summary;
+}
+
+}  // namespace aat

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// `aat run`: the whole job on one project (issue 7):
+//   extract -> pairs -> match -> tracks     tie points (matching/, workspace
+//                                           DIR/workspace)
+//   orientation                             initial EO by direct
+//                                           georeferencing (DIR/initial/)
+//   adjust                                  integrated adjustment with the
+//                                           calibration set (DIR/adjustment/)
+//   evaluate                                DSO vs ISO report (DIR/report/)
+//   export                                  COLMAP text model (DIR/colmap/)
+// A project without images but with its own tie measurements (e.g. the
+// simulator's) skips the four tie-point stages and uses those.
+//
+// Resumption. The matching stages skip unchanged images and pairs through
+// the hashes in the workspace database. Every stage's input hash (project
+// files, options, the previous stage's output) is recorded in DIR/
+// run_state.txt, rewritten atomically after the stage finished; a stage whose
+// hash is recorded and whose outputs exist is skipped. The adjustment is
+// deterministic, so when a stage after it must be redone the block is
+// re-adjusted in memory and ends with the same numbers.
+
+#include <Eigen/Core>
+#include <iosfwd>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "matching/features.h"
+#include "matching/matcher.h"
+#include "matching/pairs.h"
+#include "matching/tracks.h"
+
+namespace aat {
+
+struct RunPipelineOptions {
+  std::string project_path;
+  std::string out_dir;
+  // Free calibration groups: "0", "6", "9" or a calibration-groups YAML of
+  // `aat adjust --calibration`.
+  std::string calibration = "9";
+  // Control points: all, none or comma-separated names.
+  std::string control = "all";
+  // Mean terrain height (mapping frame Z, m) for pairs and matching; NaN:
+  // the mean of the project's ground points, else 0.
+  double terrain_height_m = std::numeric_limits<double>::quiet_NaN();
+  // Terrain heights within +- this of the mean, m (>= 0).
+  double terrain_range_m = 200.0;
+  // Extra attitude uncertainty of an uncalibrated boresight in the matching
+  // prior, deg (>= 0).
+  double boresight_sigma_deg = 0.0;
+  FeatureExtractionOptions extraction;
+  PairSelectionOptions pairs;
+  MatchingOptions matching;
+  TrackBuildingOptions tracks;
+  TriangulationOptions triangulation;
+  // Solver threads (0: all cores).
+  int num_threads = 0;
+  bool strict = false;
+  // Also report.html.
+  bool write_html = true;
+  // Redo every stage.
+  bool force = false;
+  bool Check() const;
+};
+
+struct StageTiming {
+  std::string name;
+  double seconds = 0.0;
+  bool skipped = false;  // unchanged inputs, outputs present
+};
+
+struct RunPipelineSummary {
+  bool success = false;
+  std::string message;
+  std::vector<StageTiming> stages;
+  int num_images = 0;
+  int num_oriented_images = 0;
+  int num_tie_points = 0;
+  double sigma0 = 0.0;
+  double sigma0_um = 0.0;
+  // RMS of the tie-point image residuals, px (x and y pooled).
+  double reprojection_rms_px = 0.0;
+  int num_check_points = 0;
+  Eigen::Vector3d dso_icp_rms_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d iso_icp_rms_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d iso_icp_predicted_rms_m = Eigen::Vector3d::Zero();
+  std::string report_json;
+  std::string report_html;
+  std::string colmap_dir;
+  double total_seconds = 0.0;
+  std::string BriefReport() const;
+};
+
+// Runs (or resumes) the pipeline; progress and a timing line per stage
+// ("stage match: 12.3 s") go to `log`. Bad input throws (InputError, or
+// std::runtime_error naming the path); a failed adjustment comes back in the
+// summary.
+RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
+                               std::ostream& log);
+
+}  // namespace aat
