@@ -455,10 +455,12 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
 }
 
 // The Must-show figures of issue 7 on rendered-small.
-// DISABLED: fails as of this commit (ICP RMS 5-10x the predicted precision,
-// boresight and GNSS shift far outside 3 sigma, most GNSS/IMU epochs
-// rejected by data snooping); being investigated together with the rendered
-// preset's camera model. Run with --gtest_also_run_disabled_tests.
+// DISABLED: fails as of this commit. With the lens distortion now in the
+// rendered preset's certificate: ICP RMS / predicted 0.90, 3.5, 2.1 (X, Y,
+// Z), GNSS shift about 4 sigma and boresight roll/pitch about 30 sigma from
+// the truth; sigma0 0.28 (tie points at 0.06 px against the stated 0.3 px),
+// so the weighting of image vs GNSS/IMU observations is one suspect. Run with
+// --gtest_also_run_disabled_tests.
 TEST_F(RunPipelineTest, DISABLED_RenderedSmallAccuracyAndCalibration) {
   if (!block_->rendered_small) {
     GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
