@@ -31,8 +31,15 @@ else
   echo "setup: all Debian packages present"
 fi
 
-WERROR=OFF
-[ "${CI:-}" = "true" ] && WERROR=ON
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAT_WERROR="${AAT_WERROR:-$WERROR}"
+# -Werror when asked (AAT_WERROR=ON, as scripts/test.sh does) or under CI;
+# otherwise the build folder keeps its setting, so the demo after the tests
+# does not rebuild everything.
+WERROR_ARG=()
+if [ -n "${AAT_WERROR:-}" ]; then
+  WERROR_ARG=(-DAAT_WERROR="$AAT_WERROR")
+elif [ "${CI:-}" = "true" ]; then
+  WERROR_ARG=(-DAAT_WERROR=ON)
+fi
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${WERROR_ARG[@]}"
 cmake --build "$BUILD_DIR" -j"$(nproc)"
 echo "setup: built $BUILD_DIR/pipeline/aat"
