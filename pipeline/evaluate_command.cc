@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <iostream>
 #include <locale>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -205,25 +206,16 @@ void TieHeldCalibration(const std::optional<CalibrationPrecision>& precision,
                         AngleUnit angle_unit,
                         BundleAdjustmentConfig* config) {
   if (!precision) return;
-  auto tie = [&](const std::vector<std::string>& names, double to_group_unit,
-                 ParameterGroupConfig* group) {
-    std::vector<double> sigma;
-    for (const std::string& name : names) {
-      for (size_t i = 0; i < precision->names.size(); ++i) {
-        if (precision->names[i] == name && precision->sigma[i] > 0) {
-          sigma.push_back(precision->sigma[i] * to_group_unit);
-        }
-      }
-    }
-    if (sigma.size() != names.size()) return;  // not all given: stays fixed
-    group->mode = ParameterMode::PRIOR;
-    group->sigma = sigma;
-  };
-  tie({"boresight_roll", "boresight_pitch", "boresight_yaw"},
-      RadiansPerUnit(angle_unit), &config->boresight);
-  tie({"gnss_shift_x", "gnss_shift_y", "gnss_shift_z"}, 1.0, &config->gnss_shift);
-  tie({"dc"}, 1.0, &config->camera_constant);
-  tie({"dx0", "dy0"}, 1.0, &config->principal_point);
+  // The file's sigmas are in its parameters' units: angles in the project's
+  // angle unit, the rest as the adjustment uses them.
+  std::map<std::string, double> sigma_of;
+  for (size_t i = 0; i < precision->names.size(); ++i) {
+    const std::string& name = precision->names[i];
+    const bool angle = name.rfind("boresight_", 0) == 0;
+    sigma_of[name] =
+        precision->sigma[i] * (angle ? RadiansPerUnit(angle_unit) : 1.0);
+  }
+  TieCalibrationToPrior(sigma_of, config);
 }
 
 }  // namespace
