@@ -4,6 +4,7 @@ aat_add_library(NAME aat_adjustment
     bundle_adjuster.h bundle_adjuster.cc
     cost_functors.h
     intersection.h intersection.cc
+    reduced_normals.h reduced_normals.cc
   DEPS
     aat_core
     Ceres::ceres
@@ -11,6 +12,7 @@ aat_add_library(NAME aat_adjustment
 
 aat_add_test(NAME adjustment/cost_functors_test SRCS cost_functors_test.cc DEPS aat_adjustment)
 aat_add_test(NAME adjustment/intersection_test SRCS intersection_test.cc DEPS aat_adjustment)
+aat_add_test(NAME adjustment/reduced_normals_test SRCS reduced_normals_test.cc DEPS aat_adjustment)
 aat_add_test(NAME adjustment/bundle_adjuster_test SRCS bundle_adjuster_test.cc DEPS aat_adjustment)
 # Acceptance tests of issue 4 on the simulator's fredrikstad preset.
 aat_add_test(NAME adjustment/fredrikstad_test SRCS fredrikstad_test.cc

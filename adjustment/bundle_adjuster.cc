@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <iomanip>
 #include <memory>
 #include <sstream>
@@ -18,6 +20,7 @@
 
 #include "adjustment/cost_functors.h"
 #include "adjustment/intersection.h"
+#include "adjustment/reduced_normals.h"
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
@@ -91,6 +94,8 @@ bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GT(rank_tolerance, 0.0);
   CHECK_OPTION_LT(rank_tolerance, 1.0);
   CHECK_OPTION_GT(max_covariance_parameters, 0);
+  CHECK_OPTION_GE(max_dense_inverse_parameters, 0);
+  CHECK_OPTION_GE(max_variance_component_iterations, 1);
   CHECK_OPTION_GT(boresight_search_step_rad, 0.0);
   CHECK_OPTION_GE(min_intersection_angle_rad, 0.0);
   CHECK_OPTION_GE(num_threads, 0);
@@ -300,7 +305,7 @@ struct NormalAnalysis {
   std::vector<ColumnBlock> columns;
   std::unordered_map<const double *, int> column_of_block; // -> columns index
   std::vector<std::string> column_names;
-  Eigen::MatrixXd q; // inverse of the reduced normal matrix (unscaled)
+  InverseSubset q; // inverse of the reduced normal matrix (unscaled)
   std::vector<std::string> rank_messages;
   std::vector<std::string> unobserved;
 };
@@ -334,11 +339,15 @@ private:
   // (non-empty `stage`) the last ray of such a tie point is listed as removed.
   void UpdatePointActivity(const std::string &stage = "");
   void BuildProblem(bool robust);
-  bool SolvePass(bool robust, const std::string &label);
+  // `preliminary`: looser tolerances (the initial and the robust pass).
+  bool SolvePass(bool robust, const std::string &label,
+                 bool preliminary = false);
   void EvaluateResiduals();
   void RejectTieOutliers();
   bool AnalyseNormals(NormalAnalysis *analysis, bool want_point_covariance);
   int SnoopingRound(int round);
+  // Variance component estimation of the tie sigma; false if a pass failed.
+  bool EstimateTieSigma();
   void Finish(const NormalAnalysis *analysis, BundleAdjustmentResult *result);
   std::string ObservationImage(const Observation &obs) const;
   std::string ObservationPoint(const Observation &obs) const;
@@ -1101,9 +1110,20 @@ void Adjustment::BuildProblem(bool robust) {
   }
 }
 
-bool Adjustment::SolvePass(bool robust, const std::string &label) {
+bool Adjustment::SolvePass(bool robust, const std::string &label,
+                           bool preliminary) {
   BuildProblem(robust);
   ceres::Solver::Options solver_options = options_.solver_options;
+  if (preliminary) {
+    // A start for the next pass or a search for blunders: the final passes
+    // converge tightly from there.
+    solver_options.function_tolerance =
+        std::max(solver_options.function_tolerance, 1e-6);
+    solver_options.parameter_tolerance =
+        std::max(solver_options.parameter_tolerance, 1e-8);
+    solver_options.max_num_iterations =
+        std::min(solver_options.max_num_iterations, 50);
+  }
   solver_options.num_threads =
       options_.num_threads > 0
           ? options_.num_threads
@@ -1111,8 +1131,19 @@ bool Adjustment::SolvePass(bool robust, const std::string &label) {
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   std::vector<double *> blocks;
   problem_->GetParameterBlocks(&blocks);
+  // Tie points are eliminated (Schur complement); control points stay with
+  // the orientation: their coordinate observations have three rows, and rows
+  // of one size (two) on the eliminated blocks let Ceres use its compiled
+  // <2, 3, 3> Schur eliminator.
+  std::unordered_set<const double *> control_blocks;
+  for (const PointBlock &point : points_) {
+    if (point.kind == AdjustedPointKind::CONTROL)
+      control_blocks.insert(point.xyz);
+  }
   for (double *block : blocks) {
-    ordering->AddElementToGroup(block, point_blocks_.count(block) ? 0 : 1);
+    const bool eliminated =
+        point_blocks_.count(block) > 0 && control_blocks.count(block) == 0;
+    ordering->AddElementToGroup(block, eliminated ? 0 : 1);
   }
   solver_options.linear_solver_ordering = ordering;
   ceres::Solver::Summary ceres_summary;
@@ -1177,15 +1208,7 @@ void Adjustment::RejectTieOutliers() {
 
 bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
                                 bool want_point_covariance) {
-  // Column order: point blocks first (3 each), then the others.
-  std::vector<double *> point_cols;
-  std::vector<int> point_of_col;
-  for (size_t p = 0; p < points_.size(); ++p) {
-    if (points_[p].active && IsEstimatedBlock(points_[p].xyz)) {
-      point_cols.push_back(points_[p].xyz);
-      point_of_col.push_back(static_cast<int>(p));
-    }
-  }
+  // Column blocks: every estimated non-point parameter block, images first.
   std::vector<std::pair<double *, std::vector<std::string>>> others;
   auto names3 = [](const std::string &prefix, const char *const *axes) {
     return std::vector<std::string>{prefix + axes[0], prefix + axes[1],
@@ -1196,6 +1219,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     others.push_back({image.center, {n + ".X0", n + ".Y0", n + ".Z0"}});
     others.push_back({image.rotation, names3(n + ".rotation_", kXyz)});
   }
+  const size_t num_image_entries = others.size();
   others.push_back({mounting_, names3("boresight_", kRpy)});
   others.push_back({gnss_shift_, names3("gnss_shift_", kXyz)});
   others.push_back({lever_arm_, names3("lever_arm_", kXyz)});
@@ -1226,8 +1250,10 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   analysis->columns.clear();
   analysis->column_names.clear();
   int nc = 0;
-  std::vector<double *> eval_blocks = point_cols;
-  for (auto &[block, names] : others) {
+  int num_image_column_blocks = 0;
+  std::vector<int> block_sizes;
+  for (size_t e = 0; e < others.size(); ++e) {
+    auto &[block, names] = others[e];
     if (!IsEstimatedBlock(block))
       continue;
     ColumnBlock column;
@@ -1238,255 +1264,433 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     analysis->column_of_block[block] =
         static_cast<int>(analysis->columns.size());
     analysis->columns.push_back(column);
+    block_sizes.push_back(column.size);
     for (const std::string &name : names)
       analysis->column_names.push_back(name);
     nc += column.size;
-    eval_blocks.push_back(block);
+    if (e < num_image_entries)
+      ++num_image_column_blocks;
   }
-  const int np = 3 * static_cast<int>(point_cols.size());
-  analysis->num_point_columns = np;
+  std::unordered_map<const double *, int> point_of_block;
+  for (size_t p = 0; p < points_.size(); ++p) {
+    if (points_[p].active && IsEstimatedBlock(points_[p].xyz))
+      point_of_block[points_[p].xyz] = static_cast<int>(p);
+  }
+  analysis->num_point_columns = 3 * static_cast<int>(point_of_block.size());
   analysis->num_other_columns = nc;
-  if (nc > options_.max_covariance_parameters) {
-    summary_.warnings.push_back(
-        "covariance skipped: " + std::to_string(nc) +
-        " orientation/calibration parameters exceed max_covariance_parameters");
+  if (nc == 0)
     return false;
-  }
 
-  std::vector<int> rows_of_obs; // observation index of each residual block
-  ceres::Problem::EvaluateOptions eval;
-  eval.parameter_blocks = eval_blocks;
-  eval.apply_loss_function = false;
-  eval.num_threads = std::max(1, options_.num_threads);
+  // Observations grouped by the estimated object point they see (image
+  // coordinates, GCP coordinates); the others (GNSS, IMU, priors, images of
+  // fixed points) on their own.
+  std::vector<std::vector<int>> obs_of_point(points_.size());
+  std::vector<int> point_list;
+  std::vector<int> other_obs;
   for (size_t k = 0; k < observations_.size(); ++k) {
-    if (observations_[k].residual_block != nullptr) {
-      eval.residual_blocks.push_back(observations_[k].residual_block);
-      rows_of_obs.push_back(static_cast<int>(k));
+    const ceres::ResidualBlockId rb = observations_[k].residual_block;
+    if (rb == nullptr)
+      continue;
+    std::vector<double *> blocks;
+    problem_->GetParameterBlocksForResidualBlock(rb, &blocks);
+    int point = -1;
+    for (double *block : blocks) {
+      const auto it = point_of_block.find(block);
+      if (it != point_of_block.end())
+        point = it->second;
     }
-  }
-  const auto timer = Clock::now();
-  ceres::CRSMatrix crs;
-  if (!problem_->Evaluate(eval, nullptr, nullptr, nullptr, &crs))
-    return false;
-  THROW_CHECK_EQ(crs.num_cols, np + nc);
-  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor>;
-  using SpMatRow = Eigen::SparseMatrix<double, Eigen::RowMajor>;
-  SpMatRow j_rows(crs.num_rows, crs.num_cols);
-  {
-    std::vector<Eigen::Triplet<double>> triplets;
-    triplets.reserve(crs.values.size());
-    for (int r = 0; r < crs.num_rows; ++r) {
-      for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i) {
-        triplets.emplace_back(r, crs.cols[i], crs.values[i]);
-      }
-    }
-    j_rows.setFromTriplets(triplets.begin(), triplets.end());
-  }
-  const SpMat j = j_rows;
-  const SpMat jp = j.leftCols(np);
-  const SpMat jc = j.rightCols(nc);
-
-  // Point blocks of N_pp (block diagonal: each residual sees one point).
-  VLOG(1) << "normal analysis: jacobian done at " << SecondsSince(timer)
-          << " s";
-  const SpMat npp = SpMat(jp.transpose()) * jp;
-  const int num_points = static_cast<int>(point_cols.size());
-  std::vector<Eigen::Matrix3d> npp_inv(num_points);
-  std::vector<Eigen::Triplet<double>> inv_triplets;
-  int undetermined_points = 0;
-  for (int k = 0; k < num_points; ++k) {
-    Eigen::Matrix3d block = Eigen::Matrix3d(npp.block(3 * k, 3 * k, 3, 3));
-    Eigen::FullPivLU<Eigen::Matrix3d> lu(block);
-    if (!lu.isInvertible()) {
-      ++undetermined_points;
-      npp_inv[k].setZero();
+    if (point < 0) {
+      other_obs.push_back(static_cast<int>(k));
     } else {
-      npp_inv[k] = lu.inverse();
-    }
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) {
-        inv_triplets.emplace_back(3 * k + a, 3 * k + b, npp_inv[k](a, b));
-      }
+      if (obs_of_point[point].empty())
+        point_list.push_back(point);
+      obs_of_point[point].push_back(static_cast<int>(k));
     }
   }
+
+  // Manifold Jacobians (ambient x tangent, row-major) of the column blocks
+  // at the current values.
+  std::unordered_map<const double *, Eigen::MatrixXd> plus_jacobian;
+  for (const ColumnBlock &column : analysis->columns) {
+    const ceres::Manifold *manifold = problem_->GetManifold(column.block);
+    if (manifold == nullptr)
+      continue;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j(
+        manifold->AmbientSize(), manifold->TangentSize());
+    THROW_CHECK(manifold->PlusJacobian(column.block, j.data()));
+    plus_jacobian[column.block] = j;
+  }
+  for (const auto &[block, p] : point_of_block) {
+    THROW_CHECK_MSG(problem_->GetManifold(const_cast<double *>(block)) ==
+                        nullptr,
+                    "object points have no manifold");
+  }
+
+  // The whitened Jacobian of a set of observations: point part (rows x 3)
+  // and the part of the column blocks they touch (rows x k, local order).
+  // Thread-safe: evaluates the cost functions directly.
+  struct Local {
+    std::vector<int> blocks;  // column block indices, ascending
+    std::vector<int> offsets; // local column offsets
+    std::vector<int> columns; // global scalar columns
+    std::vector<int> obs_rows; // first row of each observation
+    Eigen::MatrixXd jp, jc;
+  };
+  auto evaluate = [&](const std::vector<int> &obs_indices, int point,
+                      Local *local) {
+    local->blocks.clear();
+    int rows = 0;
+    std::vector<std::vector<double *>> parameter_blocks(obs_indices.size());
+    for (size_t o = 0; o < obs_indices.size(); ++o) {
+      const ceres::ResidualBlockId rb =
+          observations_[obs_indices[o]].residual_block;
+      problem_->GetParameterBlocksForResidualBlock(rb, &parameter_blocks[o]);
+      for (double *block : parameter_blocks[o]) {
+        const auto it = analysis->column_of_block.find(block);
+        if (it != analysis->column_of_block.end())
+          local->blocks.push_back(it->second);
+      }
+      rows += problem_->GetCostFunctionForResidualBlock(rb)->num_residuals();
+    }
+    std::sort(local->blocks.begin(), local->blocks.end());
+    local->blocks.erase(std::unique(local->blocks.begin(), local->blocks.end()),
+                        local->blocks.end());
+    local->offsets.clear();
+    local->columns.clear();
+    int k = 0;
+    for (int b : local->blocks) {
+      local->offsets.push_back(k);
+      const ColumnBlock &column = analysis->columns[b];
+      for (int i = 0; i < column.size; ++i)
+        local->columns.push_back(column.offset + i);
+      k += column.size;
+    }
+    local->jp = Eigen::MatrixXd::Zero(rows, point >= 0 ? 3 : 0);
+    local->jc = Eigen::MatrixXd::Zero(rows, k);
+    local->obs_rows.clear();
+    using RowMajor =
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    int row = 0;
+    for (size_t o = 0; o < obs_indices.size(); ++o) {
+      const ceres::ResidualBlockId rb =
+          observations_[obs_indices[o]].residual_block;
+      const ceres::CostFunction *cost =
+          problem_->GetCostFunctionForResidualBlock(rb);
+      const int m = cost->num_residuals();
+      const std::vector<double *> &blocks = parameter_blocks[o];
+      std::vector<RowMajor> ambient(blocks.size());
+      std::vector<double *> jacobians(blocks.size(), nullptr);
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        const bool wanted = analysis->column_of_block.count(blocks[b]) > 0 ||
+                            (point >= 0 && blocks[b] == points_[point].xyz);
+        if (!wanted)
+          continue;
+        ambient[b].resize(m, problem_->ParameterBlockSize(blocks[b]));
+        jacobians[b] = ambient[b].data();
+      }
+      Eigen::VectorXd residuals(m);
+      THROW_CHECK(cost->Evaluate(blocks.data(), residuals.data(),
+                                 jacobians.data()));
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        if (jacobians[b] == nullptr)
+          continue;
+        if (point >= 0 && blocks[b] == points_[point].xyz) {
+          local->jp.middleRows(row, m) = ambient[b];
+          continue;
+        }
+        const int index = analysis->column_of_block.at(blocks[b]);
+        const int position = static_cast<int>(
+            std::lower_bound(local->blocks.begin(), local->blocks.end(),
+                             index) -
+            local->blocks.begin());
+        const int size = analysis->columns[index].size;
+        const auto pj = plus_jacobian.find(blocks[b]);
+        if (pj == plus_jacobian.end()) {
+          local->jc.block(row, local->offsets[position], m, size) = ambient[b];
+        } else {
+          local->jc.block(row, local->offsets[position], m, size) =
+              ambient[b] * pj->second;
+        }
+      }
+      local->obs_rows.push_back(row);
+      row += m;
+    }
+  };
+
+  // Pass 1: S = sum over points of (N_cc - N_cp N_pp^-1 N_pc) plus the
+  // other observations' J^T J, accumulated per thread.
+  const auto timer = Clock::now();
+  const int num_threads = std::max(
+      1, options_.num_threads > 0
+             ? options_.num_threads
+             : static_cast<int>(std::thread::hardware_concurrency()));
+  const int num_tasks = static_cast<int>(point_list.size() + other_obs.size());
+  auto run_parallel = [&](const std::function<void(int, int)> &fn) {
+    std::vector<std::thread> threads;
+    for (int t = 0; t < num_threads; ++t)
+      threads.emplace_back([&, t] {
+        for (int i = t; i < num_tasks; i += num_threads)
+          fn(t, i);
+      });
+    for (std::thread &thread : threads)
+      thread.join();
+  };
+  std::vector<Eigen::Matrix3d> npp_inv(points_.size(),
+                                       Eigen::Matrix3d::Zero());
+  std::vector<int> undetermined(num_threads, 0);
+  std::vector<ReducedNormalMatrix> partial(num_threads,
+                                           ReducedNormalMatrix(block_sizes));
+  auto scatter = [&](const Local &local, const Eigen::MatrixXd &s_local,
+                     ReducedNormalMatrix *s) {
+    for (size_t a = 0; a < local.blocks.size(); ++a) {
+      const int sa = analysis->columns[local.blocks[a]].size;
+      for (size_t b = a; b < local.blocks.size(); ++b) {
+        const int sb = analysis->columns[local.blocks[b]].size;
+        s->Add(local.blocks[a], local.blocks[b],
+               s_local.block(local.offsets[a], local.offsets[b], sa, sb));
+      }
+    }
+  };
+  run_parallel([&](int thread, int task) {
+    Local local;
+    if (task < static_cast<int>(point_list.size())) {
+      const int p = point_list[task];
+      evaluate(obs_of_point[p], p, &local);
+      const Eigen::Matrix3d npp = local.jp.transpose() * local.jp;
+      const Eigen::MatrixXd npc = local.jp.transpose() * local.jc;
+      Eigen::FullPivLU<Eigen::Matrix3d> lu(npp);
+      Eigen::MatrixXd s_local = local.jc.transpose() * local.jc;
+      if (lu.isInvertible()) {
+        npp_inv[p] = lu.inverse();
+        s_local -= npc.transpose() * npp_inv[p] * npc;
+      } else {
+        ++undetermined[thread];
+      }
+      scatter(local, s_local, &partial[thread]);
+    } else {
+      const int k = other_obs[task - point_list.size()];
+      evaluate({k}, -1, &local);
+      scatter(local, local.jc.transpose() * local.jc, &partial[thread]);
+    }
+  });
+  ReducedNormalMatrix &s = partial[0];
+  for (int t = 1; t < num_threads; ++t)
+    s.Merge(partial[t]);
+  partial.erase(partial.begin() + 1, partial.end());
+  // The calibration parameters form a dense block of the inverse (their
+  // correlation matrix is reported).
+  for (int a = num_image_column_blocks; a < s.NumBlocks(); ++a) {
+    for (int b = a; b < s.NumBlocks(); ++b)
+      s.Touch(a, b);
+  }
+  int undetermined_points = 0;
+  for (int u : undetermined)
+    undetermined_points += u;
   if (undetermined_points > 0) {
     Degenerate(std::to_string(undetermined_points) +
                " object points are not determined (rank deficient)");
   }
-  SpMat npp_inverse(np, np);
-  npp_inverse.setFromTriplets(inv_triplets.begin(), inv_triplets.end());
-  const SpMat ncp = SpMat(jc.transpose()) * jp;
-  const SpMat t = ncp * npp_inverse;
-  Eigen::MatrixXd s = Eigen::MatrixXd(SpMat(jc.transpose()) * jc);
-  s -= Eigen::MatrixXd(t * SpMat(ncp.transpose()));
+  VLOG(1) << "normal analysis: reduced matrix (" << nc << " columns) at "
+          << SecondsSince(timer) << " s";
 
-  // Unit-diagonal scaling, then Cholesky; on failure the eigen-decomposition
+  // Unit-diagonal scaling, then Cholesky: sparse (AMD ordering, inverse on
+  // the factor's pattern) for large blocks, dense for small ones; a failed
+  // or ill-conditioned factorisation goes to the eigen-decomposition, which
   // names the rank-deficient directions.
+  Eigen::SparseMatrix<double> s_sparse = s.ToSparse();
+  const Eigen::VectorXd diagonal = s_sparse.diagonal();
   Eigen::VectorXd d(nc);
-  const double max_diag = nc > 0 ? s.diagonal().maxCoeff() : 1.0;
+  const double max_diag = diagonal.maxCoeff();
   analysis->unobserved.clear();
   for (int i = 0; i < nc; ++i) {
-    if (!(s(i, i) > 1e-14 * max_diag)) {
+    if (!(diagonal[i] > 1e-14 * max_diag)) {
       analysis->unobserved.push_back(analysis->column_names[i]);
       d[i] = 1.0;
     } else {
-      d[i] = 1.0 / std::sqrt(s(i, i));
+      d[i] = 1.0 / std::sqrt(diagonal[i]);
     }
   }
   for (const std::string &name : analysis->unobserved) {
     Degenerate(name + " is not determined by the observations");
   }
-  const Eigen::MatrixXd sn = d.asDiagonal() * s * d.asDiagonal();
-  Eigen::MatrixXd qn;
-  VLOG(1) << "normal analysis: schur done at " << SecondsSince(timer) << " s";
-  Eigen::LLT<Eigen::MatrixXd> llt(sn);
-  bool full_rank = llt.info() == Eigen::Success && analysis->unobserved.empty();
-  if (full_rank) {
-    // LLT::rcond is an estimate of the reciprocal condition number.
-    if (!(llt.rcond() > options_.rank_tolerance))
-      full_rank = false;
-  }
+  s_sparse = d.asDiagonal() * s_sparse * d.asDiagonal();
   analysis->rank_messages.clear();
-  if (full_rank) {
-    qn = llt.solve(Eigen::MatrixXd::Identity(nc, nc));
-  } else {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sn);
-    const Eigen::VectorXd &lambda = eigen.eigenvalues();
-    const double lambda_max = lambda.maxCoeff();
-    Eigen::VectorXd inv_lambda = Eigen::VectorXd::Zero(nc);
-    int deficiency = 0;
-    for (int i = 0; i < nc; ++i) {
-      if (lambda[i] > options_.rank_tolerance * lambda_max) {
-        inv_lambda[i] = 1.0 / lambda[i];
-        continue;
+  bool solved = false;
+  if (nc > options_.max_dense_inverse_parameters && analysis->unobserved.empty()) {
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+                         Eigen::AMDOrdering<int>>
+        llt(s_sparse);
+    if (llt.info() == Eigen::Success) {
+      const Eigen::SparseMatrix<double> l = llt.matrixL().nestedExpression();
+      // Pivots of the unit-diagonal matrix: their spread bounds the
+      // condition number from below.
+      double min_pivot = std::numeric_limits<double>::infinity();
+      double max_pivot = 0.0;
+      for (int j = 0; j < nc; ++j) {
+        const double pivot = l.valuePtr()[l.outerIndexPtr()[j]];
+        min_pivot = std::min(min_pivot, pivot * pivot);
+        max_pivot = std::max(max_pivot, pivot * pivot);
       }
-      ++deficiency;
-      if (deficiency > 5)
-        continue;
-      analysis->rank_messages.push_back(DescribeNullVector(
-          eigen.eigenvectors().col(i), analysis->column_names));
+      if (min_pivot > options_.rank_tolerance * max_pivot) {
+        const auto &indices = llt.permutationP().indices();
+        const std::vector<int> perm(indices.data(), indices.data() + nc);
+        VLOG(1) << "normal analysis: sparse factor " << l.nonZeros()
+                << " non-zeros at " << SecondsSince(timer) << " s";
+        analysis->q = InverseSubset::FromCholeskyFactor(l, perm, d);
+        solved = true;
+      }
     }
-    if (deficiency > 5) {
-      analysis->rank_messages.push_back(
-          "rank deficient by " + std::to_string(deficiency) + " in total");
+    if (!solved && nc > options_.max_covariance_parameters) {
+      Degenerate("rank deficient: the reduced normal matrix (" +
+                 std::to_string(nc) +
+                 " parameters) is singular; too large to name the "
+                 "directions (max_covariance_parameters)");
+      return false;
     }
-    for (const std::string &message : analysis->rank_messages)
-      Degenerate(message);
-    qn = eigen.eigenvectors() * inv_lambda.asDiagonal() *
-         eigen.eigenvectors().transpose();
   }
-  analysis->q = d.asDiagonal() * qn * d.asDiagonal();
-
+  if (!solved) {
+    const Eigen::MatrixXd sn = Eigen::MatrixXd(s_sparse);
+    s_sparse.resize(0, 0);
+    Eigen::MatrixXd qn;
+    Eigen::LLT<Eigen::MatrixXd> llt(sn);
+    bool full_rank =
+        llt.info() == Eigen::Success && analysis->unobserved.empty();
+    // LLT::rcond is an estimate of the reciprocal condition number.
+    if (full_rank && !(llt.rcond() > options_.rank_tolerance))
+      full_rank = false;
+    if (full_rank) {
+      qn = llt.solve(Eigen::MatrixXd::Identity(nc, nc));
+    } else {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sn);
+      const Eigen::VectorXd &lambda = eigen.eigenvalues();
+      const double lambda_max = lambda.maxCoeff();
+      Eigen::VectorXd inv_lambda = Eigen::VectorXd::Zero(nc);
+      int deficiency = 0;
+      for (int i = 0; i < nc; ++i) {
+        if (lambda[i] > options_.rank_tolerance * lambda_max) {
+          inv_lambda[i] = 1.0 / lambda[i];
+          continue;
+        }
+        ++deficiency;
+        if (deficiency > 5)
+          continue;
+        analysis->rank_messages.push_back(DescribeNullVector(
+            eigen.eigenvectors().col(i), analysis->column_names));
+      }
+      if (deficiency > 5) {
+        analysis->rank_messages.push_back(
+            "rank deficient by " + std::to_string(deficiency) + " in total");
+      }
+      for (const std::string &message : analysis->rank_messages)
+        Degenerate(message);
+      qn = eigen.eigenvectors() * inv_lambda.asDiagonal() *
+           eigen.eigenvectors().transpose();
+    }
+    analysis->q = InverseSubset::FromDense(d.asDiagonal() * qn * d.asDiagonal());
+  }
+  s_sparse.resize(0, 0);
   VLOG(1) << "normal analysis: inverse done at " << SecondsSince(timer) << " s";
-  // Per point: B = N_pp^-1 N_pc over the point's non-zero other-columns.
-  std::vector<std::vector<int>> point_c_cols(num_points);
-  std::vector<Eigen::MatrixXd> point_b(num_points);
-  {
-    const SpMat npc = SpMat(ncp.transpose()); // np x nc, column-major
-    const SpMatRow npc_rows = npc;
-    for (int k = 0; k < num_points; ++k) {
-      std::vector<int> &cols = point_c_cols[k];
-      for (int a = 0; a < 3; ++a) {
-        for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
-          cols.push_back(static_cast<int>(it.col()));
-        }
-      }
-      std::sort(cols.begin(), cols.end());
-      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
-      Eigen::MatrixXd block = Eigen::MatrixXd::Zero(3, cols.size());
-      for (int a = 0; a < 3; ++a) {
-        for (SpMatRow::InnerIterator it(npc_rows, 3 * k + a); it; ++it) {
-          const auto pos = std::lower_bound(cols.begin(), cols.end(),
-                                            static_cast<int>(it.col()));
-          block(a, pos - cols.begin()) = it.value();
-        }
-      }
-      point_b[k] = npp_inv[k] * block;
-    }
-  }
 
-  VLOG(1) << "normal analysis: point_b done at " << SecondsSince(timer) << " s";
-  // Redundancy numbers r_i = 1 - j_i N^-1 j_i^T. With g = j_c - j_p B:
-  // j N^-1 j^T = j_p N_pp^-1 j_p^T + g Q_cc g^T (points eliminated).
-  const Eigen::MatrixXd &q = analysis->q;
-  std::vector<double> g_dense(nc, 0.0);
-  std::vector<int> touched;
-  int row = 0;
-  for (int obs_index : rows_of_obs) {
-    Observation &obs = observations_[obs_index];
-    obs.has_redundancy = true;
-    const int size = static_cast<int>(
-        problem_->GetCostFunctionForResidualBlock(obs.residual_block)
-            ->num_residuals());
-    for (int i = 0; i < size; ++i, ++row) {
-      Eigen::Vector3d jp_row = Eigen::Vector3d::Zero();
-      int point_col_block = -1;
-      touched.clear();
-      for (SpMatRow::InnerIterator it(j_rows, row); it; ++it) {
-        const int col = static_cast<int>(it.col());
-        if (col < np) {
-          point_col_block = col / 3;
-          jp_row[col % 3] = it.value();
-        } else {
-          const int c = col - np;
-          if (g_dense[c] == 0.0)
-            touched.push_back(c);
-          g_dense[c] += it.value();
-        }
-      }
-      double jqj = 0.0;
-      if (point_col_block >= 0) {
-        jqj += jp_row.dot(npp_inv[point_col_block] * jp_row);
-        const Eigen::VectorXd jb =
-            point_b[point_col_block].transpose() * jp_row;
-        const std::vector<int> &cols = point_c_cols[point_col_block];
-        for (size_t k = 0; k < cols.size(); ++k) {
-          if (g_dense[cols[k]] == 0.0)
-            touched.push_back(cols[k]);
-          g_dense[cols[k]] -= jb[k];
-        }
-      }
-      std::sort(touched.begin(), touched.end());
-      touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-      for (int a : touched) {
-        for (int b : touched)
-          jqj += g_dense[a] * q(a, b) * g_dense[b];
-      }
-      for (int a : touched)
-        g_dense[a] = 0.0;
-      if (i < 3) {
-        obs.redundancy[i] = std::clamp(1.0 - jqj, 0.0, 1.0);
+  // Pass 2: redundancy numbers r_i = 1 - j_i N^-1 j_i^T; with the points
+  // eliminated, j N^-1 j^T = j_p N_pp^-1 j_p^T + g Q_cc g^T where
+  // g = j_c - j_p B and B = N_pp^-1 N_pc. Point covariances (unscaled):
+  // N_pp^-1 + B Q_cc B^T.
+  // Q on the block pattern of S: every local gather below is a pair of
+  // blocks that share an observation or a point.
+  const ReducedNormalMatrix q_blocks = s.InverseOnPattern(analysis->q);
+  s = ReducedNormalMatrix(block_sizes);
+  point_covariances_.assign(points_.size(), Eigen::Matrix3d::Zero());
+  point_covariance_valid_.assign(points_.size(), false);
+  run_parallel([&](int, int task) {
+    Local local;
+    const bool is_point = task < static_cast<int>(point_list.size());
+    const int p = is_point ? point_list[task] : -1;
+    const std::vector<int> single =
+        is_point ? std::vector<int>() : std::vector<int>{other_obs[task - point_list.size()]};
+    const std::vector<int> &obs_indices = is_point ? obs_of_point[p] : single;
+    evaluate(obs_indices, p, &local);
+    const Eigen::MatrixXd q_sub = q_blocks.Gather(local.blocks);
+    Eigen::MatrixXd g = local.jc;
+    Eigen::VectorXd jqj = Eigen::VectorXd::Zero(g.rows());
+    Eigen::MatrixXd b;
+    if (is_point) {
+      b = npp_inv[p] * (local.jp.transpose() * local.jc);
+      g -= local.jp * b;
+      jqj += (local.jp * npp_inv[p]).cwiseProduct(local.jp).rowwise().sum();
+    }
+    jqj += (g * q_sub).cwiseProduct(g).rowwise().sum();
+    for (size_t o = 0; o < obs_indices.size(); ++o) {
+      Observation &obs = observations_[obs_indices[o]];
+      obs.has_redundancy = true;
+      const int end = o + 1 < obs_indices.size()
+                          ? local.obs_rows[o + 1]
+                          : static_cast<int>(jqj.size());
+      for (int i = 0; i < 3 && local.obs_rows[o] + i < end; ++i) {
+        obs.redundancy[i] =
+            std::clamp(1.0 - jqj[local.obs_rows[o] + i], 0.0, 1.0);
         const double r = obs.redundancy[i];
         obs.normalized[i] = r >= options_.min_redundancy_number
                                 ? obs.whitened[i] / std::sqrt(r)
                                 : 0.0;
       }
     }
-  }
-
-  VLOG(1) << "normal analysis: redundancy done at " << SecondsSince(timer)
-          << " s";
-  // Point covariances (unscaled): N_pp^-1 + B Q_cc B^T.
-  point_covariances_.assign(points_.size(), Eigen::Matrix3d::Zero());
-  point_covariance_valid_.assign(points_.size(), false);
-  for (int k = 0; k < num_points; ++k) {
-    const int p = point_of_col[k];
-    if (!want_point_covariance &&
-        points_[p].kind != AdjustedPointKind::CONTROL) {
-      continue;
+    if (is_point && (want_point_covariance ||
+                     points_[p].kind == AdjustedPointKind::CONTROL)) {
+      point_covariances_[p] = npp_inv[p] + b * q_sub * b.transpose();
+      point_covariance_valid_[p] = true;
     }
-    const std::vector<int> &cols = point_c_cols[k];
-    Eigen::MatrixXd q_sub(cols.size(), cols.size());
-    for (size_t a = 0; a < cols.size(); ++a) {
-      for (size_t b = 0; b < cols.size(); ++b)
-        q_sub(a, b) = q(cols[a], cols[b]);
-    }
-    point_covariances_[p] =
-        npp_inv[k] + point_b[k] * q_sub * point_b[k].transpose();
-    point_covariance_valid_[p] = true;
-  }
-  VLOG(1) << "normal analysis: points done at " << SecondsSince(timer) << " s";
+  });
+  VLOG(1) << "normal analysis: redundancy and points done at "
+          << SecondsSince(timer) << " s";
   analysis->ok = true;
+  return true;
+}
+
+bool Adjustment::EstimateTieSigma() {
+  for (int iteration = 1;
+       iteration <= options_.max_variance_component_iterations; ++iteration) {
+    // Degeneracy messages of the intermediate analyses are not kept.
+    const auto degeneracies = summary_.degeneracies;
+    const auto warnings = summary_.warnings;
+    NormalAnalysis analysis;
+    const bool analysed = AnalyseNormals(&analysis, false);
+    summary_.degeneracies = degeneracies;
+    summary_.warnings = warnings;
+    if (!analysed)
+      return true;
+    // Automatic tie points only: measured image coordinates of check points
+    // entering as tie points keep their stated sigma.
+    auto is_automatic_tie = [&](const Observation &obs) {
+      return obs.group == ObservationGroup::TIE_IMAGE &&
+             points_[obs.point].kind == AdjustedPointKind::TIE;
+    };
+    double vtpv = 0.0, redundancy = 0.0;
+    for (const Observation &obs : observations_) {
+      if (!is_automatic_tie(obs) || obs.residual_block == nullptr ||
+          !obs.has_redundancy) {
+        continue;
+      }
+      for (int i = 0; i < 2; ++i) {
+        vtpv += obs.whitened[i] * obs.whitened[i];
+        redundancy += obs.redundancy[i];
+      }
+    }
+    if (!(redundancy > 0.0))
+      return true;
+    const double factor = std::sqrt(vtpv / redundancy);
+    VLOG(1) << "variance component " << iteration << ": tie sigma x "
+            << factor << " (redundancy " << redundancy << ")";
+    ++summary_.num_variance_component_iterations;
+    if (std::abs(factor - 1.0) < 0.01)
+      return true;
+    summary_.tie_sigma_um *= factor;
+    for (Observation &obs : observations_) {
+      if (is_automatic_tie(obs))
+        obs.sigma *= factor;
+    }
+    if (!SolvePass(false, "variance component " + std::to_string(iteration)))
+      return false;
+  }
   return true;
 }
 
@@ -1576,6 +1780,21 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   summary_.num_residuals = num_residuals;
   summary_.num_parameters = num_parameters;
   summary_.redundancy = num_residuals - num_parameters;
+  summary_.sum_of_redundancy_numbers = 0.0;
+  if (analysis != nullptr && analysis->ok) {
+    for (const Observation &obs : observations_) {
+      if (obs.residual_block == nullptr || !obs.has_redundancy)
+        continue;
+      const int n = obs.group == ObservationGroup::PRIOR
+                        ? static_cast<int>(obs.prior_weight.size())
+                        : std::min(obs.size, 3);
+      for (int i = 0; i < n && i < 3; ++i) {
+        if (obs.group == ObservationGroup::PRIOR && !(obs.prior_weight[i] > 0))
+          continue;
+        summary_.sum_of_redundancy_numbers += obs.redundancy[i];
+      }
+    }
+  }
   summary_.sigma0 =
       summary_.redundancy > 0
           ? std::sqrt(2.0 * last_final_cost_ / summary_.redundancy)
@@ -1669,7 +1888,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     const ColumnBlock &ca = analysis->columns[a->second];
     const ColumnBlock &cb = analysis->columns[b->second];
     return Eigen::MatrixXd(
-        scale * analysis->q.block(ca.offset, cb.offset, ca.size, cb.size));
+        scale * analysis->q.Block(ca.offset, ca.size, cb.offset, cb.size));
   };
 
   // Calibration parameters: (name, unit, value, a priori, block, component,
@@ -1951,14 +2170,21 @@ BundleAdjustmentSummary Adjustment::Run(
     // and a redescending loss started there can settle a point on its
     // blunder (all other rays down-weighted); from the least-squares
     // solution the robust pass only has the blunders to down-weight.
-    if (!SolvePass(false, "initial least squares"))
+    if (!SolvePass(false, "initial least squares", true))
       return summary_;
-    if (!SolvePass(true, "robust"))
+    if (!SolvePass(true, "robust", true))
       return summary_;
     RejectTieOutliers();
   }
   if (!SolvePass(false, "least squares"))
     return summary_;
+
+  // Variance component of the tie points (their sigma re-estimated).
+  summary_.tie_sigma_um = summary_.image_sigma_um;
+  if (has_ties && options_.estimate_tie_point_sigma &&
+      !EstimateTieSigma()) {
+    return summary_;
+  }
 
   // Data snooping; the analysis of the last round is the final one.
   NormalAnalysis analysis;
@@ -1988,6 +2214,14 @@ BundleAdjustmentSummary Adjustment::Run(
         return summary_;
       }
     }
+  }
+  // The tie sigma again on the cleaned block (snooping removes the tails).
+  if (has_ties && options_.estimate_tie_point_sigma) {
+    const int passes = summary_.num_passes;
+    if (!EstimateTieSigma())
+      return summary_;
+    if (summary_.num_passes != passes)
+      analysed = false;
   }
   if (!analysed && want_analysis) {
     analysis = NormalAnalysis();
@@ -2023,7 +2257,13 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     << ", parameters " << num_parameters << ", redundancy " << redundancy
     << "\n  sigma0 " << FormatDouble(sigma0_um, 2) << " um ("
     << FormatDouble(sigma0, 3) << " x " << FormatDouble(image_sigma_um, 2)
-    << " um)\n  passes " << num_passes << ", iterations " << num_iterations
+    << " um)\n  tie sigma " << FormatDouble(tie_sigma_um, 2) << " um"
+    << (num_variance_component_iterations > 0
+            ? " (variance component, " +
+                  std::to_string(num_variance_component_iterations) +
+                  " iterations)"
+            : std::string())
+    << "\n  passes " << num_passes << ", iterations " << num_iterations
     << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
     << FormatDouble(covariance_time_s, 2) << " s, total "
     << FormatDouble(total_time_s, 2) << " s\n";

@@ -39,7 +39,9 @@
 //     and the block re-solved, until none exceeds it. Tie observations are
 //     tested alongside (at most one per point per round).
 //  5. Precision: the reduced normal matrix (points eliminated by the Schur
-//     complement) is inverted; sigma of EO, calibration (and optionally
+//     complement) is inverted (densely for small blocks, on the pattern of
+//     its sparse Cholesky factor for large ones, adjustment/
+//     reduced_normals.h); sigma of EO, calibration (and optionally
 //     points), the correlation matrix of the calibration parameters, rank
 //     deficiency and |rho| above the limit, each named.
 //
@@ -86,6 +88,17 @@ struct BundleAdjustmentOptions {
   // measurements) when present; an override above wins over both.
   bool use_observation_sigmas = true;
 
+  // Variance component estimation for the tie-point image observations.
+  // Their a-priori sigma is the project's image sigma, meant for measured
+  // image coordinates; automatic tie points are often several times more
+  // precise. With this on, after the least-squares pass the tie sigma is
+  // re-estimated from the residuals and redundancy numbers,
+  // s^2 = v'Pv / sum(r_i) over the tie observations, and the block re-solved
+  // with sigma * s until s changes by less than 1 %; GCP, GNSS and IMU keep
+  // their stated sigma. The estimate is in the summary (tie_sigma_um).
+  bool estimate_tie_point_sigma = false;
+  int max_variance_component_iterations = 5; // >= 1
+
   // Baarda's data snooping for GCP, GNSS, IMU (and GCP image) observations.
   bool data_snooping = true;
   // Critical value of the normalised residual (3.29: alpha = 0.1 %, two
@@ -118,8 +131,15 @@ struct BundleAdjustmentOptions {
   bool scale_covariance_by_sigma0 = true;
   // Also the 3x3 covariance of every object point.
   bool compute_point_covariance = false;
-  // The reduced normal matrix is dense: above this many EO + calibration
-  // tangent parameters the covariance is skipped (reported as a warning).
+  // Reduced normal matrices (points eliminated) of up to this many EO +
+  // calibration tangent parameters are inverted densely; larger ones by a
+  // sparse Cholesky factorisation and the inverse on its pattern (every
+  // entry the precision and the redundancy numbers need; memory grows with
+  // the images' neighbourhoods, not with the square of the block).
+  int max_dense_inverse_parameters = 1500;
+  // A singular or ill-conditioned matrix is analysed densely (naming the
+  // rank-deficient directions) up to this size; above it the deficiency is
+  // reported without names and no covariance is computed.
   int max_covariance_parameters = 12000;
 
   // Initialisation: try boresight yaw angles on a coarse grid (any multiple
@@ -260,9 +280,17 @@ struct BundleAdjustmentSummary {
   int num_residuals = 0;      // scalar observations
   int num_parameters = 0;     // estimated (tangent) parameters
   int redundancy = 0;
+  // Sum of the redundancy numbers of all observations in the final
+  // analysis (equals `redundancy`, the trace of the residuals' projector:
+  // a check of the precision analysis); 0 when not computed.
+  double sum_of_redundancy_numbers = 0.0;
   double sigma0 = 0.0;         // dimensionless, a posteriori
   double sigma0_um = 0.0;      // sigma0 times the image sigma, um
   double image_sigma_um = 0.0; // the image sigma used
+  // Sigma of the tie-point image observations in the final pass, um: the
+  // image sigma, or its variance-component estimate.
+  double tie_sigma_um = 0.0;
+  int num_variance_component_iterations = 0;
   double initial_cost = 0.0;   // Ceres cost of the final pass
   double final_cost = 0.0;
   int num_iterations = 0; // all passes

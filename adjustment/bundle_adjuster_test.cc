@@ -250,6 +250,125 @@ TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
   EXPECT_TRUE(rank) << summary.BriefReport();
 }
 
+// The sparse inverse (Cholesky factor with AMD ordering, Takahashi's
+// recursion on its pattern) used for large blocks against the dense inverse
+// of small ones: sigma of every EO and calibration parameter, correlations,
+// point covariances and the redundancy numbers of the rejected observations
+// agree, and the same observations are rejected.
+TEST(BundleAdjuster, SparseInverseEqualsDenseInverse) {
+  SyntheticBlock block = MakeSyntheticBlock(TwoHeightOptions());
+  block.project.images[5].gnss_imu.position_in_mapping.x() += 1.5;
+  BundleAdjustmentOptions dense_options = TestOptions();
+  dense_options.compute_point_covariance = true;
+  BundleAdjustmentOptions sparse_options = dense_options;
+  sparse_options.max_dense_inverse_parameters = 0;
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
+  BundleAdjustmentResult dense, sparse;
+  const BundleAdjustmentSummary ds = BundleAdjuster(dense_options, config)
+      .Solve(block.project, block.tie_measurements, &dense);
+  const BundleAdjustmentSummary ss = BundleAdjuster(sparse_options, config)
+      .Solve(block.project, block.tie_measurements, &sparse);
+  ASSERT_TRUE(ds.success) << ds.BriefReport();
+  ASSERT_TRUE(ss.success) << ss.BriefReport();
+  ASSERT_TRUE(ss.covariance_computed);
+  ASSERT_EQ(ds.calibration.size(), ss.calibration.size());
+  for (size_t k = 0; k < ds.calibration.size(); ++k) {
+    EXPECT_NEAR(ss.calibration[k].sigma, ds.calibration[k].sigma,
+                1e-8 * ds.calibration[k].sigma)
+        << ds.calibration[k].name;
+  }
+  ASSERT_EQ(ds.calibration_correlation.rows(),
+            ss.calibration_correlation.rows());
+  EXPECT_LT((ds.calibration_correlation - ss.calibration_correlation)
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-8);
+  ASSERT_EQ(dense.images.size(), sparse.images.size());
+  for (size_t i = 0; i < dense.images.size(); ++i) {
+    ASSERT_TRUE(sparse.images[i].sigma.has_value());
+    EXPECT_LT(((*sparse.images[i].sigma - *dense.images[i].sigma).array() /
+               dense.images[i].sigma->array())
+                  .abs()
+                  .maxCoeff(),
+              1e-8);
+  }
+  ASSERT_EQ(dense.points.size(), sparse.points.size());
+  int compared = 0;
+  for (size_t p = 0; p < dense.points.size(); ++p) {
+    if (!dense.points[p].covariance) continue;
+    ASSERT_TRUE(sparse.points[p].covariance.has_value());
+    EXPECT_LT((*sparse.points[p].covariance - *dense.points[p].covariance)
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-8 * dense.points[p].covariance->trace());
+    ++compared;
+  }
+  EXPECT_GT(compared, 500);
+  ASSERT_EQ(ds.rejected.size(), ss.rejected.size());
+  bool gnss_found = false;
+  for (size_t k = 0; k < ds.rejected.size(); ++k) {
+    EXPECT_EQ(ds.rejected[k].image, ss.rejected[k].image);
+    EXPECT_EQ(ds.rejected[k].point, ss.rejected[k].point);
+    EXPECT_NEAR(ds.rejected[k].redundancy_number,
+                ss.rejected[k].redundancy_number, 1e-8);
+    EXPECT_NEAR(ds.rejected[k].normalized_residual,
+                ss.rejected[k].normalized_residual,
+                1e-6 * std::abs(ds.rejected[k].normalized_residual));
+    gnss_found |= ds.rejected[k].group == ObservationGroup::GNSS &&
+                  ds.rejected[k].image == block.project.images[5].name;
+  }
+  EXPECT_TRUE(gnss_found) << ds.BriefReport();
+}
+
+// Tie points simulated at 2 um while the project states 6 um: the variance
+// component estimate recovers 2 um, sigma0 becomes 1 and the EO errors
+// normalised by their sigma have RMS ~ 1; without it sigma0 is ~ 1/3. The
+// redundancy numbers sum to the redundancy n - u (trace identity).
+TEST(BundleAdjuster, VarianceComponentOfTiePoints) {
+  SyntheticBlockOptions block_options = TwoHeightOptions();
+  block_options.image_sigma_mm = 0.002;
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  block.project.stochastic.image_sigma_mm = 0.006;
+  for (ImageMeasurement &m : block.project.measurements) m.sigma_mm = 0.002;
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
+  BundleAdjustmentOptions options = TestOptions();
+  const BundleAdjustmentSummary stated = BundleAdjuster(options, config)
+      .Solve(block.project, block.tie_measurements, nullptr);
+  ASSERT_TRUE(stated.success) << stated.BriefReport();
+  EXPECT_NEAR(stated.tie_sigma_um, 6.0, 1e-9);
+  EXPECT_NEAR(stated.sigma0, 1.0 / 3.0, 0.05);
+  options.estimate_tie_point_sigma = true;
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary estimated = BundleAdjuster(options, config)
+      .Solve(block.project, block.tie_measurements, &result);
+  ASSERT_TRUE(estimated.success) << estimated.BriefReport();
+  std::cout << estimated.BriefReport();
+  EXPECT_NEAR(estimated.tie_sigma_um, 2.0, 0.1);
+  EXPECT_NEAR(estimated.sigma0, 1.0, 0.05);
+  EXPECT_GE(estimated.num_variance_component_iterations, 2);
+  EXPECT_NEAR(estimated.sum_of_redundancy_numbers, estimated.redundancy,
+              1e-6 * estimated.redundancy);
+  EXPECT_NEAR(stated.sum_of_redundancy_numbers, stated.redundancy,
+              1e-6 * stated.redundancy);
+  double sum_sq = 0.0;
+  int count = 0;
+  for (const AdjustedImage &image : result.images) {
+    const ExteriorOrientation &truth = block.truth_eo.at(image.image_id);
+    ASSERT_TRUE(image.sigma.has_value());
+    const Eigen::Vector3d dx =
+        image.eo.center_in_mapping - truth.center_in_mapping;
+    for (int i = 0; i < 3; ++i) {
+      sum_sq += std::pow(dx[i] / (*image.sigma)[i], 2);
+      ++count;
+    }
+  }
+  const double rms_normalized = std::sqrt(sum_sq / count);
+  EXPECT_GT(rms_normalized, 0.6);
+  EXPECT_LT(rms_normalized, 1.5);
+}
+
 TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
   SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(500));
   Image &bad = block.project.images[9];

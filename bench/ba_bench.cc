@@ -10,11 +10,12 @@
 //   aat_ba_bench [--images N] [--strips S] [--tie-points-per-position P]
 //                [--threads T] [--no-covariance] [--calibration-set 9|6|0]
 //                [--iterative-schur] [--function-tolerance F]
-//                [--trivial-loss] [--no-snooping] [--out DIR]
+//                [--trivial-loss] [--no-snooping] [--verbose] [--out DIR]
 // --images: total images (default 1000), spread over --strips (default 25).
 // --iterative-schur: ITERATIVE_SCHUR with SCHUR_JACOBI instead of
 //   SPARSE_SCHUR. --trivial-loss: no robust pass (one least-squares pass).
-// --no-snooping: no data snooping. --out: project folder (default a folder
+// --no-snooping: no data snooping. --verbose: the adjuster's pass and
+//   analysis timings on stderr. --out: project folder (default a folder
 //   under /tmp, removed at the end).
 #include <sys/resource.h>
 #include <unistd.h>
@@ -29,6 +30,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <glog/logging.h>
 
 #include "adjustment/bundle_adjuster.h"
 #include "io/csv.h"
@@ -170,6 +173,9 @@ int main(int argc, char** argv) {
       trivial_loss = true;
     } else if (arg == "--no-snooping") {
       snooping = false;
+    } else if (arg == "--verbose") {
+      FLAGS_logtostderr = true;
+      FLAGS_v = 1;
     } else if (arg == "--out") {
       out_dir = next();
     } else {

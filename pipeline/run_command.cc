@@ -60,6 +60,9 @@ void AddRunCommand(CLI::App* app) {
                   "Threads of extraction, matching and the solver (0: all)")
       ->capture_default_str();
   cmd->add_flag("--strict", o->strict, "Treat a degenerate block as an error");
+  cmd->add_flag("!--stated-tie-sigma", o->estimate_tie_sigma,
+                "Weight the tie points with the project's image sigma "
+                "instead of estimating their sigma (variance component)");
   cmd->add_flag(
       "--no-html",
       [o](int64_t) { o->write_html = false; },

@@ -596,6 +596,7 @@ std::string SummaryYaml(
   y += "num_tie_points: " + std::to_string(s.num_tie_points) + "\n";
   y += "sigma0: " + Fixed(s.sigma0, 6) + "\n";
   y += "sigma0_um: " + Fixed(s.sigma0_um, 4) + "\n";
+  y += "tie_sigma_um: " + Fixed(s.tie_sigma_um, 4) + "\n";
   y += "reprojection_rms_px: " + Fixed(s.reprojection_rms_px, 4) + "\n";
   y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
   y += "dso_icp_rms_m: " + Vec(s.dso_icp_rms_m, 5) + "\n";
@@ -654,6 +655,7 @@ void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
   s->num_tie_points = n["num_tie_points"].as<int>();
   s->sigma0 = n["sigma0"].as<double>();
   s->sigma0_um = n["sigma0_um"].as<double>();
+  s->tie_sigma_um = n["tie_sigma_um"].as<double>();
   s->reprojection_rms_px = n["reprojection_rms_px"].as<double>();
   s->num_check_points = n["num_check_points"].as<int>();
   s->dso_icp_rms_m = vec("dso_icp_rms_m");
@@ -700,7 +702,8 @@ std::string RunPipelineSummary::BriefReport() const {
   s << "  images oriented: " << num_oriented_images << " of " << num_images
     << ", tie points: " << num_tie_points << "\n";
   s << std::setprecision(3) << "  sigma0: " << sigma0 << " (" << sigma0_um
-    << " um), reprojection RMS " << reprojection_rms_px << " px\n";
+    << " um), reprojection RMS " << reprojection_rms_px
+    << " px, tie sigma " << tie_sigma_um << " um\n";
   if (num_check_points > 0) {
     s << "  ICP RMS X/Y/Z [m]: DSO " << dso_icp_rms_m.transpose() << " | ISO "
       << iso_icp_rms_m.transpose() << " (predicted "
@@ -870,7 +873,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                ? ReadFileOrEmpty(options.calibration)
                : std::string())
       .Add(options.control)
-      .Add(static_cast<int64_t>(options.strict));
+      .Add(static_cast<int64_t>(options.strict))
+      .Add(static_cast<int64_t>(options.estimate_tie_sigma));
   const std::string adjust_hash = adjust_hasher.Hex();
   const std::string evaluate_hash =
       InputHasher()
@@ -904,6 +908,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   ba_options.strict = options.strict;
   ba_options.num_threads = options.num_threads;
   ba_options.compute_point_covariance = true;
+  ba_options.estimate_tie_point_sigma = options.estimate_tie_sigma;
   const BundleAdjuster adjuster(ba_options, config);
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary adjustment =
@@ -922,6 +927,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   summary.num_tie_points = adjustment.num_tie_points;
   summary.sigma0 = adjustment.sigma0;
   summary.sigma0_um = adjustment.sigma0_um;
+  summary.tie_sigma_um = adjustment.tie_sigma_um;
   for (const ResidualGroupStatistics& g : adjustment.groups) {
     if (g.group != ObservationGroup::TIE_IMAGE || g.rms.size() < 2) continue;
     const double pitch_um =

@@ -55,6 +55,10 @@ struct RunPipelineOptions {
   MatchingOptions matching;
   TrackBuildingOptions tracks;
   TriangulationOptions triangulation;
+  // Estimate the sigma of the automatic tie points (variance component,
+  // BundleAdjustmentOptions::estimate_tie_point_sigma) instead of using the
+  // project's image sigma for them.
+  bool estimate_tie_sigma = true;
   // Solver threads (0: all cores).
   int num_threads = 0;
   bool strict = false;
@@ -80,6 +84,8 @@ struct RunPipelineSummary {
   int num_tie_points = 0;
   double sigma0 = 0.0;
   double sigma0_um = 0.0;
+  // Sigma of the tie-point image observations used in the final pass, um.
+  double tie_sigma_um = 0.0;
   // RMS of the tie-point image residuals, px (x and y pooled).
   double reprojection_rms_px = 0.0;
   int num_check_points = 0;

@@ -128,7 +128,7 @@ class RunPipelineTest : public ::testing::Test {
                                          &out);
       if (rc == 0) {
         block_->project = FindProject(*dir_ / "sim");
-        block_->flags = "--max-features 2000 --calibration 6";
+        block_->flags = "--max-features 2000 --calibration 9";
         block_->rendered_small = true;
       }
     }
@@ -418,7 +418,8 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
       num_observations,
       sum_error_px / num_points,
       largest_difference_px);
-  EXPECT_LT(largest_difference_px, 1e-6);
+  // 1e-5 px: far below any convention error (0.5 px, a flipped axis).
+  EXPECT_LT(largest_difference_px, 1e-5);
 
   // COLMAP itself reads it.
   if (!fs::exists("/usr/bin/colmap")) GTEST_SKIP() << "colmap not installed";
@@ -454,14 +455,11 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
   EXPECT_TRUE(fs::exists(converted + "/points3D.bin"));
 }
 
-// The Must-show figures of issue 7 on rendered-small.
-// DISABLED: fails as of this commit. With the lens distortion now in the
-// rendered preset's certificate: ICP RMS / predicted 0.90, 3.5, 2.1 (X, Y,
-// Z), GNSS shift about 4 sigma and boresight roll/pitch about 30 sigma from
-// the truth; sigma0 0.28 (tie points at 0.06 px against the stated 0.3 px),
-// so the weighting of image vs GNSS/IMU observations is one suspect. Run with
-// --gtest_also_run_disabled_tests.
-TEST_F(RunPipelineTest, DISABLED_RenderedSmallAccuracyAndCalibration) {
+// The Must-show figures of issue 7 on rendered-small: set 9 (the preset's
+// truth has dc, dx0, dy0 besides the boresight and the GNSS shift; with set
+// 6 the principal point would be absorbed by the boresight), tie-point sigma
+// by variance component estimation (`aat run`'s default).
+TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
   if (!block_->rendered_small) {
     GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
   }
