@@ -229,6 +229,7 @@ struct FeatureIndex::Impl {
 FeatureIndex::FeatureIndex(const cv::Mat& descriptors, int num_trees)
     : impl_(std::make_unique<Impl>()), size_(descriptors.rows) {
   THROW_CHECK(descriptors.empty() || descriptors.type() == CV_8UC1);
+  THROW_CHECK_GE(num_trees, 0);
   if (size_ == 0) return;
   THROW_CHECK_EQ(descriptors.cols, 128);
   impl_->data.resize(static_cast<size_t>(size_) * 128);
@@ -238,8 +239,13 @@ FeatureIndex::FeatureIndex(const cv::Mat& descriptors, int num_trees)
               impl_->data.begin() + static_cast<size_t>(r) * 128);
   }
   flann::Matrix<float> data(impl_->data.data(), size_, 128);
-  impl_->index = std::make_unique<flann::Index<flann::L2<float>>>(
-      data, flann::KDTreeIndexParams(num_trees));
+  if (num_trees == 0) {
+    impl_->index = std::make_unique<flann::Index<flann::L2<float>>>(
+        data, flann::KDTreeSingleIndexParams());
+  } else {
+    impl_->index = std::make_unique<flann::Index<flann::L2<float>>>(
+        data, flann::KDTreeIndexParams(num_trees));
+  }
   impl_->index->buildIndex();
 }
 
@@ -283,7 +289,9 @@ MatchableImage PrepareForMatching(ImageId image_id, const Camera& camera,
     image.normalized.push_back(NormalizedFromPixel(camera, kp.Pixel()));
   }
   image.index = std::make_shared<FeatureIndex>(image.features.descriptors,
-                                               options.num_trees);
+                                               options.randomized_trees
+                                                   ? options.num_trees
+                                                   : 0);
   return image;
 }
 

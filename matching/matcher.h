@@ -53,10 +53,15 @@ struct MatchingOptions {
   double max_ratio = 0.8;
   // Keep only matches that are mutual nearest neighbours.
   bool mutual_check = true;
-  // FLANN: number of randomised kd-trees (>= 1) and leaves checked per
-  // query (>= 1; more: more exact, slower).
+  // FLANN index: by default one kd-tree (FLANN's KDTreeSingleIndex), built
+  // deterministically, so a run (and a resumed run) gives the same matches
+  // every time. With `randomized_trees`, `num_trees` randomised kd-trees
+  // (KDTreeIndex): FLANN 1.9 shuffles them from std::random_device, so the
+  // matches vary from run to run. Leaves checked per query: `num_checks`
+  // (>= 1; more: more exact, slower).
+  bool randomized_trees = false;
   int num_trees = 4;
-  int num_checks = 128;
+  int num_checks = 256;
   // Pairs matched in parallel by `aat match`; 0 = hardware concurrency.
   int num_threads = 2;
 
@@ -124,6 +129,7 @@ Eigen::Vector2d PixelFromNormalized(const Camera& camera,
 // matcher.cc). Thread-safe for concurrent searches once built.
 class FeatureIndex {
  public:
+  // num_trees 0: a single deterministic kd-tree; > 0: randomised trees.
   FeatureIndex(const cv::Mat& descriptors, int num_trees);
   ~FeatureIndex();
   // k nearest neighbours of each row of `queries` (CV_8UC1 x 128):

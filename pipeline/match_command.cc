@@ -42,7 +42,8 @@ std::string MatchingHash(const std::string& features1,
   }
   h.Add(terrain_height_m).Add(terrain_range_m);
   h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
-  h.Add(static_cast<int64_t>(o.num_trees))
+  h.Add(static_cast<int64_t>(o.randomized_trees))
+      .Add(static_cast<int64_t>(o.num_trees))
       .Add(static_cast<int64_t>(o.num_checks));
   h.Add(static_cast<int64_t>(o.use_prior_guidance))
       .Add(static_cast<int64_t>(o.num_guided_neighbours));

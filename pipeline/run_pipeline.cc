@@ -141,7 +141,8 @@ std::string MatchingHash(const std::string& features1,
   }
   h.Add(terrain_height_m).Add(terrain_range_m);
   h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
-  h.Add(static_cast<int64_t>(o.num_trees))
+  h.Add(static_cast<int64_t>(o.randomized_trees))
+      .Add(static_cast<int64_t>(o.num_trees))
       .Add(static_cast<int64_t>(o.num_checks));
   h.Add(static_cast<int64_t>(o.use_prior_guidance))
       .Add(static_cast<int64_t>(o.num_guided_neighbours));
@@ -244,10 +245,10 @@ int MatchStage(const Project& project,
     const Image& image = project.images[id - 1];
     std::shared_ptr<const MatchableImage> prepared;
     {
-      // FLANN's randomised kd-trees draw from std::rand: seeding it per
-      // image (one image at a time) makes an image's index the same whatever
-      // order the images are loaded in, so a resumed run matches exactly as
-      // an uninterrupted one.
+      // FLANN draws from std::rand where it randomises (the single kd-tree
+      // of the default index does not; randomised kd-trees also shuffle
+      // from std::random_device, which no seed reaches): seeded per image,
+      // one image at a time.
       static std::mutex index_mutex;
       std::lock_guard<std::mutex> index_lock(index_mutex);
       std::srand(static_cast<unsigned>(id));

@@ -227,14 +227,9 @@ TEST_F(RunPipelineTest, TimingLinePerStage) {
               block_->rendered_small ? "rendered-small" : "hand-made block");
 }
 
-// SIGKILL during matching, then a rerun: the same result as the reference.
-// DISABLED: fails as of this commit. The resumed run reuses the finished
-// stages, but its orientation table differs from the uninterrupted run by up
-// to 0.2 % (relative) and its calibration by about 1 %: the tie points of a
-// matching stage that was killed and resumed are not identical to those of
-// an uninterrupted one (to be traced in the match/tracks stages). Run with
-// --gtest_also_run_disabled_tests.
-TEST_F(RunPipelineTest, DISABLED_InterruptedRunResumesToTheSameResult) {
+// SIGKILL during matching, then a rerun: the same result as the reference
+// (matching is deterministic: FLANN's single kd-tree, per-pair RNG seeds).
+TEST_F(RunPipelineTest, InterruptedRunResumesToTheSameResult) {
   const std::string out = *dir_ / "interrupted";
   const std::string log = *dir_ / "interrupted.log";
   std::string pid_text;
