@@ -64,6 +64,7 @@ struct AdjustArgs {
   bool strict = false;
   bool check_points_as_tie_points = false;
   bool no_snooping = false;
+  bool estimate_tie_sigma = false;
   double snooping_threshold = 3.29;
   int threads = 0;
 };
@@ -298,6 +299,10 @@ std::string AdjustmentJson(const AdjustArgs &args, const Project &project,
   json.Key("sigma0").Value(s.sigma0);
   json.Key("sigma0_um").Value(s.sigma0_um);
   json.Key("image_sigma_um").Value(s.image_sigma_um);
+  json.Key("tie_sigma_um").Value(s.tie_sigma_um);
+  json.Key("variance_component_iterations")
+      .Value(s.num_variance_component_iterations);
+  json.Key("sum_of_redundancy_numbers").Value(s.sum_of_redundancy_numbers);
   json.Key("initial_cost").Value(s.initial_cost);
   json.Key("final_cost").Value(s.final_cost);
   json.Key("num_passes").Value(s.num_passes);
@@ -375,6 +380,7 @@ void RunAdjust(const AdjustArgs &args) {
   BundleAdjustmentOptions options;
   options.strict = args.strict;
   options.data_snooping = !args.no_snooping;
+  options.estimate_tie_point_sigma = args.estimate_tie_sigma;
   options.snooping_threshold = args.snooping_threshold;
   options.num_threads = args.threads;
   options.compute_point_covariance = true;
@@ -470,6 +476,10 @@ void AddAdjustCommand(CLI::App *app) {
                 args->check_points_as_tie_points,
                 "Intersect the image measurements of check points (and "
                 "deselected GCPs) as tie points");
+  cmd->add_flag("--estimate-tie-sigma", args->estimate_tie_sigma,
+                "Estimate the sigma of the tie-point image coordinates "
+                "(variance component) instead of using the project's image "
+                "sigma for them");
   cmd->add_flag("--no-snooping", args->no_snooping,
                 "Skip Baarda's data snooping of GCP/GNSS/IMU observations");
   cmd->add_option("--snooping-threshold", args->snooping_threshold,

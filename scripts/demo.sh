@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # The main job end to end on a built-in example: installs and builds (via
-# setup.sh), simulates the seed's Fredrikstad flights, calibrates the
-# GNSS/IMU/camera system on both calibration flights (set 9), evaluates direct
-# vs integrated sensor orientation on the test block, and prints the
-# headline figures and where the report is.
+# setup.sh), simulates the rendered-small block (18 rendered aerial images of
+# a textured terrain with GNSS/IMU, GCPs, ICPs and ground truth), runs
+# `aat run` on it (SIFT tie points, GNSS/IMU-guided matching, tracks,
+# integrated adjustment with self-calibration set 9, DSO vs ISO evaluation,
+# COLMAP export) and prints the headline figures and where the report is.
 #   scripts/demo.sh [OUT_DIR]      (default: ./demo)
+# The seed's Fredrikstad tables: scripts/reproduce_seed.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT="${1:-demo}"
@@ -14,14 +16,12 @@ start=$(date +%s)
 scripts/setup.sh
 AAT="$BUILD_DIR/pipeline/aat"
 
-echo "== simulate: the seed's Fredrikstad flights with ground truth"
-"$AAT" simulate --preset fredrikstad --seed 1 --out "$OUT/sim"
-echo "== adjust: system calibration from both calibration flights, set 9"
-"$AAT" adjust "$OUT/sim/cal_both/project.yaml" --calibration 9 --control all \
-  --out "$OUT/calibration"
-echo "== evaluate: DSO vs ISO on the test block with that calibration"
-"$AAT" evaluate "$OUT/sim/test5000/project.yaml" \
-  --calibration "$OUT/calibration/calibration.yaml" --out "$OUT/evaluation"
+echo "== simulate: the rendered-small block with ground truth"
+"$AAT" simulate --preset rendered-small --seed 1 --out "$OUT/sim"
+echo "== aat run: tie points, integrated adjustment (set 9), evaluation"
+"$AAT" run "$OUT/sim/rendered-small/project.yaml" --calibration 9 \
+  --out "$OUT/run" | tee "$OUT/run.log"
 echo
-echo "Report: $OUT/evaluation/report.html (figures: $OUT/evaluation/report.json)"
+echo "Summary: $OUT/run/summary.yaml; truth of the calibration: $OUT/sim/rendered-small/truth/calibration.yaml"
+echo "Report: $OUT/run/report/report.html (figures: $OUT/run/report/report.json)"
 echo "Demo took $(( $(date +%s) - start )) s"
