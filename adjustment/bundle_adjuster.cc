@@ -1114,6 +1114,12 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
                            bool preliminary) {
   BuildProblem(robust);
   ceres::Solver::Options solver_options = options_.solver_options;
+  if (summary_.num_passes > 0) {
+    // Warm start from the previous pass: close to the solution, where
+    // Levenberg-Marquardt with a wide trust region is Gauss-Newton.
+    solver_options.initial_trust_region_radius =
+        std::max(solver_options.initial_trust_region_radius, 1e8);
+  }
   if (preliminary) {
     // A start for the next pass or a search for blunders: the final passes
     // converge tightly from there.
