@@ -109,6 +109,14 @@ BundleAdjustmentConfig::FromCalibrationSet(const std::string &name) {
   BundleAdjustmentConfig config;
   if (name == "0")
     return config;
+  if (name == "auto") {
+    for (ParameterGroupConfig *group :
+         {&config.boresight, &config.gnss_shift, &config.camera_constant,
+          &config.principal_point, &config.radial_distortion}) {
+      group->mode = ParameterMode::AUTO;
+    }
+    return config;
+  }
   if (name != "6" && name != "9")
     return std::nullopt;
   config.boresight.mode = ParameterMode::FREE;
@@ -116,6 +124,70 @@ BundleAdjustmentConfig::FromCalibrationSet(const std::string &name) {
   if (name == "9") {
     config.camera_constant.mode = ParameterMode::FREE;
     config.principal_point.mode = ParameterMode::FREE;
+  }
+  return config;
+}
+
+BundleAdjustmentConfig
+BundleAdjustmentConfig::ResolveAuto(const Project &project,
+                                    std::vector<std::string> *notes) const {
+  BundleAdjustmentConfig config = *this;
+  auto decide = [notes](ParameterGroupConfig *group, const char *name,
+                        bool free, const std::string &reason) {
+    if (group->mode != ParameterMode::AUTO)
+      return;
+    group->mode = free ? ParameterMode::FREE : ParameterMode::FIXED;
+    if (notes != nullptr) {
+      notes->push_back(std::string("auto calibration: ") + name +
+                       (free ? " free" : " fixed") + " (" + reason + ")");
+    }
+  };
+  bool has_attitude = false;
+  for (const Image &image : project.images)
+    has_attitude |= image.gnss_imu.has_attitude;
+  int num_control = 0;
+  for (const GroundPoint &point : project.ground_points) {
+    const bool selected = config.control_points
+                              ? config.control_points->count(point.name) > 0
+                              : point.role == GroundPointRole::CONTROL;
+    if (selected)
+      ++num_control;
+  }
+  bool nominal = false;
+  for (const auto &[id, camera] : project.cameras)
+    nominal |= camera.nominal;
+  const bool control = num_control > 0;
+  const std::string control_reason =
+      control ? std::to_string(num_control) + " control points"
+              : "no control points";
+  decide(&config.boresight, "boresight", has_attitude && config.use_imu,
+         has_attitude && config.use_imu ? "the images have attitudes"
+                                        : "no attitude observations");
+  decide(&config.gnss_shift, "gnss_shift", control,
+         control ? control_reason
+                 : control_reason + ": the GNSS positions are the datum");
+  decide(&config.camera_constant, "camera_constant", control,
+         control ? control_reason
+                 : control_reason +
+                       ": c is not separable from the flying height");
+  decide(&config.principal_point, "principal_point", control || nominal,
+         control ? control_reason
+         : nominal
+             ? "nominal camera from EXIF"
+             : control_reason + ": not separable from the boresight");
+  if (config.radial_distortion.mode == ParameterMode::AUTO && nominal)
+    config.num_radial_terms = 2;
+  decide(&config.radial_distortion, "radial_distortion (k1, k2)", nominal,
+         nominal ? "nominal camera from EXIF, self-calibrated"
+                 : "calibrated camera: held at the certificate");
+  // Any other group left AUTO (set by a caller) is held.
+  for (ParameterGroupConfig *group :
+       {&config.decentring_distortion, &config.lever_arm, &config.time_offset,
+        &config.strip_gnss_shift,
+        &config.strip_gnss_drift, &config.strip_attitude_shift,
+        &config.strip_attitude_drift}) {
+    if (group->mode == ParameterMode::AUTO)
+      group->mode = ParameterMode::FIXED;
   }
   return config;
 }
@@ -417,6 +489,12 @@ bool Adjustment::Setup(
     fix(config_.camera_constant, {kParamC});
     fix(config_.principal_point, {kParamX0, kParamY0});
     fix(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
+    if (config_.radial_distortion.IsEstimated()) {
+      THROW_CHECK(config_.num_radial_terms >= 1 &&
+                  config_.num_radial_terms <= 3);
+      for (int i = config_.num_radial_terms; i < 3; ++i)
+        block.constant_indices.push_back(kParamK1 + i);
+    }
     fix(config_.decentring_distortion, {kParamP1, kParamP2});
     std::sort(block.constant_indices.begin(), block.constant_indices.end());
     if (project_.cameras.size() > 1)
@@ -1649,6 +1727,54 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     summary_.groups.push_back(stats);
   }
 
+  // Tie-point residuals in pixels.
+  double sum_px2 = 0.0;
+  int num_px = 0;
+  for (const Observation &obs : observations_) {
+    if (obs.group != ObservationGroup::TIE_IMAGE ||
+        obs.residual_block == nullptr) {
+      continue;
+    }
+    const double pitch_mm =
+        cameras_[images_[obs.image].camera].certificate.pixel_pitch_mm;
+    for (int i = 0; i < 2; ++i) {
+      const double v_px = obs.whitened[i] * obs.sigma[i] / pitch_mm;
+      sum_px2 += v_px * v_px;
+      ++num_px;
+    }
+  }
+  summary_.tie_rms_px = num_px > 0 ? std::sqrt(sum_px2 / num_px) : 0.0;
+
+  // GNSS and IMU residuals per image (v = whitened residual times sigma).
+  std::map<ImageId, ImageGnssImuResiduals> per_image;
+  for (const Observation &obs : observations_) {
+    if ((obs.group != ObservationGroup::GNSS &&
+         obs.group != ObservationGroup::IMU) ||
+        obs.image < 0) {
+      continue;
+    }
+    const Image &image = *images_[obs.image].image;
+    ImageGnssImuResiduals &r = per_image[image.image_id];
+    r.image_id = image.image_id;
+    r.image = image.name;
+    r.strip_id = image.strip_id;
+    if (obs.residual_block == nullptr)
+      continue;
+    const Eigen::Vector3d v = obs.whitened.cwiseProduct(obs.sigma);
+    if (obs.group == ObservationGroup::GNSS) {
+      r.gnss_m = v;
+      if (obs.has_redundancy)
+        r.gnss_normalized = obs.normalized;
+    } else {
+      r.imu_rad = v;
+      if (obs.has_redundancy)
+        r.imu_normalized = obs.normalized;
+    }
+  }
+  summary_.image_residuals.clear();
+  for (const auto &[id, r] : per_image)
+    summary_.image_residuals.push_back(r);
+
   // Scale of the covariance.
   const double scale =
       options_.scale_covariance_by_sigma0 && summary_.sigma0 > 0
@@ -2023,7 +2149,8 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     << ", parameters " << num_parameters << ", redundancy " << redundancy
     << "\n  sigma0 " << FormatDouble(sigma0_um, 2) << " um ("
     << FormatDouble(sigma0, 3) << " x " << FormatDouble(image_sigma_um, 2)
-    << " um)\n  passes " << num_passes << ", iterations " << num_iterations
+    << " um), tie-point RMS " << FormatDouble(tie_rms_px, 3)
+    << " px\n  passes " << num_passes << ", iterations " << num_iterations
     << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
     << FormatDouble(covariance_time_s, 2) << " s, total "
     << FormatDouble(total_time_s, 2) << " s\n";
@@ -2035,6 +2162,33 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     s << " " << g.unit << " (normalised " << FormatDouble(g.rms_normalized, 3)
       << ")\n";
   }
+  // The image with the largest GNSS residual, and the largest IMU one.
+  const ImageGnssImuResiduals *worst_gnss = nullptr, *worst_imu = nullptr;
+  for (const ImageGnssImuResiduals &r : image_residuals) {
+    if (r.gnss_m && (worst_gnss == nullptr ||
+                     r.gnss_m->norm() > worst_gnss->gnss_m->norm())) {
+      worst_gnss = &r;
+    }
+    if (r.imu_rad && (worst_imu == nullptr ||
+                      r.imu_rad->norm() > worst_imu->imu_rad->norm())) {
+      worst_imu = &r;
+    }
+  }
+  if (worst_gnss != nullptr) {
+    s << "  largest GNSS residual: " << worst_gnss->image << " "
+      << FormatDouble(worst_gnss->gnss_m->x(), 3) << " "
+      << FormatDouble(worst_gnss->gnss_m->y(), 3) << " "
+      << FormatDouble(worst_gnss->gnss_m->z(), 3) << " m (|v| "
+      << FormatDouble(worst_gnss->gnss_m->norm(), 3) << " m)\n";
+  }
+  if (worst_imu != nullptr) {
+    s << "  largest IMU residual: " << worst_imu->image << " "
+      << FormatDouble(RadToMgon(worst_imu->imu_rad->x()), 1) << " "
+      << FormatDouble(RadToMgon(worst_imu->imu_rad->y()), 1) << " "
+      << FormatDouble(RadToMgon(worst_imu->imu_rad->z()), 1) << " mgon\n";
+  }
+  for (const std::string &note : notes)
+    s << "  " << note << "\n";
   for (const CalibrationParameterEstimate &c : calibration) {
     if (c.sigma <= 0.0)
       continue;
@@ -2087,8 +2241,15 @@ BundleAdjustmentSummary BundleAdjuster::Solve(
     const std::vector<ImageMeasurement> &tie_measurements,
     BundleAdjustmentResult *result,
     const std::map<ImageId, ExteriorOrientation> &initial_orientations) const {
-  Adjustment adjustment(options_, config_, project);
-  return adjustment.Run(tie_measurements, initial_orientations, result);
+  std::vector<std::string> notes;
+  const BundleAdjustmentConfig config = config_.ResolveAuto(project, &notes);
+  for (const std::string &note : notes)
+    LOG(INFO) << "adjustment: " << note;
+  Adjustment adjustment(options_, config, project);
+  BundleAdjustmentSummary summary =
+      adjustment.Run(tie_measurements, initial_orientations, result);
+  summary.notes = notes;
+  return summary;
 }
 
 } // namespace aat

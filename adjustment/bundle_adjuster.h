@@ -146,6 +146,10 @@ enum class ParameterMode {
   FIXED, // held at its a-priori value
   FREE,  // estimated without prior
   PRIOR, // estimated, tied to its a-priori value with sigma
+  // Decided by Solve() from the project (the "auto" set): FREE where the
+  // block determines the group, else FIXED. See
+  // BundleAdjustmentConfig::ResolveAuto.
+  AUTO,
 };
 
 struct ParameterGroupConfig {
@@ -168,6 +172,9 @@ struct BundleAdjustmentConfig {
   ParameterGroupConfig camera_constant;       // dc, mm
   ParameterGroupConfig principal_point;       // dx0, dy0, mm
   ParameterGroupConfig radial_distortion;     // k1, k2, k3
+  // With radial_distortion estimated, k1 .. k_n are (n in 1..3); the higher
+  // terms stay at their a-priori values.
+  int num_radial_terms = 3;
   ParameterGroupConfig decentring_distortion; // p1, p2
   // Per-strip shift and drift (seed eq. 5).
   ParameterGroupConfig strip_gnss_shift;     // m
@@ -190,10 +197,39 @@ struct BundleAdjustmentConfig {
   bool non_control_points_as_tie_points = false;
 
   // The named calibration sets of DESIGN.md section 3: "0" (nothing free),
-  // "6" (boresight + GNSS shift), "9" ("6" + dc, dx0, dy0). std::nullopt for
-  // any other name.
+  // "6" (boresight + GNSS shift), "9" ("6" + dc, dx0, dy0), and "auto"
+  // (boresight, GNSS shift, dc, dx0, dy0 and radial distortion AUTO, the
+  // rest fixed; see ResolveAuto). std::nullopt for any other name.
   static std::optional<BundleAdjustmentConfig>
   FromCalibrationSet(const std::string &name);
+
+  // This config with every AUTO group decided for `project` (Solve() calls
+  // it; `notes`, if given, receives one line per decision). "Control
+  // points" are the selected ones (control_points), else every CONTROL
+  // point.
+  //  - boresight: free when the images have attitudes and use_imu;
+  //  - gnss_shift: free only with control points; without them the GNSS
+  //    positions are the datum and a shift is not separable from the block
+  //    position;
+  //  - camera_constant: free only with control points. A nadir block has
+  //    no other height information on the ground: scaling c scales the
+  //    depth of the whole bundle (ground and relief alike) about the
+  //    projection centres, which the GNSS positions leave free. Estimated
+  //    anyway on ../shared/data/brighton_beach, c came out 40 % long with
+  //    the ground 10 m too deep and the outer strips tilted against the
+  //    gimbal by 1.4 deg;
+  //  - principal_point: free with control points or for a nominal camera
+  //    (Camera::nominal: made from EXIF, no certificate; the wide angle of
+  //    a drone lens separates it from the boresight), else held;
+  //  - radial_distortion: k1, k2 free for a nominal camera
+  //    (num_radial_terms = 2: k3 was not separable from k2, rho -0.98, on
+  //    brighton_beach), else held at the certificate.
+  // The "auto" set thus equals "9" for a certified camera with control
+  // points, and is boresight + dx0, dy0 + k1, k2 for a drone folder without
+  // control points.
+  BundleAdjustmentConfig ResolveAuto(const Project &project,
+                                     std::vector<std::string> *notes =
+                                         nullptr) const;
 };
 
 // One estimated (or fixed) calibration parameter, in the order of
@@ -245,6 +281,24 @@ struct ResidualGroupStatistics {
   double rms_normalized = 0.0; // RMS of the whitened residual components
 };
 
+// Residuals of one image's GNSS and IMU observations after the final pass,
+// predicted minus observed as in the cost functors (adjustment/
+// cost_functors.h). Unset where the image has no such observation or it was
+// rejected as a blunder.
+struct ImageGnssImuResiduals {
+  ImageId image_id = kInvalidImageId;
+  std::string image; // image name
+  StripId strip_id = kInvalidStripId;
+  // GNSS antenna position: mapping-frame X, Y, Z, m.
+  std::optional<Eigen::Vector3d> gnss_m;
+  // IMU attitude: roll, pitch, yaw, rad (wrapped to (-pi, pi]).
+  std::optional<Eigen::Vector3d> imu_rad;
+  // Baarda's normalised residuals w = v / (sigma sqrt(r)) per component,
+  // when the redundancy numbers were computed.
+  std::optional<Eigen::Vector3d> gnss_normalized;
+  std::optional<Eigen::Vector3d> imu_normalized;
+};
+
 struct BundleAdjustmentSummary {
   bool success = false;
   std::string message;               // reason of a failure
@@ -262,6 +316,9 @@ struct BundleAdjustmentSummary {
   int redundancy = 0;
   double sigma0 = 0.0;         // dimensionless, a posteriori
   double sigma0_um = 0.0;      // sigma0 times the image sigma, um
+  // RMS of the tie-point image residuals in pixels of each image's camera
+  // (x and y pooled), after the final pass; 0 without tie points.
+  double tie_rms_px = 0.0;
   double image_sigma_um = 0.0; // the image sigma used
   double initial_cost = 0.0;   // Ceres cost of the final pass
   double final_cost = 0.0;
@@ -274,6 +331,10 @@ struct BundleAdjustmentSummary {
   std::optional<double> initial_boresight_yaw_rad;
 
   std::vector<ResidualGroupStatistics> groups;
+  // Per image (by image id), for every image with a GNSS or IMU observation.
+  std::vector<ImageGnssImuResiduals> image_residuals;
+  // How the AUTO calibration groups were decided (empty without AUTO).
+  std::vector<std::string> notes;
   std::vector<CalibrationParameterEstimate> calibration;
   // Correlation of the estimated calibration parameters, in the order of the
   // entries of `calibration` with sigma > 0 (names in

@@ -60,6 +60,10 @@ struct Camera {
   // the parameter's unit (CameraParam order); 0 means "not given".
   Eigen::Matrix<double, kNumCameraParams, 1> sigma =
       Eigen::Matrix<double, kNumCameraParams, 1>::Zero();
+  // True for a nominal camera made from image metadata (EXIF focal length and
+  // sensor size, no distortion) rather than a calibration certificate: its
+  // interior orientation and distortion need self-calibration.
+  bool nominal = false;
 
   // Parameters in CameraParam order and back.
   Eigen::Matrix<double, kNumCameraParams, 1> Params() const;

@@ -36,4 +36,22 @@ const Camera& Project::CameraOf(const Image& image) const {
   return it->second;
 }
 
+double MeanTerrainHeight(const Project& project) {
+  if (!project.ground_points.empty()) {
+    double sum = 0.0;
+    for (const GroundPoint& p : project.ground_points) {
+      sum += p.position_in_mapping.z();
+    }
+    return sum / project.ground_points.size();
+  }
+  double sum = 0.0;
+  int count = 0;
+  for (const Image& image : project.images) {
+    if (!image.gnss_imu.has_position || !image.height_above_takeoff_m) continue;
+    sum += image.gnss_imu.position_in_mapping.z() - *image.height_above_takeoff_m;
+    ++count;
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
 }  // namespace aat

@@ -57,6 +57,9 @@ struct Image {
   double time_s = 0.0;              // Exposure time (GNSS time scale), s.
   StripId strip_id = kInvalidStripId;
   GnssImuObservation gnss_imu;
+  // Height above the take-off point (DJI XMP RelativeAltitude, barometric),
+  // m; unset for other images.
+  std::optional<double> height_above_takeoff_m;
 };
 
 enum class GroundPointRole { CONTROL, CHECK };
@@ -173,5 +176,12 @@ struct Project {
   const GroundPoint* FindGroundPoint(const std::string& name) const;
   const Camera& CameraOf(const Image& image) const;
 };
+
+// The mean terrain height (mapping frame Z, m) that the project knows of, a
+// default for pair selection and guided matching: the mean of its ground
+// points; else the mean take-off height of the images that have a position
+// and a height above take-off (GNSS Z minus DJI RelativeAltitude: a drone
+// folder flown over the take-off area); else 0.
+double MeanTerrainHeight(const Project& project);
 
 }  // namespace aat

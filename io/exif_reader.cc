@@ -243,6 +243,8 @@ ImageMetadata ReadImageMetadata(const std::string& path) {
         DjiRollPitchYaw(path, xmp, packet, "Gimbal");
     metadata.flight_roll_pitch_yaw_deg =
         DjiRollPitchYaw(path, xmp, packet, "Flight");
+    metadata.relative_altitude_m =
+        DjiXmpNumber(path, xmp, packet, "RelativeAltitude");
 
     const std::string date = ExifString(exif, "Exif.Photo.DateTimeOriginal");
     if (!date.empty()) {
@@ -280,6 +282,7 @@ std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata) {
   camera.camera_constant_mm = *metadata.focal_length_mm;
   camera.width_px = metadata.width_px;
   camera.height_px = metadata.height_px;
+  camera.nominal = true;
   if (metadata.focal_plane_pixel_pitch_mm) {
     camera.pixel_pitch_mm = *metadata.focal_plane_pixel_pitch_mm;
   } else if (metadata.focal_length_35mm_mm) {

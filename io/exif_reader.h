@@ -36,6 +36,9 @@ struct ImageMetadata {
   std::optional<Eigen::Vector3d> gimbal_roll_pitch_yaw_deg;
   // DJI XMP drone-dji:FlightRoll/Pitch/YawDegree: the airframe's attitude.
   std::optional<Eigen::Vector3d> flight_roll_pitch_yaw_deg;
+  // DJI XMP drone-dji:RelativeAltitude: barometric height above the take-off
+  // point, m.
+  std::optional<double> relative_altitude_m;
   // Exif.Photo.DateTimeOriginal (+ SubSecTimeOriginal) as seconds since
   // 1970-01-01 00:00:00, the clock taken as UTC (no time zone in EXIF).
   std::optional<double> time_s;
@@ -49,8 +52,8 @@ ImageMetadata ReadImageMetadata(const std::string& path);
 // focal-plane resolution when present, else from the 35 mm equivalent focal
 // length, taken on the frame width as OpenSfM does
 // (sensor width = 36 mm * f / f35); principal point at the centre, no
-// distortion. std::nullopt when the focal length, the image size or both
-// sources of the sensor size are missing.
+// distortion; Camera::nominal is set. std::nullopt when the focal length,
+// the image size or both sources of the sensor size are missing.
 std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata);
 
 // Seconds since 1970-01-01 of an EXIF date "YYYY:MM:DD HH:MM:SS"

@@ -181,16 +181,30 @@ TEST(LoadProjectFromExif, SyntheticFolder) {
   EXPECT_NEAR(project.images[0].gnss_imu.roll_pitch_yaw_rad.z(),
               DegToRad(-135.0),
               1e-15);
-  // Gimbal angles: the DJI gimbal mounting (camera along body x).
-  EXPECT_NEAR(project.nominal_body_from_camera(0, 2), -1.0, 0.0);
+  // Gimbal angles are converted to a level body with the aerial mounting
+  // (no gimbal lock at pitch -90 deg): a nadir view has roll and pitch near
+  // 0 and the gimbal yaw.
+  EXPECT_EQ(project.nominal_body_from_camera, DefaultBodyFromCameraMounting());
+  const Eigen::Vector3d rpy = project.images[2].gnss_imu.roll_pitch_yaw_rad;
+  EXPECT_NEAR(rpy.x(), 0.0, 1e-12);
+  EXPECT_NEAR(std::abs(rpy.y()), DegToRad(0.1), 1e-12);
+  EXPECT_NEAR(rpy.z(), DegToRad(45.0), 1e-12);
   // Strips: DJI_0001 (t = 16:32:13, yaw -135) differs from the others.
   EXPECT_EQ(project.images[1].strip_id, project.images[2].strip_id);
   EXPECT_NE(project.images[0].strip_id, project.images[1].strip_id);
-  // Nadir gimbal at yaw 45: the camera looks down, image y' points NE.
-  const Eigen::Matrix3d r =
-      project.images[2].gnss_imu.mapping_from_nav *
-      RotationFromRollPitchYaw(0.0, DegToRad(-89.9), DegToRad(45.0)) *
-      project.nominal_body_from_camera;
+  // Nadir gimbal at yaw 45: the camera looks down, image y' points NE; the
+  // same rotation as the raw gimbal angles with the dji_gimbal mounting.
+  const Eigen::Matrix3d r = project.images[2].gnss_imu.mapping_from_nav *
+                            RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
+                            project.nominal_body_from_camera;
+  Eigen::Matrix3d dji_gimbal;
+  dji_gimbal << 0, 0, -1, 1, 0, 0, 0, -1, 0;
+  EXPECT_LT((r - project.images[2].gnss_imu.mapping_from_nav *
+                     RotationFromRollPitchYaw(
+                         0.0, DegToRad(-89.9), DegToRad(45.0)) *
+                     dji_gimbal)
+                .norm(),
+            1e-12);
   EXPECT_GT(r(2, 2), 0.99);  // z' nearly up, i.e. looking down
   EXPECT_NEAR(r(0, 1), std::sin(kPi / 4), 0.01);  // y' east component
   EXPECT_NEAR(r(1, 1), std::cos(kPi / 4), 0.01);  // y' north component

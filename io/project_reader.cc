@@ -31,6 +31,19 @@ struct PendingPosition {
   Eigen::Vector3d in_crs = Eigen::Vector3d::Zero();
 };
 
+// The stochastic model of a drone folder read from EXIF/XMP, where the
+// project does not give one (docs/project-file.md): consumer GNSS and
+// gimbal/compass attitudes rather than the seed's survey-grade table 3.
+// GNSS: DJI's hover accuracy specification (horizontal 1.5 m, vertical
+// 0.5 m with the barometer); attitude: tilt of a stabilised gimbal 1 deg,
+// heading from the magnetic compass 3 deg; image: half a pixel of the
+// camera (SIFT keypoints on JPEGs).
+constexpr double kExifGnssSigmaXyM = 1.5;
+constexpr double kExifGnssSigmaZM = 0.5;
+constexpr double kExifTiltSigmaDeg = 1.0;
+constexpr double kExifHeadingSigmaDeg = 3.0;
+constexpr double kExifImageSigmaPx = 0.5;
+
 bool IsImageFileName(const fs::path& path) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) {
@@ -59,9 +72,9 @@ class ProjectLoader {
       ReadImagesFromExif();
     }
     if (!mounting_given_) {
-      project_.nominal_body_from_camera = attitude_from_gimbal_
-                                              ? DjiGimbalMounting()
-                                              : DefaultBodyFromCameraMounting();
+      // Gimbal angles read from EXIF were converted to the aerial mounting
+      // (ReadImagesFromExif).
+      project_.nominal_body_from_camera = DefaultBodyFromCameraMounting();
     }
     if (project_.cameras.empty()) {
       yaml_.Fail(root_,
@@ -398,6 +411,7 @@ class ProjectLoader {
     StochasticModel& s = project_.stochastic;
     if (const YAML::Node n = node["image_sigma_um"]; n.IsDefined()) {
       s.image_sigma_mm = 1e-3 * yaml_.PositiveDouble(n, f + ".image_sigma_um");
+      image_sigma_given_ = true;
     }
     if (const YAML::Node n = node["gcp_sigma_xy_m"]; n.IsDefined()) {
       s.gcp_sigma_xy_m = yaml_.PositiveDouble(n, f + ".gcp_sigma_xy_m");
@@ -407,6 +421,7 @@ class ProjectLoader {
     }
     if (const YAML::Node n = node["gnss_sigma_m"]; n.IsDefined()) {
       s.gnss_sigma_m = PositiveVector3(n, f + ".gnss_sigma_m");
+      gnss_sigma_given_ = true;
     }
     int imu_keys = 0;
     const std::pair<const char*, double> imu_units[3] = {
@@ -422,6 +437,7 @@ class ProjectLoader {
                      "imu_sigma_urad");
         }
         s.imu_sigma_rad = rad_per_unit * PositiveVector3(n, f + "." + key);
+        imu_sigma_given_ = true;
       }
     }
   }
@@ -716,10 +732,53 @@ class ProjectLoader {
         }
         image.gnss_imu.has_attitude = true;
       }
+      image.height_above_takeoff_m = metadata.relative_altitude_m;
       project_.images.push_back(image);
       image_positions_.push_back(position);
     }
-    attitude_from_gimbal_ = gimbal.value_or(false);
+    if (gimbal.value_or(false) && !mounting_given_) {
+      // A nadir gimbal (pitch -90 deg) sits at the gimbal lock of
+      // R_b^n = Rz(yaw) Ry(pitch) Rx(roll): roll and yaw are not separable
+      // there, a small tilt across the pitch plane moves both by 1/cos(pitch)
+      // times as much, and the IMU residuals of the adjustment become
+      // meaningless. The same camera rotation R_c^n = R_g^n(gimbal angles)
+      // R_c^g(dji_gimbal) is therefore expressed as the attitude of a level
+      // body with the aerial mounting, R_b^n = R_c^n (R_c^b aerial)^T: for a
+      // nadir view roll and pitch are the tilts (near 0) and yaw the heading
+      // of image y' (the gimbal yaw).
+      const Eigen::Matrix3d gimbal_from_camera = DjiGimbalMounting();
+      const Eigen::Matrix3d camera_from_body =
+          DefaultBodyFromCameraMounting().transpose();
+      for (Image& image : project_.images) {
+        if (!image.gnss_imu.has_attitude) continue;
+        const Eigen::Vector3d& g = image.gnss_imu.roll_pitch_yaw_rad;
+        const Eigen::Matrix3d nav_from_camera =
+            RotationFromRollPitchYaw(g.x(), g.y(), g.z()) * gimbal_from_camera;
+        image.gnss_imu.roll_pitch_yaw_rad =
+            RollPitchYawFromRotation(Eigen::Matrix3d(nav_from_camera *
+                                                     camera_from_body));
+      }
+    }
+    // Consumer-grade defaults where the project gives no stochastic model.
+    if (!gnss_sigma_given_) {
+      project_.stochastic.gnss_sigma_m = Eigen::Vector3d(
+          kExifGnssSigmaXyM, kExifGnssSigmaXyM, kExifGnssSigmaZM);
+    }
+    if (!imu_sigma_given_) {
+      project_.stochastic.imu_sigma_rad =
+          Eigen::Vector3d(DegToRad(kExifTiltSigmaDeg),
+                          DegToRad(kExifTiltSigmaDeg),
+                          DegToRad(kExifHeadingSigmaDeg));
+    }
+    if (!image_sigma_given_) {
+      // The smallest pixel of the images' cameras.
+      double pitch_mm = 0.0;
+      for (const Image& image : project_.images) {
+        const double p = project_.cameras.at(image.camera_id).pixel_pitch_mm;
+        if (pitch_mm == 0.0 || p < pitch_mm) pitch_mm = p;
+      }
+      project_.stochastic.image_sigma_mm = kExifImageSigmaPx * pitch_mm;
+    }
   }
 
   void ReadGroundPoints() {
@@ -1019,7 +1078,9 @@ class ProjectLoader {
   std::string calibration_path_;
   CameraId first_camera_id_ = kInvalidCameraId;
   bool mounting_given_ = false;
-  bool attitude_from_gimbal_ = false;
+  bool gnss_sigma_given_ = false;
+  bool imu_sigma_given_ = false;
+  bool image_sigma_given_ = false;
   std::vector<PendingPosition> image_positions_;  // per image
   std::vector<PendingPosition> point_positions_;  // per ground point
 };

@@ -20,6 +20,7 @@ aat_add_library(NAME aat_matching
     database.h database.cc
     feature_types.h feature_types.cc
     features.h features.cc
+    heading_check.h heading_check.cc
     matcher.h matcher.cc
     pairs.h pairs.cc
     parallel.h
@@ -40,6 +41,7 @@ aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching
 aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/heading_check_test SRCS heading_check_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/pairs_test SRCS pairs_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/database_test SRCS database_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tiepoint_quality_test SRCS tiepoint_quality_test.cc DEPS aat_matching)

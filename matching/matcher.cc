@@ -171,6 +171,15 @@ bool MatchingOptions::Check() const {
   return true;
 }
 
+double PriorBandPx(double focal_px, double object_distance_m,
+                   const MatchingOptions& options) {
+  THROW_CHECK_GT(object_distance_m, 0.0);
+  const double sa = options.prior_attitude_sigma_rad;
+  const double sx = options.prior_position_sigma_m / object_distance_m;
+  return options.num_sigmas * focal_px * std::sqrt(2.0 * (sa * sa + sx * sx)) +
+         options.min_band_px;
+}
+
 Eigen::Matrix3d CvCameraFromMapping(const ExteriorOrientation& eo) {
   return kCvFromPhotogrammetric * eo.mapping_from_camera.transpose();
 }
@@ -211,11 +220,7 @@ EpipolarPrior PredictEpipolarGeometry(const Camera& camera1,
   const double focal_px =
       std::max(camera1.camera_constant_mm / camera1.pixel_pitch_mm,
                camera2.camera_constant_mm / camera2.pixel_pitch_mm);
-  const double sa = options.prior_attitude_sigma_rad;
-  const double sx = options.prior_position_sigma_m / object_distance_m;
-  prior.band_px =
-      options.num_sigmas * focal_px * std::sqrt(2.0 * (sa * sa + sx * sx)) +
-      options.min_band_px;
+  prior.band_px = PriorBandPx(focal_px, object_distance_m, options);
   prior.min_height_m = min_height_m;
   prior.max_height_m = max_height_m;
   return prior;

@@ -99,6 +99,14 @@ struct EpipolarPrior {
   bool HasHeightRange() const { return min_height_m < max_height_m; }
 };
 
+// Half-width of the prior's band in px for a focal length of `focal_px` and
+// a camera-to-terrain distance D (> 0): num_sigmas f sqrt(2 (sa^2 + (sx/D)^2))
+// + min_band_px, with sa, sx the prior attitude and position sigmas (the
+// prior errors of two images). It also bounds the reprojection error of a
+// tie point triangulated from prior EOs.
+double PriorBandPx(double focal_px, double object_distance_m,
+                   const MatchingOptions& options);
+
 // E, band and height range predicted from the prior EOs. `object_distance_m`
 // (> 0) is the typical camera-to-terrain distance D of the band formula.
 EpipolarPrior PredictEpipolarGeometry(const Camera& camera1,

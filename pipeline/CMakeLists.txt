@@ -3,9 +3,11 @@ aat_add_library(NAME aat_pipeline
   SRCS
     commands.h georef_command.cc
     evaluate_command.cc
+    adjustment_output.h adjustment_output.cc
     adjust_command.cc
     simulate_command.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
+    prior_check.h prior_check.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
   DEPS
     aat_core

@@ -3,12 +3,12 @@
 // bundle_adjuster.h). The flags become BundleAdjustmentOptions/Config here and
 // nowhere else.
 //
-//   aat adjust project.yaml [--calibration 6|9|FILE] [--control all|none|ID,ID]
+//   aat adjust project.yaml [--calibration 6|9|auto|FILE] [--control all|none|ID,ID]
 //              [--strict] [--tie-points FILE] --out DIR
 //
 // --calibration FILE is a YAML file selecting the free parameter groups:
 //
-//   set: "9"                         # optional base: a named set (0, 6, 9)
+//   set: "9"                         # optional base: a named set (0, 6, 9, auto)
 //   boresight: free                  # free | fixed | prior
 //   principal_point: {mode: prior, sigma: [0.005]}   # sigma in group units
 //   strip_gnss_drift: free
@@ -26,12 +26,12 @@
 //
 // Outputs in DIR (each written atomically): orientation.csv (with sigma),
 // calibration.yaml (with sigma and correlations), points.csv and points.ply
-// (adjusted object points) and adjustment.json (summary, residual groups,
-// calibration, degeneracies, rejected observations).
+// (adjusted object points), adjustment.json (summary, residual groups,
+// per-image GNSS/IMU residuals, calibration, degeneracies, rejected
+// observations) and gnss_imu_residuals.csv (pipeline/adjustment_output.h).
 
 #include <filesystem>
 #include <iostream>
-#include <locale>
 #include <map>
 #include <memory>
 #include <set>
@@ -46,8 +46,8 @@
 #include "core/logging.h"
 #include "core/units.h"
 #include "io/csv.h"
-#include "io/json_writer.h"
 #include "io/project_io.h"
+#include "pipeline/adjustment_output.h"
 #include "pipeline/commands.h"
 
 namespace aat {
@@ -110,7 +110,7 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
   if (!config) {
     if (!fs::exists(args.calibration)) {
       throw std::invalid_argument("--calibration: '" + args.calibration +
-                                  "' is neither 0, 6, 9 nor a file");
+                                  "' is neither 0, 6, 9, auto nor a file");
     }
     const YAML::Node root = YAML::LoadFile(args.calibration);
     config = BundleAdjustmentConfig();
@@ -276,99 +276,6 @@ double SigmaInFileUnit(const CalibrationParameterEstimate &c, AngleUnit unit) {
   return c.sigma;
 }
 
-std::string AdjustmentJson(const AdjustArgs &args, const Project &project,
-                           const BundleAdjustmentSummary &s,
-                           const std::vector<std::string> &tie_names) {
-  std::ostringstream text;
-  text.imbue(std::locale::classic());
-  JsonWriter json(&text);
-  json.BeginObject();
-  json.Key("project").Value(fs::absolute(args.project_path).string());
-  json.Key("calibration_set").Value(args.calibration);
-  json.Key("control").Value(args.control);
-  json.Key("success").Value(s.success);
-  json.Key("message").Value(s.message);
-  json.Key("num_images").Value(s.num_images);
-  json.Key("num_tie_points").Value(s.num_tie_points);
-  json.Key("num_control_points").Value(s.num_control_points);
-  json.Key("num_dropped_points").Value(s.num_dropped_points);
-  json.Key("num_observations").Value(s.num_residuals);
-  json.Key("num_parameters").Value(s.num_parameters);
-  json.Key("redundancy").Value(s.redundancy);
-  json.Key("sigma0").Value(s.sigma0);
-  json.Key("sigma0_um").Value(s.sigma0_um);
-  json.Key("image_sigma_um").Value(s.image_sigma_um);
-  json.Key("initial_cost").Value(s.initial_cost);
-  json.Key("final_cost").Value(s.final_cost);
-  json.Key("num_passes").Value(s.num_passes);
-  json.Key("num_iterations").Value(s.num_iterations);
-  json.Key("solve_time_s").Value(s.solve_time_s);
-  json.Key("covariance_time_s").Value(s.covariance_time_s);
-  json.Key("total_time_s").Value(s.total_time_s);
-  json.Key("covariance_computed").Value(s.covariance_computed);
-  json.Key("residual_groups").BeginArray();
-  for (const ResidualGroupStatistics &g : s.groups) {
-    json.BeginObject();
-    json.Key("group").Value(ObservationGroupName(g.group));
-    json.Key("num_observations").Value(g.num_observations);
-    json.Key("num_rejected").Value(g.num_rejected);
-    json.Key("rms").Value(g.rms);
-    json.Key("unit").Value(g.unit);
-    json.Key("rms_normalized").Value(g.rms_normalized);
-    json.EndObject();
-  }
-  json.EndArray();
-  json.Key("calibration").BeginArray();
-  for (const CalibrationParameterEstimate &c : s.calibration) {
-    json.BeginObject();
-    json.Key("name").Value(c.name);
-    json.Key("unit").Value(c.unit);
-    json.Key("value").Value(c.value);
-    json.Key("a_priori").Value(c.a_priori);
-    json.Key("sigma").Value(c.sigma);
-    json.Key("estimated").Value(c.sigma > 0.0);
-    json.EndObject();
-  }
-  json.EndArray();
-  json.Key("correlation_parameters").BeginArray();
-  for (const std::string &name : s.calibration_correlation_names)
-    json.Value(name);
-  json.EndArray();
-  json.Key("correlation").Value(s.calibration_correlation);
-  json.Key("degeneracies").BeginArray();
-  for (const std::string &d : s.degeneracies)
-    json.Value(d);
-  json.EndArray();
-  json.Key("warnings").BeginArray();
-  for (const std::string &w : s.warnings)
-    json.Value(w);
-  json.EndArray();
-  json.Key("rejected").BeginArray();
-  for (const RejectedObservation &r : s.rejected) {
-    json.BeginObject();
-    json.Key("group").Value(ObservationGroupName(r.group));
-    json.Key("image").Value(r.image);
-    std::string point = r.point;
-    if (r.group == ObservationGroup::TIE_IMAGE && point.rfind("tie ", 0) == 0) {
-      const PointId id = std::stoull(point.substr(4));
-      if (id >= 1 && id <= tie_names.size())
-        point = tie_names[id - 1];
-    }
-    json.Key("point").Value(point);
-    json.Key("component").Value(r.component);
-    json.Key("normalized_residual").Value(r.normalized_residual);
-    json.Key("redundancy_number").Value(r.redundancy_number);
-    json.Key("stage").Value(r.stage);
-    json.Key("action").Value("removed");
-    json.EndObject();
-  }
-  json.EndArray();
-  json.Key("angle_unit").Value(AngleUnitName(project.angle_unit));
-  json.EndObject();
-  text << "\n";
-  return text.str();
-}
-
 void RunAdjust(const AdjustArgs &args) {
   const Project project = LoadProject(args.project_path);
   const BundleAdjustmentConfig config = ConfigFromArgs(args);
@@ -405,8 +312,9 @@ void RunAdjust(const AdjustArgs &args) {
   // Everything is computed before the output folder is touched.
   fs::create_directories(args.out_dir);
   const std::string dir = args.out_dir + "/";
-  WriteFileAtomically(dir + "adjustment.json",
-                      AdjustmentJson(args, project, summary, tie_names));
+  WriteAdjustmentReports(args.out_dir,
+                         {args.project_path, args.calibration, args.control},
+                         project, summary, tie_names);
   if (!result.images.empty()) {
     std::vector<OrientationRow> rows;
     for (const AdjustedImage &image : result.images) {
@@ -455,7 +363,9 @@ void AddAdjustCommand(CLI::App *app) {
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
   cmd->add_option("--calibration", args->calibration,
                   "Free calibration parameters: 0, 6 (boresight + GNSS shift), "
-                  "9 (6 + dc, dx0, dy0) or a YAML file of parameter groups")
+                  "9 (6 + dc, dx0, dy0), auto (what the block determines: "
+                  "adjustment/bundle_adjuster.h) or a YAML file of parameter "
+                  "groups")
       ->capture_default_str();
   cmd->add_option("--control", args->control,
                   "Control points: all, none or a comma-separated list of ids")

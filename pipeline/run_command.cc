@@ -3,7 +3,8 @@
 // tie points, initial orientation, integrated adjustment, report and COLMAP
 // export, resumable after an interruption.
 //
-//   aat run project.yaml --out DIR [--calibration 6|9|FILE] [--control ...]
+//   aat run project.yaml --out DIR [--calibration auto|0|6|9|FILE]
+//           [--control ...]
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -24,8 +25,9 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_option("--out", o->out_dir, "Output folder")->required();
   cmd->add_option("--calibration",
                   o->calibration,
-                  "Free calibration parameters: 0, 6, 9 or a YAML file of "
-                  "parameter groups (as `aat adjust`)")
+                  "Free calibration parameters: 0, 6, 9, auto (what the "
+                  "block determines) or a YAML file of parameter groups (as "
+                  "`aat adjust`)")
       ->capture_default_str();
   cmd->add_option("--control",
                   o->control,
@@ -34,7 +36,7 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_option("--terrain-height",
                   o->terrain_height_m,
                   "Mean terrain height, mapping frame Z (m); default: mean of "
-                  "the ground points, else 0");
+                  "the ground points, else the DJI take-off height, else 0");
   cmd->add_option("--terrain-range",
                   o->terrain_range_m,
                   "Terrain heights within +- this of the mean (m)")

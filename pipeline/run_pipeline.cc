@@ -31,6 +31,8 @@
 #include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
 #include "matching/workspace.h"
+#include "pipeline/adjustment_output.h"
+#include "pipeline/prior_check.h"
 #include "pipeline/run_evaluation.h"
 
 namespace aat {
@@ -740,13 +742,9 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
 
   double terrain_height_m = options.terrain_height_m;
   if (!std::isfinite(terrain_height_m)) {
-    terrain_height_m = 0.0;
-    for (const GroundPoint& p : project.ground_points) {
-      terrain_height_m +=
-          p.position_in_mapping.z() / project.ground_points.size();
-    }
+    terrain_height_m = MeanTerrainHeight(project);
   }
-  const auto prior_eos = PriorExteriorOrientations(project);
+  auto prior_eos = PriorExteriorOrientations(project);
 
   // Tie points: the matching stages when the project has images, else the
   // project's own tie measurements.
@@ -796,15 +794,20 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     const double sb = DegToRad(options.boresight_sigma_deg);
     matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
     if (!matching.Check()) throw std::runtime_error("invalid matching options");
-    const int matched = MatchStage(project,
-                                   paths,
-                                   prior_eos,
-                                   options,
-                                   matching,
-                                   terrain_height_m,
-                                   &db,
-                                   log);
+    // Gross heading errors of the priors (pipeline/prior_check.h), checked
+    // on the pairs of a previous run and after matching; the pairs of
+    // corrected images are matched again.
+    CorrectPriorHeadings(db, &project, &prior_eos, log);
+    int matched = MatchStage(
+        project, paths, prior_eos, options, matching, terrain_height_m, &db, log);
+    if (CorrectPriorHeadings(db, &project, &prior_eos, log) > 0) {
+      matched += MatchStage(project, paths, prior_eos, options, matching,
+                            terrain_height_m, &db, log);
+    }
     timed("match", matched == 0, start);
+    RunPipelineOptions tracks_options = options;
+    tracks_options.triangulation = TriangulationForPriors(
+        project, prior_eos, terrain_height_m, matching, options.triangulation);
 
     start = Clock::now();
     InputHasher tracks_hash;
@@ -812,13 +815,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         .Add(MatchStateHash(project, paths, db))
         .Add(static_cast<int64_t>(options.tracks.conflict_policy))
         .Add(static_cast<int64_t>(options.tracks.min_track_length))
-        .Add(options.triangulation.max_reprojection_error_px)
+        .Add(tracks_options.triangulation.max_reprojection_error_px)
         .Add(options.triangulation.min_intersection_angle_deg);
     if (state.Done("tracks", tracks_hash.Hex()) &&
         fs::exists(paths.tiepoints_image)) {
       timed("tracks", true, start);
     } else {
-      TracksStage(project, paths, prior_eos, options, db, log);
+      TracksStage(project, paths, prior_eos, tracks_options, db, log);
       state.Finish("tracks", tracks_hash.Hex());
       timed("tracks", false, start);
     }
@@ -911,6 +914,10 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   log << adjustment.BriefReport();
   if (!result.images.empty()) {
     WriteAdjustment(adjustment_dir, project, adjustment, result);
+    WriteAdjustmentReports(adjustment_dir,
+                           {options.project_path, options.calibration,
+                            options.control},
+                           project, adjustment, tie_names);
   }
   if (!adjustment.success) {
     summary.message = "adjustment failed: " + adjustment.message;
@@ -922,13 +929,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   summary.num_tie_points = adjustment.num_tie_points;
   summary.sigma0 = adjustment.sigma0;
   summary.sigma0_um = adjustment.sigma0_um;
-  for (const ResidualGroupStatistics& g : adjustment.groups) {
-    if (g.group != ObservationGroup::TIE_IMAGE || g.rms.size() < 2) continue;
-    const double pitch_um =
-        project.cameras.begin()->second.pixel_pitch_mm * 1e3;
-    summary.reprojection_rms_px =
-        std::sqrt(0.5 * (g.rms[0] * g.rms[0] + g.rms[1] * g.rms[1])) / pitch_um;
-  }
+  summary.reprojection_rms_px = adjustment.tie_rms_px;
   timed("adjust", adjust_done, start);
   if (!adjust_done) state.Finish("adjust", adjust_hash);
 

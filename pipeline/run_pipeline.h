@@ -37,13 +37,17 @@ namespace aat {
 struct RunPipelineOptions {
   std::string project_path;
   std::string out_dir;
-  // Free calibration groups: "0", "6", "9" or a calibration-groups YAML of
+  // Free calibration groups: "0", "6", "9", "auto" (what the block
+  // determines, BundleAdjustmentConfig::ResolveAuto: "9" for a certified
+  // camera with control points; self-calibration of a nominal EXIF camera;
+  // no GNSS shift without control points) or a calibration-groups YAML of
   // `aat adjust --calibration`.
-  std::string calibration = "9";
+  std::string calibration = "auto";
   // Control points: all, none or comma-separated names.
   std::string control = "all";
   // Mean terrain height (mapping frame Z, m) for pairs and matching; NaN:
-  // the mean of the project's ground points, else 0.
+  // MeanTerrainHeight(project) (the ground points, else the take-off height
+  // of a DJI folder, else 0).
   double terrain_height_m = std::numeric_limits<double>::quiet_NaN();
   // Terrain heights within +- this of the mean, m (>= 0).
   double terrain_range_m = 200.0;

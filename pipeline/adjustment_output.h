@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// Report files of an integrated adjustment, shared by `aat adjust` (its
+// output folder) and `aat run` (DIR/adjustment/):
+//
+//   adjustment.json          summary (sigma0, redundancy, times), residual
+//                            groups, per-image GNSS/IMU residuals, the
+//                            calibration with sigma, correlations,
+//                            degeneracies, rejected observations
+//   gnss_imu_residuals.csv   one row per image with a GNSS or IMU
+//                            observation (columns below)
+//
+// Residuals are predicted minus observed, as in the cost functors
+// (adjustment/cost_functors.h): GNSS along the mapping-frame axes in m
+// (X east, Y north, Z up), IMU roll, pitch, yaw in the project's angle unit.
+
+#include <string>
+#include <vector>
+
+#include "adjustment/bundle_adjuster.h"
+#include "core/scene.h"
+
+namespace aat {
+
+// What the report says about how the adjustment was asked for.
+struct AdjustmentRequestInfo {
+  std::string project_path;
+  std::string calibration_set;  // "0", "6", "9", "auto" or a file
+  std::string control;          // "all", "none" or names
+};
+
+// adjustment.json. `tie_names[id - 1]` names tie point `id` in the list of
+// rejected observations (ids beyond it are written as "tie <id>").
+std::string AdjustmentJson(const AdjustmentRequestInfo& request,
+                           const Project& project,
+                           const BundleAdjustmentSummary& summary,
+                           const std::vector<std::string>& tie_names);
+
+// gnss_imu_residuals.csv, one row per summary.image_residuals entry:
+//   image, strip,
+//   vX, vY, vZ, v_norm            GNSS residual, m (empty without GNSS or
+//                                 when rejected)
+//   wX, wY, wZ                    its normalised residuals (Baarda's w)
+//   v_roll, v_pitch, v_yaw        IMU residual, angle unit of the project
+//   w_roll, w_pitch, w_yaw
+// A comment line first names the frame and units.
+std::string GnssImuResidualsCsv(const Project& project,
+                                const BundleAdjustmentSummary& summary);
+
+// Writes both files into `dir` (created if missing), each atomically.
+void WriteAdjustmentReports(const std::string& dir,
+                            const AdjustmentRequestInfo& request,
+                            const Project& project,
+                            const BundleAdjustmentSummary& summary,
+                            const std::vector<std::string>& tie_names);
+
+}  // namespace aat
