@@ -18,3 +18,9 @@ aat_add_test(NAME integration/run_pipeline_test
 if(TARGET integration_run_pipeline_test)
   add_dependencies(integration_run_pipeline_test aat)
 endif()
+aat_add_test(NAME integration/brighton_beach_test
+             SRCS integration/brighton_beach_test.cc DEPS aat_io aat_matching
+             TIMEOUT 600)
+if(TARGET integration_brighton_beach_test)
+  add_dependencies(integration_brighton_beach_test aat)
+endif()
