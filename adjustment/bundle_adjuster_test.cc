@@ -376,5 +376,106 @@ TEST(BundleAdjustmentConfig, NamedCalibrationSets) {
   EXPECT_FALSE(BundleAdjustmentConfig::FromCalibrationSet("7").has_value());
 }
 
+// "auto" frees what the project determines (ResolveAuto's rules).
+TEST(BundleAdjustmentConfig, AutoSetDecidesFromTheProject) {
+  const auto automatic = BundleAdjustmentConfig::FromCalibrationSet("auto");
+  ASSERT_TRUE(automatic.has_value());
+  EXPECT_EQ(automatic->boresight.mode, ParameterMode::AUTO);
+  EXPECT_EQ(automatic->decentring_distortion.mode, ParameterMode::FIXED);
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  project.cameras[1] = camera;
+  Image image;
+  image.image_id = 1;
+  image.camera_id = 1;
+  image.gnss_imu.has_attitude = true;
+  project.images.push_back(image);
+  GroundPoint gcp;
+  gcp.name = "G1";
+  project.ground_points.push_back(gcp);
+
+  // A certified camera with a control point: set 9.
+  std::vector<std::string> notes;
+  BundleAdjustmentConfig c = automatic->ResolveAuto(project, &notes);
+  EXPECT_EQ(c.boresight.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.gnss_shift.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.camera_constant.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.principal_point.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.radial_distortion.mode, ParameterMode::FIXED);
+  EXPECT_EQ(notes.size(), 5u);  // one per AUTO group
+
+  // The control point deselected, a nominal camera: the drone folder.
+  BundleAdjustmentConfig no_control = *automatic;
+  no_control.control_points = std::set<std::string>();
+  project.cameras[1].nominal = true;
+  c = no_control.ResolveAuto(project);
+  EXPECT_EQ(c.boresight.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.gnss_shift.mode, ParameterMode::FIXED);
+  EXPECT_EQ(c.camera_constant.mode, ParameterMode::FIXED);
+  EXPECT_EQ(c.principal_point.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.radial_distortion.mode, ParameterMode::FREE);
+  EXPECT_EQ(c.num_radial_terms, 2);
+
+  // A certified camera without control and without attitudes: nothing but
+  // the exterior orientation.
+  project.cameras[1].nominal = false;
+  project.images[0].gnss_imu.has_attitude = false;
+  c = no_control.ResolveAuto(project);
+  for (const ParameterGroupConfig *g :
+       {&c.boresight, &c.gnss_shift, &c.camera_constant, &c.principal_point,
+        &c.radial_distortion, &c.decentring_distortion}) {
+    EXPECT_EQ(g->mode, ParameterMode::FIXED);
+  }
+  // Explicit modes are kept.
+  BundleAdjustmentConfig mixed = no_control;
+  mixed.camera_constant.mode = ParameterMode::FREE;
+  EXPECT_EQ(mixed.ResolveAuto(project).camera_constant.mode,
+            ParameterMode::FREE);
+}
+
+// Per-image GNSS/IMU residuals and the tie-point RMS in pixels agree with
+// the group statistics.
+TEST(BundleAdjuster, PerImageResidualsMatchTheGroups) {
+  const SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(300));
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(TestOptions(),
+                     *BundleAdjustmentConfig::FromCalibrationSet("6"))
+          .Solve(block.project, block.tie_measurements, nullptr);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  // Every synthetic image has a GNSS position and an attitude.
+  ASSERT_EQ(summary.image_residuals.size(), block.project.images.size());
+  Eigen::Vector3d gnss_sum = Eigen::Vector3d::Zero();
+  int num_gnss = 0;
+  for (size_t i = 0; i < summary.image_residuals.size(); ++i) {
+    const ImageGnssImuResiduals &r = summary.image_residuals[i];
+    EXPECT_EQ(r.image_id, block.project.images[i].image_id);
+    EXPECT_EQ(r.image, block.project.images[i].name);
+    EXPECT_EQ(r.strip_id, block.project.images[i].strip_id);
+    EXPECT_TRUE(r.imu_rad.has_value());
+    if (!r.gnss_m)
+      continue; // rejected by data snooping
+    gnss_sum += r.gnss_m->cwiseAbs2();
+    ++num_gnss;
+    EXPECT_TRUE(r.gnss_normalized.has_value());
+  }
+  for (const ResidualGroupStatistics &g : summary.groups) {
+    if (g.group == ObservationGroup::GNSS) {
+      ASSERT_EQ(g.num_observations, num_gnss);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(std::sqrt(gnss_sum[k] / num_gnss), g.rms[k], 1e-12);
+      }
+    }
+    if (g.group == ObservationGroup::TIE_IMAGE) {
+      const double pitch_um =
+          block.project.cameras.begin()->second.pixel_pitch_mm * 1e3;
+      EXPECT_NEAR(summary.tie_rms_px,
+                  std::sqrt(0.5 * (g.rms[0] * g.rms[0] + g.rms[1] * g.rms[1])) /
+                      pitch_um,
+                  1e-9);
+    }
+  }
+}
+
 } // namespace
 } // namespace aat

@@ -78,7 +78,8 @@ std::map<std::string, std::string> DroneXmp(const std::string& yaw) {
           {"GimbalYawDegree", yaw},
           {"FlightRollDegree", "+3.00"},
           {"FlightPitchDegree", "+1.80"},
-          {"FlightYawDegree", "+46.00"}};
+          {"FlightYawDegree", "+46.00"},
+          {"RelativeAltitude", "+39.80"}};
 }
 
 TEST(SecondsFromExifDateTime, Nominal) {
@@ -114,6 +115,7 @@ TEST(ReadImageMetadata, SyntheticDroneJpeg) {
   ASSERT_TRUE(m.gimbal_roll_pitch_yaw_deg && m.flight_roll_pitch_yaw_deg);
   EXPECT_EQ(*m.gimbal_roll_pitch_yaw_deg, Eigen::Vector3d(0.0, -89.9, 45.0));
   EXPECT_EQ(*m.flight_roll_pitch_yaw_deg, Eigen::Vector3d(3.0, 1.8, 46.0));
+  EXPECT_EQ(m.relative_altitude_m, 39.8);
   EXPECT_EQ(m.time_s, SecondsFromExifDateTime("2016:06:23 16:31:59"));
   // Camera: sensor width 36 mm * 3.61 / 20 = 6.498 mm over 4000 px.
   const std::optional<Camera> camera = CameraFromMetadata(m);
@@ -189,6 +191,20 @@ TEST(LoadProjectFromExif, SyntheticFolder) {
   EXPECT_NEAR(rpy.x(), 0.0, 1e-12);
   EXPECT_NEAR(std::abs(rpy.y()), DegToRad(0.1), 1e-12);
   EXPECT_NEAR(rpy.z(), DegToRad(45.0), 1e-12);
+  // Consumer-grade default sigmas (docs/project-file.md): GNSS 1.5 / 0.5 m,
+  // tilt 1 deg, heading 3 deg, half a pixel.
+  EXPECT_EQ(project.stochastic.gnss_sigma_m, Eigen::Vector3d(1.5, 1.5, 0.5));
+  EXPECT_NEAR(project.stochastic.imu_sigma_rad.x(), DegToRad(1.0), 1e-15);
+  EXPECT_NEAR(project.stochastic.imu_sigma_rad.z(), DegToRad(3.0), 1e-15);
+  EXPECT_NEAR(project.stochastic.image_sigma_mm,
+              0.5 * project.cameras.begin()->second.pixel_pitch_mm,
+              1e-15);
+  EXPECT_TRUE(project.cameras.begin()->second.nominal);
+  // Take-off height: GNSS height minus RelativeAltitude (198.309 - 39.8 m;
+  // the mapping frame's Z is the ellipsoidal height to < 1 mm here).
+  ASSERT_TRUE(project.images[0].height_above_takeoff_m.has_value());
+  EXPECT_EQ(*project.images[0].height_above_takeoff_m, 39.8);
+  EXPECT_NEAR(MeanTerrainHeight(project), 198.309 - 39.8, 1e-3);
   // Strips: DJI_0001 (t = 16:32:13, yaw -135) differs from the others.
   EXPECT_EQ(project.images[1].strip_id, project.images[2].strip_id);
   EXPECT_NE(project.images[0].strip_id, project.images[1].strip_id);
@@ -262,6 +278,7 @@ TEST(ReadImageMetadata, BrightonBeach) {
               table.GetDouble(row, "flight_pitch"));
     EXPECT_EQ(m.flight_roll_pitch_yaw_deg->z(),
               table.GetDouble(row, "flight_yaw"));
+    EXPECT_EQ(m.relative_altitude_m, table.GetDouble(row, "rel_alt_m"));
     EXPECT_EQ(
         m.time_s,
         SecondsFromExifDateTime(table.GetString(row, "datetime_original")));

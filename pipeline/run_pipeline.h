@@ -11,7 +11,12 @@
 //   evaluate                                DSO vs ISO report (DIR/report/)
 //   export                                  COLMAP text model (DIR/colmap/)
 // A project without images but with its own tie measurements (e.g. the
-// simulator's) skips the four tie-point stages and uses those.
+// simulator's) skips the four tie-point stages and uses those. Consumer-grade
+// priors (a drone folder read from EXIF/XMP) are handled in match and tracks
+// by pipeline/prior_check.h: gross heading errors corrected from the image
+// geometry, the triangulation limit widened to the priors' uncertainty.
+// Outputs of the adjustment include adjustment.json and
+// gnss_imu_residuals.csv (pipeline/adjustment_output.h).
 //
 // Resumption. The matching stages skip unchanged images and pairs through
 // the hashes in the workspace database. Every stage's input hash (project
