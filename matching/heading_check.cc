@@ -46,6 +46,7 @@ bool HeadingCheckOptions::Check() const {
   CHECK_OPTION_GT(max_base_elevation_deg, 0.0);
   CHECK_OPTION_LT(max_base_elevation_deg, 90.0);
   CHECK_OPTION_GE(min_num_pairs, 1);
+  CHECK_OPTION_GE(min_inliers_single_pair, min_num_inliers);
   CHECK_OPTION_GT(min_agreeing_share, 0.5);
   CHECK_OPTION_LE(min_agreeing_share, 1.0);
   return true;
@@ -59,8 +60,8 @@ int HeadingCheckReport::NumCorrected() const {
 
 std::string HeadingCheckReport::BriefReport(const Project& project) const {
   std::ostringstream s;
-  s << "heading check: " << num_images_checked << " images, "
-    << NumCorrected() << " with a gross heading error";
+  s << "heading check: " << num_images_checked << " images, " << NumCorrected()
+    << " with a gross heading error";
   bool first = true;
   for (const HeadingCheck& c : images) {
     if (c.correction_rad == 0.0) continue;
@@ -77,7 +78,8 @@ ExteriorOrientation RotateAboutVertical(const ExteriorOrientation& eo,
                                         double angle_rad) {
   ExteriorOrientation out = eo;
   out.mapping_from_camera =
-      Eigen::AngleAxisd(angle_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+      Eigen::AngleAxisd(angle_rad, Eigen::Vector3d::UnitZ())
+          .toRotationMatrix() *
       eo.mapping_from_camera;
   return out;
 }
@@ -89,23 +91,23 @@ HeadingCheckReport CheckPriorHeadings(
   THROW_CHECK(options.Check());
   const double max_elevation = DegToRad(options.max_base_elevation_deg);
   std::map<ImageId, std::vector<double>> errors;
+  std::map<ImageId, int> max_inliers;
   // One image's error: its prior rotation applied to the base direction of
   // the relative orientation (camera frame, CV axes) versus the base of the
   // prior centres, both on the horizontal plane.
-  auto add = [&](ImageId id,
-                 const ExteriorOrientation& eo,
+  auto add = [&](ImageId id, const ExteriorOrientation& eo,
                  const Eigen::Vector3d& base_in_cv,
-                 const Eigen::Vector3d& base_in_mapping) {
+                 const Eigen::Vector3d& base_in_mapping, int num_inliers) {
     const Eigen::Vector3d b = base_in_cv.normalized();
     if (std::abs(b.z()) > std::sin(max_elevation)) return;
     const Eigen::Vector3d seen = eo.mapping_from_camera * kFlip * b;
     const Eigen::Vector2d u = seen.head<2>(), v = base_in_mapping.head<2>();
     if (u.norm() < 1e-3) return;  // camera not near nadir
     errors[id].push_back(std::atan2(u.x() * v.y() - u.y() * v.x(), u.dot(v)));
+    max_inliers[id] = std::max(max_inliers[id], num_inliers);
   };
   for (const VerifiedPair& pair : pairs) {
-    if (pair.num_inliers < options.min_num_inliers ||
-        pair.tvec.norm() == 0.0) {
+    if (pair.num_inliers < options.min_num_inliers || pair.tvec.norm() == 0.0) {
       continue;
     }
     const auto e1 = prior_eos.find(pair.image_id1);
@@ -119,8 +121,9 @@ HeadingCheckReport CheckPriorHeadings(
     const Eigen::Quaterniond q(pair.qvec[0], pair.qvec[1], pair.qvec[2],
                                pair.qvec[3]);
     const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
-    add(pair.image_id1, e1->second, -(r.transpose() * pair.tvec), base);
-    add(pair.image_id2, e2->second, pair.tvec, -base);
+    add(pair.image_id1, e1->second, -(r.transpose() * pair.tvec), base,
+        pair.num_inliers);
+    add(pair.image_id2, e2->second, pair.tvec, -base, pair.num_inliers);
   }
   HeadingCheckReport report;
   const double limit = DegToRad(options.max_heading_error_deg);
@@ -129,14 +132,17 @@ HeadingCheckReport CheckPriorHeadings(
     HeadingCheck check;
     check.image_id = id;
     check.num_pairs = static_cast<int>(list.size());
+    check.max_num_inliers = max_inliers[id];
     check.median_error_rad = CircularMedian(list);
     for (double e : list) {
       check.num_agreeing +=
           std::abs(WrapAngle(e - check.median_error_rad)) <= limit;
     }
-    if (check.num_pairs >= options.min_num_pairs &&
-        check.num_agreeing >=
-            options.min_agreeing_share * check.num_pairs &&
+    const bool enough_pairs =
+        check.num_pairs >= options.min_num_pairs ||
+        check.max_num_inliers >= options.min_inliers_single_pair;
+    if (enough_pairs &&
+        check.num_agreeing >= options.min_agreeing_share * check.num_pairs &&
         std::abs(check.median_error_rad) > limit) {
       check.correction_rad =
           WrapAngle(step * std::round(check.median_error_rad / step));

@@ -49,9 +49,13 @@ struct HeadingCheckOptions {
   // frame (near-nadir views), deg, in (0, 90).
   double max_base_elevation_deg = 45.0;
   // An image is corrected when it has at least `min_num_pairs` (>= 1) usable
-  // pairs and at least `min_agreeing_share` (in (0.5, 1]) of them lie within
-  // max_heading_error_deg of the median.
+  // pairs, or one with at least `min_inliers_single_pair` (>=
+  // min_num_inliers) inliers, and at least `min_agreeing_share` (in
+  // (0.5, 1]) of them lie within max_heading_error_deg of the median. (An
+  // image of a misoriented strip may keep a single pair: its pairs across
+  // the strips were matched under the wrong prior and failed.)
   int min_num_pairs = 2;
+  int min_inliers_single_pair = 50;
   double min_agreeing_share = 0.6;
 
   bool Check() const;
@@ -70,8 +74,9 @@ struct VerifiedPair {
 // The heading error of one image.
 struct HeadingCheck {
   ImageId image_id = kInvalidImageId;
-  int num_pairs = 0;      // usable pairs
-  int num_agreeing = 0;   // within max_heading_error_deg of the median
+  int num_pairs = 0;              // usable pairs
+  int max_num_inliers = 0;        // the most inliers of a usable pair
+  int num_agreeing = 0;           // within max_heading_error_deg of the median
   double median_error_rad = 0.0;  // circular median, (-pi, pi]
   // Rotation about the mapping-frame vertical to apply to the prior
   // (counter-clockwise seen from above), rad; 0 when not corrected.
@@ -79,7 +84,7 @@ struct HeadingCheck {
 };
 
 struct HeadingCheckReport {
-  int num_images_checked = 0;   // images with at least one usable pair
+  int num_images_checked = 0;        // images with at least one usable pair
   std::vector<HeadingCheck> images;  // every checked image, by image id
   int NumCorrected() const;
   // "heading check: 18 images, 6 corrected (DJI_0024.JPG 180 deg, ...)".
@@ -89,8 +94,7 @@ struct HeadingCheckReport {
 // Checks every image of `prior_eos` that appears in `pairs`.
 HeadingCheckReport CheckPriorHeadings(
     const std::map<ImageId, ExteriorOrientation>& prior_eos,
-    const std::vector<VerifiedPair>& pairs,
-    const HeadingCheckOptions& options);
+    const std::vector<VerifiedPair>& pairs, const HeadingCheckOptions& options);
 
 // R_c^m rotated by `angle_rad` about the mapping-frame vertical (the
 // projection centre stays).

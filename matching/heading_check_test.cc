@@ -16,23 +16,22 @@ namespace {
 
 // A nadir camera at `center` whose image y' points along `heading_deg`
 // (clockwise from north), tilted by a little roll and pitch.
-ExteriorOrientation NadirEo(const Eigen::Vector3d& center,
-                            double heading_deg,
+ExteriorOrientation NadirEo(const Eigen::Vector3d& center, double heading_deg,
                             double tilt_deg = 0.0) {
   ExteriorOrientation eo;
   eo.center_in_mapping = center;
-  eo.mapping_from_camera = MappingFromCamera(
-      EnuFromNedAxes(),
-      Eigen::Vector3d(DegToRad(tilt_deg), DegToRad(-tilt_deg),
-                      DegToRad(heading_deg)),
-      DefaultBodyFromCameraMounting());
+  eo.mapping_from_camera =
+      MappingFromCamera(EnuFromNedAxes(),
+                        Eigen::Vector3d(DegToRad(tilt_deg), DegToRad(-tilt_deg),
+                                        DegToRad(heading_deg)),
+                        DefaultBodyFromCameraMounting());
   return eo;
 }
 
 // The relative orientation two true EOs give: P2 = R P1 + t in the CV
 // camera frames, t of unit length.
-VerifiedPair TruePair(ImageId id1, const ExteriorOrientation& eo1,
-                      ImageId id2, const ExteriorOrientation& eo2) {
+VerifiedPair TruePair(ImageId id1, const ExteriorOrientation& eo1, ImageId id2,
+                      const ExteriorOrientation& eo2) {
   const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
   const Eigen::Matrix3d cv1 = flip * eo1.mapping_from_camera.transpose();
   const Eigen::Matrix3d cv2 = flip * eo2.mapping_from_camera.transpose();
@@ -134,13 +133,33 @@ TEST(CheckPriorHeadings, ShortBasesAndFewInliersAreNotUsed) {
   Block block = MakeBlock(-135.0);
   HeadingCheckOptions options;
   options.min_baseline_m = 100.0;  // longer than every base
-  EXPECT_EQ(CheckPriorHeadings(block.prior, block.pairs, options)
-                .num_images_checked,
-            0);
+  EXPECT_EQ(
+      CheckPriorHeadings(block.prior, block.pairs, options).num_images_checked,
+      0);
   for (VerifiedPair& p : block.pairs) p.num_inliers = 14;
   EXPECT_EQ(CheckPriorHeadings(block.prior, block.pairs, HeadingCheckOptions())
                 .num_images_checked,
             0);
+}
+
+TEST(CheckPriorHeadings, OneStrongPairSuffices) {
+  // Image 4 (strip 2, misoriented) keeps only its pair with image 5: with 50
+  // inliers it is corrected, with 49 (one pair, fewer than min_num_pairs)
+  // not.
+  Block block = MakeBlock(-135.0);
+  std::vector<VerifiedPair> pairs;
+  for (const VerifiedPair& p : block.pairs) {
+    if (p.image_id1 == 4 && p.image_id2 == 5) pairs.push_back(p);
+  }
+  ASSERT_EQ(pairs.size(), 1u);
+  pairs[0].num_inliers = 50;
+  HeadingCheckReport report =
+      CheckPriorHeadings(block.prior, pairs, HeadingCheckOptions());
+  ASSERT_EQ(report.images.size(), 2u);
+  EXPECT_EQ(report.NumCorrected(), 2);
+  pairs[0].num_inliers = 49;
+  report = CheckPriorHeadings(block.prior, pairs, HeadingCheckOptions());
+  EXPECT_EQ(report.NumCorrected(), 0);
 }
 
 TEST(HeadingCheckOptions, Check) {
@@ -150,14 +169,21 @@ TEST(HeadingCheckOptions, Check) {
     change(&o);
     return o.Check();
   };
-  EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->max_heading_error_deg = 0; }));
-  EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->max_heading_error_deg = 180; }));
-  EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->correction_step_deg = 0; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->max_heading_error_deg = 0; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->max_heading_error_deg = 180; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->correction_step_deg = 0; }));
   EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->min_num_inliers = 4; }));
   EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->min_baseline_m = 0; }));
-  EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->max_base_elevation_deg = 90; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->max_base_elevation_deg = 90; }));
   EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->min_num_pairs = 0; }));
-  EXPECT_FALSE(broken([](HeadingCheckOptions* o) { o->min_agreeing_share = 0.5; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->min_inliers_single_pair = 14; }));
+  EXPECT_FALSE(
+      broken([](HeadingCheckOptions* o) { o->min_agreeing_share = 0.5; }));
 }
 
 }  // namespace

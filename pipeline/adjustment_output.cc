@@ -82,9 +82,10 @@ std::string AdjustmentJson(const AdjustmentRequestInfo& request,
     r.gnss_normalized ? json.Value(*r.gnss_normalized) : json.Null();
     json.Key("imu");
     if (r.imu_rad) {
-      json.Value(Eigen::Vector3d(FromRadians(r.imu_rad->x(), project.angle_unit),
-                                 FromRadians(r.imu_rad->y(), project.angle_unit),
-                                 FromRadians(r.imu_rad->z(), project.angle_unit)));
+      json.Value(
+          Eigen::Vector3d(FromRadians(r.imu_rad->x(), project.angle_unit),
+                          FromRadians(r.imu_rad->y(), project.angle_unit),
+                          FromRadians(r.imu_rad->z(), project.angle_unit)));
     } else {
       json.Null();
     }

@@ -27,8 +27,7 @@ namespace aat {
 // (has_attitude = false: the adjustment starts it from the corrected prior
 // instead); the report goes to `log` when an image was checked. Returns the
 // number of images corrected.
-int CorrectPriorHeadings(const Database& db,
-                         Project* project,
+int CorrectPriorHeadings(const Database& db, Project* project,
                          std::map<ImageId, ExteriorOrientation>* prior_eos,
                          std::ostream& log,
                          const HeadingCheckOptions& options = {});
@@ -40,8 +39,7 @@ int CorrectPriorHeadings(const Database& db,
 TriangulationOptions TriangulationForPriors(
     const Project& project,
     const std::map<ImageId, ExteriorOrientation>& prior_eos,
-    double terrain_height_m,
-    const MatchingOptions& matching,
+    double terrain_height_m, const MatchingOptions& matching,
     const TriangulationOptions& options);
 
 }  // namespace aat

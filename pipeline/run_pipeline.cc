@@ -796,11 +796,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     if (!matching.Check()) throw std::runtime_error("invalid matching options");
     // Gross heading errors of the priors (pipeline/prior_check.h), checked
     // on the pairs of a previous run and after matching; the pairs of
-    // corrected images are matched again.
+    // corrected images are matched again, until no image is corrected.
     CorrectPriorHeadings(db, &project, &prior_eos, log);
     int matched = MatchStage(
         project, paths, prior_eos, options, matching, terrain_height_m, &db, log);
-    if (CorrectPriorHeadings(db, &project, &prior_eos, log) > 0) {
+    for (int round = 0;
+         round < 3 && CorrectPriorHeadings(db, &project, &prior_eos, log) > 0;
+         ++round) {
       matched += MatchStage(project, paths, prior_eos, options, matching,
                             terrain_height_m, &db, log);
     }

@@ -25,6 +25,7 @@
 // Skipped (GTEST_SKIP) when the data set is absent.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -38,8 +39,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
 
 #include "core/geodesy.h"
 #include "io/csv.h"
@@ -91,9 +90,8 @@ class BrightonBeachTest : public ::testing::Test {
   static void SetUpTestSuite() {
     if (DataDir().empty() || !fs::is_directory(DataDir() + "/images")) return;
     dir_ = new testing::TempDir();
-    testing::WriteTextFile(
-        *dir_ / "project.yaml",
-        "crs: EPSG:32615\nimages: " + DataDir() + "/images\n");
+    testing::WriteTextFile(*dir_ / "project.yaml", "crs: EPSG:32615\nimages: " +
+                                                       DataDir() + "/images\n");
     // Detection at half resolution with refinement at full resolution, 3000
     // keypoints per image: about 2-3 minutes on 2 cores.
     const auto start = std::chrono::steady_clock::now();
@@ -103,9 +101,9 @@ class BrightonBeachTest : public ::testing::Test {
                                   " --no-html --detection-level 1"
                                   " --max-features 3000",
                               log_);
-    seconds_ = std::chrono::duration<double>(
-                   std::chrono::steady_clock::now() - start)
-                   .count();
+    seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -130,8 +128,7 @@ class BrightonBeachTest : public ::testing::Test {
       ImageRecord record;
       record.name = truth.GetString(r, "file");
       record.gnss_in_crs = utm.CrsFromGeodetic(
-          Eigen::Vector3d(truth.GetDouble(r, "lat"),
-                          truth.GetDouble(r, "lon"),
+          Eigen::Vector3d(truth.GetDouble(r, "lat"), truth.GetDouble(r, "lon"),
                           truth.GetDouble(r, "gps_alt_m")));
       record.relative_altitude_m = truth.GetDouble(r, "rel_alt_m");
       const std::string t = truth.GetString(r, "datetime_original");
@@ -152,8 +149,8 @@ class BrightonBeachTest : public ::testing::Test {
       for (int i = 0; i < 3; ++i) {
         record->center_in_crs[i] =
             orientation.GetDouble(r, std::string("XYZ").substr(i, 1) + "0");
-        record->center_in_mapping[i] = orientation.GetDouble(
-            r, std::string("XYZ").substr(i, 1) + "0_m");
+        record->center_in_mapping[i] =
+            orientation.GetDouble(r, std::string("XYZ").substr(i, 1) + "0_m");
       }
       // R(omega, phi, kappa) = Rx Ry Rz (degrees: angle_unit default).
       const double kDeg = M_PI / 180.0;
@@ -173,10 +170,8 @@ class BrightonBeachTest : public ::testing::Test {
       record->run_strip = static_cast<int>(residuals.GetInteger(r, "strip"));
       const auto vx = residuals.GetOptionalDouble(r, "vX");
       if (vx) {
-        record->csv_gnss_residual_m =
-            Eigen::Vector3d(*vx,
-                            residuals.GetDouble(r, "vY"),
-                            residuals.GetDouble(r, "vZ"));
+        record->csv_gnss_residual_m = Eigen::Vector3d(
+            *vx, residuals.GetDouble(r, "vY"), residuals.GetDouble(r, "vZ"));
       }
     }
   }
@@ -198,6 +193,17 @@ TEST_F(BrightonBeachTest, EveryImageOriented) {
     EXPECT_TRUE(record.oriented) << record.name;
   }
   std::printf("[ run     ] %.1f s for the whole run\n", seconds_);
+  // The run's own summary lines (for the record; the checks below compare
+  // with independent data).
+  for (const char* key :
+       {"heading check:", "  sigma0 ", "  residuals gnss:", "  residuals imu:",
+        "  largest GNSS residual:", "images oriented:"}) {
+    const size_t at = log_->rfind(key);
+    if (at != std::string::npos) {
+      std::printf("[ run     ] %s\n",
+                  log_->substr(at, log_->find('\n', at) - at).c_str());
+    }
+  }
   for (const char* stage : {"extract", "pairs", "match", "tracks", "adjust"}) {
     const size_t at = log_->find(std::string("stage ") + stage + ":");
     if (at != std::string::npos) {
@@ -231,9 +237,10 @@ TEST_F(BrightonBeachTest, CentresAgreeWithTheGnssPositions) {
               0.015 * diff.norm() + 0.005);
   }
   const Eigen::Vector3d rms(Rms(d[0]), Rms(d[1]), Rms(d[2]));
-  std::printf("[ gnss    ] centre - GNSS RMS E/N/h %.3f %.3f %.3f m, largest "
-              "%.3f m (%s)\n",
-              rms.x(), rms.y(), rms.z(), largest_m, largest_image.c_str());
+  std::printf(
+      "[ gnss    ] centre - GNSS RMS E/N/h %.3f %.3f %.3f m, largest "
+      "%.3f m (%s)\n",
+      rms.x(), rms.y(), rms.z(), largest_m, largest_image.c_str());
   // Consistent with the sigma: an RMS well above it would mean the
   // adjustment disagrees with the GNSS beyond its noise.
   for (int i = 0; i < 3; ++i) {
@@ -311,12 +318,12 @@ TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
         const Img& im = images.at(static_cast<int>(image_id));
         const std::vector<double>& k = cameras.at(im.camera_id);
         // COLMAP pixels (0.5 at the centre of the top-left pixel).
-        const cv::Mat camera_matrix = (cv::Mat_<double>(3, 3) << k[0], 0,
-                                       k[2], 0, k[1], k[3], 0, 0, 1);
+        const cv::Mat camera_matrix =
+            (cv::Mat_<double>(3, 3) << k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
         std::vector<double> distortion(k.begin() + 4, k.end());
         std::vector<cv::Point2d> projected;
-        cv::projectPoints(std::vector<cv::Point3d>{{x, y, z}}, im.rvec,
-                          im.tvec, camera_matrix, distortion, projected);
+        cv::projectPoints(std::vector<cv::Point3d>{{x, y, z}}, im.rvec, im.tvec,
+                          camera_matrix, distortion, projected);
         const cv::Point2d v = projected[0] - im.xy.at(index);
         errors_px.push_back(v.x);
         errors_px.push_back(v.y);
@@ -324,9 +331,10 @@ TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
     }
   }
   const double rms_px = Rms(errors_px);
-  std::printf("[ reproj  ] %d tie points, %zu observations, RMS %.3f px (x "
-              "and y pooled)\n",
-              num_points, errors_px.size() / 2, rms_px);
+  std::printf(
+      "[ reproj  ] %d tie points, %zu observations, RMS %.3f px (x "
+      "and y pooled)\n",
+      num_points, errors_px.size() / 2, rms_px);
   EXPECT_GT(num_points, 1000);
   EXPECT_LT(rms_px, 1.0);
 }
@@ -436,10 +444,11 @@ TEST_F(BrightonBeachTest, FlyingHeightFromTheTiePoints) {
   const double flying_height_m = Median(camera_z) - Median(z);
   std::sort(z.begin(), z.end());
   const double p5 = z[z.size() / 20], p95 = z[z.size() - 1 - z.size() / 20];
-  std::printf("[ heights ] flying height above the median tie point %.2f m "
-              "(barometer %.2f m above take-off); tie points 5-95 %% "
-              "%.2f-%.2f m\n",
-              flying_height_m, Median(relative), p5, p95);
+  std::printf(
+      "[ heights ] flying height above the median tie point %.2f m "
+      "(barometer %.2f m above take-off); tie points 5-95 %% "
+      "%.2f-%.2f m\n",
+      flying_height_m, Median(relative), p5, p95);
   EXPECT_NEAR(flying_height_m, Median(relative), 6.0);
   // The mapping frame's Z is the ellipsoidal height to < 1 mm here (origin at
   // height 0, 50 m from the block's centre), the heights of ODM's cloud are
