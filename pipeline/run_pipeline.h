@@ -11,7 +11,12 @@
 //   evaluate                                DSO vs ISO report (DIR/report/)
 //   export                                  COLMAP text model (DIR/colmap/)
 // A project without images but with its own tie measurements (e.g. the
-// simulator's) skips the four tie-point stages and uses those.
+// simulator's) skips the four tie-point stages and uses those. Consumer-grade
+// priors (a drone folder read from EXIF/XMP) are handled in match and tracks
+// by pipeline/prior_check.h: gross heading errors corrected from the image
+// geometry, the triangulation limit widened to the priors' uncertainty.
+// Outputs of the adjustment include adjustment.json and
+// gnss_imu_residuals.csv (pipeline/adjustment_output.h).
 //
 // Resumption. The matching stages skip unchanged images and pairs through
 // the hashes in the workspace database. Every stage's input hash (project
@@ -37,13 +42,17 @@ namespace aat {
 struct RunPipelineOptions {
   std::string project_path;
   std::string out_dir;
-  // Free calibration groups: "0", "6", "9" or a calibration-groups YAML of
+  // Free calibration groups: "0", "6", "9", "auto" (what the block
+  // determines, BundleAdjustmentConfig::ResolveAuto: "9" for a certified
+  // camera with control points; self-calibration of a nominal EXIF camera;
+  // no GNSS shift without control points) or a calibration-groups YAML of
   // `aat adjust --calibration`.
-  std::string calibration = "9";
+  std::string calibration = "auto";
   // Control points: all, none or comma-separated names.
   std::string control = "all";
   // Mean terrain height (mapping frame Z, m) for pairs and matching; NaN:
-  // the mean of the project's ground points, else 0.
+  // MeanTerrainHeight(project) (the ground points, else the take-off height
+  // of a DJI folder, else 0).
   double terrain_height_m = std::numeric_limits<double>::quiet_NaN();
   // Terrain heights within +- this of the mean, m (>= 0).
   double terrain_range_m = 200.0;
