@@ -25,3 +25,23 @@ target_link_libraries(aat_ba_bench PRIVATE aat_adjustment aat_io aat_simulation)
 add_executable(aat_bal_bench bal_bench.cc)
 target_compile_options(aat_bal_bench PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat_bal_bench PRIVATE aat_adjustment Ceres::ceres)
+
+# Issue 6/7 benchmarks against COLMAP (bench/vs_colmap.sh): matches of a
+# COLMAP-schema database against the simulator's truth, a COLMAP text model
+# at the ICPs, and the GNSS priors written into COLMAP's database.
+add_executable(aat_match_accuracy match_accuracy.cc)
+target_compile_options(aat_match_accuracy PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_match_accuracy PRIVATE aat_simulation aat_matching aat_io)
+
+add_executable(aat_model_accuracy model_accuracy.cc)
+target_compile_options(aat_model_accuracy PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_model_accuracy PRIVATE aat_simulation aat_evaluation aat_io)
+
+add_executable(aat_colmap_priors colmap_priors.cc)
+target_compile_options(aat_colmap_priors PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_colmap_priors PRIVATE aat_matching aat_io SQLite::SQLite3)
+
+# Feature extraction time per image (matching/features.h).
+add_executable(aat_extract_bench extract_bench.cc)
+target_compile_options(aat_extract_bench PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_extract_bench PRIVATE aat_matching)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/colmap_model.h"
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <locale>
 #include <sstream>
@@ -128,6 +130,162 @@ void WriteColmapTextModel(const std::string& dir,
   WriteFileAtomically((base / "cameras.txt").string(), cams.str());
   WriteFileAtomically((base / "images.txt").string(), imgs.str());
   WriteFileAtomically((base / "points3D.txt").string(), pts.str());
+}
+
+namespace {
+
+// The data lines of a COLMAP text file (comments and empty lines skipped),
+// each with its 1-based line number.
+std::vector<std::pair<int, std::string>> ReadDataLines(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<std::pair<int, std::string>> lines;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    lines.emplace_back(number, line);
+  }
+  return lines;
+}
+
+std::istringstream Fields(const std::string& line) {
+  std::istringstream s(line);
+  s.imbue(std::locale::classic());
+  return s;
+}
+
+}  // namespace
+
+ColmapTextModel ReadColmapTextModel(const std::string& dir) {
+  const std::filesystem::path base(dir);
+  ColmapTextModel model;
+
+  const std::string cameras_path = (base / "cameras.txt").string();
+  for (const auto& [number, line] : ReadDataLines(cameras_path)) {
+    std::istringstream s = Fields(line);
+    CameraId id = kInvalidCameraId;
+    ColmapCamera camera;
+    if (!(s >> id >> camera.model >> camera.width >> camera.height)) {
+      ThrowInputError(cameras_path, number, "", "malformed camera line");
+    }
+    for (double p; s >> p;) camera.params.push_back(p);
+    model.cameras[id] = camera;
+  }
+
+  // Two lines per image: the pose line, then POINTS2D (possibly empty, which
+  // ReadDataLines would skip, so the file is read here line by line).
+  const std::string images_path = (base / "images.txt").string();
+  {
+    std::ifstream in(images_path);
+    if (!in) throw std::runtime_error(images_path + ": cannot open");
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+      ++number;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream s = Fields(line);
+      ColmapModelImage image;
+      Eigen::Vector4d& q = image.qvec_wxyz;
+      Eigen::Vector3d& t = image.tvec;
+      if (!(s >> image.image_id >> q[0] >> q[1] >> q[2] >> q[3] >> t[0] >>
+            t[1] >> t[2] >> image.camera_id >> image.name)) {
+        ThrowInputError(images_path, number, "", "malformed image line");
+      }
+      std::string points_line;
+      if (std::getline(in, points_line)) {
+        ++number;
+        std::istringstream p = Fields(points_line);
+        double x = 0.0, y = 0.0;
+        int64_t id = -1;
+        while (p >> x >> y >> id) {
+          image.points2d_px.emplace_back(x, y);
+          image.point3d_ids.push_back(id);
+        }
+      }
+      model.images[image.image_id] = image;
+    }
+  }
+
+  const std::string points_path = (base / "points3D.txt").string();
+  for (const auto& [number, line] : ReadDataLines(points_path)) {
+    std::istringstream s = Fields(line);
+    ColmapModelPoint point;
+    int r = 0, g = 0, b = 0;
+    if (!(s >> point.point3d_id >> point.position[0] >> point.position[1] >>
+          point.position[2] >> r >> g >> b >> point.error_px)) {
+      ThrowInputError(points_path, number, "", "malformed point line");
+    }
+    ImageId image_id = kInvalidImageId;
+    int index = 0;
+    while (s >> image_id >> index) point.track.emplace_back(image_id, index);
+    model.points[point.point3d_id] = point;
+  }
+  return model;
+}
+
+ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
+                                   const Eigen::Vector3d& tvec) {
+  const Eigen::Matrix3d cam_from_world =
+      Eigen::Quaterniond(qvec_wxyz[0], qvec_wxyz[1], qvec_wxyz[2], qvec_wxyz[3])
+          .normalized()
+          .toRotationMatrix();
+  // cam_from_world = diag(1, -1, -1) R^T (ToColmapPose), so R =
+  // cam_from_world^T diag(1, -1, -1); X0 = -cam_from_world^T t.
+  const Eigen::Matrix3d cv_from_photo =
+      Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  ExteriorOrientation eo;
+  eo.mapping_from_camera = cam_from_world.transpose() * cv_from_photo;
+  eo.center_in_mapping = -cam_from_world.transpose() * tvec;
+  return eo;
+}
+
+Camera FromColmapCamera(const ColmapCamera& c, double pixel_pitch_mm) {
+  THROW_CHECK_GT(pixel_pitch_mm, 0.0);
+  Camera camera;
+  camera.width_px = c.width;
+  camera.height_px = c.height;
+  camera.pixel_pitch_mm = pixel_pitch_mm;
+  const std::vector<double>& p = c.params;
+  auto need = [&](size_t n) {
+    THROW_CHECK_MSG(p.size() == n, "COLMAP camera " << c.model << " has "
+                                                    << p.size()
+                                                    << " parameters");
+  };
+  double f = 0.0, cx = 0.0, cy = 0.0;
+  if (c.model == "SIMPLE_PINHOLE" || c.model == "SIMPLE_RADIAL" ||
+      c.model == "RADIAL") {
+    need(c.model == "SIMPLE_PINHOLE" ? 3 : c.model == "SIMPLE_RADIAL" ? 4 : 5);
+    f = p[0], cx = p[1], cy = p[2];
+    if (p.size() > 3) camera.k1 = p[3];
+    if (p.size() > 4) camera.k2 = p[4];
+  } else if (c.model == "PINHOLE" || c.model == "OPENCV" ||
+             c.model == "FULL_OPENCV") {
+    need(c.model == "PINHOLE" ? 4 : c.model == "OPENCV" ? 8 : 12);
+    THROW_CHECK_MSG(std::abs(p[0] - p[1]) <= 1e-9 * p[0],
+                    "aat cameras have square pixels (fx == fy)");
+    f = p[0], cx = p[2], cy = p[3];
+    if (p.size() >= 8) {
+      // OpenCV's (P1, P2) = (-p2, p1) (ToColmapCamera).
+      camera.k1 = p[4];
+      camera.k2 = p[5];
+      camera.p2 = -p[6];
+      camera.p1 = p[7];
+    }
+    if (p.size() == 12) {
+      camera.k3 = p[8];
+      THROW_CHECK_MSG(p[9] == 0.0 && p[10] == 0.0 && p[11] == 0.0,
+                      "rational distortion (k4..k6) is not supported");
+    }
+  } else {
+    THROW_CHECK_MSG(false, "unsupported COLMAP camera model " << c.model);
+  }
+  camera.camera_constant_mm = f * pixel_pitch_mm;
+  // Inverse of ColmapPixelFromImage at the principal point.
+  camera.principal_point_mm =
+      camera.ImageFromPixel(Eigen::Vector2d(cx - 0.5, cy - 0.5));
+  return camera;
 }
 
 }  // namespace aat

@@ -2,7 +2,9 @@
 #pragma once
 
 // Export of an oriented block as a COLMAP text model (cameras.txt,
-// images.txt, points3D.txt), read by Debian's COLMAP 3.8 and current COLMAP.
+// images.txt, points3D.txt), read by Debian's COLMAP 3.8 and current COLMAP,
+// and the reading of such a model back (ours, or COLMAP's own after
+// `colmap model_converter --output_type TXT`), for comparing orientations.
 // All conversions between the photogrammetric and the computer-vision
 // conventions happen here, in one place:
 //  - camera frame: COLMAP's camera looks along +z with y down; ours along
@@ -16,6 +18,7 @@
 //    terms p1_cv = -p2, p2_cv = p1 (core/camera.h).
 // World coordinates are the mapping frame `m` (metric, ENU).
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -61,5 +64,47 @@ void WriteColmapTextModel(const std::string& dir,
                           const std::map<CameraId, Camera>& cameras,
                           const std::map<ImageId, ExteriorOrientation>& eos,
                           const std::vector<ColmapExportPoint>& points);
+
+// A COLMAP text model as read, in COLMAP's conventions (poses cam_from_world
+// in the computer-vision camera frame, pixels with the centre of the top-left
+// pixel at (0.5, 0.5)); ids as in the files.
+struct ColmapModelImage {
+  ImageId image_id = kInvalidImageId;
+  CameraId camera_id = kInvalidCameraId;
+  std::string name;
+  Eigen::Vector4d qvec_wxyz = Eigen::Vector4d(1.0, 0.0, 0.0, 0.0);
+  Eigen::Vector3d tvec = Eigen::Vector3d::Zero();
+  // POINTS2D: COLMAP pixel and POINT3D_ID (-1: not triangulated).
+  std::vector<Eigen::Vector2d> points2d_px;
+  std::vector<int64_t> point3d_ids;
+};
+struct ColmapModelPoint {
+  int64_t point3d_id = -1;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double error_px = 0.0;  // COLMAP's mean reprojection error of the point
+  // TRACK: (IMAGE_ID, POINT2D_IDX).
+  std::vector<std::pair<ImageId, int>> track;
+};
+struct ColmapTextModel {
+  std::map<CameraId, ColmapCamera> cameras;
+  std::map<ImageId, ColmapModelImage> images;
+  std::map<int64_t, ColmapModelPoint> points;
+};
+
+// Reads dir/cameras.txt, images.txt, points3D.txt. Throws InputError naming
+// the file and line on a malformed line, std::runtime_error naming the path
+// when a file is missing.
+ColmapTextModel ReadColmapTextModel(const std::string& dir);
+
+// The exterior orientation of a COLMAP pose (inverse of ToColmapPose).
+ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
+                                   const Eigen::Vector3d& tvec);
+
+// Our camera of a COLMAP camera (inverse of ToColmapCamera; COLMAP knows no
+// pixel pitch, so it is given, > 0). Models SIMPLE_PINHOLE, PINHOLE,
+// SIMPLE_RADIAL (f, cx, cy, k), RADIAL (f, cx, cy, k1, k2), OPENCV and
+// FULL_OPENCV (k4 = k5 = k6 = 0); fx must equal fy. Throws on others.
+Camera FromColmapCamera(const ColmapCamera& colmap_camera,
+                        double pixel_pitch_mm);
 
 }  // namespace aat

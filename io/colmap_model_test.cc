@@ -141,6 +141,54 @@ TEST(ColmapModel, PixelConventionAndFlip) {
   EXPECT_TRUE((-r.transpose() * t).isApprox(eo.center_in_mapping));
 }
 
+TEST(ColmapModel, ReadBackGivesTheBlock) {
+  const Block block = MakeBlock();
+  testing::TempDir dir;
+  const std::string model_dir = dir / "model";
+  WriteColmapTextModel(model_dir, block.project, block.cameras, block.eos,
+                       block.points);
+  const ColmapTextModel model = ReadColmapTextModel(model_dir);
+  ASSERT_EQ(model.cameras.size(), 1u);
+  const Camera& camera = block.cameras.at(1);
+  const Camera back =
+      FromColmapCamera(model.cameras.at(1), camera.pixel_pitch_mm);
+  EXPECT_NEAR(back.camera_constant_mm, camera.camera_constant_mm, 1e-12);
+  EXPECT_NEAR((back.principal_point_mm - camera.principal_point_mm).norm(),
+              0.0, 1e-12);
+  EXPECT_EQ(back.k1, camera.k1);
+  EXPECT_EQ(back.k2, camera.k2);
+  EXPECT_EQ(back.k3, camera.k3);
+  EXPECT_EQ(back.p1, camera.p1);
+  EXPECT_EQ(back.p2, camera.p2);
+  ASSERT_EQ(model.images.size(), 2u);
+  for (const auto& [id, image] : model.images) {
+    const ExteriorOrientation eo =
+        FromColmapPose(image.qvec_wxyz, image.tvec);
+    EXPECT_LT((eo.center_in_mapping - block.eos.at(id).center_in_mapping)
+                  .norm(),
+              1e-9);
+    EXPECT_TRUE(eo.mapping_from_camera.isApprox(
+        block.eos.at(id).mapping_from_camera, 1e-12));
+    EXPECT_EQ(image.name, block.project.images.at(id - 1).name);
+    // Every observation is in both images (6 points).
+    EXPECT_EQ(image.points2d_px.size(), 6u);
+  }
+  ASSERT_EQ(model.points.size(), 6u);
+  for (const ColmapExportPoint& p : block.points) {
+    const ColmapModelPoint& q = model.points.at(p.point_id);
+    EXPECT_LT((q.position - p.position_in_mapping).norm(), 1e-9);
+    ASSERT_EQ(q.track.size(), 2u);
+    // The 2D point of the track is the observation, in COLMAP's pixels.
+    const auto& [image_id, index] = q.track[0];
+    const Eigen::Vector2d colmap_px =
+        model.images.at(image_id).points2d_px.at(index);
+    EXPECT_LT((colmap_px - ColmapPixelFromImage(
+                               camera, p.observations[0].xy_mm))
+                  .norm(),
+              1e-9);
+  }
+}
+
 TEST(ColmapModel, ColmapReadsWhatWeWrite) {
   if (!std::filesystem::exists("/usr/bin/colmap")) {
     GTEST_SKIP() << "colmap is not installed (scripts/setup.sh installs it)";

@@ -5,7 +5,8 @@
 //   - accuracy: for each verified match, the first keypoint's ray (true
 //     camera with the true distortion, true EO of truth/orientation.csv) is
 //     cast onto the true terrain (truth/terrain.tif) and projected into the
-//     second image with its true EO; RMS(matched - true) <= 0.2 px over the
+//     second image with its true EO (simulation/truth.h, shared with
+//     bench/match_accuracy.cc); RMS(matched - true) <= 0.2 px over the
 //     matches within 2 px, and under 0.5 % of the matches further off;
 //   - coverage: every image has tie points (tiepoints_image.csv) in each
 //     3 x 3 grid region that truly overlaps another image there, and in at
@@ -32,9 +33,8 @@
 #include "matching/database.h"
 #include "matching/pairs.h"
 #include "matching/workspace.h"
-#include "simulation/presets.h"
-#include "simulation/renderer.h"
 #include "simulation/terrain.h"
+#include "simulation/truth.h"
 #include "tests/test_utils.h"
 
 namespace aat {
@@ -79,25 +79,6 @@ std::vector<std::vector<std::string>> ReadCsvRows(const std::string &path) {
   return rows;
 }
 
-// True pixel in image 2 of pixel `col_row` of image 1; false when the ray
-// misses the terrain or the point falls outside image 2.
-bool TruePixelInSecond(const Camera &camera, const ExteriorOrientation &eo1,
-                       const ExteriorOrientation &eo2, const Terrain &terrain,
-                       const Eigen::Vector2d &col_row,
-                       Eigen::Vector2d *pixel2) {
-  const std::optional<Eigen::Vector3d> ground =
-      GroundPointOfPixel(camera, eo1, terrain, col_row);
-  if (!ground)
-    return false;
-  Eigen::Vector2d xy;
-  if (!camera.Project(eo2.CameraFromMapping(*ground), &xy))
-    return false;
-  *pixel2 = camera.PixelFromImage(xy);
-  return pixel2->x() >= -0.5 && pixel2->y() >= -0.5 &&
-         pixel2->x() <= camera.width_px - 0.5 &&
-         pixel2->y() <= camera.height_px - 0.5;
-}
-
 TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   TempDir dir;
   const std::string aat = AatExecutable();
@@ -126,76 +107,30 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   }
 
   const Project project = LoadProject(project_path);
-  const SimulationPreset preset = RenderedSmallPreset();
-  const Terrain &preset_terrain = *preset.options.terrain;
-  const Terrain terrain =
-      LoadTerrain(sim + "/rendered-small/truth/terrain.tif",
-                  preset_terrain.origin_in_mapping() +
-                      Eigen::Vector2d(0.0, (preset_terrain.rows() - 1) *
-                                               preset_terrain.spacing_m()),
-                  preset_terrain.spacing_m());
-  const Camera camera = SimulateBlock(preset.options).true_camera;
-  std::map<std::string, ExteriorOrientation> true_eo;
-  for (const OrientationRow &row : ReadOrientationTable(
-           sim + "/rendered-small/truth/orientation.csv", project)) {
-    true_eo[project.images.at(row.image_id - 1).name] = row.eo;
-  }
-  ASSERT_EQ(true_eo.size(), 18u);
+  const SimulationTruth truth = LoadSimulationTruth(project);
+  ASSERT_EQ(truth.eos.size(), 18u);
+  const Camera &camera = truth.cameras.at(1);
+  std::map<std::string, ImageId> id_of;
+  for (const Image &image : project.images)
+    id_of[image.name] = image.image_id;
+  auto name_of = [&](ImageId id) { return project.images.at(id - 1).name; };
 
-  // Accuracy of the verified matches.
+  // Accuracy of the verified matches (simulation/truth.h).
   const WorkspacePaths paths(ws);
   const Database database(paths.database);
-  std::map<ImageId, std::string> names;
-  for (const auto &[id, name] : database.ReadImages())
-    names[id] = name;
-  std::map<ImageId, std::vector<Keypoint>> keypoints;
-  for (const auto &[id, name] : names) {
-    keypoints[id] = database.ReadKeypoints(id);
-  }
-  int64_t num_matches = 0, num_outliers = 0, num_unknown = 0;
-  double sum_sq = 0.0;
-  int64_t num_inliers = 0;
-  const auto verified_pairs = database.ReadTwoViewGeometryPairs();
-  for (const auto &[id1, id2] : verified_pairs) {
-    const std::optional<TwoViewGeometry> geometry =
-        database.ReadTwoViewGeometry(id1, id2);
-    ASSERT_TRUE(geometry.has_value());
-    const ExteriorOrientation &eo1 = true_eo.at(names.at(id1));
-    const ExteriorOrientation &eo2 = true_eo.at(names.at(id2));
-    for (const FeatureMatch &m : geometry->inlier_matches) {
-      const Eigen::Vector2d p1 = keypoints.at(id1).at(m.index1).Pixel();
-      const Eigen::Vector2d p2 = keypoints.at(id2).at(m.index2).Pixel();
-      Eigen::Vector2d truth;
-      ++num_matches;
-      if (!TruePixelInSecond(camera, eo1, eo2, terrain, p1, &truth)) {
-        // The true point lies outside the second image: a wrong match.
-        ++num_unknown;
-        ++num_outliers;
-        continue;
-      }
-      const double error = (p2 - truth).norm();
-      if (error > 2.0) {
-        ++num_outliers;
-      } else {
-        sum_sq += error * error;
-        ++num_inliers;
-      }
-    }
-  }
-  ASSERT_GT(num_inliers, 1000);
-  const double rms_px = std::sqrt(sum_sq / num_inliers);
-  const double outlier_share =
-      static_cast<double>(num_outliers) / static_cast<double>(num_matches);
-  std::cout << "verified pairs " << verified_pairs.size() << ", verified "
-            << "matches " << num_matches << ", RMS against truth " << rms_px
-            << " px (within 2 px), outliers (> 2 px) " << num_outliers << " = "
-            << 100.0 * outlier_share << " % (" << num_unknown
-            << " outside the second image)" << std::endl;
-  EXPECT_LE(rms_px, 0.2);
-  EXPECT_LT(outlier_share, 0.005);
+  const MatchAccuracyReport accuracy =
+      EvaluateMatchAccuracy(database, project, truth, MatchAccuracyOptions());
+  std::cout << accuracy.BriefReport() << std::endl;
+  ASSERT_GT(accuracy.num_inliers, 1000);
+  EXPECT_LE(accuracy.rms_px, 0.2);
+  EXPECT_LT(accuracy.OutlierShare(), 0.005);
 
   // Pairs: every truly overlapping pair is selected, at most twice as many.
-  const TrueTerrainHeight true_height(terrain);
+  // Keyed by name below, as pairs.txt and tiepoints_image.csv are.
+  std::map<std::string, ExteriorOrientation> true_eo;
+  for (const auto &[id, eo] : truth.eos)
+    true_eo[name_of(id)] = eo;
+  const TrueTerrainHeight true_height(truth.terrain);
   const PairSelectionOptions pair_options;
   std::map<std::string, ImageFootprint> footprints;
   for (const auto &[name, eo] : true_eo) {
@@ -248,9 +183,9 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
               ((cell % 3) + (b + 0.5) / 6.0) * camera.width_px / 3.0,
               ((cell / 3) + (a + 0.5) / 6.0) * camera.height_px / 3.0);
           for (const auto &[other, other_eo] : true_eo) {
-            Eigen::Vector2d p2;
             if (other != name &&
-                TruePixelInSecond(camera, eo, other_eo, terrain, pixel, &p2)) {
+                TruePixelInImage(project, truth, id_of.at(name),
+                                 id_of.at(other), pixel)) {
               ++seen;
               break;
             }

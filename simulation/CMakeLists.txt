@@ -10,8 +10,11 @@ aat_add_library(NAME aat_simulation
     renderer.h renderer.cc
     terrain.h terrain.cc
     texture.h texture.cc
+    truth.h truth.cc
   DEPS
     aat_core
+    aat_io
+    aat_matching
     ${OpenCV_LIBS}
     Threads::Threads
 )
