@@ -196,28 +196,39 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
     cv::pyrDown(detection_image, down);
     detection_image = down;
   }
+  // One pass over one pyramid: detection and descriptors of every keypoint
+  // of the detection image, the selection afterwards. Describing only the
+  // selected keypoints would need OpenCV to build the pyramid a second time
+  // (SIFT::compute has no way to reuse it), which costs more than the
+  // descriptors of the unselected keypoints; describing them on the
+  // full-resolution image would cost 4^L times that.
   std::vector<cv::KeyPoint> cv_keypoints;
-  sift->detect(detection_image, cv_keypoints);
+  cv::Mat all_descriptors;
+  sift->detectAndCompute(detection_image, cv::noArray(), cv_keypoints,
+                         all_descriptors);
+  THROW_CHECK_EQ(static_cast<size_t>(all_descriptors.rows),
+                 cv_keypoints.size());
 
-  if (options.single_orientation) {
+  // Candidate keypoints (indices into cv_keypoints).
+  std::vector<int> candidates;
+  candidates.reserve(cv_keypoints.size());
+  for (int i = 0; i < static_cast<int>(cv_keypoints.size()); ++i) {
     // OpenCV emits the orientations of one location consecutively.
-    std::vector<cv::KeyPoint> unique;
-    unique.reserve(cv_keypoints.size());
-    for (const cv::KeyPoint& kp : cv_keypoints) {
-      if (!unique.empty() && unique.back().pt == kp.pt &&
-          unique.back().size == kp.size) {
+    if (options.single_orientation && !candidates.empty()) {
+      const cv::KeyPoint& previous = cv_keypoints[candidates.back()];
+      if (previous.pt == cv_keypoints[i].pt &&
+          previous.size == cv_keypoints[i].size) {
         continue;
       }
-      unique.push_back(kp);
     }
-    cv_keypoints.swap(unique);
+    candidates.push_back(i);
   }
 
   // To full resolution, in our pixel convention.
   const float level_scale = static_cast<float>(1 << options.detection_level);
-  std::vector<Keypoint> keypoints(cv_keypoints.size());
-  for (size_t i = 0; i < cv_keypoints.size(); ++i) {
-    const cv::KeyPoint& kp = cv_keypoints[i];
+  std::vector<Keypoint> keypoints(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const cv::KeyPoint& kp = cv_keypoints[candidates[i]];
     Keypoint& out = keypoints[i];
     out.x_px = level_scale * (kp.pt.x - kOpenCvSiftOffsetPx);
     out.y_px = level_scale * (kp.pt.y - kOpenCvSiftOffsetPx);
@@ -234,39 +245,32 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   FeatureSet features;
   features.width_px = grey.cols;
   features.height_px = grey.rows;
-  std::vector<cv::KeyPoint> to_describe;
-  to_describe.reserve(selected.size());
-  for (int index : selected) {
-    Keypoint kp = keypoints[index];
-    cv::KeyPoint cv_kp = cv_keypoints[index];
-    if (options.detection_level > 0) {
-      if (options.refine_at_full_resolution &&
-          kp.scale_px <= options.max_refinement_scale_px) {
-        RefineOnDog(grey, kp.scale_px, options.num_octave_layers, &kp.x_px,
-                    &kp.y_px);
-      }
-      // The full-resolution pyramid holds this keypoint L octaves higher
-      // (OpenCV packs the octave in the low byte; +L carries correctly for
-      // the negative first octave too).
-      cv_kp.octave += options.detection_level;
-      cv_kp.size *= level_scale;
-    }
-    cv_kp.pt = cv::Point2f(kp.x_px + kOpenCvSiftOffsetPx,
-                           kp.y_px + kOpenCvSiftOffsetPx);
-    features.keypoints.push_back(kp);
-    to_describe.push_back(cv_kp);
+  features.keypoints.reserve(selected.size());
+  cv::Mat float_descriptors(static_cast<int>(selected.size()),
+                            all_descriptors.cols, CV_32FC1);
+  for (size_t row = 0; row < selected.size(); ++row) {
+    features.keypoints.push_back(keypoints[selected[row]]);
+    all_descriptors.row(candidates[selected[row]])
+        .copyTo(float_descriptors.row(static_cast<int>(row)));
   }
-  cv::Mat float_descriptors;
-  if (!to_describe.empty()) {
-    const size_t before = to_describe.size();
-    sift->compute(grey, to_describe, float_descriptors);
-    // OpenCV's compute keeps provided keypoints; guard the 1:1 assumption.
-    THROW_CHECK_EQ(to_describe.size(), before);
-    features.descriptors =
-        ConvertSiftDescriptors(float_descriptors, options.root_sift);
-  } else {
-    features.descriptors = cv::Mat(0, 128, CV_8UC1);
+  if (options.detection_level > 0 && options.refine_at_full_resolution) {
+    // Each keypoint blurs its own patch: independent, so OpenCV's pool.
+    cv::parallel_for_(
+        cv::Range(0, static_cast<int>(features.keypoints.size())),
+        [&](const cv::Range& range) {
+          for (int i = range.start; i < range.end; ++i) {
+            Keypoint& kp = features.keypoints[i];
+            if (kp.scale_px <= options.max_refinement_scale_px) {
+              RefineOnDog(grey, kp.scale_px, options.num_octave_layers,
+                          &kp.x_px, &kp.y_px);
+            }
+          }
+        });
   }
+  features.descriptors =
+      selected.empty()
+          ? cv::Mat(0, 128, CV_8UC1)
+          : ConvertSiftDescriptors(float_descriptors, options.root_sift);
   return features;
 }
 

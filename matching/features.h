@@ -20,8 +20,16 @@
 // resolution and, when refine_at_full_resolution, re-localised there: Newton
 // iterations on the difference-of-Gaussians D = G(k s) * I - G(s) * I at the
 // keypoint's own scale s (the 2D part of Lowe's sub-pixel localisation,
-// section 4) on a patch of the full-resolution image. Descriptors are always
-// computed on the full-resolution image.
+// section 4) on a patch of the full-resolution image. Orientation and
+// descriptor come from the detection image (one SIFT pass builds one
+// pyramid: detection and description share it), so only the position is a
+// full-resolution measurement.
+//
+// Cost. OpenCV's SIFT doubles the image for its first octave, so a 12 MP
+// image at level 0 runs on a 48 MP base; level 1 on 12 MP, level 2 on 3 MP.
+// Every detected keypoint is described (detectAndCompute) and the selection
+// keeps the descriptor rows of the selected ones: describing only those
+// would need a second pyramid.
 //
 // Pixel offset. OpenCV 4.6's SIFT doubles the image with INTER_LINEAR (pixel
 // centres aligned), so a blob centred on pixel x is reported at x + 0.25
