@@ -3,7 +3,8 @@
 // 12 MP aerial images), one image after the other so that the time is that
 // of one image with OpenCV's own threads; reading the JPEG is timed apart.
 //
-//   aat_extract_bench [--level L] [--max-features N] [--repeat R] IMAGE...
+//   aat_extract_bench [--level L] [--max-features N] [--no-refine]
+//                     [--repeat R] IMAGE...
 //
 // Prints one line per image (read s, extract s, keypoints) and the mean.
 #include <chrono>
@@ -26,6 +27,8 @@ int main(int argc, char** argv) {
       options.detection_level = std::atoi(argv[++i]);
     } else if (arg == "--max-features" && i + 1 < argc) {
       options.max_num_features = std::atoi(argv[++i]);
+    } else if (arg == "--no-refine") {
+      options.refine_at_full_resolution = false;
     } else if (arg == "--repeat" && i + 1 < argc) {
       repeat = std::atoi(argv[++i]);
     } else {

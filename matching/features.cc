@@ -37,30 +37,73 @@ cv::Mat ToGrey8(const cv::Mat& image) {
   return grey;
 }
 
+// Sampled Gaussian of standard deviation `sigma_px`, truncated at
+// ceil(3.5 sigma) and normalised to sum 1.
+std::vector<double> GaussianKernel(double sigma_px) {
+  const int radius = static_cast<int>(std::ceil(3.5 * sigma_px));
+  std::vector<double> kernel(2 * radius + 1);
+  double sum = 0.0;
+  for (int t = -radius; t <= radius; ++t) {
+    kernel[t + radius] = std::exp(-0.5 * t * t / (sigma_px * sigma_px));
+    sum += kernel[t + radius];
+  }
+  for (double& v : kernel) v /= sum;
+  return kernel;
+}
+
 // Newton iterations for the extremum of the DoG at fixed scale `sigma_px`
 // around (x, y) of the full-resolution image. Returns false (position
 // unchanged) when it does not converge within a pixel of the start.
+//
+// The DoG is needed only on the few pixels the 3 x 3 Newton stencil visits,
+// so it is evaluated on a (2 kWindow + 1)^2 window around the start with the
+// two separable Gaussians applied directly to the image (horizontal pass on
+// the rows the vertical pass needs, for the window's columns only): about
+// 20 times fewer operations than blurring the whole support patch.
 bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
                  float* x, float* y) {
+  constexpr int kWindow = 5;
+  constexpr int kSize = 2 * kWindow + 1;
   const double k = std::pow(2.0, 1.0 / num_octave_layers);
-  const int radius = static_cast<int>(std::ceil(3.0 * k * sigma_px)) + 3;
+  const std::vector<double> g1 = GaussianKernel(sigma_px);
+  const std::vector<double> g2 = GaussianKernel(k * sigma_px);
+  const int r1 = static_cast<int>(g1.size()) / 2;
+  const int r2 = static_cast<int>(g2.size()) / 2;  // r2 >= r1
   const int cx = static_cast<int>(std::lround(*x));
   const int cy = static_cast<int>(std::lround(*y));
-  const cv::Rect roi(cx - radius, cy - radius, 2 * radius + 1, 2 * radius + 1);
-  if ((roi & cv::Rect(0, 0, image.cols, image.rows)) != roi) return false;
-  cv::Mat patch, blur1, blur2;
-  image(roi).convertTo(patch, CV_32F);
-  cv::GaussianBlur(patch, blur1, cv::Size(), sigma_px, sigma_px,
-                   cv::BORDER_REPLICATE);
-  cv::GaussianBlur(patch, blur2, cv::Size(), k * sigma_px, k * sigma_px,
-                   cv::BORDER_REPLICATE);
-  const cv::Mat dog = blur2 - blur1;
-  int px = radius, py = radius;
-  for (int iter = 0; iter < 5; ++iter) {
-    if (px < 1 || py < 1 || px >= dog.cols - 1 || py >= dog.rows - 1) {
-      return false;
+  if (cx - kWindow - r2 < 0 || cy - kWindow - r2 < 0 ||
+      cx + kWindow + r2 >= image.cols || cy + kWindow + r2 >= image.rows) {
+    return false;
+  }
+  // Horizontal passes: rows cy - kWindow - r2 ... cy + kWindow + r2, the
+  // window's columns.
+  const int num_rows = kSize + 2 * r2;
+  std::vector<double> h1(num_rows * kSize), h2(num_rows * kSize);
+  for (int i = 0; i < num_rows; ++i) {
+    const uint8_t* row = image.ptr<uint8_t>(cy - kWindow - r2 + i);
+    for (int j = 0; j < kSize; ++j) {
+      const int col = cx - kWindow + j;
+      double s1 = 0.0, s2 = 0.0;
+      for (int t = -r2; t <= r2; ++t) s2 += g2[t + r2] * row[col + t];
+      for (int t = -r1; t <= r1; ++t) s1 += g1[t + r1] * row[col + t];
+      h1[i * kSize + j] = s1;
+      h2[i * kSize + j] = s2;
     }
-    auto d = [&](int dx, int dy) { return dog.at<float>(py + dy, px + dx); };
+  }
+  // Vertical passes: DoG = G(k s) * I - G(s) * I on the window.
+  double dog[kSize][kSize];
+  for (int i = 0; i < kSize; ++i) {
+    for (int j = 0; j < kSize; ++j) {
+      double s1 = 0.0, s2 = 0.0;
+      for (int t = -r2; t <= r2; ++t) s2 += g2[t + r2] * h2[(i + r2 + t) * kSize + j];
+      for (int t = -r1; t <= r1; ++t) s1 += g1[t + r1] * h1[(i + r2 + t) * kSize + j];
+      dog[i][j] = s2 - s1;
+    }
+  }
+  int px = kWindow, py = kWindow;
+  for (int iter = 0; iter < 5; ++iter) {
+    if (px < 1 || py < 1 || px >= kSize - 1 || py >= kSize - 1) return false;
+    auto d = [&](int dx, int dy) { return dog[py + dy][px + dx]; };
     const double gx = 0.5 * (d(1, 0) - d(-1, 0));
     const double gy = 0.5 * (d(0, 1) - d(0, -1));
     const double hxx = d(1, 0) + d(-1, 0) - 2.0 * d(0, 0);
@@ -71,8 +114,8 @@ bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
     const double ox = -(hyy * gx - hxy * gy) / det;
     const double oy = -(-hxy * gx + hxx * gy) / det;
     if (std::abs(ox) <= 0.5 && std::abs(oy) <= 0.5) {
-      const float nx = static_cast<float>(cx - radius + px + ox);
-      const float ny = static_cast<float>(cy - radius + py + oy);
+      const float nx = static_cast<float>(cx - kWindow + px + ox);
+      const float ny = static_cast<float>(cy - kWindow + py + oy);
       if (std::hypot(nx - *x, ny - *y) > std::max(1.0, sigma_px)) return false;
       *x = nx;
       *y = ny;
