@@ -16,6 +16,13 @@
 //
 //   aat_model_accuracy PROJECT.yaml MODEL_DIR
 //
+// COLMAP refines fx and fy of an OPENCV camera separately; our camera has
+// square pixels. A camera with fx != fy is represented exactly by the square
+// camera f = fx with every pixel row v rescaled about cy: v' = cy + (v - cy)
+// fx / fy (COLMAP: v = fy yd + cy). The ICP measurements are rescaled so
+// before the intersection, and the reprojection residuals are taken back to
+// the original rows.
+//
 // MODEL_DIR holds cameras.txt, images.txt, points3D.txt (convert a binary
 // model with `colmap model_converter --output_type TXT`). Prints a brief
 // report, then "key value" lines (for bench/vs_colmap.sh).
@@ -25,6 +32,7 @@
 #include <map>
 #include <string>
 
+#include "core/logging.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "io/colmap_model.h"
 #include "io/project_io.h"
@@ -33,6 +41,37 @@
 namespace aat {
 namespace {
 
+// A model camera as a square-pixel camera (see above).
+struct SquareCamera {
+  Camera camera;
+  double row_scale = 1.0;  // fx / fy
+  double cy_px = 0.0;      // COLMAP pixels
+  // COLMAP pixel of the square camera's pixel.
+  Eigen::Vector2d Unscale(const Eigen::Vector2d& colmap_px) const {
+    return Eigen::Vector2d(colmap_px.x(),
+                           cy_px + (colmap_px.y() - cy_px) / row_scale);
+  }
+};
+
+SquareCamera MakeSquareCamera(const ColmapCamera& colmap_camera,
+                              const Camera& nominal) {
+  THROW_CHECK_GE(colmap_camera.params.size(), 3u);
+  SquareCamera out;
+  ColmapCamera square = colmap_camera;
+  const bool two_focals = colmap_camera.model == "PINHOLE" ||
+                          colmap_camera.model == "OPENCV" ||
+                          colmap_camera.model == "FULL_OPENCV";
+  if (two_focals) {
+    out.row_scale = colmap_camera.params[0] / colmap_camera.params[1];
+    out.cy_px = colmap_camera.params[3];
+    square.params[1] = square.params[0];
+  }
+  out.camera = FromColmapCamera(square, nominal.pixel_pitch_mm);
+  out.camera.camera_id = nominal.camera_id;
+  out.camera.name = nominal.name;
+  return out;
+}
+
 int Run(const std::string& project_path, const std::string& model_dir) {
   const Project project = LoadProject(project_path);
   const SimulationTruth truth = LoadSimulationTruth(project);
@@ -40,29 +79,28 @@ int Run(const std::string& project_path, const std::string& model_dir) {
 
   // The model's images and cameras in the project's ids.
   OrientedBlock block;
-  std::map<ImageId, const Camera*> camera_of_model_image;
-  std::map<CameraId, Camera> model_cameras;  // by model camera id
+  std::map<ImageId, const SquareCamera*> camera_of_model_image;
+  std::map<CameraId, SquareCamera> model_cameras;  // by model camera id
+  std::map<CameraId, const SquareCamera*> camera_of_project_camera;
   int num_cameras_mismatched = 0;
   for (const auto& [id, image] : model.images) {
     const Image* project_image = project.FindImage(image.name);
     if (project_image == nullptr) continue;
     const Camera& nominal = project.CameraOf(*project_image);
     if (!model_cameras.count(image.camera_id)) {
-      Camera camera = FromColmapCamera(model.cameras.at(image.camera_id),
-                                       nominal.pixel_pitch_mm);
-      camera.camera_id = nominal.camera_id;
-      camera.name = nominal.name;
-      model_cameras[image.camera_id] = camera;
+      model_cameras[image.camera_id] =
+          MakeSquareCamera(model.cameras.at(image.camera_id), nominal);
     }
-    const Camera& camera = model_cameras.at(image.camera_id);
+    const SquareCamera& camera = model_cameras.at(image.camera_id);
     camera_of_model_image[id] = &camera;
+    camera_of_project_camera.emplace(nominal.camera_id, &camera);
     block.eos[project_image->image_id] =
         FromColmapPose(image.qvec_wxyz, image.tvec);
     // One model camera per project camera (COLMAP's single_camera); a second
     // one would be dropped here, so it is counted.
     const auto [it, inserted] =
-        block.cameras.emplace(nominal.camera_id, camera);
-    if (!inserted && it->second.Params() != camera.Params()) {
+        block.cameras.emplace(nominal.camera_id, camera.camera);
+    if (!inserted && it->second.Params() != camera.camera.Params()) {
       ++num_cameras_mismatched;
     }
   }
@@ -80,12 +118,12 @@ int Run(const std::string& project_path, const std::string& model_dir) {
       const ExteriorOrientation eo =
           FromColmapPose(image.qvec_wxyz, image.tvec);
       Eigen::Vector2d xy_mm;
-      if (!camera->second->Project(eo.CameraFromMapping(point.position),
-                                   &xy_mm)) {
+      if (!camera->second->camera.Project(eo.CameraFromMapping(point.position),
+                                          &xy_mm)) {
         continue;
       }
-      const Eigen::Vector2d predicted =
-          ColmapPixelFromImage(*camera->second, xy_mm);
+      const Eigen::Vector2d predicted = camera->second->Unscale(
+          ColmapPixelFromImage(camera->second->camera, xy_mm));
       sum_sq_px += (predicted - image.points2d_px.at(index)).squaredNorm();
       ++num_residuals;
     }
@@ -97,7 +135,20 @@ int Run(const std::string& project_path, const std::string& model_dir) {
           ? 0.0
           : static_cast<double>(num_observations) / model.points.size();
 
-  const Project true_project = WithTrueGroundPoints(project, truth);
+  Project true_project = WithTrueGroundPoints(project, truth);
+  for (ImageMeasurement& m : true_project.measurements) {
+    const Image& image = true_project.images.at(m.image_id - 1);
+    const auto camera = camera_of_project_camera.find(image.camera_id);
+    if (camera == camera_of_project_camera.end()) continue;
+    // Row in COLMAP pixels of the nominal conversion (ImageFromPixel does
+    // not depend on the principal point), rescaled, and back.
+    const Camera& nominal = project.CameraOf(image);
+    Eigen::Vector2d colmap_px = ColmapPixelFromImage(nominal, m.xy_mm);
+    colmap_px.y() = camera->second->cy_px +
+                    (colmap_px.y() - camera->second->cy_px) *
+                        camera->second->row_scale;
+    m.xy_mm = nominal.ImageFromPixel(colmap_px - Eigen::Vector2d(0.5, 0.5));
+  }
   const CheckPointAccuracy icp =
       EvaluateCheckPoints(true_project, block, EvaluationOptions());
   const double icp_rms_xy_m =

@@ -18,7 +18,9 @@
 #
 #   bench/vs_colmap.sh [--preset rendered|rendered-small] [--out DIR]
 #                      [--threads N] [--aat-flags "..."] [--colmap-flags "..."]
+#                      [--report-only]
 #
+# --report-only evaluates and tabulates the results already in DIR.
 # --aat-flags are added to `aat run`; --colmap-flags to feature_extractor
 # (e.g. "--SiftExtraction.max_image_size 4000" for full resolution; COLMAP's
 # default is 3200 px). Environment: AAT_BUILD_DIR (default: build/ beside
@@ -30,6 +32,7 @@ out=
 threads=0
 aat_flags=
 colmap_flags=
+report_only=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --preset) preset=$2; shift 2 ;;
@@ -37,7 +40,8 @@ while [[ $# -gt 0 ]]; do
     --threads) threads=$2; shift 2 ;;
     --aat-flags) aat_flags=$2; shift 2 ;;
     --colmap-flags) colmap_flags=$2; shift 2 ;;
-    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
+    --report-only) report_only=1; shift ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "vs_colmap.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -65,15 +69,13 @@ colmap_threads=$threads
 
 mkdir -p "$out/time" "$out/logs"
 out=$(cd "$out" && pwd)
-loads=()
-commands=()
 
 # timed NAME CMD...: runs CMD under /usr/bin/time -v, output in logs/NAME.log.
 timed() {
   local name=$1; shift
   local before after
   before=$(cut -d' ' -f1-3 /proc/loadavg)
-  commands+=("$*")
+  echo "$*" >> "$out/commands.txt"
   echo "[$(date +%T)] $name: $*" >&2
   if ! /usr/bin/time -v -o "$out/time/$name.txt" "$@" > "$out/logs/$name.log" 2>&1; then
     echo "vs_colmap.sh: $name failed, see $out/logs/$name.log" >&2
@@ -81,7 +83,7 @@ timed() {
     exit 1
   fi
   after=$(cut -d' ' -f1-3 /proc/loadavg)
-  loads+=("$name: before $before, after $after")
+  echo "$name: before $before, after $after" >> "$out/loads.txt"
   echo "[$(date +%T)] $name: $(wall "$name") s" >&2
 }
 # Wall time in s of a timed step.
@@ -101,67 +103,70 @@ value() { awk -v k="$2" '$1 == k { print $2; exit }' "$1"; }
 # Arithmetic with awk: calc "expr".
 calc() { awk "BEGIN { printf \"%.${2:-2}f\", $1 }"; }
 
-# 1. Simulation.
 sim=$out/sim
 project=$sim/$preset/project.yaml
-if [[ ! -f "$project" ]]; then
-  timed simulate nice "$aat" simulate --preset "$preset" --out "$sim"
-fi
+cdir=$out/colmap
 images=$sim/$preset/images
-num_images=$(ls "$images" | wc -l)
-
-# 2. aat run.
-rm -rf "$out/aat"
-# shellcheck disable=SC2086
-timed aat_run "$aat" run "$project" --out "$out/aat" --no-html --threads "$threads" $aat_flags
 stage() {
   awk -v s="$1" '$1 == "stage" && $2 == s ":" { printf "%.1f", $3; exit }' "$out/logs/aat_run.log"
 }
-
-# 3. COLMAP.
-cdir=$out/colmap
-rm -rf "$cdir"
-mkdir -p "$cdir/sparse" "$cdir/aligned" "$cdir/aligned_txt"
-"$colmap_priors" "$project" > "$cdir/camera.txt"
-camera_model=$(value "$cdir/camera.txt" camera_model)
-camera_params=$(value "$cdir/camera.txt" camera_params)
-# shellcheck disable=SC2086
-timed colmap_feature_extractor "$colmap" feature_extractor \
-  --database_path "$cdir/database.db" --image_path "$images" \
-  --ImageReader.camera_model "$camera_model" --ImageReader.single_camera 1 \
-  --ImageReader.camera_params "$camera_params" \
-  --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads "$colmap_threads" $colmap_flags
-"$colmap_priors" "$project" --database "$cdir/database.db" --ref-images "$cdir/ref_images.txt" \
-  > "$cdir/priors.txt"
-max_distance=$(calc "$(value "$cdir/priors.txt" max_pair_distance_m) * 1.01" 1)
-timed colmap_spatial_matcher "$colmap" spatial_matcher \
-  --database_path "$cdir/database.db" --SiftMatching.use_gpu 0 \
-  --SiftMatching.num_threads "$colmap_threads" \
-  --SpatialMatching.is_gps 0 --SpatialMatching.ignore_z 1 \
-  --SpatialMatching.max_distance "$max_distance"
-timed colmap_mapper "$colmap" mapper \
-  --database_path "$cdir/database.db" --image_path "$images" \
-  --output_path "$cdir/sparse" --Mapper.num_threads "$colmap_threads"
-# The largest model (COLMAP numbers them 0, 1, ... in the order found).
-best_model=
-best_images=-1
-for model in "$cdir"/sparse/*/; do
-  n=$("$colmap" model_analyzer --path "$model" 2>&1 | awk -F': ' '/Registered images/ { print $2 }')
-  if [[ -n "$n" && "$n" -gt "$best_images" ]]; then best_images=$n; best_model=$model; fi
-done
-[[ -n "$best_model" ]] || { echo "vs_colmap.sh: COLMAP's mapper made no model" >&2; exit 1; }
-num_colmap_models=$(ls -d "$cdir"/sparse/*/ | wc -l)
 # Robust alignment: inliers within 20 times the GNSS sigma of the project.
-gnss_sigma=$(awk '/gnss_sigma_m/ { gsub(/[^0-9.,]/, "", $2); split($2, a, ","); print a[1]; exit }' "$project")
+gnss_sigma=$(awk '/gnss_sigma_m/ { gsub(/[^0-9.,]/, "", $2); split($2, a, ","); print a[1]; exit }' "$project" 2> /dev/null || true)
 [[ -n "$gnss_sigma" ]] || gnss_sigma=0.1
 align_error=$(calc "20 * $gnss_sigma" 3)
-timed colmap_model_aligner "$colmap" model_aligner \
-  --input_path "$best_model" --output_path "$cdir/aligned" \
-  --ref_images_path "$cdir/ref_images.txt" --ref_is_gps 0 \
-  --alignment_type custom --robust_alignment 1 \
-  --robust_alignment_max_error "$align_error"
-"$colmap" model_converter --input_path "$cdir/aligned" \
-  --output_path "$cdir/aligned_txt" --output_type TXT > "$out/logs/colmap_model_converter.log" 2>&1
+if [[ $report_only -eq 0 ]]; then
+  # 1. Simulation.
+  rm -f "$out/commands.txt" "$out/loads.txt"
+  if [[ ! -f "$project" ]]; then
+    timed simulate nice "$aat" simulate --preset "$preset" --out "$sim"
+  fi
+
+  # 2. aat run.
+  rm -rf "$out/aat"
+  # shellcheck disable=SC2086
+  timed aat_run "$aat" run "$project" --out "$out/aat" --no-html --threads "$threads" $aat_flags
+
+  # 3. COLMAP.
+  rm -rf "$cdir"
+  mkdir -p "$cdir/sparse" "$cdir/aligned" "$cdir/aligned_txt"
+  "$colmap_priors" "$project" > "$cdir/camera.txt"
+  camera_model=$(value "$cdir/camera.txt" camera_model)
+  camera_params=$(value "$cdir/camera.txt" camera_params)
+  # shellcheck disable=SC2086
+  timed colmap_feature_extractor "$colmap" feature_extractor \
+    --database_path "$cdir/database.db" --image_path "$images" \
+    --ImageReader.camera_model "$camera_model" --ImageReader.single_camera 1 \
+    --ImageReader.camera_params "$camera_params" \
+    --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads "$colmap_threads" $colmap_flags
+  "$colmap_priors" "$project" --database "$cdir/database.db" --ref-images "$cdir/ref_images.txt" \
+    > "$cdir/priors.txt"
+  max_distance=$(calc "$(value "$cdir/priors.txt" max_pair_distance_m) * 1.01" 1)
+  timed colmap_spatial_matcher "$colmap" spatial_matcher \
+    --database_path "$cdir/database.db" --SiftMatching.use_gpu 0 \
+    --SiftMatching.num_threads "$colmap_threads" \
+    --SpatialMatching.is_gps 0 --SpatialMatching.ignore_z 1 \
+    --SpatialMatching.max_distance "$max_distance"
+  timed colmap_mapper "$colmap" mapper \
+    --database_path "$cdir/database.db" --image_path "$images" \
+    --output_path "$cdir/sparse" --Mapper.num_threads "$colmap_threads"
+  # The largest model (COLMAP numbers them 0, 1, ... in the order found).
+  best_model=
+  best_images=-1
+  for model in "$cdir"/sparse/*/; do
+    n=$("$colmap" model_analyzer --path "$model" 2>&1 | awk -F': ' '/Registered images/ { print $2 }')
+    if [[ -n "$n" && "$n" -gt "$best_images" ]]; then best_images=$n; best_model=$model; fi
+  done
+  [[ -n "$best_model" ]] || { echo "vs_colmap.sh: COLMAP's mapper made no model" >&2; exit 1; }
+  timed colmap_model_aligner "$colmap" model_aligner \
+    --input_path "$best_model" --output_path "$cdir/aligned" \
+    --ref_images_path "$cdir/ref_images.txt" --ref_is_gps 0 \
+    --alignment_type custom --robust_alignment 1 \
+    --robust_alignment_max_error "$align_error"
+  "$colmap" model_converter --input_path "$cdir/aligned" \
+    --output_path "$cdir/aligned_txt" --output_type TXT > "$out/logs/colmap_model_converter.log" 2>&1
+fi
+num_images=$(ls "$images" | wc -l)
+num_colmap_models=$(ls -d "$cdir"/sparse/*/ | wc -l)
 
 # 4. Evaluation against the truth.
 "$match_accuracy" "$project" "$out/aat/workspace/database.db" > "$out/match_accuracy_aat.txt"
@@ -191,7 +196,7 @@ icp() {  # icp FILE: "x / y / z (n)"
 {
   echo "# aat vs COLMAP 3.8 (CPU) on \`$preset\`"
   echo
-  echo "$num_images images of $(awk '/image_size_px/ { gsub(/[^0-9,]/, "", $2); sub(",", " x ", $2); print $2 " px"; exit }' "$project"), $cores cores, $(date -u '+%Y-%m-%d %H:%M UTC'). Times are wall-clock seconds."
+  echo "$num_images images of $(awk '/image_size_px/ { s = $0; gsub(/[^0-9,]/, "", s); sub(",", " x ", s); print s " px"; exit }' "$project"), $cores cores, $(date -u '+%Y-%m-%d %H:%M UTC'). Times are wall-clock seconds."
   echo
   echo "## Tie points (issue 6)"
   echo
@@ -231,12 +236,12 @@ icp() {  # icp FILE: "x / y / z (n)"
   echo
   echo "Load average (1, 5, 15 min) before and after each step:"
   echo
-  for l in "${loads[@]}"; do echo "- $l"; done
+  sed 's/^/- /' "$out/loads.txt" 2> /dev/null || true
   echo
   echo "Commands:"
   echo
   echo '```'
-  for c in "${commands[@]}"; do echo "$c"; done
+  cat "$out/commands.txt" 2> /dev/null || true
   echo '```'
 } > "$out/comparison.md"
 cat "$out/comparison.md"
