@@ -135,6 +135,7 @@ bool FeatureExtractionOptions::Check() const {
   CHECK_OPTION_GE(grid_rows, 1);
   CHECK_OPTION_GE(detection_level, 0);
   CHECK_OPTION_LE(detection_level, 3);
+  CHECK_OPTION_GE(max_detection_size_px, 0);
   CHECK_OPTION_GT(max_refinement_scale_px, 0.0);
   CHECK_OPTION_GE(num_octave_layers, 1);
   CHECK_OPTION_LE(num_octave_layers, 8);
@@ -225,16 +226,29 @@ cv::Mat ConvertSiftDescriptors(const cv::Mat& float_descriptors,
   return out;
 }
 
+int DetectionLevelFor(int width_px, int height_px,
+                      const FeatureExtractionOptions& options) {
+  int level = options.detection_level;
+  const int size = std::max(width_px, height_px);
+  while (options.max_detection_size_px > 0 && level < 3 &&
+         (size + (1 << level) - 1) / (1 << level) >
+             options.max_detection_size_px) {
+    ++level;
+  }
+  return level;
+}
+
 FeatureSet ExtractFeatures(const cv::Mat& image,
                            const FeatureExtractionOptions& options) {
   THROW_CHECK(options.Check());
   const cv::Mat grey = ToGrey8(image);
+  const int detection_level = DetectionLevelFor(grey.cols, grey.rows, options);
   cv::Ptr<cv::SIFT> sift =
       cv::SIFT::create(0, options.num_octave_layers, options.contrast_threshold,
                        options.edge_threshold, options.sigma);
 
   cv::Mat detection_image = grey;
-  for (int level = 0; level < options.detection_level; ++level) {
+  for (int level = 0; level < detection_level; ++level) {
     cv::Mat down;
     cv::pyrDown(detection_image, down);
     detection_image = down;
@@ -268,7 +282,7 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   }
 
   // To full resolution, in our pixel convention.
-  const float level_scale = static_cast<float>(1 << options.detection_level);
+  const float level_scale = static_cast<float>(1 << detection_level);
   std::vector<Keypoint> keypoints(candidates.size());
   for (size_t i = 0; i < candidates.size(); ++i) {
     const cv::KeyPoint& kp = cv_keypoints[candidates[i]];
@@ -296,7 +310,7 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
     all_descriptors.row(candidates[selected[row]])
         .copyTo(float_descriptors.row(static_cast<int>(row)));
   }
-  if (options.detection_level > 0 && options.refine_at_full_resolution) {
+  if (detection_level > 0 && options.refine_at_full_resolution) {
     // Each keypoint blurs its own patch: independent, so OpenCV's pool.
     cv::parallel_for_(
         cv::Range(0, static_cast<int>(features.keypoints.size())),

@@ -56,6 +56,10 @@ struct FeatureExtractionOptions {
   bool single_orientation = true;
   // Pyramid level of detection, [0, 3]; 0 = full resolution.
   int detection_level = 0;
+  // When > 0: the level is raised from detection_level (up to 3) until the
+  // longer side of the detection image is at most this, px (see
+  // DetectionLevelFor). 0: detection_level as given.
+  int max_detection_size_px = 0;
   // With detection_level > 0: re-localise each keypoint at full resolution.
   bool refine_at_full_resolution = true;
   // Keypoints with a full-resolution scale above this are not re-localised
@@ -73,6 +77,12 @@ struct FeatureExtractionOptions {
 
   bool Check() const;
 };
+
+// The pyramid level ExtractFeatures detects on for an image of the given
+// size: options.detection_level, raised while max_detection_size_px > 0 and
+// ceil(max(W, H) / 2^L) exceeds it, at most 3.
+int DetectionLevelFor(int width_px, int height_px,
+                      const FeatureExtractionOptions& options);
 
 // Features of one image (CV_8UC1, CV_8UC3 or CV_16UC1; colour is converted
 // to grey, 16 bit scaled to 8). Throws on an empty image or invalid options.

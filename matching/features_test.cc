@@ -34,6 +34,23 @@ TEST(FeatureExtractionOptions, Check) {
   EXPECT_FALSE(broken([](auto* o) { o->edge_threshold = 1; }));
   EXPECT_FALSE(broken([](auto* o) { o->sigma = 0; }));
   EXPECT_FALSE(broken([](auto* o) { o->num_threads = -1; }));
+  EXPECT_FALSE(broken([](auto* o) { o->max_detection_size_px = -1; }));
+}
+
+TEST(DetectionLevelFor, RaisesTheLevelToTheSize) {
+  FeatureExtractionOptions options;
+  EXPECT_EQ(DetectionLevelFor(4000, 3000, options), 0);  // off
+  options.max_detection_size_px = 1024;
+  // 4000 -> 2000 -> 1000 <= 1024: level 2; 1600 -> 800: level 1; 1024: 0.
+  EXPECT_EQ(DetectionLevelFor(4000, 3000, options), 2);
+  EXPECT_EQ(DetectionLevelFor(1200, 1600, options), 1);
+  EXPECT_EQ(DetectionLevelFor(1024, 768, options), 0);
+  // ceil: 2049 -> 1025 > 1024 -> 513.
+  EXPECT_EQ(DetectionLevelFor(2049, 100, options), 2);
+  // Never below detection_level, never above 3.
+  options.detection_level = 1;
+  EXPECT_EQ(DetectionLevelFor(800, 600, options), 1);
+  EXPECT_EQ(DetectionLevelFor(100000, 100, options), 3);
 }
 
 TEST(SelectKeypointsOnGrid, WaterFilling) {

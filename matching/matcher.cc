@@ -73,6 +73,12 @@ class GuidanceGeometry {
     has_segment_ = true;
   }
 
+  // The segment of the current query (when the prior has a height range
+  // and the query's ray reaches both heights), normalised coordinates of b.
+  bool has_segment() const { return has_segment_; }
+  const Eigen::Vector2d& segment_a() const { return segment_a_; }
+  const Eigen::Vector2d& segment_b() const { return segment_b_; }
+
   bool Inside(const Eigen::Vector2d& n_b) const {
     if (has_segment_) {
       return focal_b_ * DistanceToSegment(n_b, segment_a_, segment_b_) <=
@@ -95,11 +101,159 @@ class GuidanceGeometry {
   Eigen::Vector2d segment_a_, segment_b_;
 };
 
+// The keypoints of an image bucketed on a square grid of normalised
+// coordinates (compressed rows: the indices of cell c are
+// indices_[starts_[c] .. starts_[c + 1])).
+class KeypointGrid {
+ public:
+  KeypointGrid(const std::vector<Eigen::Vector2d>& points, double cell) {
+    if (points.empty()) return;
+    lo_ = hi_ = points[0];
+    for (const Eigen::Vector2d& p : points) {
+      lo_ = lo_.cwiseMin(p);
+      hi_ = hi_.cwiseMax(p);
+    }
+    // At most 512 x 512 cells (the grid only has to be finer than a band).
+    cell_ = std::max(cell, (hi_ - lo_).maxCoeff() / 512.0);
+    if (!(cell_ > 0.0)) cell_ = 1.0;
+    cols_ = static_cast<int>((hi_.x() - lo_.x()) / cell_) + 1;
+    rows_ = static_cast<int>((hi_.y() - lo_.y()) / cell_) + 1;
+    std::vector<int> cell_of(points.size());
+    starts_.assign(static_cast<size_t>(cols_) * rows_ + 1, 0);
+    for (size_t i = 0; i < points.size(); ++i) {
+      cell_of[i] = Col(points[i].x()) + cols_ * Row(points[i].y());
+      ++starts_[cell_of[i] + 1];
+    }
+    for (size_t c = 1; c < starts_.size(); ++c) starts_[c] += starts_[c - 1];
+    indices_.resize(points.size());
+    std::vector<int> fill(starts_.begin(), starts_.end() - 1);
+    for (size_t i = 0; i < points.size(); ++i) {
+      indices_[fill[cell_of[i]]++] = static_cast<int>(i);
+    }
+  }
+
+  // Calls fn(index) for every point in the cells that overlap [lo, hi].
+  template <typename Fn>
+  void ForEachInBox(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+                    Fn&& fn) const {
+    if (indices_.empty() || hi.x() < lo_.x() || hi.y() < lo_.y() ||
+        lo.x() > hi_.x() || lo.y() > hi_.y()) {
+      return;
+    }
+    const int c0 = Col(lo.x()), c1 = Col(hi.x());
+    const int r0 = Row(lo.y()), r1 = Row(hi.y());
+    for (int r = r0; r <= r1; ++r) {
+      for (int c = c0; c <= c1; ++c) {
+        const int cell = c + cols_ * r;
+        for (int k = starts_[cell]; k < starts_[cell + 1]; ++k) fn(indices_[k]);
+      }
+    }
+  }
+
+ private:
+  int Col(double x) const {
+    return std::clamp(static_cast<int>((x - lo_.x()) / cell_), 0, cols_ - 1);
+  }
+  int Row(double y) const {
+    return std::clamp(static_cast<int>((y - lo_.y()) / cell_), 0, rows_ - 1);
+  }
+
+  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
+  double cell_ = 1.0;
+  int cols_ = 0, rows_ = 0;
+  std::vector<int> starts_;
+  std::vector<int> indices_;
+};
+
+// Squared L2 distance of two uint8 descriptor rows (exact in int32: 128 *
+// 255^2 < 2^31), the distance FLANN computes on their float copies.
+float SquaredDescriptorDistance(const uint8_t* a, const uint8_t* b) {
+  int32_t sum = 0;
+  for (int k = 0; k < 128; ++k) {
+    const int32_t d = static_cast<int32_t>(a[k]) - static_cast<int32_t>(b[k]);
+    sum += d * d;
+  }
+  return static_cast<float>(sum);
+}
+
+// The spatial search of MatchOneWay (see MatchingOptions::spatial_guided_search).
+std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
+                                    const MatchableImage& b,
+                                    const EpipolarPrior& prior, bool forward,
+                                    const MatchingOptions& options,
+                                    int* num_no_candidate,
+                                    int* num_ratio_rejected) {
+  const int n = static_cast<int>(a.features.size());
+  std::vector<int> best(n, -1);
+  if (n == 0 || b.features.size() == 0) return best;
+  const double focal_b = b.FocalPx();
+  const double band = prior.band_px / focal_b;  // normalised units of b
+  const double wide = options.spatial_second_band_factor * band;
+  const KeypointGrid grid(b.normalized, std::max(band, 16.0 / focal_b));
+  GuidanceGeometry guidance(prior, forward, focal_b);
+  const double ratio2 = options.max_ratio * options.max_ratio;
+  for (int i = 0; i < n; ++i) {
+    guidance.SetQuery(a.normalized[i]);
+    if (!guidance.has_segment()) {
+      ++*num_no_candidate;
+      continue;
+    }
+    const Eigen::Vector2d& s0 = guidance.segment_a();
+    const Eigen::Vector2d& s1 = guidance.segment_b();
+    const uint8_t* query = a.features.descriptors.ptr<uint8_t>(i);
+    // Best two inside the band, and best two inside the wide band.
+    int first = -1, wide_first = -1;
+    float d1 = std::numeric_limits<float>::infinity();
+    float w1 = d1, w2 = d1;
+    grid.ForEachInBox(
+        s0.cwiseMin(s1) - Eigen::Vector2d::Constant(wide),
+        s0.cwiseMax(s1) + Eigen::Vector2d::Constant(wide), [&](int j) {
+          const double distance = DistanceToSegment(b.normalized[j], s0, s1);
+          if (distance > wide) return;
+          const float d = SquaredDescriptorDistance(
+              query, b.features.descriptors.ptr<uint8_t>(j));
+          if (d < w1) {
+            w2 = w1;
+            w1 = d;
+            wide_first = j;
+          } else if (d < w2) {
+            w2 = d;
+          }
+          if (distance > band) return;
+          if (d < d1) {
+            d1 = d;
+            first = j;
+          }
+        });
+    if (first < 0) {
+      ++*num_no_candidate;
+      continue;
+    }
+    // The ratio test against the best other keypoint of the wide band (at
+    // most d2, as the wide band holds the band): a similar descriptor just
+    // outside the band makes the match as ambiguous as one inside, and a
+    // better one there rejects it. No other keypoint near the segment: the
+    // test cannot reject.
+    const float second = wide_first == first ? w2 : w1;
+    if (std::isfinite(second) && !(d1 < ratio2 * second)) {
+      ++*num_ratio_rejected;
+      continue;
+    }
+    best[i] = first;
+  }
+  return best;
+}
+
 // Best match in b of every keypoint of a (-1: none), with filter counts.
 std::vector<int> MatchOneWay(const MatchableImage& a, const MatchableImage& b,
                              const EpipolarPrior* prior, bool forward,
                              const MatchingOptions& options,
                              int* num_no_candidate, int* num_ratio_rejected) {
+  if (prior != nullptr && options.spatial_guided_search &&
+      prior->HasHeightRange()) {
+    return MatchOneWaySpatial(a, b, *prior, forward, options,
+                              num_no_candidate, num_ratio_rejected);
+  }
   const int n = static_cast<int>(a.features.size());
   std::vector<int> best(n, -1);
   if (n == 0 || b.index->size() == 0) return best;
@@ -168,6 +322,7 @@ bool MatchingOptions::Check() const {
   CHECK_OPTION_LT(ransac_confidence, 1.0);
   CHECK_OPTION_GE(ransac_max_iterations, 1);
   CHECK_OPTION_GE(min_num_inliers, 5);
+  CHECK_OPTION_GE(spatial_second_band_factor, 1.0);
   return true;
 }
 

@@ -19,7 +19,10 @@
 //    f s_X / D (D: object distance), an attitude error s_a by f s_a, both
 //    images contribute, so band = n_sigma f sqrt(2 (s_a^2 + (s_X/D)^2)) +
 //    min_band_px (f: focal length in px).
-//    The query's k nearest descriptors are searched (k = num_guided_neighbours
+//    With spatial_guided_search (the default) the candidates are found by
+//    position: every keypoint inside the band around the segment (see
+//    MatchingOptions). Otherwise the
+//    query's k nearest descriptors are searched (k = num_guided_neighbours
 //    with guidance, 2 without); the best two inside the band enter Lowe's
 //    ratio test (Lowe 2004, section 7.1). When fewer than two of the k lie
 //    inside the band, the k-th distance serves as the second: a lower bound
@@ -62,8 +65,22 @@ struct MatchingOptions {
 
   // Guidance by the prior epipolar geometry (needs both prior EOs).
   bool use_prior_guidance = true;
-  // Neighbours searched per query when guided, >= 2.
+  // Neighbours searched per query when guided, >= 2 (descriptor search).
   int num_guided_neighbours = 10;
+  // Guided search by position instead of by descriptor (when the prior has
+  // a height range): the candidates of a query are exactly the keypoints of
+  // the other image within band_px of its segment (found on a grid of the
+  // keypoints), compared by descriptor distance one by one; the ratio test
+  // compares the best of them with the best other keypoint within
+  // spatial_second_band_factor (>= 1) times the band (stricter than the best
+  // two inside the band: a similar descriptor just outside it is as
+  // ambiguous).
+  // With GNSS/IMU priors a segment holds a few to a few dozen keypoints, so
+  // this replaces the kd-tree search (most of the matching time) by a few
+  // dozen distance computations per query; the kd-tree path serves pairs
+  // without guidance.
+  bool spatial_guided_search = true;
+  double spatial_second_band_factor = 3.0;
   // Sigmas of the prior EOs (per image): position in m (>= 0), attitude in
   // rad (>= 0). Include the uncertainty of an uncalibrated boresight here.
   double prior_position_sigma_m = 0.1;

@@ -33,6 +33,7 @@ std::string ExtractionHash(const std::string& path,
       .Add(static_cast<int64_t>(o.root_sift))
       .Add(static_cast<int64_t>(o.single_orientation))
       .Add(static_cast<int64_t>(o.detection_level))
+      .Add(static_cast<int64_t>(o.max_detection_size_px))
       .Add(static_cast<int64_t>(o.refine_at_full_resolution))
       .Add(o.max_refinement_scale_px)
       .Add(static_cast<int64_t>(o.num_octave_layers))
@@ -59,6 +60,9 @@ void AddExtractCommand(CLI::App* app) {
                   "Keypoints per image (cap over a 3x3 grid)");
   cmd->add_option("--detection-level", options->detection_level,
                   "Pyramid level of detection (0 = full resolution)");
+  cmd->add_option("--max-detection-size", options->max_detection_size_px,
+                  "Raise the level until the detection image's longer side "
+                  "is at most this, px (0: off)");
   cmd->add_option("--contrast-threshold", options->contrast_threshold,
                   "SIFT contrast threshold");
   cmd->add_option("--threads", options->num_threads, "Images in parallel");

@@ -110,6 +110,7 @@ std::string ExtractionHash(const std::string& path,
       .Add(static_cast<int64_t>(o.root_sift))
       .Add(static_cast<int64_t>(o.single_orientation))
       .Add(static_cast<int64_t>(o.detection_level))
+      .Add(static_cast<int64_t>(o.max_detection_size_px))
       .Add(static_cast<int64_t>(o.refine_at_full_resolution))
       .Add(o.max_refinement_scale_px)
       .Add(static_cast<int64_t>(o.num_octave_layers))
