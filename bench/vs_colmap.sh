@@ -21,7 +21,8 @@
 #                      [--report-only]
 #
 # --report-only evaluates and tabulates the results already in DIR.
-# --aat-flags are added to `aat run`; --colmap-flags to feature_extractor
+# --aat-flags are added to `aat run` (default: --boresight-sigma 0.15, the
+# matching prior's allowance for the uncalibrated boresight); --colmap-flags to feature_extractor
 # (e.g. "--SiftExtraction.max_image_size 4000" for full resolution; COLMAP's
 # default is 3200 px). Environment: AAT_BUILD_DIR (default: build/ beside
 # this folder), COLMAP (default: colmap).
@@ -30,7 +31,9 @@ set -euo pipefail
 preset=rendered-small
 out=
 threads=0
-aat_flags=
+# The uncertainty of the uncalibrated boresight (the project has no
+# calibration file) for the matching prior, as rendered_small_test uses.
+aat_flags="--boresight-sigma 0.15"
 colmap_flags=
 report_only=0
 while [[ $# -gt 0 ]]; do

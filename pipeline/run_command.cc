@@ -51,6 +51,15 @@ void AddRunCommand(CLI::App* app) {
                   o->extraction.detection_level,
                   "Pyramid level of feature detection (0 = full resolution)")
       ->capture_default_str();
+  // Default for 12 MP aerial frames: detection on a ~1000 px image (level 2
+  // of 4000 x 3000), positions refined at full resolution (bench/
+  // vs_colmap.sh measures time and accuracy against COLMAP).
+  o->extraction.max_detection_size_px = 1024;
+  cmd->add_option("--max-detection-size",
+                  o->extraction.max_detection_size_px,
+                  "Raise the detection level until the detection image's "
+                  "longer side is at most this, px (0: off)")
+      ->capture_default_str();
   cmd->add_option("--min-overlap",
                   o->pairs.min_overlap_share,
                   "Minimum footprint overlap share of a pair")
