@@ -37,30 +37,73 @@ cv::Mat ToGrey8(const cv::Mat& image) {
   return grey;
 }
 
+// Sampled Gaussian of standard deviation `sigma_px`, truncated at
+// ceil(3.5 sigma) and normalised to sum 1.
+std::vector<double> GaussianKernel(double sigma_px) {
+  const int radius = static_cast<int>(std::ceil(3.5 * sigma_px));
+  std::vector<double> kernel(2 * radius + 1);
+  double sum = 0.0;
+  for (int t = -radius; t <= radius; ++t) {
+    kernel[t + radius] = std::exp(-0.5 * t * t / (sigma_px * sigma_px));
+    sum += kernel[t + radius];
+  }
+  for (double& v : kernel) v /= sum;
+  return kernel;
+}
+
 // Newton iterations for the extremum of the DoG at fixed scale `sigma_px`
 // around (x, y) of the full-resolution image. Returns false (position
 // unchanged) when it does not converge within a pixel of the start.
+//
+// The DoG is needed only on the few pixels the 3 x 3 Newton stencil visits,
+// so it is evaluated on a (2 kWindow + 1)^2 window around the start with the
+// two separable Gaussians applied directly to the image (horizontal pass on
+// the rows the vertical pass needs, for the window's columns only): about
+// 20 times fewer operations than blurring the whole support patch.
 bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
                  float* x, float* y) {
+  constexpr int kWindow = 5;
+  constexpr int kSize = 2 * kWindow + 1;
   const double k = std::pow(2.0, 1.0 / num_octave_layers);
-  const int radius = static_cast<int>(std::ceil(3.0 * k * sigma_px)) + 3;
+  const std::vector<double> g1 = GaussianKernel(sigma_px);
+  const std::vector<double> g2 = GaussianKernel(k * sigma_px);
+  const int r1 = static_cast<int>(g1.size()) / 2;
+  const int r2 = static_cast<int>(g2.size()) / 2;  // r2 >= r1
   const int cx = static_cast<int>(std::lround(*x));
   const int cy = static_cast<int>(std::lround(*y));
-  const cv::Rect roi(cx - radius, cy - radius, 2 * radius + 1, 2 * radius + 1);
-  if ((roi & cv::Rect(0, 0, image.cols, image.rows)) != roi) return false;
-  cv::Mat patch, blur1, blur2;
-  image(roi).convertTo(patch, CV_32F);
-  cv::GaussianBlur(patch, blur1, cv::Size(), sigma_px, sigma_px,
-                   cv::BORDER_REPLICATE);
-  cv::GaussianBlur(patch, blur2, cv::Size(), k * sigma_px, k * sigma_px,
-                   cv::BORDER_REPLICATE);
-  const cv::Mat dog = blur2 - blur1;
-  int px = radius, py = radius;
-  for (int iter = 0; iter < 5; ++iter) {
-    if (px < 1 || py < 1 || px >= dog.cols - 1 || py >= dog.rows - 1) {
-      return false;
+  if (cx - kWindow - r2 < 0 || cy - kWindow - r2 < 0 ||
+      cx + kWindow + r2 >= image.cols || cy + kWindow + r2 >= image.rows) {
+    return false;
+  }
+  // Horizontal passes: rows cy - kWindow - r2 ... cy + kWindow + r2, the
+  // window's columns.
+  const int num_rows = kSize + 2 * r2;
+  std::vector<double> h1(num_rows * kSize), h2(num_rows * kSize);
+  for (int i = 0; i < num_rows; ++i) {
+    const uint8_t* row = image.ptr<uint8_t>(cy - kWindow - r2 + i);
+    for (int j = 0; j < kSize; ++j) {
+      const int col = cx - kWindow + j;
+      double s1 = 0.0, s2 = 0.0;
+      for (int t = -r2; t <= r2; ++t) s2 += g2[t + r2] * row[col + t];
+      for (int t = -r1; t <= r1; ++t) s1 += g1[t + r1] * row[col + t];
+      h1[i * kSize + j] = s1;
+      h2[i * kSize + j] = s2;
     }
-    auto d = [&](int dx, int dy) { return dog.at<float>(py + dy, px + dx); };
+  }
+  // Vertical passes: DoG = G(k s) * I - G(s) * I on the window.
+  double dog[kSize][kSize];
+  for (int i = 0; i < kSize; ++i) {
+    for (int j = 0; j < kSize; ++j) {
+      double s1 = 0.0, s2 = 0.0;
+      for (int t = -r2; t <= r2; ++t) s2 += g2[t + r2] * h2[(i + r2 + t) * kSize + j];
+      for (int t = -r1; t <= r1; ++t) s1 += g1[t + r1] * h1[(i + r2 + t) * kSize + j];
+      dog[i][j] = s2 - s1;
+    }
+  }
+  int px = kWindow, py = kWindow;
+  for (int iter = 0; iter < 5; ++iter) {
+    if (px < 1 || py < 1 || px >= kSize - 1 || py >= kSize - 1) return false;
+    auto d = [&](int dx, int dy) { return dog[py + dy][px + dx]; };
     const double gx = 0.5 * (d(1, 0) - d(-1, 0));
     const double gy = 0.5 * (d(0, 1) - d(0, -1));
     const double hxx = d(1, 0) + d(-1, 0) - 2.0 * d(0, 0);
@@ -71,8 +114,8 @@ bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
     const double ox = -(hyy * gx - hxy * gy) / det;
     const double oy = -(-hxy * gx + hxx * gy) / det;
     if (std::abs(ox) <= 0.5 && std::abs(oy) <= 0.5) {
-      const float nx = static_cast<float>(cx - radius + px + ox);
-      const float ny = static_cast<float>(cy - radius + py + oy);
+      const float nx = static_cast<float>(cx - kWindow + px + ox);
+      const float ny = static_cast<float>(cy - kWindow + py + oy);
       if (std::hypot(nx - *x, ny - *y) > std::max(1.0, sigma_px)) return false;
       *x = nx;
       *y = ny;
@@ -92,6 +135,7 @@ bool FeatureExtractionOptions::Check() const {
   CHECK_OPTION_GE(grid_rows, 1);
   CHECK_OPTION_GE(detection_level, 0);
   CHECK_OPTION_LE(detection_level, 3);
+  CHECK_OPTION_GE(max_detection_size_px, 0);
   CHECK_OPTION_GT(max_refinement_scale_px, 0.0);
   CHECK_OPTION_GE(num_octave_layers, 1);
   CHECK_OPTION_LE(num_octave_layers, 8);
@@ -182,42 +226,66 @@ cv::Mat ConvertSiftDescriptors(const cv::Mat& float_descriptors,
   return out;
 }
 
+int DetectionLevelFor(int width_px, int height_px,
+                      const FeatureExtractionOptions& options) {
+  int level = options.detection_level;
+  const int size = std::max(width_px, height_px);
+  while (options.max_detection_size_px > 0 && level < 3 &&
+         (size + (1 << level) - 1) / (1 << level) >
+             options.max_detection_size_px) {
+    ++level;
+  }
+  return level;
+}
+
 FeatureSet ExtractFeatures(const cv::Mat& image,
                            const FeatureExtractionOptions& options) {
   THROW_CHECK(options.Check());
   const cv::Mat grey = ToGrey8(image);
+  const int detection_level = DetectionLevelFor(grey.cols, grey.rows, options);
   cv::Ptr<cv::SIFT> sift =
       cv::SIFT::create(0, options.num_octave_layers, options.contrast_threshold,
                        options.edge_threshold, options.sigma);
 
   cv::Mat detection_image = grey;
-  for (int level = 0; level < options.detection_level; ++level) {
+  for (int level = 0; level < detection_level; ++level) {
     cv::Mat down;
     cv::pyrDown(detection_image, down);
     detection_image = down;
   }
+  // One pass over one pyramid: detection and descriptors of every keypoint
+  // of the detection image, the selection afterwards. Describing only the
+  // selected keypoints would need OpenCV to build the pyramid a second time
+  // (SIFT::compute has no way to reuse it), which costs more than the
+  // descriptors of the unselected keypoints; describing them on the
+  // full-resolution image would cost 4^L times that.
   std::vector<cv::KeyPoint> cv_keypoints;
-  sift->detect(detection_image, cv_keypoints);
+  cv::Mat all_descriptors;
+  sift->detectAndCompute(detection_image, cv::noArray(), cv_keypoints,
+                         all_descriptors);
+  THROW_CHECK_EQ(static_cast<size_t>(all_descriptors.rows),
+                 cv_keypoints.size());
 
-  if (options.single_orientation) {
+  // Candidate keypoints (indices into cv_keypoints).
+  std::vector<int> candidates;
+  candidates.reserve(cv_keypoints.size());
+  for (int i = 0; i < static_cast<int>(cv_keypoints.size()); ++i) {
     // OpenCV emits the orientations of one location consecutively.
-    std::vector<cv::KeyPoint> unique;
-    unique.reserve(cv_keypoints.size());
-    for (const cv::KeyPoint& kp : cv_keypoints) {
-      if (!unique.empty() && unique.back().pt == kp.pt &&
-          unique.back().size == kp.size) {
+    if (options.single_orientation && !candidates.empty()) {
+      const cv::KeyPoint& previous = cv_keypoints[candidates.back()];
+      if (previous.pt == cv_keypoints[i].pt &&
+          previous.size == cv_keypoints[i].size) {
         continue;
       }
-      unique.push_back(kp);
     }
-    cv_keypoints.swap(unique);
+    candidates.push_back(i);
   }
 
   // To full resolution, in our pixel convention.
-  const float level_scale = static_cast<float>(1 << options.detection_level);
-  std::vector<Keypoint> keypoints(cv_keypoints.size());
-  for (size_t i = 0; i < cv_keypoints.size(); ++i) {
-    const cv::KeyPoint& kp = cv_keypoints[i];
+  const float level_scale = static_cast<float>(1 << detection_level);
+  std::vector<Keypoint> keypoints(candidates.size());
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const cv::KeyPoint& kp = cv_keypoints[candidates[i]];
     Keypoint& out = keypoints[i];
     out.x_px = level_scale * (kp.pt.x - kOpenCvSiftOffsetPx);
     out.y_px = level_scale * (kp.pt.y - kOpenCvSiftOffsetPx);
@@ -234,39 +302,32 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   FeatureSet features;
   features.width_px = grey.cols;
   features.height_px = grey.rows;
-  std::vector<cv::KeyPoint> to_describe;
-  to_describe.reserve(selected.size());
-  for (int index : selected) {
-    Keypoint kp = keypoints[index];
-    cv::KeyPoint cv_kp = cv_keypoints[index];
-    if (options.detection_level > 0) {
-      if (options.refine_at_full_resolution &&
-          kp.scale_px <= options.max_refinement_scale_px) {
-        RefineOnDog(grey, kp.scale_px, options.num_octave_layers, &kp.x_px,
-                    &kp.y_px);
-      }
-      // The full-resolution pyramid holds this keypoint L octaves higher
-      // (OpenCV packs the octave in the low byte; +L carries correctly for
-      // the negative first octave too).
-      cv_kp.octave += options.detection_level;
-      cv_kp.size *= level_scale;
-    }
-    cv_kp.pt = cv::Point2f(kp.x_px + kOpenCvSiftOffsetPx,
-                           kp.y_px + kOpenCvSiftOffsetPx);
-    features.keypoints.push_back(kp);
-    to_describe.push_back(cv_kp);
+  features.keypoints.reserve(selected.size());
+  cv::Mat float_descriptors(static_cast<int>(selected.size()),
+                            all_descriptors.cols, CV_32FC1);
+  for (size_t row = 0; row < selected.size(); ++row) {
+    features.keypoints.push_back(keypoints[selected[row]]);
+    all_descriptors.row(candidates[selected[row]])
+        .copyTo(float_descriptors.row(static_cast<int>(row)));
   }
-  cv::Mat float_descriptors;
-  if (!to_describe.empty()) {
-    const size_t before = to_describe.size();
-    sift->compute(grey, to_describe, float_descriptors);
-    // OpenCV's compute keeps provided keypoints; guard the 1:1 assumption.
-    THROW_CHECK_EQ(to_describe.size(), before);
-    features.descriptors =
-        ConvertSiftDescriptors(float_descriptors, options.root_sift);
-  } else {
-    features.descriptors = cv::Mat(0, 128, CV_8UC1);
+  if (detection_level > 0 && options.refine_at_full_resolution) {
+    // Each keypoint blurs its own patch: independent, so OpenCV's pool.
+    cv::parallel_for_(
+        cv::Range(0, static_cast<int>(features.keypoints.size())),
+        [&](const cv::Range& range) {
+          for (int i = range.start; i < range.end; ++i) {
+            Keypoint& kp = features.keypoints[i];
+            if (kp.scale_px <= options.max_refinement_scale_px) {
+              RefineOnDog(grey, kp.scale_px, options.num_octave_layers,
+                          &kp.x_px, &kp.y_px);
+            }
+          }
+        });
   }
+  features.descriptors =
+      selected.empty()
+          ? cv::Mat(0, 128, CV_8UC1)
+          : ConvertSiftDescriptors(float_descriptors, options.root_sift);
   return features;
 }
 

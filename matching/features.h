@@ -20,8 +20,16 @@
 // resolution and, when refine_at_full_resolution, re-localised there: Newton
 // iterations on the difference-of-Gaussians D = G(k s) * I - G(s) * I at the
 // keypoint's own scale s (the 2D part of Lowe's sub-pixel localisation,
-// section 4) on a patch of the full-resolution image. Descriptors are always
-// computed on the full-resolution image.
+// section 4) on a patch of the full-resolution image. Orientation and
+// descriptor come from the detection image (one SIFT pass builds one
+// pyramid: detection and description share it), so only the position is a
+// full-resolution measurement.
+//
+// Cost. OpenCV's SIFT doubles the image for its first octave, so a 12 MP
+// image at level 0 runs on a 48 MP base; level 1 on 12 MP, level 2 on 3 MP.
+// Every detected keypoint is described (detectAndCompute) and the selection
+// keeps the descriptor rows of the selected ones: describing only those
+// would need a second pyramid.
 //
 // Pixel offset. OpenCV 4.6's SIFT doubles the image with INTER_LINEAR (pixel
 // centres aligned), so a blob centred on pixel x is reported at x + 0.25
@@ -48,6 +56,10 @@ struct FeatureExtractionOptions {
   bool single_orientation = true;
   // Pyramid level of detection, [0, 3]; 0 = full resolution.
   int detection_level = 0;
+  // When > 0: the level is raised from detection_level (up to 3) until the
+  // longer side of the detection image is at most this, px (see
+  // DetectionLevelFor). 0: detection_level as given.
+  int max_detection_size_px = 0;
   // With detection_level > 0: re-localise each keypoint at full resolution.
   bool refine_at_full_resolution = true;
   // Keypoints with a full-resolution scale above this are not re-localised
@@ -65,6 +77,12 @@ struct FeatureExtractionOptions {
 
   bool Check() const;
 };
+
+// The pyramid level ExtractFeatures detects on for an image of the given
+// size: options.detection_level, raised while max_detection_size_px > 0 and
+// ceil(max(W, H) / 2^L) exceeds it, at most 3.
+int DetectionLevelFor(int width_px, int height_px,
+                      const FeatureExtractionOptions& options);
 
 // Features of one image (CV_8UC1, CV_8UC3 or CV_16UC1; colour is converted
 // to grey, 16 bit scaled to 8). Throws on an empty image or invalid options.
