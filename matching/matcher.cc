@@ -596,6 +596,20 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
       MatchDescriptors(image1, image2, prior, options, &result.stats);
   result.geometry = VerifyMatches(image1, image2, result.putative, options);
   result.success = result.geometry.config != TwoViewConfig::UNDEFINED;
+  if (!result.success && prior != nullptr && options.spatial_guided_search &&
+      prior->HasHeightRange()) {
+    // The search by position trusts the prior's band; with a prior that is
+    // wrong (a gross heading error of consumer-grade attitude) or a band so
+    // wide that every candidate is ambiguous, the descriptor search (guided
+    // or not) is the fallback.
+    MatchingOptions by_descriptor = options;
+    by_descriptor.spatial_guided_search = false;
+    result.putative =
+        MatchDescriptors(image1, image2, prior, by_descriptor, &result.stats);
+    result.geometry =
+        VerifyMatches(image1, image2, result.putative, by_descriptor);
+    result.success = result.geometry.config != TwoViewConfig::UNDEFINED;
+  }
   result.stats.num_inliers =
       static_cast<int>(result.geometry.inlier_matches.size());
   result.stats.seconds =

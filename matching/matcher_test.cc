@@ -190,9 +190,11 @@ TEST_F(MatcherTest, GuidedMatchesAreAccurateAgainstTruth) {
   EXPECT_GT(verified.num, 500);
   EXPECT_LE(verified.rms_inliers_px, 0.2);
   EXPECT_LT(verified.num_outliers, 0.005 * verified.num);
-  // Guidance does not lose correct matches and removes wrong ones.
+  // Guidance does not lose correct matches nor add wrong ones, and its
+  // putative set is nearly clean before any verification.
   EXPECT_GE(verified.num, 0.95 * verified_unguided.num);
-  EXPECT_LE(putative.num_outliers, verified_unguided.num_outliers + 5);
+  EXPECT_LE(verified.num_outliers, verified_unguided.num_outliers + 5);
+  EXPECT_LT(putative.num_outliers, 0.01 * putative.num);
 }
 
 TEST_F(MatcherTest, ReducedLevelDetectionWithRefinement) {
