@@ -191,7 +191,11 @@ std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
   const double wide = options.spatial_second_band_factor * band;
   const KeypointGrid grid(b.normalized, std::max(band, 16.0 / focal_b));
   GuidanceGeometry guidance(prior, forward, focal_b);
-  const double ratio2 = options.max_ratio * options.max_ratio;
+  const double ratio2 = options.spatial_max_ratio * options.spatial_max_ratio;
+  // |a - b|^2 = 2 s^2 (1 - cos angle) for descriptors of norm s = 512
+  // (ConvertSiftDescriptors).
+  const double max_d2 =
+      2.0 * 512.0 * 512.0 * (1.0 - std::cos(options.max_descriptor_angle_rad));
   for (int i = 0; i < n; ++i) {
     guidance.SetQuery(a.normalized[i]);
     if (!guidance.has_segment()) {
@@ -225,7 +229,7 @@ std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
             first = j;
           }
         });
-    if (first < 0) {
+    if (first < 0 || d1 > max_d2) {
       ++*num_no_candidate;
       continue;
     }
@@ -323,6 +327,10 @@ bool MatchingOptions::Check() const {
   CHECK_OPTION_GE(ransac_max_iterations, 1);
   CHECK_OPTION_GE(min_num_inliers, 5);
   CHECK_OPTION_GE(spatial_second_band_factor, 1.0);
+  CHECK_OPTION_GT(max_descriptor_angle_rad, 0.0);
+  CHECK_OPTION_LE(max_descriptor_angle_rad, M_PI);
+  CHECK_OPTION_GT(spatial_max_ratio, 0.0);
+  CHECK_OPTION_LE(spatial_max_ratio, 1.0);
   return true;
 }
 

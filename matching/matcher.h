@@ -81,6 +81,15 @@ struct MatchingOptions {
   // without guidance.
   bool spatial_guided_search = true;
   double spatial_second_band_factor = 3.0;
+  // Spatial search: the best candidate's descriptor must lie within this
+  // angle of the query's (unit-norm descriptors; COLMAP's
+  // SiftMatching.max_distance), rad in (0, pi]. Where a segment holds few
+  // keypoints the ratio test has little to compare with; this rejects the
+  // candidates that resemble the query in no way.
+  double max_descriptor_angle_rad = 0.7;
+  // Spatial search: Lowe's ratio, (0, 1]. Stricter than max_ratio because
+  // the candidates are only those near the segment, not the whole image.
+  double spatial_max_ratio = 0.75;
   // Sigmas of the prior EOs (per image): position in m (>= 0), attitude in
   // rad (>= 0). Include the uncertainty of an uncalibrated boresight here.
   double prior_position_sigma_m = 0.1;
