@@ -146,6 +146,10 @@ std::string MatchingHash(const std::string& features1,
       .Add(static_cast<int64_t>(o.num_checks));
   h.Add(static_cast<int64_t>(o.use_prior_guidance))
       .Add(static_cast<int64_t>(o.num_guided_neighbours));
+  h.Add(static_cast<int64_t>(o.spatial_guided_search))
+      .Add(o.spatial_second_band_factor)
+      .Add(o.max_descriptor_angle_rad)
+      .Add(o.spatial_max_ratio);
   h.Add(o.prior_position_sigma_m).Add(o.prior_attitude_sigma_rad);
   h.Add(o.num_sigmas).Add(o.min_band_px).Add(o.max_epipolar_error_px);
   h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
