@@ -242,15 +242,6 @@ double InverseSubset::operator()(int a, int b) const {
   return scale_[a] * scale_[b] * z_[it - row_index_.begin()];
 }
 
-Eigen::MatrixXd InverseSubset::Gather(const std::vector<int>& a,
-                                      const std::vector<int>& b) const {
-  Eigen::MatrixXd out(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    for (size_t j = 0; j < b.size(); ++j) out(i, j) = (*this)(a[i], b[j]);
-  }
-  return out;
-}
-
 Eigen::MatrixXd InverseSubset::Block(int row, int rows, int col,
                                      int cols) const {
   if (dense_.size() > 0) return dense_.block(row, col, rows, cols);

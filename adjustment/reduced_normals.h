@@ -92,9 +92,7 @@ class InverseSubset {
   bool IsDense() const { return dense_.size() > 0 || size_ == 0; }
   // Q(a, b); THROW_CHECK that it is in the subset.
   double operator()(int a, int b) const;
-  // Q over the given scalar columns (rows `a`, columns `b`).
-  Eigen::MatrixXd Gather(const std::vector<int>& a,
-                         const std::vector<int>& b) const;
+  // Q over rows [row, row + rows) and columns [col, col + cols).
   Eigen::MatrixXd Block(int row, int rows, int col, int cols) const;
 
  private:
