@@ -17,6 +17,7 @@ find_package(GDAL CONFIG REQUIRED)
 
 aat_add_library(NAME aat_matching
   SRCS
+    colmap_import.h colmap_import.cc
     database.h database.cc
     feature_types.h feature_types.cc
     features.h features.cc
@@ -43,6 +44,7 @@ aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h D
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/heading_check_test SRCS heading_check_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/pairs_test SRCS pairs_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/colmap_import_test SRCS colmap_import_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/database_test SRCS database_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tiepoint_quality_test SRCS tiepoint_quality_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/cli_test SRCS cli_test.cc synthetic_views.h DEPS aat_matching)

@@ -183,16 +183,46 @@ Camera CameraFromColmapParams(int model_id, int width_px, int height_px,
   return camera;
 }
 
-Database::Database(const std::string& path) : path_(path) {
-  if (sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE,
-                      nullptr) != SQLITE_OK) {
+Database::Database(const std::string& path, OpenMode mode) : path_(path) {
+  const int flags = mode == OpenMode::kReadOnly
+                        ? SQLITE_OPEN_READONLY
+                        : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
     throw std::runtime_error(path + ": cannot open database: " + message);
   }
   sqlite3_busy_timeout(db_, 60000);
+  if (mode == OpenMode::kReadOnly) {
+    std::string missing;
+    try {
+      for (const char* table : {"cameras", "images", "keypoints",
+                                "descriptors", "matches",
+                                "two_view_geometries"}) {
+        Statement s(db_,
+                    "SELECT 1 FROM sqlite_master WHERE type = 'table' AND "
+                    "name = ?;",
+                    path_);
+        s.Bind(1, std::string(table));
+        if (!s.Step()) {
+          missing = table;
+          break;
+        }
+      }
+    } catch (...) {  // not an SQLite file
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw;
+    }
+    if (!missing.empty()) {
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw std::runtime_error(path + ": not a COLMAP database (no table '" +
+                               missing + "')");
+    }
+    return;
+  }
   Exec("PRAGMA foreign_keys = ON;");
   CreateTables();
 }

@@ -78,9 +78,16 @@ struct PairMatchStats {
 
 class Database {
  public:
-  // Opens or creates the database and its tables. Throws std::runtime_error
-  // naming the path on failure.
-  explicit Database(const std::string& path);
+  enum class OpenMode {
+    kReadWrite,  // opens or creates the database and its tables
+    kReadOnly,   // an existing COLMAP database, e.g. one made by COLMAP's
+                 // feature_extractor and matchers; never written, aat_
+                 // tables not needed
+  };
+  // Throws std::runtime_error naming the path on failure (read-only: also
+  // when the file is not a database or lacks one of COLMAP's tables).
+  explicit Database(const std::string& path,
+                    OpenMode mode = OpenMode::kReadWrite);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;

@@ -33,6 +33,12 @@ void AddRunCommand(CLI::App* app) {
                   o->control,
                   "Control points: all, none or comma-separated names")
       ->capture_default_str();
+  cmd->add_option("--colmap-database",
+                  o->colmap_database,
+                  "Tie points from the verified matches of this COLMAP "
+                  "database (images identified by name) instead of aat's "
+                  "extract, pairs and match")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--terrain-height",
                   o->terrain_height_m,
                   "Mean terrain height, mapping frame Z (m); default: mean of "

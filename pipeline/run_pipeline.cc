@@ -26,6 +26,7 @@
 #include "io/colmap_model.h"
 #include "io/csv.h"
 #include "io/project_io.h"
+#include "matching/colmap_import.h"
 #include "matching/database.h"
 #include "matching/parallel.h"
 #include "matching/progress.h"
@@ -119,6 +120,19 @@ std::string ExtractionHash(const std::string& path,
       .Add(o.contrast_threshold)
       .Add(o.edge_threshold)
       .Add(o.sigma);
+  return h.Hex();
+}
+
+// Hash of a file's bytes, read in chunks (a COLMAP database can be large).
+std::string FileContentHash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  InputHasher h;
+  std::vector<char> buffer(1 << 20);
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    h.Add(buffer.data(), static_cast<size_t>(in.gcount()));
+  }
   return h.Hex();
 }
 
@@ -736,7 +750,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   StageState state(out + "/run_state.txt");
   if (options.force) {
     for (const char* s :
-         {"pairs", "tracks", "orientation", "adjust", "evaluate", "export"}) {
+         {"import", "pairs", "tracks", "orientation", "adjust", "evaluate",
+          "export"}) {
       state.Forget(s);
     }
   }
@@ -755,21 +770,88 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   }
   auto prior_eos = PriorExteriorOrientations(project);
 
-  // Tie points: the matching stages when the project has images, else the
-  // project's own tie measurements.
-  const bool match_images = !project.images_dir.empty();
+  // Tie points: imported from a COLMAP database, else the matching stages
+  // when the project has images, else the project's own tie measurements.
+  const bool import_colmap = !options.colmap_database.empty();
+  const bool match_images = !import_colmap && !project.images_dir.empty();
   const WorkspacePaths paths(out + "/workspace");
   std::vector<std::string> tie_names;
   std::vector<ImageMeasurement> ties;
   std::string ties_hash;
-  if (match_images) {
+  // The matching prior: the project's GNSS/IMU sigma and the boresight's.
+  MatchingOptions matching = options.matching;
+  matching.prior_position_sigma_m = project.stochastic.gnss_sigma_m.maxCoeff();
+  {
+    const double sa = project.stochastic.imu_sigma_rad.maxCoeff();
+    const double sb = DegToRad(options.boresight_sigma_deg);
+    matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
+  }
+  if (!matching.Check()) throw std::runtime_error("invalid matching options");
+  RunPipelineOptions tracks_options = options;
+  auto tracks_stage = [&](const std::string& matches_hash,
+                          const Database& db) {
+    tracks_options.triangulation = TriangulationForPriors(
+        project, prior_eos, terrain_height_m, matching, options.triangulation);
+    const Clock::time_point start = Clock::now();
+    InputHasher tracks_hash;
+    tracks_hash.Add(project_hash)
+        .Add(matches_hash)
+        .Add(static_cast<int64_t>(options.tracks.conflict_policy))
+        .Add(static_cast<int64_t>(options.tracks.min_track_length))
+        .Add(tracks_options.triangulation.max_reprojection_error_px)
+        .Add(options.triangulation.min_intersection_angle_deg);
+    if (state.Done("tracks", tracks_hash.Hex()) &&
+        fs::exists(paths.tiepoints_image)) {
+      timed("tracks", true, start);
+    } else {
+      TracksStage(project, paths, prior_eos, tracks_options, db, log);
+      state.Finish("tracks", tracks_hash.Hex());
+      timed("tracks", false, start);
+    }
+    ties = ReadTieMeasurements(paths.tiepoints_image, project, &tie_names);
+    ties_hash =
+        InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
+    project.tie_measurements = ties;
+  };
+  if (import_colmap) {
+    // The verified matches of a COLMAP database (matching/colmap_import.h),
+    // in a database of their own so that they never mix with aat's.
+    fs::create_directories(paths.dir);
+    const std::string imported = paths.dir + "/colmap_import.db";
+    const Clock::time_point start = Clock::now();
+    const std::string import_hash = InputHasher()
+                                        .Add(project_hash)
+                                        .Add(FileContentHash(
+                                            options.colmap_database))
+                                        .Hex();
+    if (state.Done("import", import_hash) && fs::exists(imported)) {
+      timed("import", true, start);
+    } else {
+      state.Forget("import");
+      fs::remove(imported);
+      const Database colmap(options.colmap_database,
+                            Database::OpenMode::kReadOnly);
+      Database db(imported);
+      const ColmapImportReport report =
+          ImportColmapMatches(colmap, project, &db);
+      log << "import: " << options.colmap_database << ": "
+          << report.BriefReport() << std::endl;
+      if (report.num_pairs == 0) {
+        throw std::runtime_error(options.colmap_database +
+                                 ": no verified matches between images of "
+                                 "the project");
+      }
+      state.Finish("import", import_hash);
+      timed("import", false, start);
+    }
+    tracks_stage(import_hash, Database(imported));
+  } else if (match_images) {
     fs::create_directories(paths.dir);
     Database db(paths.database);
     Clock::time_point start = Clock::now();
     const int extracted =
         ExtractStage(project, options.extraction, options.force, &db, log);
     timed("extract", extracted == 0, start);
-
     start = Clock::now();
     InputHasher pairs_hash;
     pairs_hash.Add(project_hash)
@@ -796,13 +878,6 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     }
 
     start = Clock::now();
-    MatchingOptions matching = options.matching;
-    matching.prior_position_sigma_m =
-        project.stochastic.gnss_sigma_m.maxCoeff();
-    const double sa = project.stochastic.imu_sigma_rad.maxCoeff();
-    const double sb = DegToRad(options.boresight_sigma_deg);
-    matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
-    if (!matching.Check()) throw std::runtime_error("invalid matching options");
     // Gross heading errors of the priors (pipeline/prior_check.h), checked
     // on the pairs of a previous run and after matching; the pairs of
     // corrected images are matched again, until no image is corrected.
@@ -816,29 +891,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                             terrain_height_m, &db, log);
     }
     timed("match", matched == 0, start);
-    RunPipelineOptions tracks_options = options;
-    tracks_options.triangulation = TriangulationForPriors(
-        project, prior_eos, terrain_height_m, matching, options.triangulation);
-
-    start = Clock::now();
-    InputHasher tracks_hash;
-    tracks_hash.Add(project_hash)
-        .Add(MatchStateHash(project, paths, db))
-        .Add(static_cast<int64_t>(options.tracks.conflict_policy))
-        .Add(static_cast<int64_t>(options.tracks.min_track_length))
-        .Add(tracks_options.triangulation.max_reprojection_error_px)
-        .Add(options.triangulation.min_intersection_angle_deg);
-    if (state.Done("tracks", tracks_hash.Hex()) &&
-        fs::exists(paths.tiepoints_image)) {
-      timed("tracks", true, start);
-    } else {
-      TracksStage(project, paths, prior_eos, tracks_options, db, log);
-      state.Finish("tracks", tracks_hash.Hex());
-      timed("tracks", false, start);
-    }
-    ties = ReadTieMeasurements(paths.tiepoints_image, project, &tie_names);
-    ties_hash = InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
-    project.tie_measurements = ties;
+    tracks_stage(MatchStateHash(project, paths, db), db);
   } else {
     if (project.tie_measurements.empty()) {
       throw std::runtime_error(options.project_path +

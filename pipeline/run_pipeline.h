@@ -11,7 +11,10 @@
 //   evaluate                                DSO vs ISO report (DIR/report/)
 //   export                                  COLMAP text model (DIR/colmap/)
 // A project without images but with its own tie measurements (e.g. the
-// simulator's) skips the four tie-point stages and uses those. Consumer-grade
+// simulator's) skips the four tie-point stages and uses those. With
+// `colmap_database` the stage `import` (matching/colmap_import.h) replaces
+// extract, pairs and match: COLMAP's verified matches, images identified by
+// name, go through tracks and everything after it as aat's would. Consumer-grade
 // priors (a drone folder read from EXIF/XMP) are handled in match and tracks
 // by pipeline/prior_check.h: gross heading errors corrected from the image
 // geometry, the triangulation limit widened to the priors' uncertainty.
@@ -50,6 +53,9 @@ struct RunPipelineOptions {
   std::string calibration = "auto";
   // Control points: all, none or comma-separated names.
   std::string control = "all";
+  // Tie points from this COLMAP database's verified matches instead of
+  // aat's extract/pairs/match (matching/colmap_import.h); "" = aat's own.
+  std::string colmap_database;
   // Mean terrain height (mapping frame Z, m) for pairs and matching; NaN:
   // MeanTerrainHeight(project) (the ground points, else the take-off height
   // of a DJI folder, else 0).

@@ -13,7 +13,7 @@ if(TARGET integration_georef_handmade_test)
   add_dependencies(integration_georef_handmade_test aat)
 endif()
 aat_add_test(NAME integration/run_pipeline_test
-             SRCS integration/run_pipeline_test.cc DEPS aat_io aat_matching
+             SRCS integration/run_pipeline_test.cc DEPS aat_io aat_matching aat_simulation
              TIMEOUT 900)
 if(TARGET integration_run_pipeline_test)
   add_dependencies(integration_run_pipeline_test aat)

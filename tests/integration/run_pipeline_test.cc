@@ -5,7 +5,9 @@
 //  - COLMAP interop: the exported text model is read by `colmap
 //    model_analyzer` (registered images, points, observations) and our
 //    points reprojected through COLMAP's camera model (cv::projectPoints
-//    with the exported OPENCV parameters) give our adjusted residuals.
+//    with the exported OPENCV parameters) give our adjusted residuals; the
+//    verified matches of a database made by COLMAP's feature_extractor and
+//    exhaustive_matcher imported as tie points (`--colmap-database`).
 //  - On the simulator's `rendered-small` block (when `aat simulate` has the
 //    preset): every image oriented, ISO RMS at the ICPs within 1.5x of the
 //    predicted precision, boresight and GNSS shift within 3 sigma of truth.
@@ -35,7 +37,10 @@
 #include "core/sensor_orientation.h"
 #include "core/units.h"
 #include "io/csv.h"
+#include "io/project_io.h"
+#include "matching/database.h"
 #include "matching/synthetic_views.h"
+#include "simulation/truth.h"
 #include "tests/test_utils.h"
 
 namespace aat {
@@ -499,6 +504,99 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
     ++num_compared;
   }
   EXPECT_EQ(num_compared, 6);
+}
+
+// Tie points from a COLMAP database (issue 7 item 4): COLMAP 3.8's CPU
+// feature_extractor and exhaustive_matcher on the rendered-small images (it
+// numbers the images in its own order), `aat run --colmap-database`: the
+// imported matches are checked against the simulator's true pixels (a wrong
+// id mapping would put them hundreds of pixels off), the block is oriented
+// and its check points are as good as the covariance predicts, and a rerun
+// skips the import.
+TEST_F(RunPipelineTest, TiePointsFromAColmapDatabase) {
+  if (!block_->rendered_small) {
+    GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
+  }
+  if (!fs::exists("/usr/bin/colmap")) GTEST_SKIP() << "colmap not installed";
+  const std::string colmap_dir = *dir_ / "colmap_db";
+  fs::create_directories(colmap_dir);
+  const std::string database = colmap_dir + "/database.db";
+  const std::string images =
+      (fs::path(block_->project).parent_path() / "images").string();
+  const std::string colmap = "QT_QPA_PLATFORM=offscreen /usr/bin/colmap ";
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(
+                colmap + "feature_extractor --database_path " + database +
+                    " --image_path " + images +
+                    " --ImageReader.single_camera 1 --SiftExtraction.use_gpu 0"
+                    " --SiftExtraction.num_threads 2"
+                    " --SiftExtraction.max_image_size 1000"
+                    " --SiftExtraction.max_num_features 2000",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(testing::RunCommand(colmap + "exhaustive_matcher --database_path " +
+                                    database +
+                                    " --SiftMatching.use_gpu 0"
+                                    " --SiftMatching.num_threads 2",
+                                &out),
+            0)
+      << out;
+
+  const std::string run_dir = *dir_ / "from_colmap";
+  const std::string command = Aat() + " run " + block_->project + " --out " +
+                              run_dir +
+                              " --no-html --calibration 9 --colmap-database " +
+                              database;
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(command, &log), 0) << log;
+  EXPECT_NE(log.find("18 of 18 database images"), std::string::npos) << log;
+  EXPECT_EQ(log.find("stage extract"), std::string::npos) << log;
+
+  // The imported matches against the truth, and against COLMAP's own
+  // database read by name.
+  const Project project = LoadProject(block_->project);
+  const SimulationTruth truth = LoadSimulationTruth(project);
+  const MatchAccuracyOptions options;
+  const MatchAccuracyReport colmap_report = EvaluateMatchAccuracy(
+      Database(database, Database::OpenMode::kReadOnly), project, truth,
+      options);
+  const MatchAccuracyReport imported = EvaluateMatchAccuracy(
+      Database(run_dir + "/workspace/colmap_import.db"), project, truth,
+      options);
+  std::printf("[ colmap  ] COLMAP database: %s\n",
+              colmap_report.BriefReport().c_str());
+  std::printf("[ colmap  ] imported: %s\n", imported.BriefReport().c_str());
+  EXPECT_EQ(imported.num_images, 18);
+  EXPECT_GT(imported.num_matches, 0.9 * colmap_report.num_matches);
+  EXPECT_LE(imported.num_matches, colmap_report.num_matches);
+  EXPECT_LT(imported.rms_px, 0.6);
+  EXPECT_LT(imported.OutlierShare(), 0.02);
+
+  const YAML::Node s = YAML::LoadFile(run_dir + "/summary.yaml");
+  EXPECT_EQ(s["num_oriented_images"].as<int>(), 18);
+  EXPECT_GT(s["num_tie_points"].as<int>(), 1000);
+  const auto rms = s["iso_icp_rms_m"].as<std::vector<double>>();
+  const auto predicted = s["iso_icp_predicted_rms_m"].as<std::vector<double>>();
+  ASSERT_GT(s["num_check_points"].as<int>(), 0);
+  std::printf("[ colmap  ] sigma0 %.3f, tie sigma %.2f um, reprojection RMS "
+              "%.3f px\n",
+              s["sigma0"].as<double>(), s["tie_sigma_um"].as<double>(),
+              s["reprojection_rms_px"].as<double>());
+  for (int i = 0; i < 3; ++i) {
+    std::printf("[ colmap  ] ICP RMS %c: ISO %.4f m, predicted %.4f m\n",
+                "XYZ"[i], rms[i], predicted[i]);
+    EXPECT_LE(rms[i], 1.5 * predicted[i]) << "XYZ"[i];
+  }
+
+  // A rerun redoes nothing.
+  ASSERT_EQ(testing::RunCommand(command, &log), 0) << log;
+  EXPECT_NE(log.find("stage import: 0.0 s (done before, skipped)"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("stage adjust: 0.0 s (done before, skipped)"),
+            std::string::npos)
+      << log;
 }
 
 }  // namespace
