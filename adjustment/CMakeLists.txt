@@ -3,6 +3,7 @@ aat_add_library(NAME aat_adjustment
   SRCS
     bundle_adjuster.h bundle_adjuster.cc
     cost_functors.h
+    reprojection_cost_function.h reprojection_cost_function.cc
     intersection.h intersection.cc
     reduced_normals.h reduced_normals.cc
   DEPS

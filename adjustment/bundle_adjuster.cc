@@ -21,6 +21,7 @@
 #include "adjustment/cost_functors.h"
 #include "adjustment/intersection.h"
 #include "adjustment/reduced_normals.h"
+#include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
@@ -97,6 +98,8 @@ bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GE(max_dense_inverse_parameters, 0);
   CHECK_OPTION_GE(max_variance_component_iterations, 1);
   CHECK_OPTION_GT(boresight_search_step_rad, 0.0);
+  CHECK_OPTION_GT(preliminary_function_tolerance, 0.0);
+  CHECK_OPTION_LT(preliminary_function_tolerance, 1.0);
   CHECK_OPTION_GE(min_intersection_angle_rad, 0.0);
   CHECK_OPTION_GE(num_threads, 0);
   CHECK_OPTION(solver_options.linear_solver_type == ceres::SPARSE_SCHUR ||
@@ -400,8 +403,10 @@ private:
   void AddPriors();
   bool HasDatum() const;
   void SearchBoresightYaw();
-  double ScoreMounting(const Eigen::Matrix3d &body_from_camera,
-                       const std::vector<int> &sample_points) const;
+  // `sample_observations[i]`: the image observations of sample point i.
+  double ScoreMounting(
+      const Eigen::Matrix3d &body_from_camera,
+      const std::vector<std::vector<int>> &sample_observations) const;
   ExteriorOrientation
   InitialOrientation(const ImageBlock &image,
                      const SystemCalibration &calibration) const;
@@ -828,8 +833,9 @@ void Adjustment::InitializeOrientations() {
   }
 }
 
-double Adjustment::ScoreMounting(const Eigen::Matrix3d &body_from_camera,
-                                 const std::vector<int> &sample_points) const {
+double Adjustment::ScoreMounting(
+    const Eigen::Matrix3d &body_from_camera,
+    const std::vector<std::vector<int>> &sample_observations) const {
   SystemCalibration calibration = calibration_;
   calibration.boresight_rpy_rad = BoresightFromMounting(
       project_.nominal_body_from_camera, body_from_camera);
@@ -840,16 +846,10 @@ double Adjustment::ScoreMounting(const Eigen::Matrix3d &body_from_camera,
     camera.SetParams(block.a_priori);
     cameras.push_back(camera);
   }
-  std::unordered_map<int, std::vector<int>> obs_of_point;
-  for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation &obs = observations_[k];
-    if (obs.point >= 0 && obs.size == 2)
-      obs_of_point[obs.point].push_back(k);
-  }
   std::vector<double> scores;
-  for (int p : sample_points) {
+  for (const std::vector<int> &point_observations : sample_observations) {
     std::vector<IntersectionRay> rays;
-    for (int k : obs_of_point[p]) {
+    for (int k : point_observations) {
       const Observation &obs = observations_[k];
       const ImageBlock &image = images_[obs.image];
       if (!image.image->gnss_imu.has_position ||
@@ -917,6 +917,18 @@ void Adjustment::SearchBoresightYaw() {
   for (size_t i = 0; i < order.size() && sample.size() < 300; i += step) {
     sample.push_back(order[i]);
   }
+  std::unordered_map<int, int> sample_index;
+  for (size_t i = 0; i < sample.size(); ++i)
+    sample_index[sample[i]] = static_cast<int>(i);
+  std::vector<std::vector<int>> sample_observations(sample.size());
+  for (size_t k = 0; k < observations_.size(); ++k) {
+    const Observation &obs = observations_[k];
+    if (obs.point < 0 || obs.size != 2)
+      continue;
+    const auto it = sample_index.find(obs.point);
+    if (it != sample_index.end())
+      sample_observations[it->second].push_back(static_cast<int>(k));
+  }
 
   const Eigen::Matrix3d nominal = project_.nominal_body_from_camera;
   const Eigen::Vector3d a_priori = calibration_.boresight_rpy_rad;
@@ -924,13 +936,13 @@ void Adjustment::SearchBoresightYaw() {
     return BodyFromCamera(nominal,
                           a_priori + Eigen::Vector3d(0.0, 0.0, yaw_offset));
   };
-  const double base_score = ScoreMounting(mounting_for(0.0), sample);
+  const double base_score = ScoreMounting(mounting_for(0.0), sample_observations);
   const double step_rad = options_.boresight_search_step_rad;
   double best_offset = 0.0, best_score = base_score;
   const int n = static_cast<int>(std::ceil(2.0 * kPi / step_rad));
   for (int k = 1; k < n; ++k) {
     const double offset = WrapAngle(k * step_rad);
-    const double score = ScoreMounting(mounting_for(offset), sample);
+    const double score = ScoreMounting(mounting_for(offset), sample_observations);
     if (score < best_score) {
       best_score = score;
       best_offset = offset;
@@ -942,7 +954,7 @@ void Adjustment::SearchBoresightYaw() {
     if (k == 0)
       continue;
     const double offset = WrapAngle(center + k * step_rad / 10.0);
-    const double score = ScoreMounting(mounting_for(offset), sample);
+    const double score = ScoreMounting(mounting_for(offset), sample_observations);
     if (score < best_score) {
       best_score = score;
       best_offset = offset;
@@ -1079,7 +1091,7 @@ void Adjustment::BuildProblem(bool robust) {
       const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
       loss_used |= use_loss;
       obs.residual_block = problem.AddResidualBlock(
-          ReprojectionCostFunctor::Create(obs.value.head<2>(), obs.sigma[0]),
+          new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
           use_loss ? loss : nullptr, cameras_[image.camera].params,
           image.center, image.rotation, points_[obs.point].xyz);
       break;
@@ -1190,7 +1202,9 @@ void Adjustment::BuildProblem(bool robust) {
 
 bool Adjustment::SolvePass(bool robust, const std::string &label,
                            bool preliminary) {
+  const auto build_start = Clock::now();
   BuildProblem(robust);
+  const double build_s = SecondsSince(build_start);
   ceres::Solver::Options solver_options = options_.solver_options;
   if (summary_.num_passes > 0) {
     // Warm start from the previous pass: close to the solution, where
@@ -1202,7 +1216,8 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
     // A start for the next pass or a search for blunders: the final passes
     // converge tightly from there.
     solver_options.function_tolerance =
-        std::max(solver_options.function_tolerance, 1e-6);
+        std::max(solver_options.function_tolerance,
+                 options_.preliminary_function_tolerance);
     solver_options.parameter_tolerance =
         std::max(solver_options.parameter_tolerance, 1e-8);
     solver_options.max_num_iterations =
@@ -1231,6 +1246,7 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
   }
   solver_options.linear_solver_ordering = ordering;
   ceres::Solver::Summary ceres_summary;
+  const double ordering_s = SecondsSince(build_start) - build_s;
   const auto start = Clock::now();
   ceres::Solve(solver_options, problem_.get(), &ceres_summary);
   summary_.solve_time_s += SecondsSince(start);
@@ -1242,13 +1258,37 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
   last_pass_converged_ = ceres_summary.termination_type == ceres::CONVERGENCE ||
                          ceres_summary.termination_type == ceres::USER_SUCCESS;
   VLOG(1) << "adjustment pass '" << label
-          << "': " << ceres_summary.BriefReport();
+          << "': " << ceres_summary.BriefReport() << "; times: build "
+          << FormatDouble(build_s) << " s, ordering " << FormatDouble(ordering_s)
+          << " s, preprocessor "
+          << FormatDouble(ceres_summary.preprocessor_time_in_seconds)
+          << " s, minimizer "
+          << FormatDouble(ceres_summary.minimizer_time_in_seconds)
+          << " s (residuals "
+          << FormatDouble(ceres_summary.residual_evaluation_time_in_seconds)
+          << " s, jacobians "
+          << FormatDouble(ceres_summary.jacobian_evaluation_time_in_seconds)
+          << " s, linear solver "
+          << FormatDouble(ceres_summary.linear_solver_time_in_seconds)
+          << " s), postprocessor "
+          << FormatDouble(ceres_summary.postprocessor_time_in_seconds) << " s";
+  if (VLOG_IS_ON(1)) {
+    std::ostringstream costs;
+    for (const ceres::IterationSummary &it : ceres_summary.iterations) {
+      costs << " " << std::setprecision(7) << it.cost;
+    }
+    VLOG(1) << "adjustment pass '" << label << "': cost per iteration"
+            << costs.str();
+  }
   if (!ceres_summary.IsSolutionUsable()) {
     summary_.message =
         "solver failed in " + label + ": " + ceres_summary.message;
     return false;
   }
+  const auto evaluate_start = Clock::now();
   EvaluateResiduals();
+  VLOG(1) << "adjustment pass '" << label << "': residuals evaluated in "
+          << FormatDouble(SecondsSince(evaluate_start)) << " s";
   return true;
 }
 
@@ -2253,6 +2293,8 @@ BundleAdjustmentSummary Adjustment::Run(
   const auto start = Clock::now();
   if (!Setup(tie_measurements, initial_orientations))
     return summary_;
+  VLOG(1) << "adjustment: set-up in " << FormatDouble(SecondsSince(start))
+          << " s";
   if (!HasDatum()) {
     summary_.message =
         "no datum: the block has no GNSS positions and fewer than three "
@@ -2286,11 +2328,17 @@ BundleAdjustmentSummary Adjustment::Run(
   // Initial values.
   if (options_.boresight_yaw_search && config_.boresight.IsEstimated() &&
       config_.use_imu) {
+    const auto search_start = Clock::now();
     SearchBoresightYaw();
+    VLOG(1) << "adjustment: boresight yaw search in "
+            << FormatDouble(SecondsSince(search_start)) << " s";
   }
+  const auto init_start = Clock::now();
   InitializeOrientations();
   InitializePoints();
   UpdatePointActivity();
+  VLOG(1) << "adjustment: initial orientations and points in "
+          << FormatDouble(SecondsSince(init_start)) << " s";
 
   // Robust pass, rejection, plain pass.
   bool has_ties = false;
@@ -2363,7 +2411,10 @@ BundleAdjustmentSummary Adjustment::Run(
   }
   (void)covariance_start;
   summary_.covariance_time_s = covariance_time;
+  const auto finish_start = Clock::now();
   Finish(analysed && options_.compute_covariance ? &analysis : nullptr, result);
+  VLOG(1) << "adjustment: results in " << FormatDouble(SecondsSince(finish_start))
+          << " s";
   summary_.success = last_pass_converged_;
   if (!last_pass_converged_) {
     summary_.message = "the solver did not converge";

@@ -157,6 +157,11 @@ struct BundleAdjustmentOptions {
   // ITERATIVE_SCHUR with SCHUR_JACOBI also works for large blocks.
   // num_threads and linear_solver_ordering are set by the adjuster.
   ceres::Solver::Options solver_options;
+  // Relative cost change at which the preliminary passes stop (the initial
+  // least-squares pass, a start for the robust one, and the robust pass, a
+  // search for blunders whose residuals only classify observations); the
+  // final passes use solver_options.function_tolerance. In (0, 1).
+  double preliminary_function_tolerance = 1e-4;
 
   bool Check() const;
 };

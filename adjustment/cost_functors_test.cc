@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/cost_functors.h"
 
+#include <random>
+
 #include <limits>
 #include <memory>
 #include <vector>
@@ -8,6 +10,7 @@
 #include <ceres/numeric_diff_cost_function.h>
 #include <gtest/gtest.h>
 
+#include "adjustment/reprojection_cost_function.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 
@@ -115,6 +118,103 @@ TEST(ReprojectionCostFunctor, JacobianMatchesNumeric) {
       numeric(new ReprojectionCostFunctor(observed, 0.006));
   ExpectJacobiansAgree(*autodiff, numeric,
                        {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
+}
+
+// The analytic ReprojectionCostFunction against the autodiff functor (the
+// same model, derivatives by ceres::Jet): residuals and every Jacobian entry
+// at random poses, points, distortion and non-unit quaternions, and against
+// Ridders' numeric differences.
+TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Scene s;
+    const double scale = 0.5 + 0.5 * (uniform(rng) + 1.0);  // |q| in [0.5, 1.5]
+    s.mapping_from_camera = RotationFromOpk(0.3 * uniform(rng),
+                                            0.3 * uniform(rng),
+                                            3.0 * uniform(rng));
+    EigenQuaternionFromRotation(s.mapping_from_camera, s.rotation);
+    for (double &q : s.rotation) q *= scale;
+    for (int i = 0; i < 3; ++i) s.center[i] += 50.0 * uniform(rng);
+    for (int i = 0; i < 2; ++i) s.point[i] = s.center[i] + 300.0 * uniform(rng);
+    s.point[2] = 20.0 * uniform(rng);
+    s.intrinsics[kParamC] = 100.0 + 50.0 * (uniform(rng) + 1.0);
+    s.intrinsics[kParamX0] = 0.1 * uniform(rng);
+    s.intrinsics[kParamY0] = 0.1 * uniform(rng);
+    s.intrinsics[kParamK1] = 1e-5 * uniform(rng) / 1e-4;  // dimensionless
+    s.intrinsics[kParamK2] = 1e-3 * uniform(rng);
+    s.intrinsics[kParamK3] = 1e-4 * uniform(rng);
+    s.intrinsics[kParamP1] = 1e-4 * uniform(rng);
+    s.intrinsics[kParamP2] = 1e-4 * uniform(rng);
+    const Eigen::Vector2d observed(10.0 * uniform(rng), 10.0 * uniform(rng));
+    const double sigma = 0.003 + 0.003 * (uniform(rng) + 1.0);
+    std::unique_ptr<ceres::CostFunction> autodiff(
+        ReprojectionCostFunctor::Create(observed, sigma));
+    const ReprojectionCostFunction analytic(observed, sigma);
+    std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation,
+                                    s.point};
+    const std::vector<int> sizes = {kNumCameraParams, 3, 4, 3};
+    double ra[2], rb[2];
+    std::vector<std::vector<double>> ja(4), jb(4);
+    std::vector<double *> pa, pb;
+    for (int b = 0; b < 4; ++b) {
+      ja[b].assign(2 * sizes[b], kNaN);
+      jb[b].assign(2 * sizes[b], kNaN);
+      pa.push_back(ja[b].data());
+      pb.push_back(jb[b].data());
+    }
+    const bool ok_a = autodiff->Evaluate(blocks.data(), ra, pa.data());
+    const bool ok_b = analytic.Evaluate(blocks.data(), rb, pb.data());
+    ASSERT_EQ(ok_a, ok_b) << trial;
+    if (!ok_a) continue;
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_NEAR(rb[i], ra[i], 1e-9 * std::max(1.0, std::abs(ra[i])))
+          << trial;
+    }
+    for (int b = 0; b < 4; ++b) {
+      double largest = 0.0;
+      for (double v : ja[b]) largest = std::max(largest, std::abs(v));
+      for (int i = 0; i < 2 * sizes[b]; ++i) {
+        EXPECT_NEAR(jb[b][i], ja[b][i], 1e-9 * std::max(1e-12, largest))
+            << "trial " << trial << " block " << b << " entry " << i;
+      }
+    }
+    // Residuals only, and some blocks without Jacobian.
+    double rc[2];
+    std::vector<double *> partial = {nullptr, pb[1], nullptr, nullptr};
+    ASSERT_TRUE(analytic.Evaluate(blocks.data(), rc, partial.data()));
+    EXPECT_EQ(rc[0], rb[0]);
+    ASSERT_TRUE(analytic.Evaluate(blocks.data(), rc, nullptr));
+    EXPECT_EQ(rc[1], rb[1]);
+  }
+  Scene s;
+  const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.01, 0.02);
+  ceres::NumericDiffCostFunction<ReprojectionCostFunctor, ceres::RIDDERS, 2,
+                                 kNumCameraParams, 3, 4, 3>
+      numeric(new ReprojectionCostFunctor(observed, 0.006));
+  const ReprojectionCostFunction analytic(observed, 0.006);
+  ExpectJacobiansAgree(analytic, numeric,
+                       {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
+}
+
+TEST(ReprojectionCostFunction, BehindCameraFailsAndWeightChanges) {
+  Scene s;
+  const Eigen::Vector2d observed =
+      s.Observed() + Eigen::Vector2d(0.012, -0.006);
+  ReprojectionCostFunction cost(observed, 0.006);
+  std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation, s.point};
+  double r[2];
+  ASSERT_TRUE(cost.Evaluate(blocks.data(), r, nullptr));
+  EXPECT_NEAR(r[0], -2.0, 1e-6);
+  EXPECT_NEAR(r[1], 1.0, 1e-6);
+  cost.set_inverse_sigma(1.0 / 0.003);
+  ASSERT_TRUE(cost.Evaluate(blocks.data(), r, nullptr));
+  EXPECT_NEAR(r[0], -4.0, 1e-6);
+  cost.set_inverse_sigma(0.0);
+  ASSERT_TRUE(cost.Evaluate(blocks.data(), r, nullptr));
+  EXPECT_EQ(r[0], 0.0);
+  s.point[2] = 1200.0;  // above the camera that looks down
+  EXPECT_FALSE(cost.Evaluate(blocks.data(), r, nullptr));
 }
 
 TEST(GcpCostFunctor, ZeroAtTruthAndJacobian) {
