@@ -618,14 +618,21 @@ bool Adjustment::Setup(
       return m.sigma_mm;
     return stochastic.image_sigma_mm;
   };
-  std::set<std::pair<int, int>> seen; // (point, image)
+  // (point, image) pairs seen so far.
+  std::unordered_set<uint64_t> seen;
+  seen.reserve(project_.measurements.size() + tie_measurements.size());
+  observations_.reserve(project_.measurements.size() +
+                        tie_measurements.size() + points_.size() +
+                        2 * images_.size() + 64);
   int duplicates = 0;
   auto add_image_obs = [&](const ImageMeasurement &m, int point,
                            ObservationGroup group) {
     const auto img = image_index.find(m.image_id);
     THROW_CHECK_MSG(img != image_index.end(),
                     "measurement of unknown image " << m.image_id);
-    if (!seen.insert({point, img->second}).second) {
+    const uint64_t key = (static_cast<uint64_t>(point) << 32) |
+                         static_cast<uint32_t>(img->second);
+    if (!seen.insert(key).second) {
       ++duplicates;
       return;
     }

@@ -9,9 +9,11 @@
 //
 //   aat_ba_bench [--images N] [--strips S] [--tie-points-per-position P]
 //                [--threads T] [--no-covariance] [--calibration-set 9|6|0]
-//                [--iterative-schur] [--function-tolerance F]
+//                [--iterative-schur] [--eigen-sparse] [--function-tolerance F]
 //                [--trivial-loss] [--no-snooping] [--verbose] [--out DIR]
 // --images: total images (default 1000), spread over --strips (default 25).
+// --eigen-sparse: Eigen's sparse Cholesky for the reduced camera system
+//   instead of SuiteSparse's.
 // --iterative-schur: ITERATIVE_SCHUR with SCHUR_JACOBI instead of
 //   SPARSE_SCHUR. --trivial-loss: no robust pass (one least-squares pass).
 // --no-snooping: no data snooping. --verbose: the adjuster's pass and
@@ -145,6 +147,7 @@ int main(int argc, char** argv) {
   int num_threads = 2;
   bool covariance = true;
   bool iterative_schur = false;
+  bool eigen_sparse = false;
   bool trivial_loss = false;
   bool snooping = true;
   double function_tolerance = 0.0;  // 0: the adjuster's default
@@ -167,6 +170,8 @@ int main(int argc, char** argv) {
       calibration_set = next();
     } else if (arg == "--iterative-schur") {
       iterative_schur = true;
+    } else if (arg == "--eigen-sparse") {
+      eigen_sparse = true;
     } else if (arg == "--function-tolerance") {
       function_tolerance = std::atof(next().c_str());
     } else if (arg == "--trivial-loss") {
@@ -240,6 +245,10 @@ int main(int argc, char** argv) {
     ba_options.data_snooping = snooping;
     if (trivial_loss)
       ba_options.tie_point_loss = aat::LossType::TRIVIAL;
+    if (eigen_sparse) {
+      ba_options.solver_options.sparse_linear_algebra_library_type =
+          ceres::EIGEN_SPARSE;
+    }
     if (iterative_schur) {
       ba_options.solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
       ba_options.solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
