@@ -6,10 +6,12 @@
 // units (0.5 * sum of squared pixel residuals) and the time of both.
 //
 //   aat_bal_bench [--file PATH] [--threads N] [--gauge-sigma S]
+//                 [--max-iterations N]
 // --file: default /work/shared/data/bal/problem-49-7776-pre.txt; a missing
 //   file is reported and the program exits 0.
 // --gauge-sigma: sigma of the weak position priors that give (b) a datum,
 //   in the problem's length unit (default 1000).
+// --max-iterations: of both solvers (default 100, the adjuster's default).
 //
 // Mapping of BAL onto our model (core/camera.h): BAL P = R X + t,
 // p = -P / P.z, x = f (1 + k1 |p|^2 + k2 |p|^4) p is our collinearity
@@ -126,10 +128,16 @@ double BalCost(const BalProblem& problem,
   return cost;
 }
 
+// Cameras and points of a solution.
+struct BalSolution {
+  std::vector<double> cameras;
+  std::vector<double> points;
+};
+
 // (a) Plain Ceres.
-void SolvePlainCeres(const BalProblem& bal,
-                     const ceres::Solver::Options& tolerances,
-                     int num_threads) {
+BalSolution SolvePlainCeres(const BalProblem& bal,
+                            const ceres::Solver::Options& tolerances,
+                            int num_threads) {
   std::vector<double> cameras = bal.cameras;
   std::vector<double> points = bal.points;
   ceres::Problem problem;
@@ -170,6 +178,7 @@ void SolvePlainCeres(const BalProblem& bal,
               static_cast<int>(summary.iterations.size()) - 1, wall_s,
               summary.total_time_in_seconds);
   std::printf("    %s\n", summary.message.c_str());
+  return {cameras, points};
 }
 
 // The BAL problem as our project: cameras, images with initial EO and
@@ -236,7 +245,8 @@ OurBlock MakeOurBlock(const BalProblem& bal) {
 }
 
 // (b) Our adjustment engine.
-void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma) {
+void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
+               int max_iterations, const BalSolution& plain) {
   OurBlock block = MakeOurBlock(bal);
   aat::BundleAdjustmentConfig config =
       *aat::BundleAdjustmentConfig::FromCalibrationSet("0");
@@ -248,6 +258,7 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma) {
 
   aat::BundleAdjustmentOptions options;
   options.num_threads = num_threads;
+  options.solver_options.max_num_iterations = max_iterations;
   options.tie_point_loss = aat::LossType::TRIVIAL;
   options.data_snooping = false;
   options.compute_covariance = false;
@@ -324,6 +335,10 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma) {
               std::sqrt(cost / kept.observations.size()));
   std::printf("     (the adjuster re-intersected the points; BAL's initial "
               "points are not used)\n");
+  std::printf("     plain Ceres (a) over the same %zu observations: BAL cost "
+              "%.6e\n",
+              kept.observations.size(),
+              BalCost(kept, plain.cameras, plain.points));
   std::printf("     Ceres cost of the final pass %.6e (incl. priors), "
               "iterations %d, passes %d, time %.2f s (solve %.2f s)\n",
               summary.final_cost, summary.num_iterations, summary.num_passes,
@@ -340,6 +355,7 @@ int main(int argc, char** argv) {
   std::string path = "/work/shared/data/bal/problem-49-7776-pre.txt";
   int num_threads = 2;
   double gauge_sigma = 1000.0;
+  int max_iterations = 100;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto next = [&]() { return i + 1 < argc ? std::string(argv[++i]) : ""; };
@@ -349,6 +365,8 @@ int main(int argc, char** argv) {
       num_threads = std::atoi(next().c_str());
     } else if (arg == "--gauge-sigma") {
       gauge_sigma = std::atof(next().c_str());
+    } else if (arg == "--max-iterations") {
+      max_iterations = std::atoi(next().c_str());
     } else {
       std::cerr << "unknown argument " << arg << "\n";
       return 2;
@@ -369,9 +387,11 @@ int main(int argc, char** argv) {
                 path.c_str(), bal.num_cameras, bal.num_points,
                 bal.observations.size(),
                 BalCost(bal, bal.cameras, bal.points));
-    const aat::BundleAdjustmentOptions defaults;
-    SolvePlainCeres(bal, defaults.solver_options, num_threads);
-    SolveOurs(bal, num_threads, gauge_sigma);
+    aat::BundleAdjustmentOptions defaults;
+    defaults.solver_options.max_num_iterations = max_iterations;
+    const BalSolution plain =
+        SolvePlainCeres(bal, defaults.solver_options, num_threads);
+    SolveOurs(bal, num_threads, gauge_sigma, max_iterations, plain);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
