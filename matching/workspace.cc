@@ -12,6 +12,8 @@
 #include <stdexcept>
 
 #include "core/logging.h"
+#include "matching/database.h"
+#include "matching/tiepoint_quality.h"
 
 namespace aat {
 
@@ -99,6 +101,113 @@ std::string FormatTiePointObjectCsv(
         << p.max_intersection_angle_deg << "," << p.RmsErrorPx() << "\n";
   }
   return out.str();
+}
+
+std::string BuildTiePoints(const Project& project,
+                           const std::map<ImageId, ExteriorOrientation>& eos,
+                           const Database& database,
+                           const TrackBuildingOptions& track_options,
+                           const TriangulationOptions& triangulation_options,
+                           const WorkspacePaths& paths) {
+  FilterFunnel funnel;
+  std::vector<PairMatches> pairs;
+  for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
+    const auto stats = database.ReadMatchStats(id1, id2);
+    if (stats) funnel.Add(*stats);
+    const auto geometry = database.ReadTwoViewGeometry(id1, id2);
+    if (!geometry || geometry->inlier_matches.empty()) continue;
+    pairs.push_back({id1, id2, geometry->inlier_matches});
+  }
+  const std::vector<FeatureTrack> tracks =
+      BuildTracks(pairs, track_options, &funnel.tracks);
+  std::map<ImageId, std::vector<Keypoint>> keypoints;
+  std::map<ImageId, TriangulationInput> inputs;
+  std::map<ImageId, std::string> names;
+  for (const Image& image : project.images) {
+    names[image.image_id] = image.name;
+    const auto eo = eos.find(image.image_id);
+    if (eo == eos.end()) continue;
+    keypoints[image.image_id] = database.ReadKeypoints(image.image_id);
+    inputs[image.image_id] = TriangulationInput{
+        &project.CameraOf(image), eo->second, &keypoints[image.image_id]};
+  }
+  const std::vector<TriangulatedTrack> points = TriangulateTracks(
+      tracks, inputs, triangulation_options, &funnel.triangulation);
+  const TiePointQuality quality =
+      ComputeTiePointQuality(points, inputs, names, funnel);
+  WriteTextAtomically(paths.tiepoints_image,
+                      FormatTiePointImageCsv(points, inputs, names));
+  WriteTextAtomically(paths.tiepoints_object, FormatTiePointObjectCsv(points));
+  WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
+  return "tracks: " + funnel.tracks.BriefReport() + "\n" +
+         "tracks: " + funnel.triangulation.BriefReport() + "\n" +
+         "tracks: " + quality.BriefReport();
+}
+
+namespace {
+
+void HashEo(InputHasher* h, const ExteriorOrientation& eo) {
+  h->Add(eo.center_in_mapping.data(), 3 * sizeof(double));
+  h->Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
+}
+
+}  // namespace
+
+std::string FeatureExtractionHash(const std::string& path,
+                           const FeatureExtractionOptions& o) {
+  InputHasher h;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  const auto mtime = std::filesystem::last_write_time(path, ec);
+  h.Add(std::filesystem::path(path).filename().string())
+      .Add(static_cast<int64_t>(ec ? -1 : static_cast<int64_t>(size)))
+      .Add(static_cast<int64_t>(mtime.time_since_epoch().count()))
+      .Add(static_cast<int64_t>(o.max_num_features))
+      .Add(static_cast<int64_t>(o.grid_cols))
+      .Add(static_cast<int64_t>(o.grid_rows))
+      .Add(static_cast<int64_t>(o.root_sift))
+      .Add(static_cast<int64_t>(o.single_orientation))
+      .Add(static_cast<int64_t>(o.detection_level))
+      .Add(static_cast<int64_t>(o.max_detection_size_px))
+      .Add(static_cast<int64_t>(o.refine_at_full_resolution))
+      .Add(o.max_refinement_scale_px)
+      .Add(static_cast<int64_t>(o.num_octave_layers))
+      .Add(o.contrast_threshold)
+      .Add(o.edge_threshold)
+      .Add(o.sigma);
+  return h.Hex();
+}
+
+std::string PairMatchingHash(const std::string& features1,
+                         const std::string& features2,
+                         const ExteriorOrientation* eo1,
+                         const ExteriorOrientation* eo2,
+                         double terrain_height_m,
+                         double terrain_range_m,
+                         const MatchingOptions& o) {
+  InputHasher h;
+  h.Add(features1).Add(features2);
+  h.Add(static_cast<int64_t>(eo1 != nullptr && eo2 != nullptr));
+  if (eo1 && eo2) {
+    HashEo(&h, *eo1);
+    HashEo(&h, *eo2);
+  }
+  h.Add(terrain_height_m).Add(terrain_range_m);
+  h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
+  h.Add(static_cast<int64_t>(o.randomized_trees))
+      .Add(static_cast<int64_t>(o.num_trees))
+      .Add(static_cast<int64_t>(o.num_checks));
+  h.Add(static_cast<int64_t>(o.use_prior_guidance))
+      .Add(static_cast<int64_t>(o.num_guided_neighbours));
+  h.Add(static_cast<int64_t>(o.spatial_guided_search))
+      .Add(o.spatial_second_band_factor)
+      .Add(o.max_descriptor_angle_rad)
+      .Add(o.spatial_max_ratio);
+  h.Add(o.prior_position_sigma_m).Add(o.prior_attitude_sigma_rad);
+  h.Add(o.num_sigmas).Add(o.min_band_px).Add(o.max_epipolar_error_px);
+  h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
+  h.Add(static_cast<int64_t>(o.min_num_inliers));
+  return h.Hex();
 }
 
 }  // namespace aat

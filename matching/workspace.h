@@ -19,9 +19,14 @@
 #include <utility>
 #include <vector>
 
+#include "core/scene.h"
+#include "matching/features.h"
+#include "matching/matcher.h"
 #include "matching/tracks.h"
 
 namespace aat {
+
+class Database;
 
 struct WorkspacePaths {
   explicit WorkspacePaths(const std::string& dir);
@@ -47,5 +52,32 @@ std::string FormatTiePointImageCsv(
     const std::map<ImageId, std::string>& names);
 std::string FormatTiePointObjectCsv(
     const std::vector<TriangulatedTrack>& points);
+
+// The tracks stage of `aat tracks` and `aat run`: tracks (union-find) from
+// the verified matches of `database`, triangulated with the prior EO `eos`,
+// written to tiepoints_image.csv, tiepoints_object.csv and tiepoints.json of
+// `paths` (atomically). Returns the stage's report lines.
+std::string BuildTiePoints(const Project& project,
+                           const std::map<ImageId, ExteriorOrientation>& eos,
+                           const Database& database,
+                           const TrackBuildingOptions& track_options,
+                           const TriangulationOptions& triangulation_options,
+                           const WorkspacePaths& paths);
+
+// Stage hashes of the workspace database (aat_stage_hashes), shared by
+// `aat extract` / `aat match` and `aat run` so that they share the skip
+// state: the inputs and options that produced an image's features (file
+// name, size and modification time, extraction options) and a pair's
+// matches (both images' feature hashes, the prior EO, terrain band and
+// matching options).
+std::string FeatureExtractionHash(const std::string& image_path,
+                                  const FeatureExtractionOptions& options);
+std::string PairMatchingHash(const std::string& features1,
+                             const std::string& features2,
+                             const ExteriorOrientation* eo1,
+                             const ExteriorOrientation* eo2,
+                             double terrain_height_m,
+                             double terrain_range_m,
+                             const MatchingOptions& options);
 
 }  // namespace aat

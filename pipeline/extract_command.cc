@@ -18,30 +18,6 @@
 namespace aat {
 namespace {
 
-std::string ExtractionHash(const std::string& path,
-                           const FeatureExtractionOptions& o) {
-  InputHasher h;
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  const auto mtime = std::filesystem::last_write_time(path, ec);
-  h.Add(std::filesystem::path(path).filename().string())
-      .Add(static_cast<int64_t>(ec ? -1 : static_cast<int64_t>(size)))
-      .Add(static_cast<int64_t>(mtime.time_since_epoch().count()))
-      .Add(static_cast<int64_t>(o.max_num_features))
-      .Add(static_cast<int64_t>(o.grid_cols))
-      .Add(static_cast<int64_t>(o.grid_rows))
-      .Add(static_cast<int64_t>(o.root_sift))
-      .Add(static_cast<int64_t>(o.single_orientation))
-      .Add(static_cast<int64_t>(o.detection_level))
-      .Add(static_cast<int64_t>(o.max_detection_size_px))
-      .Add(static_cast<int64_t>(o.refine_at_full_resolution))
-      .Add(o.max_refinement_scale_px)
-      .Add(static_cast<int64_t>(o.num_octave_layers))
-      .Add(o.contrast_threshold)
-      .Add(o.edge_threshold)
-      .Add(o.sigma);
-  return h.Hex();
-}
 
 }  // namespace
 
@@ -99,7 +75,7 @@ void AddExtractCommand(CLI::App* app) {
         [&](int64_t i) {
           const Image& image = project.images[i];
           const std::string path = project.images_dir + "/" + image.name;
-          const std::string hash = ExtractionHash(path, *options);
+          const std::string hash = FeatureExtractionHash(path, *options);
           {
             std::lock_guard<std::mutex> lock(db_mutex);
             if (!*force &&

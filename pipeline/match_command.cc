@@ -22,41 +22,7 @@
 namespace aat {
 namespace {
 
-void HashEo(InputHasher* h, const ExteriorOrientation& eo) {
-  h->Add(eo.center_in_mapping.data(), 3 * sizeof(double));
-  h->Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
-}
 
-std::string MatchingHash(const std::string& features1,
-                         const std::string& features2,
-                         const ExteriorOrientation* eo1,
-                         const ExteriorOrientation* eo2,
-                         double terrain_height_m, double terrain_range_m,
-                         const MatchingOptions& o) {
-  InputHasher h;
-  h.Add(features1).Add(features2);
-  h.Add(static_cast<int64_t>(eo1 != nullptr && eo2 != nullptr));
-  if (eo1 && eo2) {
-    HashEo(&h, *eo1);
-    HashEo(&h, *eo2);
-  }
-  h.Add(terrain_height_m).Add(terrain_range_m);
-  h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
-  h.Add(static_cast<int64_t>(o.randomized_trees))
-      .Add(static_cast<int64_t>(o.num_trees))
-      .Add(static_cast<int64_t>(o.num_checks));
-  h.Add(static_cast<int64_t>(o.use_prior_guidance))
-      .Add(static_cast<int64_t>(o.num_guided_neighbours));
-  h.Add(static_cast<int64_t>(o.spatial_guided_search))
-      .Add(o.spatial_second_band_factor)
-      .Add(o.max_descriptor_angle_rad)
-      .Add(o.spatial_max_ratio);
-  h.Add(o.prior_position_sigma_m).Add(o.prior_attitude_sigma_rad);
-  h.Add(o.num_sigmas).Add(o.min_band_px).Add(o.max_epipolar_error_px);
-  h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
-  h.Add(static_cast<int64_t>(o.min_num_inliers));
-  return h.Hex();
-}
 
 }  // namespace
 
@@ -159,7 +125,7 @@ void AddMatchCommand(CLI::App* app) {
           std::string hash;
           {
             std::lock_guard<std::mutex> lock(mutex);
-            hash = MatchingHash(db.ReadStageHash("extract", id1),
+            hash = PairMatchingHash(db.ReadStageHash("extract", id1),
                                 db.ReadStageHash("extract", id2), eo1, eo2,
                                 *terrain_height, *terrain_range, *options);
             if (!*force &&

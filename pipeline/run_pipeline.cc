@@ -96,32 +96,6 @@ std::string ProjectHash(const Project& project) {
   return h.Hex();
 }
 
-std::string ExtractionHash(const std::string& path,
-                           const FeatureExtractionOptions& o) {
-  // Same inputs as `aat extract` (extract_command.cc), so that the two share
-  // the workspace's skip state.
-  InputHasher h;
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto mtime = fs::last_write_time(path, ec);
-  h.Add(fs::path(path).filename().string())
-      .Add(static_cast<int64_t>(ec ? -1 : static_cast<int64_t>(size)))
-      .Add(static_cast<int64_t>(mtime.time_since_epoch().count()))
-      .Add(static_cast<int64_t>(o.max_num_features))
-      .Add(static_cast<int64_t>(o.grid_cols))
-      .Add(static_cast<int64_t>(o.grid_rows))
-      .Add(static_cast<int64_t>(o.root_sift))
-      .Add(static_cast<int64_t>(o.single_orientation))
-      .Add(static_cast<int64_t>(o.detection_level))
-      .Add(static_cast<int64_t>(o.max_detection_size_px))
-      .Add(static_cast<int64_t>(o.refine_at_full_resolution))
-      .Add(o.max_refinement_scale_px)
-      .Add(static_cast<int64_t>(o.num_octave_layers))
-      .Add(o.contrast_threshold)
-      .Add(o.edge_threshold)
-      .Add(o.sigma);
-  return h.Hex();
-}
 
 // Hash of a file's bytes, read in chunks (a COLMAP database can be large).
 std::string FileContentHash(const std::string& path) {
@@ -136,43 +110,7 @@ std::string FileContentHash(const std::string& path) {
   return h.Hex();
 }
 
-void HashEo(InputHasher* h, const ExteriorOrientation& eo) {
-  h->Add(eo.center_in_mapping.data(), 3 * sizeof(double));
-  h->Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
-}
 
-// As match_command.cc's.
-std::string MatchingHash(const std::string& features1,
-                         const std::string& features2,
-                         const ExteriorOrientation* eo1,
-                         const ExteriorOrientation* eo2,
-                         double terrain_height_m,
-                         double terrain_range_m,
-                         const MatchingOptions& o) {
-  InputHasher h;
-  h.Add(features1).Add(features2);
-  h.Add(static_cast<int64_t>(eo1 != nullptr && eo2 != nullptr));
-  if (eo1 && eo2) {
-    HashEo(&h, *eo1);
-    HashEo(&h, *eo2);
-  }
-  h.Add(terrain_height_m).Add(terrain_range_m);
-  h.Add(o.max_ratio).Add(static_cast<int64_t>(o.mutual_check));
-  h.Add(static_cast<int64_t>(o.randomized_trees))
-      .Add(static_cast<int64_t>(o.num_trees))
-      .Add(static_cast<int64_t>(o.num_checks));
-  h.Add(static_cast<int64_t>(o.use_prior_guidance))
-      .Add(static_cast<int64_t>(o.num_guided_neighbours));
-  h.Add(static_cast<int64_t>(o.spatial_guided_search))
-      .Add(o.spatial_second_band_factor)
-      .Add(o.max_descriptor_angle_rad)
-      .Add(o.spatial_max_ratio);
-  h.Add(o.prior_position_sigma_m).Add(o.prior_attitude_sigma_rad);
-  h.Add(o.num_sigmas).Add(o.min_band_px).Add(o.max_epipolar_error_px);
-  h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
-  h.Add(static_cast<int64_t>(o.min_num_inliers));
-  return h.Hex();
-}
 
 // extract: features of every image (skipping unchanged ones). Returns the
 // number of images extracted.
@@ -199,7 +137,7 @@ int ExtractStage(const Project& project,
       [&](int64_t i) {
         const Image& image = project.images[i];
         const std::string path = project.images_dir + "/" + image.name;
-        const std::string hash = ExtractionHash(path, options);
+        const std::string hash = FeatureExtractionHash(path, options);
         {
           std::lock_guard<std::mutex> lock(mutex);
           if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
@@ -293,7 +231,7 @@ int MatchStage(const Project& project,
         std::string hash;
         {
           std::lock_guard<std::mutex> lock(mutex);
-          hash = MatchingHash(db->ReadStageHash("extract", id1),
+          hash = PairMatchingHash(db->ReadStageHash("extract", id1),
                               db->ReadStageHash("extract", id2),
                               eo1,
                               eo2,
@@ -367,47 +305,6 @@ std::string MatchStateHash(const Project& project,
                            Database::PairId(std::min(i, j), std::max(i, j))));
   }
   return h.Hex();
-}
-
-void TracksStage(const Project& project,
-                 const WorkspacePaths& paths,
-                 const std::map<ImageId, ExteriorOrientation>& eos,
-                 const RunPipelineOptions& run,
-                 const Database& db,
-                 std::ostream& log) {
-  FilterFunnel funnel;
-  std::vector<PairMatches> pairs;
-  for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
-    const auto stats = db.ReadMatchStats(id1, id2);
-    if (stats) funnel.Add(*stats);
-    const auto geometry = db.ReadTwoViewGeometry(id1, id2);
-    if (!geometry || geometry->inlier_matches.empty()) continue;
-    pairs.push_back({id1, id2, geometry->inlier_matches});
-  }
-  const std::vector<FeatureTrack> tracks =
-      BuildTracks(pairs, run.tracks, &funnel.tracks);
-  std::map<ImageId, std::vector<Keypoint>> keypoints;
-  std::map<ImageId, TriangulationInput> inputs;
-  std::map<ImageId, std::string> names;
-  for (const Image& image : project.images) {
-    names[image.image_id] = image.name;
-    const auto eo = eos.find(image.image_id);
-    if (eo == eos.end()) continue;
-    keypoints[image.image_id] = db.ReadKeypoints(image.image_id);
-    inputs[image.image_id] = TriangulationInput{
-        &project.CameraOf(image), eo->second, &keypoints[image.image_id]};
-  }
-  const std::vector<TriangulatedTrack> points = TriangulateTracks(
-      tracks, inputs, run.triangulation, &funnel.triangulation);
-  const TiePointQuality quality =
-      ComputeTiePointQuality(points, inputs, names, funnel);
-  WriteTextAtomically(paths.tiepoints_image,
-                      FormatTiePointImageCsv(points, inputs, names));
-  WriteTextAtomically(paths.tiepoints_object, FormatTiePointObjectCsv(points));
-  WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
-  log << "tracks: " << funnel.tracks.BriefReport() << "\n"
-      << "tracks: " << funnel.triangulation.BriefReport() << "\n"
-      << "tracks: " << quality.BriefReport() << std::endl;
 }
 
 // tiepoints_image.csv (image, point, col, row[, sigma_px]); tie point names
@@ -787,10 +684,9 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
   }
   if (!matching.Check()) throw std::runtime_error("invalid matching options");
-  RunPipelineOptions tracks_options = options;
   auto tracks_stage = [&](const std::string& matches_hash,
                           const Database& db) {
-    tracks_options.triangulation = TriangulationForPriors(
+    const TriangulationOptions triangulation = TriangulationForPriors(
         project, prior_eos, terrain_height_m, matching, options.triangulation);
     const Clock::time_point start = Clock::now();
     InputHasher tracks_hash;
@@ -798,13 +694,15 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         .Add(matches_hash)
         .Add(static_cast<int64_t>(options.tracks.conflict_policy))
         .Add(static_cast<int64_t>(options.tracks.min_track_length))
-        .Add(tracks_options.triangulation.max_reprojection_error_px)
+        .Add(triangulation.max_reprojection_error_px)
         .Add(options.triangulation.min_intersection_angle_deg);
     if (state.Done("tracks", tracks_hash.Hex()) &&
         fs::exists(paths.tiepoints_image)) {
       timed("tracks", true, start);
     } else {
-      TracksStage(project, paths, prior_eos, tracks_options, db, log);
+      log << BuildTiePoints(project, prior_eos, db, options.tracks,
+                            triangulation, paths)
+          << std::endl;
       state.Finish("tracks", tracks_hash.Hex());
       timed("tracks", false, start);
     }

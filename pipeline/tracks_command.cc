@@ -1,15 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat tracks`: tie-point tracks from the verified matches, triangulated
-// from the prior EO, with the tie-point quality (tiepoints.json).
+// from the prior EO, with the tie-point quality (tiepoints.json); the
+// matches are the workspace database's or, with --colmap-database, those of
+// a COLMAP database (matching/colmap_import.h).
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <string>
 
 #include "io/project_io.h"
+#include "matching/colmap_import.h"
 #include "matching/database.h"
 #include "matching/pairs.h"
-#include "matching/tiepoint_quality.h"
 #include "matching/tracks.h"
 #include "matching/workspace.h"
 #include "pipeline/commands.h"
@@ -26,6 +29,7 @@ void AddTracksCommand(CLI::App* app) {
   auto track_options = std::make_shared<TrackBuildingOptions>();
   auto tri_options = std::make_shared<TriangulationOptions>();
   auto drop = std::make_shared<bool>(false);
+  auto colmap_database = std::make_shared<std::string>();
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--workspace", *workspace, "Workspace folder")->required();
   cmd->add_option("--max-reprojection-error",
@@ -35,6 +39,11 @@ void AddTracksCommand(CLI::App* app) {
                   "Minimum intersection angle of a track (deg)");
   cmd->add_option("--min-track-length", track_options->min_track_length,
                   "Shortest track kept");
+  cmd->add_option("--colmap-database", *colmap_database,
+                  "Verified matches of this COLMAP database (images by name, "
+                  "imported into WORKSPACE/colmap_import.db) instead of "
+                  "the workspace's")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--drop-conflicts", *drop,
                 "Drop tracks that see an image twice (default: split them)");
   cmd->callback([=]() {
@@ -45,43 +54,21 @@ void AddTracksCommand(CLI::App* app) {
     }
     const Project project = LoadProject(*project_path);
     const WorkspacePaths paths(*workspace);
-    Database db(paths.database);
-    FilterFunnel funnel;
-    std::vector<PairMatches> pairs;
-    for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
-      const auto stats = db.ReadMatchStats(id1, id2);
-      if (stats) funnel.Add(*stats);
-      const auto geometry = db.ReadTwoViewGeometry(id1, id2);
-      if (!geometry || geometry->inlier_matches.empty()) continue;
-      pairs.push_back({id1, id2, geometry->inlier_matches});
+    std::filesystem::create_directories(paths.dir);
+    std::string database_path = paths.database;
+    if (!colmap_database->empty()) {
+      database_path = paths.dir + "/colmap_import.db";
+      std::filesystem::remove(database_path);
+      const Database colmap(*colmap_database, Database::OpenMode::kReadOnly);
+      Database imported(database_path);
+      std::cout << "import: " << *colmap_database << ": "
+                << ImportColmapMatches(colmap, project, &imported).BriefReport()
+                << std::endl;
     }
-    const std::vector<FeatureTrack> tracks =
-        BuildTracks(pairs, *track_options, &funnel.tracks);
-    const auto eos = PriorExteriorOrientations(project);
-    std::map<ImageId, std::vector<Keypoint>> keypoints;
-    std::map<ImageId, TriangulationInput> inputs;
-    std::map<ImageId, std::string> names;
-    for (const Image& image : project.images) {
-      names[image.image_id] = image.name;
-      const auto eo = eos.find(image.image_id);
-      if (eo == eos.end()) continue;
-      keypoints[image.image_id] = db.ReadKeypoints(image.image_id);
-      inputs[image.image_id] = TriangulationInput{
-          &project.CameraOf(image), eo->second, &keypoints[image.image_id]};
-    }
-    const std::vector<TriangulatedTrack> points =
-        TriangulateTracks(tracks, inputs, *tri_options, &funnel.triangulation);
-    const TiePointQuality quality =
-        ComputeTiePointQuality(points, inputs, names, funnel);
-    WriteTextAtomically(paths.tiepoints_image,
-                        FormatTiePointImageCsv(points, inputs, names));
-    WriteTextAtomically(paths.tiepoints_object,
-                        FormatTiePointObjectCsv(points));
-    WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
-    std::cout << "tracks: " << funnel.tracks.BriefReport() << "\n"
-              << "tracks: " << funnel.triangulation.BriefReport() << "\n"
-              << "tracks: " << quality.BriefReport() << " -> "
-              << paths.tiepoints_json << std::endl;
+    Database db(database_path);
+    std::cout << BuildTiePoints(project, PriorExteriorOrientations(project),
+                                db, *track_options, *tri_options, paths)
+              << " -> " << paths.tiepoints_json << std::endl;
   });
 }
 
