@@ -269,14 +269,6 @@ std::string PointsPly(const BundleAdjustmentResult &result) {
   return out;
 }
 
-// Converts a calibration sigma to the unit the calibration YAML uses for the
-// value (angles in the project's angle unit).
-double SigmaInFileUnit(const CalibrationParameterEstimate &c, AngleUnit unit) {
-  if (c.unit == "rad" || c.unit == "rad/s")
-    return FromRadians(c.sigma, unit);
-  return c.sigma;
-}
-
 void RunAdjust(const AdjustArgs &args) {
   const Project project = LoadProject(args.project_path);
   const BundleAdjustmentConfig config = ConfigFromArgs(args);
@@ -318,29 +310,7 @@ void RunAdjust(const AdjustArgs &args) {
                          {args.project_path, args.calibration, args.control},
                          project, summary, tie_names);
   if (!result.images.empty()) {
-    std::vector<OrientationRow> rows;
-    for (const AdjustedImage &image : result.images) {
-      OrientationRow row;
-      row.image_id = image.image_id;
-      row.eo = image.eo;
-      row.sigma = image.sigma;
-      rows.push_back(row);
-    }
-    WriteOrientationTable(dir + "orientation.csv", project, rows);
-    CalibrationPrecision precision;
-    std::vector<double> sigmas;
-    for (const std::string &name : summary.calibration_correlation_names) {
-      for (const CalibrationParameterEstimate &c : summary.calibration) {
-        if (c.name == name)
-          sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
-      }
-    }
-    precision.names = summary.calibration_correlation_names;
-    precision.sigma =
-        Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
-    precision.correlation = summary.calibration_correlation;
-    WriteCalibrationYaml(dir + "calibration.yaml", project, result.calibration,
-                         summary.covariance_computed ? &precision : nullptr);
+    WriteOrientationAndCalibration(args.out_dir, project, summary, result);
     WriteFileAtomically(dir + "points.csv",
                         PointsCsv(project, result, tie_names));
     WriteFileAtomically(dir + "points.ply", PointsPly(result));

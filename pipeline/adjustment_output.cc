@@ -184,4 +184,36 @@ void WriteAdjustmentReports(const std::string& dir,
                       GnssImuResidualsCsv(project, summary));
 }
 
+void WriteOrientationAndCalibration(const std::string& dir,
+                                    const Project& project,
+                                    const BundleAdjustmentSummary& summary,
+                                    const BundleAdjustmentResult& result) {
+  std::filesystem::create_directories(dir);
+  std::vector<OrientationRow> rows;
+  for (const AdjustedImage& image : result.images) {
+    OrientationRow row;
+    row.image_id = image.image_id;
+    row.eo = image.eo;
+    row.sigma = image.sigma;
+    rows.push_back(row);
+  }
+  WriteOrientationTable(dir + "/orientation.csv", project, rows);
+  CalibrationPrecision precision;
+  std::vector<double> sigmas;
+  for (const std::string& name : summary.calibration_correlation_names) {
+    for (const CalibrationParameterEstimate& c : summary.calibration) {
+      if (c.name != name) continue;
+      const bool angle = c.unit == "rad" || c.unit == "rad/s";
+      sigmas.push_back(angle ? FromRadians(c.sigma, project.angle_unit)
+                             : c.sigma);
+    }
+  }
+  precision.names = summary.calibration_correlation_names;
+  precision.sigma =
+      Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
+  precision.correlation = summary.calibration_correlation;
+  WriteCalibrationYaml(dir + "/calibration.yaml", project, result.calibration,
+                       summary.covariance_computed ? &precision : nullptr);
+}
+
 }  // namespace aat

@@ -48,6 +48,15 @@ std::string AdjustmentJson(const AdjustmentRequestInfo& request,
 std::string GnssImuResidualsCsv(const Project& project,
                                 const BundleAdjustmentSummary& summary);
 
+// Writes `dir`/orientation.csv (EO with sigma) and `dir`/calibration.yaml
+// (the adjusted calibration with the sigmas of its estimated parameters, in
+// the project's angle unit, and their correlations when the covariance was
+// computed); `dir` is created if missing.
+void WriteOrientationAndCalibration(const std::string& dir,
+                                    const Project& project,
+                                    const BundleAdjustmentSummary& summary,
+                                    const BundleAdjustmentResult& result);
+
 // Writes both files into `dir` (created if missing), each atomically.
 void WriteAdjustmentReports(const std::string& dir,
                             const AdjustmentRequestInfo& request,

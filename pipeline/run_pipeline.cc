@@ -402,43 +402,13 @@ BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
   return *config;
 }
 
-double SigmaInFileUnit(const CalibrationParameterEstimate& c, AngleUnit unit) {
-  if (c.unit == "rad" || c.unit == "rad/s") return FromRadians(c.sigma, unit);
-  return c.sigma;
-}
-
 // Writes DIR/adjustment/: orientation.csv, calibration.yaml (with sigmas and
 // correlations), summary.txt.
 void WriteAdjustment(const std::string& dir,
                      const Project& project,
                      const BundleAdjustmentSummary& summary,
                      const BundleAdjustmentResult& result) {
-  fs::create_directories(dir);
-  std::vector<OrientationRow> rows;
-  for (const AdjustedImage& image : result.images) {
-    OrientationRow row;
-    row.image_id = image.image_id;
-    row.eo = image.eo;
-    row.sigma = image.sigma;
-    rows.push_back(row);
-  }
-  WriteOrientationTable(dir + "/orientation.csv", project, rows);
-  CalibrationPrecision precision;
-  std::vector<double> sigmas;
-  for (const std::string& name : summary.calibration_correlation_names) {
-    for (const CalibrationParameterEstimate& c : summary.calibration) {
-      if (c.name == name)
-        sigmas.push_back(SigmaInFileUnit(c, project.angle_unit));
-    }
-  }
-  precision.names = summary.calibration_correlation_names;
-  precision.sigma =
-      Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
-  precision.correlation = summary.calibration_correlation;
-  WriteCalibrationYaml(dir + "/calibration.yaml",
-                       project,
-                       result.calibration,
-                       summary.covariance_computed ? &precision : nullptr);
+  WriteOrientationAndCalibration(dir, project, summary, result);
   WriteFileAtomically(dir + "/summary.txt", summary.BriefReport());
 }
 
