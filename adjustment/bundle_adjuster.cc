@@ -2248,9 +2248,21 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
           Eigen::Map<const Eigen::Vector3d>(strip.attitude_drift);
     }
   }
+  std::vector<int> image_points(images_.size(), 0);
+  for (const Observation &obs : observations_) {
+    if ((obs.group == ObservationGroup::TIE_IMAGE ||
+         obs.group == ObservationGroup::CONTROL_IMAGE) &&
+        obs.residual_block != nullptr) {
+      ++image_points[obs.image];
+    }
+  }
+  std::vector<std::string> weak_images;
   result->images.clear();
   for (const ImageBlock &image : images_) {
     AdjustedImage adjusted;
+    adjusted.num_image_points = image_points[&image - images_.data()];
+    if (adjusted.num_image_points < kMinImagePointsForOrientation)
+      weak_images.push_back(image.image->name);
     adjusted.image_id = image.image->image_id;
     adjusted.eo.center_in_mapping =
         Eigen::Map<const Eigen::Vector3d>(image.center);
@@ -2274,6 +2286,21 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
       adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
     }
     result->images.push_back(adjusted);
+  }
+  if (!weak_images.empty()) {
+    std::string names;
+    for (size_t i = 0; i < weak_images.size() && i < 5; ++i)
+      names += (i ? ", " : "") + weak_images[i];
+    if (weak_images.size() > 5)
+      names += ", ...";
+    summary_.warnings.push_back(
+        std::to_string(weak_images.size()) + " of " +
+        std::to_string(images_.size()) + " images have fewer than " +
+        std::to_string(kMinImagePointsForOrientation) +
+        " image points in the adjustment (" + names +
+        "): not tied into the block, their orientation rests on GNSS/IMU "
+        "alone");
+    LOG(WARNING) << "adjustment: " << summary_.warnings.back();
   }
   result->points.clear();
   for (size_t p = 0; p < points_.size(); ++p) {

@@ -387,7 +387,15 @@ struct AdjustedImage {
   ExteriorOrientation eo;
   // sigma of X0, Y0, Z0 (m) and omega, phi, kappa (rad), when computed.
   std::optional<Eigen::Matrix<double, 6, 1>> sigma;
+  // Active image observations of tie and control points in the final pass
+  // (fewer than kMinImagePointsForOrientation: the image is not tied into
+  // the block, its orientation rests on GNSS/IMU alone).
+  int num_image_points = 0;
 };
+
+// Image points an image needs to count as oriented by the triangulation (a
+// space resection needs three; six leave it redundancy).
+constexpr int kMinImagePointsForOrientation = 6;
 
 enum class AdjustedPointKind { TIE, CONTROL, CHECK_AS_TIE };
 

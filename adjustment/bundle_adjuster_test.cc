@@ -232,6 +232,54 @@ TEST(BundleAdjuster, InitialOrientationOfAnImageWithoutGnssImu) {
   EXPECT_TRUE(found);
 }
 
+// An image whose tie and control measurements are all removed keeps only
+// its GNSS/IMU: it must be reported as not tied into the block (warning
+// naming it, num_image_points 0), the others count their measurements.
+TEST(BundleAdjuster, ImageWithoutImagePointsIsReportedAsNotTiedIn) {
+  SyntheticBlockOptions block_options;
+  block_options.num_tie_points = 300;
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  const ImageId id = 4;
+  auto drop = [id](std::vector<ImageMeasurement> *m) {
+    m->erase(std::remove_if(m->begin(), m->end(),
+                            [id](const ImageMeasurement &x) {
+                              return x.image_id == id;
+                            }),
+             m->end());
+  };
+  drop(&block.tie_measurements);
+  drop(&block.project.measurements);
+  std::map<ImageId, int> expected;  // measurements per image (no blunders)
+  for (const auto *list : {&block.tie_measurements, &block.project.measurements})
+    for (const ImageMeasurement &m : *list) ++expected[m.image_id];
+  BundleAdjustmentOptions options = TestOptions();
+  options.tie_point_loss = LossType::TRIVIAL;
+  options.data_snooping = false;
+  BundleAdjustmentResult result;
+  const BundleAdjustmentSummary summary =
+      BundleAdjuster(options, BundleAdjustmentConfig())
+          .Solve(block.project, block.tie_measurements, &result);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  const std::string name = block.project.images[id - 1].name;
+  bool warned = false;
+  for (const std::string &w : summary.warnings)
+    warned |= w.find("1 of ") == 0 && w.find(name) != std::string::npos;
+  EXPECT_TRUE(warned) << summary.BriefReport();
+  ASSERT_EQ(result.images.size(), block.project.images.size());
+  int checked = 0;
+  for (const AdjustedImage &image : result.images) {
+    if (image.image_id == id) {
+      EXPECT_EQ(image.num_image_points, 0);
+      continue;
+    }
+    // ICP measurements never enter; every tie and GCP measurement does.
+    EXPECT_LE(image.num_image_points, expected[image.image_id]);
+    EXPECT_GE(image.num_image_points, kMinImagePointsForOrientation);
+    ++checked;
+  }
+  EXPECT_EQ(checked, static_cast<int>(block.project.images.size()) - 1);
+}
+
 TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
   const SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(300));
   // No control points: the GNSS shift cannot be told from a translation.

@@ -677,6 +677,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       timed("tracks", false, start);
     }
     ties = ReadTieMeasurements(paths.tiepoints_image, project, &tie_names);
+    if (ties.empty()) {
+      throw std::runtime_error(
+          paths.tiepoints_image +
+          ": no tie points (no verified matches survived the tracks stage); "
+          "the block cannot be triangulated (see " + paths.tiepoints_json +
+          ")");
+    }
     ties_hash =
         InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
     project.tie_measurements = ties;
@@ -859,7 +866,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     timed("adjust", false, start);
     return summary;
   }
-  summary.num_oriented_images = static_cast<int>(result.images.size());
+  // Oriented by the triangulation: tied into the block by enough image
+  // points (an image without them keeps its GNSS/IMU orientation).
+  summary.num_oriented_images = 0;
+  for (const AdjustedImage& image : result.images) {
+    if (image.num_image_points >= kMinImagePointsForOrientation)
+      ++summary.num_oriented_images;
+  }
   summary.num_tie_points = adjustment.num_tie_points;
   summary.sigma0 = adjustment.sigma0;
   summary.sigma0_um = adjustment.sigma0_um;

@@ -95,6 +95,8 @@ struct RunPipelineSummary {
   std::string message;
   std::vector<StageTiming> stages;
   int num_images = 0;
+  // Images tied into the block by at least kMinImagePointsForOrientation
+  // image points (adjustment/bundle_adjuster.h).
   int num_oriented_images = 0;
   int num_tie_points = 0;
   double sigma0 = 0.0;
