@@ -11,8 +11,18 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <optional>
+
 #include "core/logging.h"
 #include "matching/database.h"
+#include "matching/parallel.h"
+#include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
 
 namespace aat {
@@ -208,6 +218,205 @@ std::string PairMatchingHash(const std::string& features1,
   h.Add(o.ransac_confidence).Add(static_cast<int64_t>(o.ransac_max_iterations));
   h.Add(static_cast<int64_t>(o.min_num_inliers));
   return h.Hex();
+}
+
+std::string MatchStageReport::BriefReport() const {
+  std::ostringstream s;
+  s << num_pairs << " pairs: " << num_verified << " verified, " << num_failed
+    << " failed verification, " << num_skipped << " unchanged, "
+    << num_missing << " without features; "
+    << (num_verified > 0 ? num_inliers / num_verified : 0)
+    << " inliers/verified pair, "
+    << (NumMatched() > 0 ? match_seconds / NumMatched() : 0.0) << " s/pair";
+  return s.str();
+}
+
+MatchStageReport MatchWorkspacePairs(
+    const Project& project,
+    const WorkspacePaths& paths,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    const MatchingOptions& options,
+    double terrain_height_m,
+    double terrain_range_m,
+    bool force,
+    Database* db,
+    std::ostream& log) {
+  std::map<std::string, ImageId> id_of;
+  for (const Image& image : project.images) id_of[image.name] = image.image_id;
+  std::vector<std::pair<ImageId, ImageId>> pairs;
+  for (const auto& [a, b] : ReadPairsFile(paths.pairs)) {
+    const auto ia = id_of.find(a), ib = id_of.find(b);
+    if (ia == id_of.end() || ib == id_of.end()) {
+      throw InputError(paths.pairs + ": unknown image in pair " + a + " " + b);
+    }
+    pairs.emplace_back(std::min(ia->second, ib->second),
+                       std::max(ia->second, ib->second));
+  }
+  std::mutex mutex;  // database, cache and counters
+  std::map<ImageId, std::shared_ptr<const MatchableImage>> cache;
+  auto load = [&](ImageId id) -> std::shared_ptr<const MatchableImage> {
+    std::optional<FeatureSet> features;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      const auto it = cache.find(id);
+      if (it != cache.end()) return it->second;
+      features = db->ReadFeatures(id);
+    }
+    if (!features) return nullptr;
+    const Image& image = project.images[id - 1];
+    std::shared_ptr<const MatchableImage> prepared;
+    {
+      // FLANN draws from std::rand where it randomises (the single kd-tree
+      // of the default index does not; randomised kd-trees also shuffle
+      // from std::random_device, which no seed reaches): seeded per image,
+      // one image at a time.
+      static std::mutex index_mutex;
+      std::lock_guard<std::mutex> index_lock(index_mutex);
+      std::srand(static_cast<unsigned>(id));
+      prepared = std::make_shared<const MatchableImage>(PrepareForMatching(
+          id, project.CameraOf(image), std::move(*features), options));
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    return cache.emplace(id, prepared).first->second;
+  };
+  MatchStageReport report;
+  report.num_pairs = static_cast<int>(pairs.size());
+  ProgressBar bar(
+      "match", static_cast<int64_t>(pairs.size()), "pair", &log, 1.0);
+  ParallelFor(
+      static_cast<int64_t>(pairs.size()), options.num_threads, [&](int64_t i) {
+        const auto [id1, id2] = pairs[i];
+        const auto e1 = eos.find(id1), e2 = eos.find(id2);
+        const ExteriorOrientation* eo1 =
+            e1 == eos.end() ? nullptr : &e1->second;
+        const ExteriorOrientation* eo2 =
+            e2 == eos.end() ? nullptr : &e2->second;
+        std::string hash;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          hash = PairMatchingHash(db->ReadStageHash("extract", id1),
+                                  db->ReadStageHash("extract", id2), eo1, eo2,
+                                  terrain_height_m, terrain_range_m, options);
+          if (!force &&
+              db->ReadStageHash("match", Database::PairId(id1, id2)) == hash) {
+            ++report.num_skipped;
+            bar.Increment();
+            return;
+          }
+        }
+        const auto m1 = load(id1), m2 = load(id2);
+        if (!m1 || !m2) {
+          std::lock_guard<std::mutex> lock(mutex);
+          ++report.num_missing;
+          bar.Increment();
+          return;
+        }
+        std::optional<EpipolarPrior> prior;
+        if (eo1 && eo2) {
+          const double distance = std::max(
+              1.0,
+              0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
+                  terrain_height_m);
+          prior = PredictEpipolarGeometry(
+              m1->camera, *eo1, m2->camera, *eo2, distance,
+              terrain_height_m - terrain_range_m,
+              terrain_height_m + terrain_range_m, options);
+        }
+        // OpenCV's robust estimators draw from the thread's cv::theRNG():
+        // seeded per pair, a pair's result does not depend on which pairs
+        // the thread matched before (resumption gives the same matches).
+        cv::theRNG().state = 0x9E3779B97F4A7C15ull ^ Database::PairId(id1, id2);
+        const PairMatchResult result =
+            MatchImagePair(*m1, *m2, prior ? &*prior : nullptr, options);
+        std::lock_guard<std::mutex> lock(mutex);
+        // Matches and hash in one transaction: a kill leaves the pair undone.
+        Database::Transaction transaction(db);
+        db->WriteMatches(id1, id2, result.putative);
+        db->WriteTwoViewGeometry(id1, id2, result.geometry);
+        db->WriteMatchStats(id1, id2, result.stats);
+        db->WriteStageHash("match", Database::PairId(id1, id2), hash);
+        transaction.Commit();
+        (result.success ? report.num_verified : report.num_failed)++;
+        report.num_inliers += result.stats.num_inliers;
+        report.match_seconds += result.stats.seconds;
+        VLOG(1) << project.images[id1 - 1].name << " - "
+                << project.images[id2 - 1].name << ": "
+                << result.BriefReport();
+        bar.Increment();
+      });
+  bar.Finish();
+  return report;
+}
+
+std::string ExtractStageReport::BriefReport() const {
+  std::ostringstream s;
+  s << num_extracted << " images extracted ("
+    << (num_extracted > 0 ? num_keypoints / num_extracted : 0)
+    << " keypoints/image), " << num_skipped << " unchanged, " << failed.size()
+    << " failed, " << seconds << " s";
+  if (!failed.empty()) {
+    s << "; images without features (the run goes on without them):";
+    for (const std::string& name : failed) s << " " << name;
+  }
+  return s.str();
+}
+
+ExtractStageReport ExtractWorkspaceFeatures(
+    const Project& project,
+    const FeatureExtractionOptions& options,
+    bool force,
+    Database* db,
+    std::ostream& log) {
+  {
+    Database::Transaction transaction(db);
+    for (const auto& [id, camera] : project.cameras) db->WriteCamera(camera);
+    for (const Image& image : project.images) {
+      db->WriteImage(image.image_id, image.name, image.camera_id);
+    }
+    transaction.Commit();
+  }
+  std::mutex mutex;  // database and report
+  ExtractStageReport report;
+  ProgressBar bar(
+      "extract", static_cast<int64_t>(project.images.size()), "img", &log, 1.0);
+  ParallelFor(
+      static_cast<int64_t>(project.images.size()),
+      options.num_threads,
+      [&](int64_t i) {
+        const Image& image = project.images[i];
+        const std::string path = project.images_dir + "/" + image.name;
+        const std::string hash = FeatureExtractionHash(path, options);
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
+              db->NumKeypoints(image.image_id) > 0) {
+            ++report.num_skipped;
+            bar.Increment();
+            return;
+          }
+        }
+        try {
+          const FeatureSet features =
+              ExtractFeatures(ReadImageForExtraction(path), options);
+          std::lock_guard<std::mutex> lock(mutex);
+          // Features and hash in one transaction: a kill leaves the old
+          // state (no hash, so the next run redoes the image).
+          Database::Transaction transaction(db);
+          db->WriteFeatures(image.image_id, features);
+          db->WriteStageHash("extract", image.image_id, hash);
+          transaction.Commit();
+          ++report.num_extracted;
+          report.num_keypoints += static_cast<int64_t>(features.size());
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mutex);
+          LOG(ERROR) << "image " << image.name << " skipped: " << e.what();
+          report.failed.push_back(image.name);
+        }
+        bar.Increment();
+      });
+  bar.Finish();
+  report.seconds = bar.ElapsedSeconds();
+  return report;
 }
 
 }  // namespace aat

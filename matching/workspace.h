@@ -15,6 +15,8 @@
 // Every text file is written to a temporary name in the same folder and
 // renamed, so a killed stage never leaves a half-written file behind.
 
+#include <cstdint>
+#include <iosfwd>
 #include <string>
 #include <utility>
 #include <vector>
@@ -79,5 +81,58 @@ std::string PairMatchingHash(const std::string& features1,
                              double terrain_height_m,
                              double terrain_range_m,
                              const MatchingOptions& options);
+
+// The match stage of `aat match` and `aat run`: every pair of pairs.txt
+// (`paths.pairs`, image names of `project`) matched with the features of
+// `database` (guided by the prior EO `eos` where both images have one, in
+// the terrain band height +- range), verified and written with its stage
+// hash; a pair whose hash is unchanged is skipped unless `force`. Matching
+// is deterministic: FLANN and OpenCV's RNG are seeded per image and per
+// pair, so a resumed stage gives the matches of an uninterrupted one.
+// Progress goes to `log`. Throws InputError for a pair naming an unknown
+// image.
+struct MatchStageReport {
+  int num_pairs = 0;
+  int num_verified = 0;
+  int num_failed = 0;    // failed verification
+  int num_skipped = 0;   // unchanged
+  int num_missing = 0;   // an image without features
+  int64_t num_inliers = 0;
+  double match_seconds = 0.0;  // summed over matched pairs
+  int NumMatched() const { return num_verified + num_failed; }
+  std::string BriefReport() const;
+};
+MatchStageReport MatchWorkspacePairs(
+    const Project& project,
+    const WorkspacePaths& paths,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    const MatchingOptions& options,
+    double terrain_height_m,
+    double terrain_range_m,
+    bool force,
+    Database* database,
+    std::ostream& log);
+
+// The extract stage of `aat extract` and `aat run`: cameras and images of
+// `project` written to `database`, then the features of every image of
+// project.images_dir (in parallel), each with its stage hash in one
+// transaction; an image whose hash is unchanged (and that has keypoints) is
+// skipped unless `force`. An image that cannot be read or extracted is
+// logged, listed in `failed` and left without features. Progress goes to
+// `log`.
+struct ExtractStageReport {
+  int num_extracted = 0;
+  int num_skipped = 0;  // unchanged
+  std::vector<std::string> failed;
+  int64_t num_keypoints = 0;  // of the extracted images
+  double seconds = 0.0;
+  std::string BriefReport() const;
+};
+ExtractStageReport ExtractWorkspaceFeatures(
+    const Project& project,
+    const FeatureExtractionOptions& options,
+    bool force,
+    Database* database,
+    std::ostream& log);
 
 }  // namespace aat

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/run_pipeline.h"
 
-#include <opencv2/core.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -14,7 +13,6 @@
 #include <iostream>
 #include <locale>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -28,8 +26,6 @@
 #include "io/project_io.h"
 #include "matching/colmap_import.h"
 #include "matching/database.h"
-#include "matching/parallel.h"
-#include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
 #include "matching/workspace.h"
 #include "pipeline/adjustment_output.h"
@@ -119,54 +115,10 @@ int ExtractStage(const Project& project,
                  bool force,
                  Database* db,
                  std::ostream& log) {
-  {
-    Database::Transaction transaction(db);
-    for (const auto& [id, camera] : project.cameras) db->WriteCamera(camera);
-    for (const Image& image : project.images) {
-      db->WriteImage(image.image_id, image.name, image.camera_id);
-    }
-    transaction.Commit();
-  }
-  std::mutex mutex;
-  int num_skipped = 0, num_extracted = 0, num_failed = 0;
-  ProgressBar bar(
-      "extract", static_cast<int64_t>(project.images.size()), "img", &log, 1.0);
-  ParallelFor(
-      static_cast<int64_t>(project.images.size()),
-      options.num_threads,
-      [&](int64_t i) {
-        const Image& image = project.images[i];
-        const std::string path = project.images_dir + "/" + image.name;
-        const std::string hash = FeatureExtractionHash(path, options);
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
-              db->NumKeypoints(image.image_id) > 0) {
-            ++num_skipped;
-            bar.Increment();
-            return;
-          }
-        }
-        try {
-          const FeatureSet features =
-              ExtractFeatures(ReadImageForExtraction(path), options);
-          std::lock_guard<std::mutex> lock(mutex);
-          Database::Transaction transaction(db);
-          db->WriteFeatures(image.image_id, features);
-          db->WriteStageHash("extract", image.image_id, hash);
-          transaction.Commit();
-          ++num_extracted;
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(mutex);
-          LOG(ERROR) << "image " << image.name << " skipped: " << e.what();
-          ++num_failed;
-        }
-        bar.Increment();
-      });
-  bar.Finish();
-  log << "extract: " << num_extracted << " extracted, " << num_skipped
-      << " unchanged, " << num_failed << " failed" << std::endl;
-  return num_extracted;
+  const ExtractStageReport report =
+      ExtractWorkspaceFeatures(project, options, force, db, log);
+  log << "extract: " << report.BriefReport() << std::endl;
+  return report.num_extracted;
 }
 
 // match: every pair of pairs.txt (skipping unchanged ones). Returns the
@@ -179,117 +131,11 @@ int MatchStage(const Project& project,
                double terrain_height_m,
                Database* db,
                std::ostream& log) {
-  std::map<std::string, ImageId> id_of;
-  for (const Image& image : project.images) id_of[image.name] = image.image_id;
-  std::vector<std::pair<ImageId, ImageId>> pairs;
-  for (const auto& [a, b] : ReadPairsFile(paths.pairs)) {
-    const auto ia = id_of.find(a), ib = id_of.find(b);
-    if (ia == id_of.end() || ib == id_of.end()) {
-      throw InputError(paths.pairs + ": unknown image in pair " + a + " " + b);
-    }
-    pairs.emplace_back(std::min(ia->second, ib->second),
-                       std::max(ia->second, ib->second));
-  }
-  std::mutex mutex;
-  std::map<ImageId, std::shared_ptr<const MatchableImage>> cache;
-  auto load = [&](ImageId id) -> std::shared_ptr<const MatchableImage> {
-    std::optional<FeatureSet> features;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      const auto it = cache.find(id);
-      if (it != cache.end()) return it->second;
-      features = db->ReadFeatures(id);
-    }
-    if (!features) return nullptr;
-    const Image& image = project.images[id - 1];
-    std::shared_ptr<const MatchableImage> prepared;
-    {
-      // FLANN draws from std::rand where it randomises (the single kd-tree
-      // of the default index does not; randomised kd-trees also shuffle
-      // from std::random_device, which no seed reaches): seeded per image,
-      // one image at a time.
-      static std::mutex index_mutex;
-      std::lock_guard<std::mutex> index_lock(index_mutex);
-      std::srand(static_cast<unsigned>(id));
-      prepared = std::make_shared<const MatchableImage>(PrepareForMatching(
-          id, project.CameraOf(image), std::move(*features), options));
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    return cache.emplace(id, prepared).first->second;
-  };
-  int num_skipped = 0, num_verified = 0, num_failed = 0, num_missing = 0;
-  ProgressBar bar(
-      "match", static_cast<int64_t>(pairs.size()), "pair", &log, 1.0);
-  ParallelFor(
-      static_cast<int64_t>(pairs.size()), options.num_threads, [&](int64_t i) {
-        const auto [id1, id2] = pairs[i];
-        const auto e1 = eos.find(id1), e2 = eos.find(id2);
-        const ExteriorOrientation* eo1 =
-            e1 == eos.end() ? nullptr : &e1->second;
-        const ExteriorOrientation* eo2 =
-            e2 == eos.end() ? nullptr : &e2->second;
-        std::string hash;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          hash = PairMatchingHash(db->ReadStageHash("extract", id1),
-                              db->ReadStageHash("extract", id2),
-                              eo1,
-                              eo2,
-                              terrain_height_m,
-                              run.terrain_range_m,
-                              options);
-          if (!run.force &&
-              db->ReadStageHash("match", Database::PairId(id1, id2)) == hash) {
-            ++num_skipped;
-            bar.Increment();
-            return;
-          }
-        }
-        const auto m1 = load(id1), m2 = load(id2);
-        if (!m1 || !m2) {
-          std::lock_guard<std::mutex> lock(mutex);
-          ++num_missing;
-          bar.Increment();
-          return;
-        }
-        std::optional<EpipolarPrior> prior;
-        if (eo1 && eo2) {
-          const double distance = std::max(
-              1.0,
-              0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
-                  terrain_height_m);
-          prior =
-              PredictEpipolarGeometry(m1->camera,
-                                      *eo1,
-                                      m2->camera,
-                                      *eo2,
-                                      distance,
-                                      terrain_height_m - run.terrain_range_m,
-                                      terrain_height_m + run.terrain_range_m,
-                                      options);
-        }
-        // OpenCV's robust estimators draw from the thread's cv::theRNG():
-        // seeded per pair, a pair's result does not depend on which pairs
-        // the thread matched before (resumption gives the same matches).
-        cv::theRNG().state = 0x9E3779B97F4A7C15ull ^ Database::PairId(id1, id2);
-        const PairMatchResult result =
-            MatchImagePair(*m1, *m2, prior ? &*prior : nullptr, options);
-        std::lock_guard<std::mutex> lock(mutex);
-        // Matches and hash in one transaction: a kill leaves the pair undone.
-        Database::Transaction transaction(db);
-        db->WriteMatches(id1, id2, result.putative);
-        db->WriteTwoViewGeometry(id1, id2, result.geometry);
-        db->WriteMatchStats(id1, id2, result.stats);
-        db->WriteStageHash("match", Database::PairId(id1, id2), hash);
-        transaction.Commit();
-        (result.success ? num_verified : num_failed)++;
-        bar.Increment();
-      });
-  bar.Finish();
-  log << "match: " << pairs.size() << " pairs: " << num_verified
-      << " verified, " << num_failed << " failed verification, " << num_skipped
-      << " unchanged, " << num_missing << " without features" << std::endl;
-  return num_verified + num_failed;
+  const MatchStageReport report =
+      MatchWorkspacePairs(project, paths, eos, options, terrain_height_m,
+                          run.terrain_range_m, run.force, db, log);
+  log << "match: " << report.BriefReport() << std::endl;
+  return report.NumMatched();
 }
 
 // The match hashes of every pair of pairs.txt: the input of `tracks`.
