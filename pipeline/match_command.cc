@@ -26,7 +26,8 @@ void AddMatchCommand(CLI::App* app) {
   auto options = std::make_shared<MatchingOptions>();
   auto terrain_height = std::make_shared<double>(0.0);
   auto terrain_range = std::make_shared<double>(200.0);
-  auto boresight_sigma_deg = std::make_shared<double>(0.0);
+  // As `aat run`'s default (pipeline/run_pipeline.h).
+  auto boresight_sigma_deg = std::make_shared<double>(0.15);
   auto unguided = std::make_shared<bool>(false);
   auto force = std::make_shared<bool>(false);
   cmd->add_option("project", *project_path, "project.yaml")->required();
@@ -45,7 +46,8 @@ void AddMatchCommand(CLI::App* app) {
                   "Width of the prior band in sigmas");
   cmd->add_option(
       "--boresight-sigma", *boresight_sigma_deg,
-      "Extra attitude uncertainty of an uncalibrated boresight (deg)");
+      "Extra attitude uncertainty of an uncalibrated boresight (deg)")
+      ->capture_default_str();
   cmd->add_option("--threads", options->num_threads, "Pairs in parallel");
   cmd->add_flag("--unguided", *unguided, "Do not use the prior epipolar band");
   cmd->add_flag("--force", *force, "Re-match unchanged pairs too");

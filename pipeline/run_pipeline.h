@@ -63,8 +63,13 @@ struct RunPipelineOptions {
   // Terrain heights within +- this of the mean, m (>= 0).
   double terrain_range_m = 200.0;
   // Extra attitude uncertainty of an uncalibrated boresight in the matching
-  // prior, deg (>= 0).
-  double boresight_sigma_deg = 0.0;
+  // prior, deg (>= 0). The default covers misalignments of ~0.1 deg (the
+  // seed's 0.1 gon): without it the epipolar band of a pair flown in opposite
+  // directions misses the points (the misalignment acts twice across the
+  // baseline) and its matching falls back to the slow descriptor search
+  // (rendered-small: 25 of 79 pairs failed, match stage ~100 s; with 0.15:
+  // 79 of 79 verified in 4 s).
+  double boresight_sigma_deg = 0.15;
   FeatureExtractionOptions extraction;
   PairSelectionOptions pairs;
   MatchingOptions matching;

@@ -244,8 +244,9 @@ TEST_F(RunPipelineTest, InterruptedRunResumesToTheSameResult) {
                                 &pid_text),
             0);
   const pid_t pid = std::stoi(pid_text);
-  // Matching has started once the pairs stage reports; let it match a
-  // little, then kill.
+  // Matching has started once the pairs stage reports; kill as soon as the
+  // workspace database holds the first matched pair (guided matching of a
+  // small block takes only seconds).
   bool in_matching = false;
   for (int i = 0; i < 6000 && !in_matching; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -253,7 +254,18 @@ TEST_F(RunPipelineTest, InterruptedRunResumesToTheSameResult) {
         testing::ReadTextFile(log).find("stage pairs:") != std::string::npos;
   }
   ASSERT_TRUE(in_matching) << testing::ReadTextFile(log);
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string database = out + "/workspace/database.db";
+  bool matched_one = false;
+  for (int i = 0; i < 12000 && !matched_one; ++i) {
+    try {
+      matched_one = !Database(database, Database::OpenMode::kReadOnly)
+                         .ReadTwoViewGeometryPairs()
+                         .empty();
+    } catch (const std::exception&) {  // locked by the writer: try again
+    }
+    if (!matched_one) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_TRUE(matched_one) << testing::ReadTextFile(log);
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   for (int i = 0; i < 500 && kill(pid, 0) == 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
