@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/colmap_import.h"
 
+#include <filesystem>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -166,6 +167,15 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
   }
   transaction.Commit();
   return report;
+}
+
+ColmapImportReport ImportColmapDatabase(const std::string& colmap_path,
+                                        const Project& project,
+                                        const std::string& workspace_path) {
+  std::filesystem::remove(workspace_path);
+  const Database colmap(colmap_path, Database::OpenMode::kReadOnly);
+  Database workspace(workspace_path);
+  return ImportColmapMatches(colmap, project, &workspace);
 }
 
 }  // namespace aat

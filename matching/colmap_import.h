@@ -59,4 +59,12 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
                                        const Project& project,
                                        Database* workspace);
 
+// The same from files: the COLMAP database at `colmap_path` (opened
+// read-only) into a new database at `workspace_path` (an existing file is
+// removed first, so nothing of an earlier import or of aat's own matching
+// survives in it).
+ColmapImportReport ImportColmapDatabase(const std::string& colmap_path,
+                                        const Project& project,
+                                        const std::string& workspace_path);
+
 }  // namespace aat

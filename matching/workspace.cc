@@ -33,7 +33,8 @@ WorkspacePaths::WorkspacePaths(const std::string& d)
       pairs(d + "/pairs.txt"),
       tiepoints_image(d + "/tiepoints_image.csv"),
       tiepoints_object(d + "/tiepoints_object.csv"),
-      tiepoints_json(d + "/tiepoints.json") {}
+      tiepoints_json(d + "/tiepoints.json"),
+      colmap_import(d + "/colmap_import.db") {}
 
 void WriteTextAtomically(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());

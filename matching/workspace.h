@@ -12,6 +12,8 @@
 //   tiepoints_object.csv   point, X_m, Y_m, Z_m (mapping frame), rays,
 //                          max_angle_deg, rms_px (prior-EO triangulation)
 //   tiepoints.json         tie-point quality (tiepoint_quality.h)
+//   colmap_import.db       verified matches imported from a COLMAP database
+//                          (colmap_import.h), kept apart from database.db
 // Every text file is written to a temporary name in the same folder and
 // renamed, so a killed stage never leaves a half-written file behind.
 
@@ -33,7 +35,7 @@ class Database;
 struct WorkspacePaths {
   explicit WorkspacePaths(const std::string& dir);
   std::string dir, database, pairs, tiepoints_image, tiepoints_object,
-      tiepoints_json;
+      tiepoints_json, colmap_import;
 };
 
 // Temporary file + rename. Throws std::runtime_error naming the path.

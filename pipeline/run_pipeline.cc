@@ -538,23 +538,18 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     // The verified matches of a COLMAP database (matching/colmap_import.h),
     // in a database of their own so that they never mix with aat's.
     fs::create_directories(paths.dir);
-    const std::string imported = paths.dir + "/colmap_import.db";
     const Clock::time_point start = Clock::now();
     const std::string import_hash = InputHasher()
                                         .Add(project_hash)
                                         .Add(FileContentHash(
                                             options.colmap_database))
                                         .Hex();
-    if (state.Done("import", import_hash) && fs::exists(imported)) {
+    if (state.Done("import", import_hash) && fs::exists(paths.colmap_import)) {
       timed("import", true, start);
     } else {
       state.Forget("import");
-      fs::remove(imported);
-      const Database colmap(options.colmap_database,
-                            Database::OpenMode::kReadOnly);
-      Database db(imported);
-      const ColmapImportReport report =
-          ImportColmapMatches(colmap, project, &db);
+      const ColmapImportReport report = ImportColmapDatabase(
+          options.colmap_database, project, paths.colmap_import);
       log << "import: " << options.colmap_database << ": "
           << report.BriefReport() << std::endl;
       if (report.num_pairs == 0) {
@@ -565,7 +560,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       state.Finish("import", import_hash);
       timed("import", false, start);
     }
-    tracks_stage(import_hash, Database(imported));
+    tracks_stage(import_hash, Database(paths.colmap_import));
   } else if (match_images) {
     fs::create_directories(paths.dir);
     Database db(paths.database);

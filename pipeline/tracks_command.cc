@@ -57,12 +57,11 @@ void AddTracksCommand(CLI::App* app) {
     std::filesystem::create_directories(paths.dir);
     std::string database_path = paths.database;
     if (!colmap_database->empty()) {
-      database_path = paths.dir + "/colmap_import.db";
-      std::filesystem::remove(database_path);
-      const Database colmap(*colmap_database, Database::OpenMode::kReadOnly);
-      Database imported(database_path);
+      database_path = paths.colmap_import;
       std::cout << "import: " << *colmap_database << ": "
-                << ImportColmapMatches(colmap, project, &imported).BriefReport()
+                << ImportColmapDatabase(*colmap_database, project,
+                                        database_path)
+                       .BriefReport()
                 << std::endl;
     }
     Database db(database_path);
