@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "core/geodesy.h"
+#include "io/colmap_model.h"
 #include "io/csv.h"
 #include "tests/test_utils.h"
 
@@ -251,83 +252,46 @@ TEST_F(BrightonBeachTest, CentresAgreeWithTheGnssPositions) {
 
 // The exported COLMAP model reprojected with OpenCV.
 TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
-  const std::string model = Out("colmap");
-  std::map<int, std::vector<double>> cameras;  // id -> OPENCV params
-  {
-    std::ifstream in(model + "/cameras.txt");
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream s(line);
-      int id, width, height;
-      std::string name;
-      s >> id >> name >> width >> height;
-      ASSERT_TRUE(name == "OPENCV" || name == "FULL_OPENCV") << name;
-      std::vector<double>& p = cameras[id];
-      for (double v; s >> v;) p.push_back(v);
-    }
+  const ColmapTextModel model = ReadColmapTextModel(Out("colmap"));
+  for (const auto& [id, camera] : model.cameras) {
+    ASSERT_TRUE(camera.model == "OPENCV" || camera.model == "FULL_OPENCV")
+        << camera.model;
   }
-  struct Img {
-    int camera_id = 0;
-    cv::Mat rvec, tvec;
-    std::vector<cv::Point2d> xy;
-  };
-  std::map<int, Img> images;
-  {
-    std::ifstream in(model + "/images.txt");
-    std::vector<std::string> lines;
-    for (std::string line; std::getline(in, line);) {
-      if (!line.empty() && line[0] == '#') continue;
-      lines.push_back(line);
+  ASSERT_EQ(model.images.size(), 18u);
+  // OpenCV pose of every image.
+  std::map<ImageId, std::pair<cv::Mat, cv::Mat>> rvec_tvec;
+  for (const auto& [id, im] : model.images) {
+    const Eigen::Matrix3d r =
+        Eigen::Quaterniond(im.qvec_wxyz[0], im.qvec_wxyz[1], im.qvec_wxyz[2],
+                           im.qvec_wxyz[3])
+            .toRotationMatrix();
+    cv::Mat rmat(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) rmat.at<double>(a, b) = r(a, b);
+      tvec.at<double>(a) = im.tvec[a];
     }
-    for (size_t i = 0; i + 1 < lines.size(); i += 2) {
-      std::istringstream s(lines[i]);
-      int id;
-      double qw, qx, qy, qz;
-      Img im;
-      im.tvec = cv::Mat(3, 1, CV_64F);
-      s >> id >> qw >> qx >> qy >> qz >> im.tvec.at<double>(0) >>
-          im.tvec.at<double>(1) >> im.tvec.at<double>(2) >> im.camera_id;
-      const Eigen::Matrix3d r =
-          Eigen::Quaterniond(qw, qx, qy, qz).toRotationMatrix();
-      cv::Mat rmat(3, 3, CV_64F);
-      for (int a = 0; a < 3; ++a) {
-        for (int b = 0; b < 3; ++b) rmat.at<double>(a, b) = r(a, b);
-      }
-      cv::Rodrigues(rmat, im.rvec);
-      std::istringstream p(lines[i + 1]);
-      double x, y;
-      long point;
-      while (p >> x >> y >> point) im.xy.emplace_back(x, y);
-      images[id] = im;
-    }
+    cv::Rodrigues(rmat, rvec);
+    rvec_tvec[id] = {rvec, tvec};
   }
-  ASSERT_EQ(images.size(), 18u);
   std::vector<double> errors_px;
-  int num_points = 0;
-  {
-    std::ifstream in(model + "/points3D.txt");
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream s(line);
-      long id;
-      double x, y, z, error;
-      int r, g, b;
-      s >> id >> x >> y >> z >> r >> g >> b >> error;
-      ++num_points;
-      for (long image_id, index; s >> image_id >> index;) {
-        const Img& im = images.at(static_cast<int>(image_id));
-        const std::vector<double>& k = cameras.at(im.camera_id);
-        // COLMAP pixels (0.5 at the centre of the top-left pixel).
-        const cv::Mat camera_matrix =
-            (cv::Mat_<double>(3, 3) << k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
-        std::vector<double> distortion(k.begin() + 4, k.end());
-        std::vector<cv::Point2d> projected;
-        cv::projectPoints(std::vector<cv::Point3d>{{x, y, z}}, im.rvec, im.tvec,
-                          camera_matrix, distortion, projected);
-        const cv::Point2d v = projected[0] - im.xy.at(index);
-        errors_px.push_back(v.x);
-        errors_px.push_back(v.y);
-      }
+  const int num_points = static_cast<int>(model.points.size());
+  for (const auto& [id, point] : model.points) {
+    for (const auto& [image_id, index] : point.track) {
+      const ColmapModelImage& im = model.images.at(image_id);
+      const std::vector<double>& k = model.cameras.at(im.camera_id).params;
+      // COLMAP pixels (0.5 at the centre of the top-left pixel).
+      const cv::Mat camera_matrix =
+          (cv::Mat_<double>(3, 3) << k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
+      std::vector<double> distortion(k.begin() + 4, k.end());
+      std::vector<cv::Point2d> projected;
+      const Eigen::Vector3d& x = point.position;
+      cv::projectPoints(std::vector<cv::Point3d>{{x.x(), x.y(), x.z()}},
+                        rvec_tvec.at(image_id).first,
+                        rvec_tvec.at(image_id).second, camera_matrix,
+                        distortion, projected);
+      const Eigen::Vector2d& observed = im.points2d_px.at(index);
+      errors_px.push_back(projected[0].x - observed.x());
+      errors_px.push_back(projected[0].y - observed.y());
     }
   }
   const double rms_px = Rms(errors_px);

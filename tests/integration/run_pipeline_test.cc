@@ -36,6 +36,7 @@
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "core/units.h"
+#include "io/colmap_model.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "matching/database.h"
@@ -321,105 +322,57 @@ TEST_F(RunPipelineTest, InterruptedRunResumesToTheSameResult) {
 TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
   const std::string model = Reference("colmap");
   ASSERT_TRUE(fs::exists(model + "/points3D.txt"));
-  // Our model, parsed from the text files.
-  struct Cam {
-    int width = 0, height = 0;
-    std::vector<double> params;
-  };
-  std::map<int, Cam> cameras;
-  {
-    std::ifstream in(model + "/cameras.txt");
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream s(line);
-      int id;
-      std::string name;
-      Cam c;
-      s >> id >> name >> c.width >> c.height;
-      ASSERT_TRUE(name == "OPENCV" || name == "FULL_OPENCV") << name;
-      for (double v; s >> v;) c.params.push_back(v);
-      cameras[id] = c;
-    }
+  // Our model, read back from the text files (io/colmap_model.h).
+  const ColmapTextModel text_model = ReadColmapTextModel(model);
+  for (const auto& [id, camera] : text_model.cameras) {
+    ASSERT_TRUE(camera.model == "OPENCV" || camera.model == "FULL_OPENCV")
+        << camera.model;
   }
-  struct Img {
-    int camera_id = 0;
-    Eigen::Vector4d q;
-    Eigen::Vector3d t;
-    std::vector<Eigen::Vector2d> xy;
-    std::vector<long> point3d;
-  };
-  std::map<int, Img> images;
+  const auto& images = text_model.images;
   int num_observations = 0;
-  {
-    std::ifstream in(model + "/images.txt");
-    std::vector<std::string> lines;
-    for (std::string line; std::getline(in, line);) {
-      if (!line.empty() && line[0] == '#') continue;
-      lines.push_back(line);
-    }
-    for (size_t i = 0; i + 1 < lines.size(); i += 2) {
-      std::istringstream s(lines[i]);
-      int id;
-      Img im;
-      std::string name;
-      s >> id >> im.q[0] >> im.q[1] >> im.q[2] >> im.q[3] >> im.t[0] >>
-          im.t[1] >> im.t[2] >> im.camera_id >> name;
-      std::istringstream p(lines[i + 1]);
-      double x, y;
-      long pid;
-      while (p >> x >> y >> pid) {
-        im.xy.emplace_back(x, y);
-        im.point3d.push_back(pid);
-        if (pid >= 0) ++num_observations;
-      }
-      images[id] = im;
+  for (const auto& [id, image] : images) {
+    for (int64_t point3d_id : image.point3d_ids) {
+      if (point3d_id >= 0) ++num_observations;
     }
   }
-  int num_points = 0;
+  const int num_points = static_cast<int>(text_model.points.size());
   double largest_difference_px = 0.0, sum_error_px = 0.0;
-  {
-    std::ifstream in(model + "/points3D.txt");
-    for (std::string line; std::getline(in, line);) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream s(line);
-      long id;
-      double X, Y, Z, error;
-      int r, g, b;
-      s >> id >> X >> Y >> Z >> r >> g >> b >> error;
-      ++num_points;
-      // Our ERROR: mean reprojection error through our camera model.
-      double sum = 0.0;
-      int n = 0;
-      for (long image_id, index; s >> image_id >> index; ++n) {
-        const Img& im = images.at(static_cast<int>(image_id));
-        const Cam& cam = cameras.at(im.camera_id);
-        const Eigen::Quaterniond q(im.q[0], im.q[1], im.q[2], im.q[3]);
-        const Eigen::Matrix3d R = q.toRotationMatrix();
-        cv::Mat rmat(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
-        for (int a = 0; a < 3; ++a) {
-          for (int c = 0; c < 3; ++c) rmat.at<double>(a, c) = R(a, c);
-          tvec.at<double>(a) = im.t[a];
-        }
-        cv::Rodrigues(rmat, rvec);
-        // COLMAP pixels (0.5 at the top-left pixel centre) to OpenCV ones.
-        const std::vector<double>& k = cam.params;
-        cv::Mat K = (cv::Mat_<double>(3, 3) << k[0], 0, k[2] - 0.5, 0, k[1],
-                     k[3] - 0.5, 0, 0, 1);
-        std::vector<double> dist(k.begin() + 4, k.end());
-        std::vector<cv::Point3d> object = {{X, Y, Z}};
-        std::vector<cv::Point2d> projected;
-        cv::projectPoints(object, rvec, tvec, K, dist, projected);
-        const Eigen::Vector2d observed = im.xy.at(index);
-        sum += (Eigen::Vector2d(projected[0].x + 0.5, projected[0].y + 0.5) -
-                observed)
-                   .norm();
-        ASSERT_EQ(im.point3d.at(index), id);
+  for (const auto& [id, point] : text_model.points) {
+    // Our ERROR: mean reprojection error through our camera model.
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& [image_id, index] : point.track) {
+      const ColmapModelImage& im = images.at(image_id);
+      const ColmapCamera& cam = text_model.cameras.at(im.camera_id);
+      const Eigen::Quaterniond q(im.qvec_wxyz[0], im.qvec_wxyz[1],
+                                 im.qvec_wxyz[2], im.qvec_wxyz[3]);
+      const Eigen::Matrix3d R = q.toRotationMatrix();
+      cv::Mat rmat(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
+      for (int a = 0; a < 3; ++a) {
+        for (int c = 0; c < 3; ++c) rmat.at<double>(a, c) = R(a, c);
+        tvec.at<double>(a) = im.tvec[a];
       }
-      ASSERT_GE(n, 2);
-      largest_difference_px =
-          std::max(largest_difference_px, std::abs(sum / n - error));
-      sum_error_px += error;
+      cv::Rodrigues(rmat, rvec);
+      // COLMAP pixels (0.5 at the top-left pixel centre) to OpenCV ones.
+      const std::vector<double>& k = cam.params;
+      cv::Mat K = (cv::Mat_<double>(3, 3) << k[0], 0, k[2] - 0.5, 0, k[1],
+                   k[3] - 0.5, 0, 0, 1);
+      std::vector<double> dist(k.begin() + 4, k.end());
+      const Eigen::Vector3d& X = point.position;
+      std::vector<cv::Point3d> object = {{X.x(), X.y(), X.z()}};
+      std::vector<cv::Point2d> projected;
+      cv::projectPoints(object, rvec, tvec, K, dist, projected);
+      const Eigen::Vector2d observed = im.points2d_px.at(index);
+      sum += (Eigen::Vector2d(projected[0].x + 0.5, projected[0].y + 0.5) -
+              observed)
+                 .norm();
+      ASSERT_EQ(im.point3d_ids.at(index), id);
+      ++n;
     }
+    ASSERT_GE(n, 2);
+    largest_difference_px =
+        std::max(largest_difference_px, std::abs(sum / n - point.error_px));
+    sum_error_px += point.error_px;
   }
   ASSERT_GT(num_points, 0);
   std::printf(
