@@ -344,7 +344,10 @@ cv::Mat ReadImageForExtraction(const std::string& path) {
       ThrowInputError(path, 0, "", "truncated JPEG (no end-of-image marker)");
     }
   }
-  cv::Mat image = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+  // The stored sensor grid, never an EXIF-rotated copy: keypoints and image
+  // measurements refer to the grid the camera describes.
+  cv::Mat image = cv::imdecode(
+      bytes, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
   if (image.empty()) ThrowInputError(path, 0, "", "cannot decode image");
   return image;
 }
