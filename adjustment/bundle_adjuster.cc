@@ -467,7 +467,7 @@ private:
   void IntersectCheckPoints();
   int SnoopingRound(int round);
   // Variance component estimation of the tie sigma; false if a pass failed.
-  bool EstimateTieSigma();
+  bool EstimateVarianceComponents();
   void Finish(const NormalAnalysis *analysis, BundleAdjustmentResult *result);
   std::string ObservationImage(const Observation &obs) const;
   std::string ObservationPoint(const Observation &obs) const;
@@ -2070,7 +2070,27 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   return true;
 }
 
-bool Adjustment::EstimateTieSigma() {
+bool Adjustment::EstimateVarianceComponents() {
+  // Automatic tie points only: measured image coordinates of check points
+  // entering as tie points keep their stated sigma.
+  auto is_automatic_tie = [&](const Observation &obs) {
+    return obs.group == ObservationGroup::TIE_IMAGE &&
+           points_[obs.point].kind == AdjustedPointKind::TIE;
+  };
+  // The groups re-weighted: 0 automatic ties, 1 GNSS, 2 IMU.
+  auto group_of = [&](const Observation &obs) {
+    if (options_.estimate_tie_point_sigma && is_automatic_tie(obs))
+      return 0;
+    if (options_.estimate_gnss_imu_sigmas) {
+      if (obs.group == ObservationGroup::GNSS)
+        return 1;
+      if (obs.group == ObservationGroup::IMU)
+        return 2;
+    }
+    return -1;
+  };
+  // Fewer redundancy than this in a group: its estimate would be noise.
+  constexpr double kMinGroupRedundancy = 3.0;
   for (int iteration = 1;
        iteration <= options_.max_variance_component_iterations; ++iteration) {
     // Degeneracy messages of the intermediate analyses are not kept.
@@ -2082,35 +2102,39 @@ bool Adjustment::EstimateTieSigma() {
     summary_.warnings = warnings;
     if (!analysed)
       return true;
-    // Automatic tie points only: measured image coordinates of check points
-    // entering as tie points keep their stated sigma.
-    auto is_automatic_tie = [&](const Observation &obs) {
-      return obs.group == ObservationGroup::TIE_IMAGE &&
-             points_[obs.point].kind == AdjustedPointKind::TIE;
-    };
-    double vtpv = 0.0, redundancy = 0.0;
+    double vtpv[3] = {0.0, 0.0, 0.0}, redundancy[3] = {0.0, 0.0, 0.0};
     for (const Observation &obs : observations_) {
-      if (!is_automatic_tie(obs) || obs.residual_block == nullptr ||
-          !obs.has_redundancy) {
+      const int g = group_of(obs);
+      if (g < 0 || obs.residual_block == nullptr || !obs.has_redundancy ||
+          !obs.active) {
         continue;
       }
-      for (int i = 0; i < 2; ++i) {
-        vtpv += obs.whitened[i] * obs.whitened[i];
-        redundancy += obs.redundancy[i];
+      for (int i = 0; i < std::min(obs.size, 3); ++i) {
+        vtpv[g] += obs.whitened[i] * obs.whitened[i];
+        redundancy[g] += obs.redundancy[i];
       }
     }
-    if (!(redundancy > 0.0))
-      return true;
-    const double factor = std::sqrt(vtpv / redundancy);
-    VLOG(1) << "variance component " << iteration << ": tie sigma x "
-            << factor << " (redundancy " << redundancy << ")";
+    double factor[3] = {1.0, 1.0, 1.0};
+    bool changed = false;
+    for (int g = 0; g < 3; ++g) {
+      if (redundancy[g] < kMinGroupRedundancy)
+        continue;
+      factor[g] = std::sqrt(vtpv[g] / redundancy[g]);
+      changed |= std::abs(factor[g] - 1.0) >= 0.01;
+      VLOG(1) << "variance component " << iteration << ": group " << g
+              << " sigma x " << factor[g] << " (redundancy " << redundancy[g]
+              << ")";
+    }
     ++summary_.num_variance_component_iterations;
-    if (std::abs(factor - 1.0) < 0.01)
+    if (!changed)
       return true;
-    summary_.tie_sigma_um *= factor;
+    summary_.tie_sigma_um *= factor[0];
+    summary_.gnss_sigma_factor *= factor[1];
+    summary_.imu_sigma_factor *= factor[2];
     for (Observation &obs : observations_) {
-      if (is_automatic_tie(obs))
-        obs.sigma *= factor;
+      const int g = group_of(obs);
+      if (g >= 0)
+        obs.sigma *= factor[g];
     }
     if (!SolvePass(false, "variance component " + std::to_string(iteration)))
       return false;
@@ -2721,8 +2745,10 @@ BundleAdjustmentSummary Adjustment::Run(
 
   // Variance component of the tie points (their sigma re-estimated).
   summary_.tie_sigma_um = summary_.image_sigma_um;
-  if (has_ties && options_.estimate_tie_point_sigma &&
-      !EstimateTieSigma()) {
+  const bool estimate_components =
+      (has_ties && options_.estimate_tie_point_sigma) ||
+      options_.estimate_gnss_imu_sigmas;
+  if (estimate_components && !EstimateVarianceComponents()) {
     return summary_;
   }
 
@@ -2756,9 +2782,9 @@ BundleAdjustmentSummary Adjustment::Run(
     }
   }
   // The tie sigma again on the cleaned block (snooping removes the tails).
-  if (has_ties && options_.estimate_tie_point_sigma) {
+  if (estimate_components) {
     const int passes = summary_.num_passes;
-    if (!EstimateTieSigma())
+    if (!EstimateVarianceComponents())
       return summary_;
     if (summary_.num_passes != passes)
       analysed = false;
@@ -2806,8 +2832,13 @@ std::string BundleAdjustmentSummary::BriefReport() const {
             ? " (variance component, " +
                   std::to_string(num_variance_component_iterations) +
                   " iterations)"
-            : std::string())
-    << "\n  passes " << num_passes << ", iterations " << num_iterations
+            : std::string());
+  if (gnss_sigma_factor != 1.0 || imu_sigma_factor != 1.0) {
+    s << "\n  GNSS sigma x " << FormatDouble(gnss_sigma_factor, 2)
+      << ", IMU sigma x " << FormatDouble(imu_sigma_factor, 2)
+      << " (variance components of the priors)";
+  }
+  s << "\n  passes " << num_passes << ", iterations " << num_iterations
     << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
     << FormatDouble(covariance_time_s, 2) << " s, total "
     << FormatDouble(total_time_s, 2) << " s\n";

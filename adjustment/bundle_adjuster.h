@@ -97,6 +97,13 @@ struct BundleAdjustmentOptions {
   // with sigma * s until s changes by less than 1 %; GCP, GNSS and IMU keep
   // their stated sigma. The estimate is in the summary (tie_sigma_um).
   bool estimate_tie_point_sigma = false;
+  // The same for the GNSS and the IMU group (each its own factor on the
+  // sigmas, from groups with a redundancy of 3 or more), before data
+  // snooping: for priors whose stated sigma is a guess (consumer metadata,
+  // whose receivers' and gimbals' accuracies are not known), so that Baarda's
+  // test judges each observation against its group's actual scatter instead
+  // of rejecting most of a group whose sigma was too optimistic.
+  bool estimate_gnss_imu_sigmas = false;
   int max_variance_component_iterations = 5; // >= 1
 
   // Baarda's data snooping for GCP, GNSS, IMU (and GCP image) observations.
@@ -384,6 +391,9 @@ struct BundleAdjustmentSummary {
   // image sigma, or its variance-component estimate.
   double tie_sigma_um = 0.0;
   int num_variance_component_iterations = 0;
+  // Factors on the stated GNSS and IMU sigmas (estimate_gnss_imu_sigmas).
+  double gnss_sigma_factor = 1.0;
+  double imu_sigma_factor = 1.0;
   double initial_cost = 0.0;   // Ceres cost of the final pass
   double final_cost = 0.0;
   int num_iterations = 0; // all passes

@@ -57,3 +57,8 @@ target_link_libraries(aat_precision_monte_carlo PRIVATE aat_evaluation aat_io aa
 add_executable(aat_match_bench match_bench.cc)
 target_compile_options(aat_match_bench PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat_match_bench PRIVATE aat_matching aat_io)
+
+# aat's COLMAP export against COLMAP's own reconstruction (issue 13).
+add_executable(aat_compare_with_colmap compare_with_colmap.cc)
+target_compile_options(aat_compare_with_colmap PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_compare_with_colmap PRIVATE aat_io aat_orientation)

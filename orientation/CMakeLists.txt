@@ -5,6 +5,7 @@ aat_add_library(NAME aat_orientation
   SRCS
     image_orientation.h image_orientation.cc
     datum.h datum.cc
+    model_comparison.h model_comparison.cc
   DEPS
     aat_core
     aat_matching

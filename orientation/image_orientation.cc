@@ -438,8 +438,17 @@ void IncrementalOrientation::Bundle() {
   for (const CameraId id : used_cameras) {
     double* block = params[id].data();
     const Camera& camera = cameras_.at(id);
+    // A nominal camera seeded by a factory calibration (io/exif_reader.cc:
+    // Pix4D Camera:Perspective*, DJI DewarpData) already has a principal
+    // point or distortion: it is held, as a certificate is. Free c on a
+    // near-nadir block trades against the relief (COLMAP's 12,258 px against
+    // the factory 3,591 px on garfield_sequoia); only a camera known from
+    // its EXIF focal length alone needs the images' estimate.
+    const bool factory = camera.principal_point_mm.squaredNorm() > 0 ||
+                         camera.k1 != 0 || camera.k2 != 0 || camera.k3 != 0 ||
+                         camera.p1 != 0 || camera.p2 != 0;
     const bool refine = options_.refine_intrinsics && camera.nominal &&
-                        poses_.size() >= 3;
+                        !factory && poses_.size() >= 3;
     if (!refine) {
       problem.SetParameterBlockConstant(block);
       continue;

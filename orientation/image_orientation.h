@@ -62,8 +62,10 @@ struct ImageOrientationOptions {
   double min_registration_inlier_share = 0.2;
   // RANSAC iterations of the essential matrix and of PnP.
   int ransac_iterations = 2000;
-  // Estimate c, k1, k2 of nominal cameras (Camera::nominal); certificate
-  // cameras are always held.
+  // Estimate c, k1, k2 of nominal cameras (Camera::nominal) known from
+  // their EXIF focal length alone; certificate cameras and nominal cameras
+  // seeded by a factory calibration (a principal point or distortion
+  // already set) are held.
   bool refine_intrinsics = true;
   // Weak priors of refine_intrinsics: c as a share of its a-priori value,
   // k1 and k2 absolute.

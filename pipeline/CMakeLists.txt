@@ -8,6 +8,7 @@ aat_add_library(NAME aat_pipeline
     simulate_command.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
     prior_check.h prior_check.cc
+    initial_orientation.h initial_orientation.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
   DEPS
     aat_core
@@ -15,6 +16,7 @@ aat_add_library(NAME aat_pipeline
     aat_adjustment
     aat_evaluation
     aat_matching
+    aat_orientation
     aat_simulation
     CLI11::CLI11
 )

@@ -363,6 +363,15 @@ EvaluationHeadline RunEvaluation(const Project& project,
       columns.push_back(std::move(given));
     }
   }
+  // A derived ISO column that cannot be solved (a block whose only datum
+  // is its control points) is left out with the reason; the caller's own
+  // adjustment, or a column asked for, failing is an error.
+  if (iso_input != nullptr && columns.size() > 1 &&
+      !columns.front()->summary->success) {
+    out << "evaluate: " << columns.front()->label << ": not computed: "
+        << columns.front()->summary->message << std::endl;
+    columns.erase(columns.begin());
+  }
   for (const auto& column : columns) {
     if (!column->summary->success) {
       throw std::runtime_error(column->label + ": integrated adjustment failed: " +

@@ -76,6 +76,15 @@ void AddRunCommand(CLI::App* app) {
                   o->num_threads,
                   "Threads of extraction, matching and the solver (0: all)")
       ->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--initial-orientation",
+         [o](const std::string& v) {
+           o->initial_orientation = ParseInitialOrientationMode(v);
+         },
+         "auto (from the images where the GNSS/IMU priors are missing or "
+         "consumer grade), images, or gnss-imu (direct georeferencing)")
+      ->check(CLI::IsMember({"auto", "images", "gnss-imu"}))
+      ->default_str("auto");
   cmd->add_flag("--strict", o->strict, "Treat a degenerate block as an error");
   cmd->add_flag("!--stated-tie-sigma", o->estimate_tie_sigma,
                 "Weight the tie points with the project's image sigma "

@@ -21,6 +21,7 @@
 #include "core/logging.h"
 #include "core/units.h"
 #include "evaluation/sensor_orientation_evaluation.h"
+#include "pipeline/initial_orientation.h"
 #include "io/colmap_model.h"
 #include "io/csv.h"
 #include "io/project_io.h"
@@ -295,6 +296,17 @@ std::vector<ColmapExportPoint> ExportPoints(
   return points;
 }
 
+// Hash of a set of EOs (the initial orientation the tracks stage used).
+std::string EoHash(const std::map<ImageId, ExteriorOrientation>& eos) {
+  InputHasher h;
+  for (const auto& [id, eo] : eos) {
+    h.Add(static_cast<int64_t>(id));
+    h.Add(eo.center_in_mapping.data(), 3 * sizeof(double));
+    h.Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
+  }
+  return h.Hex();
+}
+
 std::string Fixed(double value, int digits) {
   std::ostringstream s;
   s.imbue(std::locale::classic());
@@ -436,7 +448,7 @@ bool RunPipelineOptions::Check() const {
     LOG(ERROR) << "RunPipelineOptions: num_threads must be >= 0";
     return false;
   }
-  return extraction.Check() && pairs.Check() && tracks.Check() &&
+  return extraction.Check() && image_orientation.Check() && pairs.Check() && tracks.Check() &&
          triangulation.Check();
 }
 
@@ -507,6 +519,10 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     terrain_height_m = MeanTerrainHeight(project);
   }
   auto prior_eos = PriorExteriorOrientations(project);
+  // Direct georeferencing as read, kept when the initial orientation comes
+  // from the images.
+  const auto dso_eos = prior_eos;
+  bool oriented_from_images = false;
 
   // Tie points: imported from a COLMAP database, else the matching stages
   // when the project has images, else the project's own tie measurements.
@@ -527,12 +543,36 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   if (!matching.Check()) throw std::runtime_error("invalid matching options");
   auto tracks_stage = [&](const std::string& matches_hash,
                           const Database& db) {
-    const TriangulationOptions triangulation = TriangulationForPriors(
-        project, prior_eos, terrain_height_m, matching, options.triangulation);
+    // Initial orientation from the images where the priors are missing or
+    // consumer grade (pipeline/initial_orientation.h); it replaces the
+    // direct georeferencing as the triangulation's and the adjustment's
+    // initial EO.
+    const bool from_images = UsesImageOrientation(options.initial_orientation,
+                                                  project, prior_eos);
+    if (from_images) {
+      const Clock::time_point start = Clock::now();
+      const InitialOrientationOutcome outcome =
+          OrientFromImages(db, ControlPointSelection(options.control),
+                           options.image_orientation, &project, &prior_eos, log);
+      oriented_from_images = true;
+      if (!std::isfinite(options.terrain_height_m)) {
+        log << "orientation: terrain height " << Fixed(outcome.terrain_height_m, 1)
+            << " m (median of the model points; was " << Fixed(terrain_height_m, 1)
+            << " m)" << std::endl;
+        terrain_height_m = outcome.terrain_height_m;
+      }
+      timed("image-orientation", false, start);
+    }
+    const TriangulationOptions triangulation =
+        from_images ? options.triangulation
+                    : TriangulationForPriors(project, prior_eos,
+                                             terrain_height_m, matching,
+                                             options.triangulation);
     const Clock::time_point start = Clock::now();
     InputHasher tracks_hash;
     tracks_hash.Add(project_hash)
         .Add(matches_hash)
+        .Add(EoHash(prior_eos))
         .Add(static_cast<int64_t>(options.tracks.conflict_policy))
         .Add(static_cast<int64_t>(options.tracks.min_track_length))
         .Add(triangulation.max_reprojection_error_px)
@@ -650,7 +690,9 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   {
     const Clock::time_point start = Clock::now();
     const std::string table = out + "/initial/orientation.csv";
-    if (state.Done("orientation", project_hash) && fs::exists(table)) {
+    const std::string orientation_hash =
+        InputHasher().Add(project_hash).Add(EoHash(prior_eos)).Hex();
+    if (state.Done("orientation", orientation_hash) && fs::exists(table)) {
       timed("orientation", true, start);
     } else {
       std::vector<OrientationRow> rows;
@@ -663,8 +705,11 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       fs::create_directories(out + "/initial");
       WriteOrientationTable(table, project, rows);
       log << "orientation: " << rows.size() << " of " << project.images.size()
-          << " images by direct georeferencing" << std::endl;
-      state.Finish("orientation", project_hash);
+          << " images "
+          << (oriented_from_images ? "from the images (datum above)"
+                                   : "by direct georeferencing")
+          << std::endl;
+      state.Finish("orientation", orientation_hash);
       timed("orientation", false, start);
     }
   }
@@ -714,6 +759,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   ba_options.num_threads = options.num_threads;
   ba_options.compute_point_covariance = true;
   ba_options.estimate_tie_point_sigma = options.estimate_tie_sigma;
+  ba_options.estimate_gnss_imu_sigmas = HasConsumerGradePriors(project);
   const BundleAdjuster adjuster(ba_options, config);
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary adjustment =
@@ -807,8 +853,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     truth = ReadCalibrationYaml(truth_path.string(), project);
   std::vector<std::pair<std::string, Eigen::Vector3d>> gnss_residuals;
   for (const AdjustedImage& image : result.images) {
-    const auto prior = prior_eos.find(image.image_id);
-    if (prior == prior_eos.end()) continue;
+    const auto prior = dso_eos.find(image.image_id);
+    if (prior == dso_eos.end()) continue;
     gnss_residuals.emplace_back(
         project.images.at(image.image_id - 1).name,
         image.eo.center_in_mapping - prior->second.center_in_mapping);

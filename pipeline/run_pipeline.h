@@ -5,7 +5,11 @@
 //   extract -> pairs -> match -> tracks     tie points (matching/, workspace
 //                                           DIR/workspace)
 //   orientation                             initial EO by direct
-//                                           georeferencing (DIR/initial/)
+//                                           georeferencing, or from the
+//                                           images where the priors are
+//                                           missing or consumer grade
+//                                           (pipeline/initial_orientation.h;
+//                                           before tracks) (DIR/initial/)
 //   adjust                                  integrated adjustment with the
 //                                           calibration set (DIR/adjustment/)
 //   evaluate                                DSO vs ISO report (DIR/report/)
@@ -40,6 +44,7 @@
 #include "matching/matcher.h"
 #include "matching/pairs.h"
 #include "matching/tracks.h"
+#include "pipeline/initial_orientation.h"
 
 namespace aat {
 
@@ -71,6 +76,11 @@ struct RunPipelineOptions {
   // (rendered-small: 25 of 79 pairs failed, match stage ~100 s; with 0.15:
   // 79 of 79 verified in 4 s).
   double boresight_sigma_deg = 0.15;
+  // Initial orientation: from the images where the priors are missing or
+  // consumer grade (auto), always, or always by direct georeferencing
+  // (pipeline/initial_orientation.h).
+  InitialOrientationMode initial_orientation = InitialOrientationMode::kAuto;
+  ImageOrientationOptions image_orientation;
   FeatureExtractionOptions extraction;
   PairSelectionOptions pairs;
   MatchingOptions matching;

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Compares two COLMAP text models of the same images (e.g. aat's export
+// DIR/colmap against scripts/colmap_reference.sh's model_txt) after a spatial
+// similarity by the projection centres: centre RMS in the first model's
+// units, rotation differences in gon, per image and in total.
+//
+//   aat_compare_with_colmap OURS_MODEL_DIR REFERENCE_MODEL_DIR
+#include <iomanip>
+#include <iostream>
+
+#include "io/colmap_model.h"
+#include "orientation/model_comparison.h"
+
+namespace {
+
+std::map<std::string, aat::ExteriorOrientation> Poses(const std::string& dir) {
+  const aat::ColmapTextModel model = aat::ReadColmapTextModel(dir);
+  std::map<std::string, aat::ExteriorOrientation> poses;
+  for (const auto& [id, image] : model.images)
+    poses[image.name] = aat::FromColmapPose(image.qvec_wxyz, image.tvec);
+  return poses;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: " << argv[0] << " OURS_MODEL_DIR REFERENCE_MODEL_DIR\n";
+    return 2;
+  }
+  try {
+    const auto ours = Poses(argv[1]);
+    const auto reference = Poses(argv[2]);
+    const aat::ModelComparison c = aat::CompareOrientations(ours, reference);
+    std::cout << "ours " << ours.size() << " images, reference "
+              << reference.size() << " images\n";
+    std::cout << std::fixed;
+    for (const aat::ImageComparison& image : c.images) {
+      std::cout << "  " << image.name << "  centre " << std::setprecision(3)
+                << image.centre_error_m << " m  rotation "
+                << std::setprecision(4) << image.rotation_error_gon << " gon\n";
+    }
+    std::cout << c.BriefReport() << "\n";
+    return c.Success() ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "aat_compare_with_colmap: " << e.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,194 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "pipeline/initial_orientation.h"
+
+#include <algorithm>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/units.h"
+#include "matching/database.h"
+#include "orientation/datum.h"
+
+namespace aat {
+
+InitialOrientationMode ParseInitialOrientationMode(const std::string& text) {
+  if (text == "auto") return InitialOrientationMode::kAuto;
+  if (text == "gnss-imu") return InitialOrientationMode::kGnssImu;
+  if (text == "images") return InitialOrientationMode::kImages;
+  throw std::invalid_argument("initial orientation '" + text +
+                              "': expected auto, gnss-imu or images");
+}
+
+bool HasConsumerGradePriors(const Project& project) {
+  return RadToDeg(project.stochastic.imu_sigma_rad.maxCoeff()) >=
+         kConsumerAttitudeSigmaDeg;
+}
+
+bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
+                          const std::map<ImageId, ExteriorOrientation>& prior_eos) {
+  switch (mode) {
+    case InitialOrientationMode::kGnssImu:
+      return false;
+    case InitialOrientationMode::kImages:
+      return true;
+    case InitialOrientationMode::kAuto:
+      break;
+  }
+  for (const Image& image : project.images) {
+    if (!prior_eos.count(image.image_id)) return true;
+  }
+  return HasConsumerGradePriors(project);
+}
+
+namespace {
+
+std::string Fixed(double v, int digits) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+}  // namespace
+
+InitialOrientationOutcome OrientFromImages(
+    const Database& database, const std::optional<std::set<std::string>>& control,
+    const ImageOrientationOptions& options, Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log) {
+  InitialOrientationOutcome outcome;
+  std::vector<PairMatches> pairs;
+  for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
+    const auto geometry = database.ReadTwoViewGeometry(id1, id2);
+    if (!geometry || geometry->inlier_matches.empty()) continue;
+    pairs.push_back({id1, id2, geometry->inlier_matches});
+  }
+  std::map<ImageId, std::vector<Keypoint>> keypoints;
+  std::map<ImageId, OrientationImage> images;
+  for (const Image& image : project->images) {
+    keypoints[image.image_id] = database.ReadKeypoints(image.image_id);
+    images[image.image_id] =
+        OrientationImage{&project->CameraOf(image), &keypoints[image.image_id]};
+  }
+  outcome.model = OrientImagesFromMatches(images, pairs, options);
+  const ImageOrientationResult& model = outcome.model;
+  log << "orientation: from the images: " << model.BriefReport() << std::endl;
+  if (!model.Success()) {
+    throw std::runtime_error("the images could not be oriented from their "
+                             "matches: " + model.failure);
+  }
+  for (const ImageId id : model.unregistered) {
+    log << "orientation: " << project->images.at(id - 1).name
+        << " not registered from the images"
+        << (eos->count(id) ? " (keeps its GNSS/IMU orientation)" : "")
+        << std::endl;
+  }
+
+  // Datum 1: GNSS antenna positions (the lever arm, centimetres to
+  // decimetres on drones, is left to the adjustment).
+  std::vector<Eigen::Vector3d> from, to;
+  std::vector<Eigen::Matrix3d> from_r, to_r;
+  double gnss_sigma_m = project->stochastic.gnss_sigma_m.maxCoeff();
+  for (const auto& [id, pose] : model.poses) {
+    const Image& image = project->images.at(id - 1);
+    if (!image.gnss_imu.has_position) continue;
+    from.push_back(pose.center_in_mapping);
+    to.push_back(image.gnss_imu.position_in_mapping);
+    if (image.gnss_imu.position_sigma_m)
+      gnss_sigma_m = std::max(gnss_sigma_m, image.gnss_imu.position_sigma_m->maxCoeff());
+    const auto prior = eos->find(id);
+    if (prior != eos->end()) {
+      from_r.push_back(pose.mapping_from_camera);
+      to_r.push_back(prior->second.mapping_from_camera);
+    }
+  }
+  SimilarityFit fit;
+  fit.failure = "no GNSS positions";
+  if (from.size() >= 3) {
+    SimilarityFitOptions fit_options;
+    // Five sigma of the positions, at least 1 m: only gross errors go.
+    fit_options.max_residual_m = std::max(1.0, 5.0 * gnss_sigma_m);
+    fit = FitSimilarity(from, to, fit_options);
+    outcome.datum = "GNSS";
+    if (!fit.Success() && from_r.size() == from.size()) {
+      log << "orientation: GNSS datum: " << fit.failure
+          << "; the rotation from the attitudes" << std::endl;
+      fit = FitSimilarityWithRotations(from, to, from_r, to_r, fit_options);
+      outcome.datum = "GNSS and attitudes";
+    }
+    if (!fit.Success()) {
+      log << "orientation: GNSS datum: " << fit.failure << std::endl;
+    }
+  }
+  // Datum 2: control points intersected in the model.
+  if (!fit.Success()) {
+    std::set<PointId> ids;
+    for (const GroundPoint& g : project->ground_points) {
+      if (g.role != GroundPointRole::CONTROL) continue;
+      if (control && !control->count(g.name)) continue;
+      ids.insert(g.point_id);
+    }
+    const std::vector<IntersectedGroundPoint> points =
+        IntersectGroundPoints(*project, ids, model.poses, model.cameras);
+    from.clear();
+    to.clear();
+    for (const IntersectedGroundPoint& p : points) {
+      from.push_back(p.position);
+      to.push_back(project->ground_points.at(p.point_id - 1).position_in_mapping);
+    }
+    SimilarityFitOptions fit_options;
+    fit_options.max_residual_m = 2.0;
+    const std::string gnss_failure = fit.failure;
+    fit = FitSimilarity(from, to, fit_options);
+    outcome.datum = "control points";
+    if (!fit.Success()) {
+      throw std::runtime_error(
+          "the block has no datum: GNSS (" + gnss_failure +
+          "); control points: " + std::to_string(ids.size()) + " selected, " +
+          std::to_string(points.size()) +
+          " with two or more rays in oriented images (" + fit.failure +
+          "). Give three or more control points measured in two or more "
+          "images each, or GNSS positions");
+    }
+    for (size_t i = 0; i < points.size(); ++i) {
+      log << "orientation: control point "
+          << project->ground_points.at(points[i].point_id - 1).name << ": "
+          << points[i].num_rays << " rays, residual "
+          << Fixed(fit.residual_m[i], 3) << " m"
+          << (fit.inlier[i] ? "" : " (not used: beyond 2 m)") << std::endl;
+    }
+  }
+  outcome.datum_rms_m = fit.rms_m;
+  outcome.num_datum_points = fit.num_inliers;
+  log << "orientation: datum from " << outcome.datum << ": " << fit.num_inliers
+      << " of " << fit.inlier.size() << " points, RMS " << Fixed(fit.rms_m, 3)
+      << " m, scale " << Fixed(fit.transform.scale, 6) << std::endl;
+
+  for (const auto& [id, pose] : model.poses) (*eos)[id] = fit.transform.Apply(pose);
+  std::vector<double> heights;
+  for (const ModelPoint& p : model.points)
+    heights.push_back(fit.transform.Apply(p.position).z());
+  if (!heights.empty()) {
+    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2,
+                     heights.end());
+    outcome.terrain_height_m = heights[heights.size() / 2];
+  }
+  for (auto& [id, camera] : project->cameras) {
+    const auto estimated = model.cameras.find(id);
+    if (estimated == model.cameras.end() || !camera.nominal) continue;
+    log << "orientation: camera " << camera.name << " (nominal): c "
+        << Fixed(camera.camera_constant_mm, 4) << " -> "
+        << Fixed(estimated->second.camera_constant_mm, 4) << " mm, k1 "
+        << Fixed(camera.k1, 4) << " -> " << Fixed(estimated->second.k1, 4)
+        << ", k2 " << Fixed(camera.k2, 4) << " -> "
+        << Fixed(estimated->second.k2, 4)
+        << " (initial values of the self-calibration)" << std::endl;
+    camera.camera_constant_mm = estimated->second.camera_constant_mm;
+    camera.k1 = estimated->second.k1;
+    camera.k2 = estimated->second.k2;
+  }
+  return outcome;
+}
+
+}  // namespace aat

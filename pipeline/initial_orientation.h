@@ -1,0 +1,73 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// The run's initial orientation from the images (issue 13 item 5): the
+// verified matches of the workspace database oriented by incremental
+// structure from motion (orientation/image_orientation.h), then put into the
+// mapping frame by a similarity transform (orientation/datum.h):
+//   1. to the GNSS antenna positions of the registered images, when three or
+//      more have one and they are not collinear; on one flight line with
+//      attitudes, the rotation from the direct-georeferencing attitudes;
+//   2. else to the control points intersected in the model (two or more
+//      rays each, three or more points; check points never);
+//   3. else the block has no datum: an error that says so.
+// The result replaces the initial EO of the registered images (never an
+// observation: the GNSS/IMU observations stay as read), and the camera
+// constant and k1, k2 of nominal cameras (made from EXIF, Camera::nominal)
+// become the ones the images determined. Certificate cameras are held.
+//
+// When. kAuto orients from the images when an image lacks a position or an
+// attitude, or when the project's attitude sigma is that of consumer
+// metadata (at least kConsumerAttitudeSigmaDeg): direct georeferencing with
+// such priors is degrees off, which neither the tie-point triangulation nor
+// the adjustment's convergence tolerates on oblique or crabbed blocks.
+
+#include <iosfwd>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "core/scene.h"
+#include "orientation/image_orientation.h"
+
+namespace aat {
+
+class Database;
+
+enum class InitialOrientationMode { kAuto, kGnssImu, kImages };
+
+// "auto", "gnss-imu", "images"; throws std::invalid_argument otherwise.
+InitialOrientationMode ParseInitialOrientationMode(const std::string& text);
+
+// Attitude sigma from which kAuto treats the priors as consumer grade, deg.
+constexpr double kConsumerAttitudeSigmaDeg = 0.5;
+
+// True when the project's attitude sigma is at least
+// kConsumerAttitudeSigmaDeg: priors whose sigmas are guesses (consumer
+// metadata), whose variance components the adjustment estimates.
+bool HasConsumerGradePriors(const Project& project);
+
+bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
+                          const std::map<ImageId, ExteriorOrientation>& prior_eos);
+
+struct InitialOrientationOutcome {
+  ImageOrientationResult model;
+  std::string datum;  // "GNSS", "GNSS and attitudes", "control points"
+  double datum_rms_m = 0.0;
+  int num_datum_points = 0;
+  // Median height (mapping Z) of the model points after the datum, m.
+  double terrain_height_m = 0.0;
+};
+
+// Orients the project's images from the verified matches of `database` and
+// sets `*eos` (registered images) and the nominal cameras of `*project`.
+// `control` is the run's control-point selection (ControlPointSelection);
+// only CONTROL points it selects give a datum. Throws std::runtime_error
+// when the images cannot be oriented or the block has no datum.
+InitialOrientationOutcome OrientFromImages(
+    const Database& database, const std::optional<std::set<std::string>>& control,
+    const ImageOrientationOptions& options, Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log);
+
+}  // namespace aat
