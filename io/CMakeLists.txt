@@ -5,6 +5,7 @@ aat_add_library(NAME aat_io
     csv.h csv.cc
     exif_reader.h exif_reader.cc
     gcp_list.h gcp_list.cc
+    geo_file.h geo_file.cc
     json_writer.h json_writer.cc
     project_io.h project_reader.cc orientation_io.cc calibration_io.cc
     yaml_utils.h yaml_utils.cc
@@ -15,10 +16,13 @@ aat_add_library(NAME aat_io
 )
 
 aat_add_test(NAME io/csv_test SRCS csv_test.cc DEPS aat_io)
-aat_add_test(NAME io/exif_reader_test SRCS exif_reader_test.cc DEPS aat_io)
+aat_add_test(NAME io/exif_reader_test SRCS exif_reader_test.cc
+             DEPS aat_io ${OpenCV_LIBS})
 aat_add_test(NAME io/colmap_model_test SRCS colmap_model_test.cc DEPS aat_io ${OpenCV_LIBS})
 aat_add_test(NAME io/json_writer_test SRCS json_writer_test.cc DEPS aat_io)
 aat_add_test(NAME io/gcp_list_test SRCS gcp_list_test.cc DEPS aat_io)
+aat_add_test(NAME io/geo_file_test SRCS geo_file_test.cc
+             DEPS aat_io ${OpenCV_LIBS})
 aat_add_test(NAME io/project_reader_test SRCS project_reader_test.cc
              DEPS aat_io ${GeographicLib_LIBRARIES})
 aat_add_test(NAME io/orientation_io_test SRCS orientation_io_test.cc DEPS aat_io)

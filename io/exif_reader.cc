@@ -3,6 +3,7 @@
 
 #include <glog/logging.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <exiv2/exiv2.hpp>
@@ -483,10 +484,24 @@ ImageMetadata ReadImageMetadata(const std::string& path) {
     metadata.model = ExifString(exif, "Exif.Image.Model");
     const auto width = ExifNumber(path, exif, "Exif.Photo.PixelXDimension");
     const auto height = ExifNumber(path, exif, "Exif.Photo.PixelYDimension");
-    metadata.width_px =
-        width ? static_cast<int>(std::lround(*width)) : image->pixelWidth();
-    metadata.height_px =
-        height ? static_cast<int>(std::lround(*height)) : image->pixelHeight();
+    if (width && height && *width >= 1.0 && *height >= 1.0) {
+      metadata.exif_width_px = static_cast<int>(std::lround(*width));
+      metadata.exif_height_px = static_cast<int>(std::lround(*height));
+    }
+    // The stored grid: Exiv2 takes pixelWidth/Height of a JPEG from its SOF
+    // marker while reading the metadata, without decoding; they are 0 for a
+    // file without one.
+    if (image->pixelWidth() > 0 && image->pixelHeight() > 0) {
+      metadata.width_px = image->pixelWidth();
+      metadata.height_px = image->pixelHeight();
+    } else {
+      metadata.width_px = metadata.exif_width_px;
+      metadata.height_px = metadata.exif_height_px;
+    }
+    if (const auto orientation =
+            ExifNumber(path, exif, "Exif.Image.Orientation")) {
+      metadata.orientation = static_cast<int>(std::lround(*orientation));
+    }
     metadata.focal_length_mm = ExifNumber(path, exif, "Exif.Photo.FocalLength");
     metadata.focal_length_35mm_mm =
         ExifNumber(path, exif, "Exif.Photo.FocalLengthIn35mmFilm");
@@ -687,17 +702,21 @@ namespace {
 
 enum class CalibrationChoice { EXIF, PIX4D, DJI_DEWARP };
 
-// Pixel pitch (mm) of CameraFromMetadata, 0 when unknown.
+// Pixel pitch (mm) of CameraFromMetadata on the stored grid, 0 when
+// unknown.
 double PixelPitchMm(const ImageMetadata& metadata) {
   if (metadata.focal_plane_pixel_pitch_mm) {
-    return *metadata.focal_plane_pixel_pitch_mm;
+    return *metadata.focal_plane_pixel_pitch_mm *
+           ExifPixelsPerImagePixel(metadata);
   }
+  const int long_side_px = std::max(metadata.width_px, metadata.height_px);
   if (metadata.focal_length_mm && metadata.focal_length_35mm_mm &&
-      metadata.width_px > 0) {
-    // OpenSfM (exif.py) takes the 35 mm equivalent on the frame width.
-    const double sensor_width_mm =
+      long_side_px > 0) {
+    // OpenSfM (exif.py) normalises the 35 mm equivalent by 36 mm, the long
+    // side of the frame, and its focal ratio by the image's long side.
+    const double sensor_long_side_mm =
         36.0 * *metadata.focal_length_mm / *metadata.focal_length_35mm_mm;
-    return sensor_width_mm / metadata.width_px;
+    return sensor_long_side_mm / long_side_px;
   }
   return 0.0;
 }
@@ -720,8 +739,10 @@ CalibrationChoice ChooseCalibration(const ImageMetadata& metadata,
                " mm is more than 10% from the EXIF focal length";
   }
   if (metadata.dji_dewarp) {
+    // DewarpData is in pixels of the EXIF size.
     const Eigen::Vector2d& f = metadata.dji_dewarp->focal_length_px;
-    const double c = 0.5 * (f.x() + f.y()) * pitch_mm;
+    const double c =
+        0.5 * (f.x() + f.y()) * pitch_mm / ExifPixelsPerImagePixel(metadata);
     if (std::abs(f.x() - f.y()) > 0.01 * f.x()) {
       *why_not = "DewarpData fx and fy differ by more than 1%";
     } else if (!near_exif(c)) {
@@ -735,6 +756,63 @@ CalibrationChoice ChooseCalibration(const ImageMetadata& metadata,
 }
 
 }  // namespace
+
+namespace {
+
+// How the stored grid relates to the EXIF size.
+enum class SizeRelation { EQUAL, SCALED, TRANSPOSED, OTHER };
+
+SizeRelation RelateSizes(const ImageMetadata& metadata) {
+  const int w = metadata.width_px, h = metadata.height_px;
+  const int ew = metadata.exif_width_px, eh = metadata.exif_height_px;
+  if (w <= 0 || h <= 0 || ew <= 0 || eh <= 0 || (w == ew && h == eh)) {
+    return SizeRelation::EQUAL;
+  }
+  // The same aspect ratio to the rounding of a resize (a pixel either way).
+  const auto proportional = [](int a, int b, int c, int d) {
+    return std::abs(static_cast<double>(a) * d - static_cast<double>(b) * c) <=
+           std::max(a, b) + std::max(c, d);
+  };
+  if (proportional(w, h, ew, eh)) return SizeRelation::SCALED;
+  if (proportional(w, h, eh, ew)) return SizeRelation::TRANSPOSED;
+  return SizeRelation::OTHER;
+}
+
+}  // namespace
+
+double ExifPixelsPerImagePixel(const ImageMetadata& metadata) {
+  switch (RelateSizes(metadata)) {
+    case SizeRelation::EQUAL:
+      return 1.0;
+    case SizeRelation::TRANSPOSED:
+      return static_cast<double>(metadata.exif_height_px) / metadata.width_px;
+    case SizeRelation::SCALED:
+    case SizeRelation::OTHER:
+      break;
+  }
+  return static_cast<double>(metadata.exif_width_px) / metadata.width_px;
+}
+
+std::string ImageSizeNote(const ImageMetadata& metadata) {
+  const SizeRelation relation = RelateSizes(metadata);
+  if (relation == SizeRelation::EQUAL) return "";
+  std::string note = "EXIF PixelX/YDimension " +
+                     std::to_string(metadata.exif_width_px) + "x" +
+                     std::to_string(metadata.exif_height_px) +
+                     " differs from the stored grid " +
+                     std::to_string(metadata.width_px) + "x" +
+                     std::to_string(metadata.height_px);
+  if (relation == SizeRelation::TRANSPOSED) {
+    note += " (transposed: pixels rotated by software)";
+  } else if (relation == SizeRelation::OTHER) {
+    note += " (another aspect ratio: cropped? scaled by the width)";
+  }
+  if (metadata.focal_plane_pixel_pitch_mm) {
+    note += "; FocalPlaneXResolution pixel pitch x " +
+            FormatDouble(ExifPixelsPerImagePixel(metadata));
+  }
+  return note;
+}
 
 std::string CalibrationSourceOf(const ImageMetadata& metadata) {
   std::string why_not;
@@ -790,11 +868,13 @@ std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata) {
     }
   } else if (choice == CalibrationChoice::DJI_DEWARP) {
     const DjiDewarpData& dewarp = *metadata.dji_dewarp;
+    const double p_exif = p / ExifPixelsPerImagePixel(metadata);
     camera.camera_constant_mm =
-        0.5 * (dewarp.focal_length_px.x() + dewarp.focal_length_px.y()) * p;
+        0.5 * (dewarp.focal_length_px.x() + dewarp.focal_length_px.y()) *
+        p_exif;
     camera.principal_point_mm =
-        Eigen::Vector2d(dewarp.principal_point_offset_px.x() * p,
-                        -dewarp.principal_point_offset_px.y() * p);
+        Eigen::Vector2d(dewarp.principal_point_offset_px.x() * p_exif,
+                        -dewarp.principal_point_offset_px.y() * p_exif);
     camera.k1 = dewarp.k1;
     camera.k2 = dewarp.k2;
     camera.k3 = dewarp.k3;

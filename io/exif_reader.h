@@ -95,11 +95,26 @@ struct DjiDewarpData {
 struct ImageMetadata {
   std::string path;
   std::string make, model;  // Exif.Image.Make / Model, e.g. "DJI", "FC300S"
-  int width_px = 0;         // Exif.Photo.PixelX/YDimension, else the image's
+  // Size of the stored pixel grid: the JPEG's decoded size (its SOF marker,
+  // Exiv2's pixelWidth/pixelHeight), else Exif.Photo.PixelX/YDimension. The
+  // camera always refers to this grid, whatever Orientation says.
+  int width_px = 0;
   int height_px = 0;
+  // Exif.Photo.PixelX/YDimension as written, 0 when absent. Differs from
+  // the decoded size after a resize by software that kept the camera's EXIF
+  // (FocalPlaneXResolution then refers to this size; see
+  // ExifPixelsPerImagePixel).
+  int exif_width_px = 0;
+  int exif_height_px = 0;
+  // Exif.Image.Orientation (1 = stored grid upright, 6 = rotate 90 deg
+  // clockwise to view, ...); 1 when absent. Recorded only: pixel coordinates
+  // always refer to the stored grid.
+  int orientation = 1;
   std::optional<double> focal_length_mm;       // Exif.Photo.FocalLength
   std::optional<double> focal_length_35mm_mm;  // FocalLengthIn35mmFilm
-  // Pixel pitch from FocalPlaneXResolution and its unit, mm.
+  // Pixel pitch from FocalPlaneXResolution and its unit, mm, as written: a
+  // pixel of the EXIF size (exif_width_px), not necessarily of the stored
+  // grid.
   std::optional<double> focal_plane_pixel_pitch_mm;
 
   // (lat_deg, lon_deg, h_m), WGS84, from `position_source`. h: EXIF
@@ -207,9 +222,12 @@ Eigen::Matrix3d DjiGimbalFromCamera();
 // (the adjustment's `auto` set frees its principal point and radial
 // distortion), whether or not a factory calibration seeded it.
 //
-// Pixel pitch p from the focal-plane resolution when present, else from the
-// 35 mm equivalent focal length, taken on the frame width as OpenSfM does
-// (sensor width = 36 mm * f / f35). Without a factory calibration: c = EXIF
+// The camera's image size is the stored grid (width_px, height_px). Pixel
+// pitch p from the focal-plane resolution when present, scaled to the stored
+// grid (p = pitch_exif * ExifPixelsPerImagePixel), else from the 35 mm
+// equivalent focal length on the long side of the frame, as OpenSfM
+// normalises its focal ratio (sensor long side = 36 mm * f / f35, p = that /
+// max(W, H)). Without a factory calibration: c = EXIF
 // focal length, principal point at the centre, no distortion. With one (its
 // focal length within 10% of the EXIF focal length, else it is ignored with
 // a warning), its values are converted to core/camera.h's model
@@ -217,12 +235,27 @@ Eigen::Matrix3d DjiGimbalFromCamera();
 // p1 = p2_opencv, p2 = -p1_opencv):
 //  - Pix4D: c = PerspectiveFocalLength; x0 = cx - W p / 2, y0 = H p / 2 - cy;
 //    k1..k3 = R1..R3, p1 = T2, p2 = -T1.
-//  - DJI DewarpData (used when fx and fy agree within 1%):
-//    c = (fx + fy) / 2 * p; x0 = cx_offset * p, y0 = -cy_offset * p;
+//  - DJI DewarpData (used when fx and fy agree within 1%), in pixels of
+//    the EXIF size, i.e. of pitch p_exif = p / ExifPixelsPerImagePixel:
+//    c = (fx + fy) / 2 * p_exif; x0 = cx_offset * p_exif,
+//    y0 = -cy_offset * p_exif;
 //    k1, k2, k3 as given, p1 = p2_dji, p2 = -p1_dji.
 // std::nullopt when the focal length, the image size or both sources of the
 // sensor size are missing.
 std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata);
+
+// EXIF pixels per stored-grid pixel: exif_width_px / width_px (2 for an
+// image halved by a resize), 1 when the EXIF size is absent or equal. When
+// the stored grid is the EXIF size transposed (pixels rotated by software),
+// the axes are matched crosswise (exif_height_px / width_px). When the two
+// sizes have other aspect ratios (a crop, perhaps after a resize) the width
+// ratio is used, which is exact for a pure resize only.
+double ExifPixelsPerImagePixel(const ImageMetadata& metadata);
+
+// A sentence when the EXIF size and the stored grid differ ("EXIF size
+// 4000x3000, decoded 2000x1500: pixel pitch x 2"), "" when they agree or the
+// EXIF size is absent; for the folder log.
+std::string ImageSizeNote(const ImageMetadata& metadata);
 
 // Which calibration CameraFromMetadata would use: "Pix4D Camera:Perspective*",
 // "DJI DewarpData" or "EXIF focal length" (for the folder log).

@@ -18,6 +18,7 @@
 #include "io/csv.h"
 #include "io/exif_reader.h"
 #include "io/gcp_list.h"
+#include "io/geo_file.h"
 #include "io/project_io.h"
 #include "io/yaml_utils.h"
 
@@ -72,6 +73,7 @@ class ProjectLoader {
       }
       ReadGnssImu();
     } else if (!project_.images_dir.empty()) {
+      if (geo_path_.empty() && !geo_disabled_) FindSideFiles();
       ReadImagesFromExif();
     }
     if (!mounting_given_) {
@@ -124,6 +126,7 @@ class ProjectLoader {
                     "origin",
                     "images",
                     "gnss_imu",
+                    "geo",
                     "ground_points",
                     "image_measurements",
                     "gcp_list",
@@ -184,6 +187,19 @@ class ProjectLoader {
     path_of("gcp_list", &project_.gcp_list_path);
     path_of("tie_points", &project_.tie_points_path);
     path_of("calibration", &calibration_path_);
+    if (const YAML::Node n = root_["geo"]; n.IsDefined()) {
+      if (yaml_.String(n, "geo") == "none") {
+        geo_disabled_ = true;
+      } else {
+        path_of("geo", &geo_path_);
+      }
+      if (!project_.gnss_imu_path.empty()) {
+        yaml_.Fail(n, "geo", "give either gnss_imu or geo, not both");
+      }
+      if (project_.images_dir.empty()) {
+        yaml_.Fail(n, "geo", "needs images (the folder the file describes)");
+      }
+    }
     if (!project_.gcp_list_path.empty() &&
         (!project_.ground_points_path.empty() ||
          !project_.measurements_path.empty())) {
@@ -616,7 +632,131 @@ class ProjectLoader {
     return scale * sigma;
   }
 
+  // ODM's project layout (project/images and project/geo.txt): a geo.txt in
+  // the image folder, else in its parent, is used when the project names
+  // none (`geo: none` turns the search off). OpenSfM/ODM's image_groups.txt
+  // is noted, not used: it assigns images to split-merge submodels (ODM's
+  // --split-image-groups), not to cameras.
+  void FindSideFiles() {
+    fs::path images = fs::path(project_.images_dir).lexically_normal();
+    if (images.filename().empty()) images = images.parent_path();
+    const fs::path folders[2] = {images, images.parent_path()};
+    for (const fs::path& folder : folders) {
+      const fs::path geo = folder / "geo.txt";
+      if (geo_path_.empty() && fs::is_regular_file(geo)) {
+        geo_path_ = geo.string();
+        LOG(INFO) << project_.path << ": using the image geolocation file "
+                  << geo_path_
+                  << " (ODM geo.txt beside the images; `geo: none` ignores "
+                     "it)";
+      }
+      const fs::path groups = folder / "image_groups.txt";
+      if (fs::is_regular_file(groups)) {
+        LOG(INFO) << groups.string()
+                  << ": not used (OpenSfM/ODM split-merge submodel groups, "
+                     "not camera groups; cameras come from EXIF or "
+                     "`cameras`)";
+      }
+    }
+  }
+
+  // The geo.txt entries by image name, with the file's CRS converter (null
+  // when it is the project's).
+  struct GeoEntries {
+    GeoFile file;
+    std::unique_ptr<CrsTransformer> own_crs;
+    std::map<std::string, size_t> index_of_image;
+  };
+
+  GeoEntries ReadGeoEntries() {
+    GeoEntries geo;
+    geo.file = ReadGeoFile(geo_path_);
+    const GeoFile& file = geo.file;
+    if (!transformer_) {
+      ThrowInputError(file.path,
+                      file.crs_line,
+                      "crs",
+                      "image positions from a geo file need a geodetic "
+                      "project CRS, not local (" +
+                          project_.path + ")");
+    }
+    if (file.crs != project_.crs) {
+      try {
+        geo.own_crs = std::make_unique<CrsTransformer>(file.crs);
+      } catch (const std::invalid_argument& e) {
+        ThrowInputError(file.path, file.crs_line, "crs", e.what());
+      }
+    }
+    for (size_t i = 0; i < file.entries.size(); ++i) {
+      geo.index_of_image.emplace(file.entries[i].image, i);
+    }
+    return geo;
+  }
+
+  // The position of a geo.txt entry; `exif` supplies the height when the
+  // entry has no z.
+  PendingPosition GeoPosition(const GeoEntries& geo,
+                              const GeoFileEntry& entry,
+                              const ImageMetadata& exif) {
+    const std::string& path = geo.file.path;
+    const CrsTransformer& file_crs = geo.own_crs ? *geo.own_crs : *transformer_;
+    const Eigen::Vector3d& xyz = entry.position_in_crs;
+    if (file_crs.is_geographic()) {
+      if (std::abs(xyz.y()) > 90.0) {
+        ThrowInputError(
+            path, entry.line, "y", "|latitude| must be <= 90 (x is the longitude)");
+      }
+      if (std::abs(xyz.x()) > 360.0) {
+        ThrowInputError(path, entry.line, "x", "|longitude| must be <= 360");
+      }
+    }
+    PendingPosition position;
+    try {
+      position.lat_lon_h = file_crs.GeodeticFromCrs(xyz);
+      if (!entry.has_z) {
+        if (!exif.lat_lon_h) {
+          ThrowInputError(path,
+                          entry.line,
+                          "z",
+                          "no z, and the image has no EXIF GPS altitude to "
+                          "take it from");
+        }
+        position.lat_lon_h.z() = exif.lat_lon_h->z();
+      }
+      position.in_crs = !geo.own_crs && entry.has_z
+                            ? xyz
+                            : transformer_->CrsFromGeodetic(position.lat_lon_h);
+    } catch (const std::invalid_argument& e) {
+      ThrowInputError(path, entry.line, "x", e.what());
+    }
+    return position;
+  }
+
+  // R_b^n (roll, pitch, yaw) of a geo.txt attitude for the project's
+  // mounting: the file's angles are those of the aerial mounting (geo_file.h);
+  // with another `mounting` the same camera rotation R_c^n is expressed for
+  // it, R_b^n = R_c^n (R_c^b0)^T.
+  Eigen::Vector3d GeoAttitude(const GeoFileEntry& entry) const {
+    const Eigen::Vector3d aerial =
+        RollPitchYawFromGeoFile(*entry.yaw_pitch_roll_deg);
+    if (!mounting_given_) return aerial;
+    const Eigen::Matrix3d nav_from_camera =
+        RotationFromRollPitchYaw(aerial.x(), aerial.y(), aerial.z()) *
+        DefaultBodyFromCameraMounting();
+    return RollPitchYawFromRotation(
+        Eigen::Matrix3d(nav_from_camera *
+                        project_.nominal_body_from_camera.transpose()));
+  }
+
   void ReadImagesFromExif() {
+    std::optional<GeoEntries> geo;
+    if (!geo_path_.empty()) geo = ReadGeoEntries();
+    std::vector<bool> geo_used(geo ? geo->file.entries.size() : 0, false);
+    int num_geo_positions = 0, num_geo_attitudes = 0, num_geo_sigmas = 0;
+    int num_geo_exif_heights = 0;
+    std::map<int, int> orientations;  // EXIF Orientation != 1 -> count
+    int num_size_notes = 0;
+    std::string first_size_note;
     std::vector<fs::path> files;
     for (const fs::directory_entry& entry :
          fs::directory_iterator(project_.images_dir)) {
@@ -682,7 +822,7 @@ class ProjectLoader {
                                       metadata.height_px != camera.height_px)) {
           ThrowInputError(path,
                           0,
-                          "Exif.Photo.PixelXDimension",
+                          "image",
                           "image size " + std::to_string(metadata.width_px) +
                               "x" + std::to_string(metadata.height_px) +
                               " differs from camera " +
@@ -724,9 +864,42 @@ class ProjectLoader {
           ++num_gnss_sigma;
         }
       }
-      ++position_sources[metadata.position_source];
-      if (const std::optional<MetadataAttitude> attitude =
-              AttitudeFromMetadata(metadata)) {
+      const GeoFileEntry* geo_entry = nullptr;
+      if (geo) {
+        const auto it = geo->index_of_image.find(image.name);
+        if (it != geo->index_of_image.end()) {
+          geo_used[it->second] = true;
+          geo_entry = &geo->file.entries[it->second];
+        }
+      }
+      if (geo_entry != nullptr) {
+        // geo.txt overrides the EXIF position, and with it the EXIF
+        // accuracy, which described that position.
+        position = GeoPosition(*geo, *geo_entry, metadata);
+        image.gnss_imu.has_position = true;
+        image.gnss_imu.position_in_crs = position.in_crs;
+        if (image.gnss_imu.position_sigma_m) --num_gnss_sigma;
+        image.gnss_imu.position_sigma_m.reset();
+        if (geo_entry->horizontal_accuracy_m) {
+          // A per-image value: it overrides the project's model, as the
+          // GNSS/IMU CSV's sigma columns do.
+          image.gnss_imu.position_sigma_m =
+              Eigen::Vector3d(*geo_entry->horizontal_accuracy_m,
+                              *geo_entry->horizontal_accuracy_m,
+                              *geo_entry->vertical_accuracy_m);
+          ++num_geo_sigmas;
+        }
+        ++num_geo_positions;
+        if (!geo_entry->has_z) ++num_geo_exif_heights;
+      } else {
+        ++position_sources[metadata.position_source];
+      }
+      if (geo_entry != nullptr && geo_entry->yaw_pitch_roll_deg) {
+        image.gnss_imu.roll_pitch_yaw_rad = GeoAttitude(*geo_entry);
+        image.gnss_imu.has_attitude = true;
+        ++num_geo_attitudes;
+      } else if (const std::optional<MetadataAttitude> attitude =
+                     AttitudeFromMetadata(metadata)) {
         // One source for the whole folder: a mixture (gimbal angles in some
         // images, airframe angles in others) would mean different frames.
         if (attitude_source && *attitude_source != attitude->source) {
@@ -749,6 +922,10 @@ class ProjectLoader {
         ++num_attitudes;
       }
       if (metadata.gps_img_direction_deg) ++num_heading_only;
+      if (metadata.orientation != 1) ++orientations[metadata.orientation];
+      if (const std::string note = ImageSizeNote(metadata); !note.empty()) {
+        if (num_size_notes++ == 0) first_size_note = image.name + ": " + note;
+      }
       ++calibration_sources[CalibrationSourceOf(metadata)];
       image.height_above_takeoff_m = metadata.relative_altitude_m;
       project_.images.push_back(image);
@@ -767,6 +944,45 @@ class ProjectLoader {
       if (!calibrations.empty()) calibrations += ", ";
       calibrations += source + " in " + std::to_string(count) + " of " +
                       std::to_string(n);
+    }
+    if (geo) {
+      std::string unknown;
+      int num_unknown = 0;
+      for (size_t i = 0; i < geo_used.size(); ++i) {
+        if (geo_used[i]) continue;
+        if (num_unknown++ < 3) {
+          unknown += (unknown.empty() ? "" : ", ") +
+                     geo->file.entries[i].image + " (line " +
+                     std::to_string(geo->file.entries[i].line) + ")";
+        }
+      }
+      LOG(INFO) << geo->file.path << " (" << geo->file.crs
+                << "): position in " << num_geo_positions << " of " << n
+                << " images (the others keep their EXIF/XMP; height from "
+                   "EXIF in "
+                << num_geo_exif_heights << "), yaw/pitch/roll in "
+                << num_geo_attitudes << " (all-zero placeholders: "
+                << geo->file.num_zero_angle_placeholders
+                << "), horizontal/vertical accuracy in " << num_geo_sigmas;
+      if (num_unknown > 0) {
+        LOG(WARNING) << geo->file.path << ": " << num_unknown
+                     << " entries name no image of " << project_.images_dir
+                     << ", ignored: " << unknown
+                     << (num_unknown > 3 ? ", ..." : "");
+      }
+    }
+    if (num_size_notes > 0) {
+      LOG(WARNING) << project_.images_dir << ": the EXIF image size differs "
+                   << "from the stored pixel grid in " << num_size_notes
+                   << " of " << n << " images (resized?), e.g. "
+                   << first_size_note
+                   << "; the cameras use the stored grid";
+    }
+    for (const auto& [orientation, count] : orientations) {
+      LOG(INFO) << project_.images_dir << ": EXIF Orientation " << orientation
+                << " in " << count << " of " << n
+                << " images, not applied: pixel coordinates refer to the "
+                   "stored (un-rotated) grid, and so does the camera";
     }
     LOG(INFO) << project_.images_dir << ": attitude: "
               << (attitude_source ? AttitudeSourceName(*attitude_source)
@@ -1125,6 +1341,8 @@ class ProjectLoader {
   std::unique_ptr<CrsTransformer> transformer_;  // null for `local`
   std::optional<Eigen::Vector3d> origin_;
   std::string calibration_path_;
+  std::string geo_path_;      // geo.txt: `geo`, else found beside the images
+  bool geo_disabled_ = false;  // `geo: none`
   CameraId first_camera_id_ = kInvalidCameraId;
   bool mounting_given_ = false;
   bool gnss_sigma_given_ = false;
