@@ -14,6 +14,8 @@
 #include <iostream>
 #include <iterator>
 #include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <utility>
 #include <vector>
 
@@ -59,20 +61,27 @@ std::string XmpPacket(const std::map<std::string, std::string>& namespaces,
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wdeprecated-declarations"  // Exiv2 auto_ptr
 
-// Writes a minimal JPEG (SOI, EOI) carrying the given EXIF tags (written
-// with Exiv2) and, when not empty, the XMP packet as an APP1 segment
-// inserted by hand, byte for byte: the test process never registers a
-// namespace with Exiv2 (which would hide a reader that builds keys of
-// unregistered prefixes), and a packet Exiv2 cannot parse stays as it is.
+// Writes a minimal JPEG (SOI, EOI: no pixels, so no decoded size) or, when
+// `pixels` is not empty, a real one of that size written by OpenCV, carrying
+// the given EXIF tags (written with Exiv2) and, when not empty, the XMP
+// packet as an APP1 segment inserted by hand, byte for byte: the test
+// process never registers a namespace with Exiv2 (which would hide a reader
+// that builds keys of unregistered prefixes), and a packet Exiv2 cannot
+// parse stays as it is.
 void WriteJpeg(const std::string& path,
                const std::map<std::string, std::string>& exif_tags,
-               const std::string& xmp_packet) {
+               const std::string& xmp_packet,
+               const cv::Size& pixels = cv::Size()) {
   std::filesystem::create_directories(
       std::filesystem::path(path).parent_path());
-  {
+  if (pixels.empty()) {
     std::ofstream out(path, std::ios::binary);
     const char bytes[] = {'\xFF', '\xD8', '\xFF', '\xD9'};
     out.write(bytes, sizeof(bytes));
+  } else {
+    cv::Mat gray(pixels, CV_8UC1);
+    cv::randu(gray, 0, 255);
+    THROW_CHECK(cv::imwrite(path, gray));
   }
   if (!exif_tags.empty()) {
     Exiv2::Image::AutoPtr image = Exiv2::ImageFactory::open(path);
@@ -587,6 +596,159 @@ TEST(ReadImageMetadata, DjiDewarpData) {
   EXPECT_TRUE(camera->nominal);
 }
 
+// A JPEG resized by software that kept the camera's EXIF: the stored grid
+// (64 x 48, from the SOF marker) is the camera's size, and the pitch of
+// FocalPlaneXResolution (250 px/mm = 0.004 mm on the EXIF 4000 x 3000) is
+// scaled to it: 4000 / 64 = 62.5 EXIF pixels per pixel, p = 0.25 mm. The
+// Orientation tag (6) changes nothing: the camera is the stored grid.
+TEST(ReadImageMetadata, DecodedSizeOverridesExifSize) {
+  testing::TempDir dir;
+  const std::string path = dir / "resized.jpg";
+  WriteJpeg(path,
+            {{"Exif.Image.Model", "X"},
+             {"Exif.Image.Orientation", "6"},
+             {"Exif.Photo.PixelXDimension", "4000"},
+             {"Exif.Photo.PixelYDimension", "3000"},
+             {"Exif.Photo.FocalLength", "8/1"},
+             {"Exif.Photo.FocalPlaneXResolution", "250/1"},
+             {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+            "",
+            cv::Size(64, 48));
+  const ImageMetadata m = ReadImageMetadata(path);
+  EXPECT_EQ(m.width_px, 64);
+  EXPECT_EQ(m.height_px, 48);
+  EXPECT_EQ(m.exif_width_px, 4000);
+  EXPECT_EQ(m.exif_height_px, 3000);
+  EXPECT_EQ(m.orientation, 6);
+  EXPECT_EQ(ExifPixelsPerImagePixel(m), 62.5);
+  EXPECT_THAT(ImageSizeNote(m),
+              HasSubstr("EXIF PixelX/YDimension 4000x3000 differs from the "
+                        "stored grid 64x48; FocalPlaneXResolution pixel "
+                        "pitch x 62.5"));
+  std::optional<Camera> camera = CameraFromMetadata(m);
+  ASSERT_TRUE(camera.has_value());
+  EXPECT_EQ(camera->width_px, 64);
+  EXPECT_EQ(camera->height_px, 48);
+  EXPECT_NEAR(camera->pixel_pitch_mm, 0.25, 1e-15);
+  EXPECT_EQ(camera->camera_constant_mm, 8.0);
+
+  // Pixels rotated by software (stored 48 x 64, EXIF still 4000 x 3000):
+  // the axes match crosswise, 3000 / 48 = 62.5 again.
+  WriteJpeg(path,
+            {{"Exif.Photo.PixelXDimension", "4000"},
+             {"Exif.Photo.PixelYDimension", "3000"},
+             {"Exif.Photo.FocalLength", "8/1"},
+             {"Exif.Photo.FocalPlaneXResolution", "250/1"},
+             {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+            "",
+            cv::Size(48, 64));
+  const ImageMetadata rotated = ReadImageMetadata(path);
+  EXPECT_EQ(rotated.orientation, 1);  // absent
+  EXPECT_EQ(ExifPixelsPerImagePixel(rotated), 62.5);
+  EXPECT_THAT(ImageSizeNote(rotated), HasSubstr("(transposed"));
+  camera = CameraFromMetadata(rotated);
+  ASSERT_TRUE(camera.has_value());
+  EXPECT_EQ(camera->width_px, 48);
+  EXPECT_NEAR(camera->pixel_pitch_mm, 0.25, 1e-15);
+
+  // No focal-plane resolution: the 35 mm equivalent on the long side of the
+  // stored grid, 36 mm * 3.61 / 20 = 6.498 mm over 64 px.
+  WriteJpeg(path,
+            {{"Exif.Photo.PixelXDimension", "4000"},
+             {"Exif.Photo.PixelYDimension", "2250"},
+             {"Exif.Photo.FocalLength", "361/100"},
+             {"Exif.Photo.FocalLengthIn35mmFilm", "20"}},
+            "",
+            cv::Size(64, 36));
+  const ImageMetadata small = ReadImageMetadata(path);
+  EXPECT_THAT(ImageSizeNote(small), HasSubstr("4000x2250 differs"));
+  camera = CameraFromMetadata(small);
+  ASSERT_TRUE(camera.has_value());
+  EXPECT_NEAR(camera->pixel_pitch_mm, 6.498 / 64, 1e-15);
+
+  // The same size in EXIF and in the grid: no note, factor 1.
+  WriteJpeg(path,
+            {{"Exif.Photo.PixelXDimension", "64"},
+             {"Exif.Photo.PixelYDimension", "48"}},
+            "",
+            cv::Size(64, 48));
+  const ImageMetadata same = ReadImageMetadata(path);
+  EXPECT_EQ(ImageSizeNote(same), "");
+  EXPECT_EQ(ExifPixelsPerImagePixel(same), 1.0);
+}
+
+// DewarpData is in pixels of the EXIF size: after a resize to 96 x 64
+// (5472 / 96 = 57 EXIF pixels per pixel) c and the principal point stay the
+// same in mm (p_exif = 13 / 5472 mm), the pitch grows 57 times.
+TEST(ReadImageMetadata, DjiDewarpDataResized) {
+  testing::TempDir dir;
+  const std::string path = dir / "a.jpg";
+  WriteJpeg(
+      path,
+      {{"Exif.Image.Make", "DJI"},
+       {"Exif.Photo.PixelXDimension", "5472"},
+       {"Exif.Photo.PixelYDimension", "3648"},
+       {"Exif.Photo.FocalLength", "88/10"},
+       {"Exif.Photo.FocalPlaneXResolution", "5472/13"},
+       {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+      XmpPacket({{"drone-dji", kDjiNs}},
+                {{"drone-dji:DewarpData",
+                  "2018-09-04;3678.87,3671.84,10.69,-27.61,-0.268652,"
+                  "0.114663,0.0000152459,-0.000266688,-0.0356468"}}),
+      cv::Size(96, 64));
+  const ImageMetadata m = ReadImageMetadata(path);
+  EXPECT_EQ(m.width_px, 96);
+  EXPECT_EQ(CalibrationSourceOf(m), "DJI DewarpData");
+  const std::optional<Camera> camera = CameraFromMetadata(m);
+  ASSERT_TRUE(camera.has_value());
+  const double p_exif = 13.0 / 5472;
+  EXPECT_NEAR(camera->pixel_pitch_mm, 57 * p_exif, 1e-15);
+  EXPECT_NEAR(camera->camera_constant_mm, 3675.355 * p_exif, 1e-12);
+  EXPECT_NEAR(camera->principal_point_mm.x(), 10.69 * p_exif, 1e-15);
+  EXPECT_NEAR(camera->principal_point_mm.y(), 27.61 * p_exif, 1e-15);
+}
+
+// A folder of resized JPEGs: the nominal camera is the stored grid; a
+// project camera of the EXIF size is an error naming the decoded size.
+TEST(LoadProjectFromExif, ResizedImages) {
+  testing::TempDir dir;
+  for (const char* name : {"a.jpg", "b.jpg"}) {
+    WriteJpeg(dir / (std::string("imgs/") + name),
+              {{"Exif.Image.Model", "X"},
+               {"Exif.Image.Orientation", "8"},
+               {"Exif.Photo.PixelXDimension", "4000"},
+               {"Exif.Photo.PixelYDimension", "3000"},
+               {"Exif.Photo.FocalLength", "8/1"},
+               {"Exif.Photo.FocalPlaneXResolution", "250/1"},
+               {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+              "",
+              cv::Size(64, 48));
+  }
+  testing::WriteTextFile(dir / "project.yaml",
+                         "crs: EPSG:4979\nimages: imgs\n"
+                         "origin: [46, 7, 0]\n");
+  const Project project = LoadProject(dir / "project.yaml");
+  ASSERT_EQ(project.cameras.size(), 1u);
+  const Camera& camera = project.cameras.begin()->second;
+  EXPECT_EQ(camera.width_px, 64);
+  EXPECT_EQ(camera.height_px, 48);
+  EXPECT_NEAR(camera.pixel_pitch_mm, 0.25, 1e-15);
+
+  testing::WriteTextFile(dir / "project.yaml",
+                         "crs: EPSG:4979\nimages: imgs\norigin: [46, 7, 0]\n"
+                         "cameras:\n  - {id: 1, camera_constant_mm: 8, "
+                         "pixel_pitch_mm: 0.004, image_size_px: [4000, 3000]}\n");
+  try {
+    LoadProject(dir / "project.yaml");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr(dir / "imgs/a.jpg" +
+                          ": field 'image': image size 64x48 differs from "
+                          "camera 1's 4000x3000"));
+  }
+}
+
 // Each present but malformed tag: an InputError naming file and tag.
 TEST(ReadImageMetadata, MalformedTags) {
   testing::TempDir dir;
@@ -763,6 +925,10 @@ TEST(ReadImageMetadata, BrightonBeach) {
     const ImageMetadata m = ReadImageMetadata(folder + "/images/" + file);
     EXPECT_EQ(m.width_px, table.GetInteger(row, "width"));
     EXPECT_EQ(m.height_px, table.GetInteger(row, "height"));
+    // Unmodified files: the decoded grid is the EXIF size.
+    EXPECT_EQ(m.exif_width_px, m.width_px);
+    EXPECT_EQ(m.exif_height_px, m.height_px);
+    EXPECT_EQ(ImageSizeNote(m), "");
     ASSERT_TRUE(m.lat_lon_h.has_value());
     // exiftool prints 15 significant digits.
     EXPECT_NEAR(m.lat_lon_h->x(), table.GetDouble(row, "lat"), 1e-12);
@@ -852,6 +1018,9 @@ TEST(ReadImageMetadata, GarfieldSequoia) {
     SCOPED_TRACE(file);
     const ImageMetadata m = ReadImageMetadata(folder + "/images/" + file);
     EXPECT_EQ(m.make, "Parrot");
+    EXPECT_EQ(m.width_px, 4608);  // decoded; the EXIF size agrees
+    EXPECT_EQ(m.height_px, 3456);
+    EXPECT_EQ(ImageSizeNote(m), "");
     EXPECT_EQ(m.position_source, PositionSource::EXIF_GPS);
     ASSERT_TRUE(m.lat_lon_h.has_value());
     EXPECT_NEAR(m.lat_lon_h->x(), table.GetDouble(row, "lat"), 1e-12);
@@ -940,6 +1109,9 @@ TEST(ReadImageMetadata, BoruszynKap) {
     EXPECT_EQ(m.make, "Canon");
     EXPECT_EQ(m.width_px, 4608);
     EXPECT_EQ(m.height_px, 3456);
+    EXPECT_EQ(m.exif_width_px, 4608);
+    EXPECT_EQ(m.exif_height_px, 3456);
+    EXPECT_EQ(m.orientation, 8);  // logged, not applied
     EXPECT_FALSE(m.lat_lon_h.has_value());
     EXPECT_FALSE(AttitudeFromMetadata(m).has_value());
     EXPECT_FALSE(m.gps_img_direction_deg.has_value());
