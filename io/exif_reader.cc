@@ -796,12 +796,11 @@ double ExifPixelsPerImagePixel(const ImageMetadata& metadata) {
 std::string ImageSizeNote(const ImageMetadata& metadata) {
   const SizeRelation relation = RelateSizes(metadata);
   if (relation == SizeRelation::EQUAL) return "";
-  std::string note = "EXIF PixelX/YDimension " +
-                     std::to_string(metadata.exif_width_px) + "x" +
-                     std::to_string(metadata.exif_height_px) +
-                     " differs from the stored grid " +
-                     std::to_string(metadata.width_px) + "x" +
-                     std::to_string(metadata.height_px);
+  std::string note =
+      "EXIF PixelX/YDimension " + std::to_string(metadata.exif_width_px) + "x" +
+      std::to_string(metadata.exif_height_px) +
+      " differs from the stored grid " + std::to_string(metadata.width_px) +
+      "x" + std::to_string(metadata.height_px);
   if (relation == SizeRelation::TRANSPOSED) {
     note += " (transposed: pixels rotated by software)";
   } else if (relation == SizeRelation::OTHER) {

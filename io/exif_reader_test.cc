@@ -683,19 +683,18 @@ TEST(ReadImageMetadata, DecodedSizeOverridesExifSize) {
 TEST(ReadImageMetadata, DjiDewarpDataResized) {
   testing::TempDir dir;
   const std::string path = dir / "a.jpg";
-  WriteJpeg(
-      path,
-      {{"Exif.Image.Make", "DJI"},
-       {"Exif.Photo.PixelXDimension", "5472"},
-       {"Exif.Photo.PixelYDimension", "3648"},
-       {"Exif.Photo.FocalLength", "88/10"},
-       {"Exif.Photo.FocalPlaneXResolution", "5472/13"},
-       {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
-      XmpPacket({{"drone-dji", kDjiNs}},
-                {{"drone-dji:DewarpData",
-                  "2018-09-04;3678.87,3671.84,10.69,-27.61,-0.268652,"
-                  "0.114663,0.0000152459,-0.000266688,-0.0356468"}}),
-      cv::Size(96, 64));
+  WriteJpeg(path,
+            {{"Exif.Image.Make", "DJI"},
+             {"Exif.Photo.PixelXDimension", "5472"},
+             {"Exif.Photo.PixelYDimension", "3648"},
+             {"Exif.Photo.FocalLength", "88/10"},
+             {"Exif.Photo.FocalPlaneXResolution", "5472/13"},
+             {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+            XmpPacket({{"drone-dji", kDjiNs}},
+                      {{"drone-dji:DewarpData",
+                        "2018-09-04;3678.87,3671.84,10.69,-27.61,-0.268652,"
+                        "0.114663,0.0000152459,-0.000266688,-0.0356468"}}),
+            cv::Size(96, 64));
   const ImageMetadata m = ReadImageMetadata(path);
   EXPECT_EQ(m.width_px, 96);
   EXPECT_EQ(CalibrationSourceOf(m), "DJI DewarpData");
@@ -734,10 +733,11 @@ TEST(LoadProjectFromExif, ResizedImages) {
   EXPECT_EQ(camera.height_px, 48);
   EXPECT_NEAR(camera.pixel_pitch_mm, 0.25, 1e-15);
 
-  testing::WriteTextFile(dir / "project.yaml",
-                         "crs: EPSG:4979\nimages: imgs\norigin: [46, 7, 0]\n"
-                         "cameras:\n  - {id: 1, camera_constant_mm: 8, "
-                         "pixel_pitch_mm: 0.004, image_size_px: [4000, 3000]}\n");
+  testing::WriteTextFile(
+      dir / "project.yaml",
+      "crs: EPSG:4979\nimages: imgs\norigin: [46, 7, 0]\n"
+      "cameras:\n  - {id: 1, camera_constant_mm: 8, "
+      "pixel_pitch_mm: 0.004, image_size_px: [4000, 3000]}\n");
   try {
     LoadProject(dir / "project.yaml");
     ADD_FAILURE() << "no error";

@@ -84,6 +84,7 @@ GeoFile ReadGeoFile(const std::string& path);
 // The IMU attitude (roll, pitch, yaw), rad, of the aerial mounting that a
 // geo.txt (yaw, pitch, roll) in degrees describes: (roll, pitch, yaw)
 // converted to radians, yaw wrapped to (-pi, pi] (see the file comment).
-Eigen::Vector3d RollPitchYawFromGeoFile(const Eigen::Vector3d& yaw_pitch_roll_deg);
+Eigen::Vector3d RollPitchYawFromGeoFile(
+    const Eigen::Vector3d& yaw_pitch_roll_deg);
 
 }  // namespace aat

@@ -229,8 +229,7 @@ TEST(RollPitchYawFromGeoFile, MatchesOdmComputeOpk) {
     EXPECT_LE(rpy.z(), kPi);
     EXPECT_GT(rpy.z(), -kPi);
     const Eigen::Matrix3d ours =
-        EnuFromNedAxes() *
-        RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
+        EnuFromNedAxes() * RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
         DefaultBodyFromCameraMounting();
     EXPECT_LT((OpkFromRotation(ours) - odm_opk).norm(), 1e-12);
   }
@@ -240,9 +239,8 @@ TEST(RollPitchYawFromGeoFile, MatchesOdmComputeOpk) {
   const auto nav_from_camera = [](double y, double p, double r) {
     const Eigen::Vector3d rpy =
         RollPitchYawFromGeoFile(Eigen::Vector3d(y, p, r));
-    return Eigen::Matrix3d(
-        RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
-        DefaultBodyFromCameraMounting());
+    return Eigen::Matrix3d(RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
+                           DefaultBodyFromCameraMounting());
   };
   EXPECT_LT((nav_from_camera(0, 0, 0).col(1) - Eigen::Vector3d(1, 0, 0)).norm(),
             1e-15);
@@ -275,9 +273,11 @@ TEST(LoadProjectWithGeoFile, OdmLayoutAutoDetected) {
   testing::WriteTextFile(
       dir / "geo.txt",
       "WGS84 UTM 32N\n"
-      "a.jpg " + FormatDouble(a_utm.x()) + " " + FormatDouble(a_utm.y()) +
+      "a.jpg " +
+          FormatDouble(a_utm.x()) + " " + FormatDouble(a_utm.y()) +
           " 600 30 2 -1 0.02 0.04 extra\n"
-          "b.jpg " + FormatDouble(b_utm.x()) + " " + FormatDouble(b_utm.y()) +
+          "b.jpg " +
+          FormatDouble(b_utm.x()) + " " + FormatDouble(b_utm.y()) +
           " 601\n"
           "missing.jpg 500000 5100000 600\n");
   testing::WriteTextFile(dir / "image_groups.txt", "a.jpg 1\nb.jpg 2\n");
@@ -312,10 +312,10 @@ TEST(LoadProjectWithGeoFile, OdmLayoutAutoDetected) {
   EXPECT_NEAR(c.position_in_crs.y(), 46 + 10 / 3600.0, 1e-12);
   EXPECT_NEAR(c.position_in_crs.z(), 510.0, 1e-12);
   // The mapping frame agrees: a's position in m from its geodetic one.
-  EXPECT_LT((a.position_in_mapping -
-             project.frame->MappingFromGeodetic(a_lat_lon_h))
-                .norm(),
-            1e-6);
+  EXPECT_LT(
+      (a.position_in_mapping - project.frame->MappingFromGeodetic(a_lat_lon_h))
+          .norm(),
+      1e-6);
 
   // `geo: none`: the EXIF GPS of a, no position for b.
   testing::WriteTextFile(dir / "project.yaml",
@@ -370,7 +370,8 @@ TEST(LoadProjectWithGeoFile, Errors) {
                          "geo: geo.txt\n");
   EXPECT_THAT(LoadError(yaml),
               HasSubstr("field 'geo': give either gnss_imu or geo"));
-  testing::WriteTextFile(yaml, "crs: EPSG:4979\ngnss_imu: gnss.csv\ngeo: geo.txt\n");
+  testing::WriteTextFile(yaml,
+                         "crs: EPSG:4979\ngnss_imu: gnss.csv\ngeo: geo.txt\n");
   EXPECT_THAT(LoadError(yaml), HasSubstr("field 'geo':"));
   testing::WriteTextFile(yaml, "crs: EPSG:4979\nimages: imgs\ngeo: nope.txt\n");
   EXPECT_THAT(LoadError(yaml), HasSubstr("field 'geo': no such file"));
@@ -394,7 +395,8 @@ TEST(LoadProjectWithGeoFile, Errors) {
   EXPECT_THAT(LoadError(yaml),
               HasSubstr(dir / "geo.txt" +
                         ":3: field 'z': no z, and the image has no EXIF GPS"));
-  testing::WriteTextFile(dir / "geo.txt", "EPSG:4326\na.jpg 7.5 46.5 1 2 3 4 5\n");
+  testing::WriteTextFile(dir / "geo.txt",
+                         "EPSG:4326\na.jpg 7.5 46.5 1 2 3 4 5\n");
   EXPECT_THAT(LoadError(yaml), HasSubstr(":2: field 'vert_accuracy':"));
 }
 

@@ -17,8 +17,8 @@
 namespace aat {
 
 // Loads project.yaml and every file it names (GNSS/IMU CSV, GCP CSV, image
-// measurements CSV or gcp_list.txt, EXIF of the image folder when no GNSS/IMU
-// CSV is named), sets up the mapping frame (origin: the project's `origin`,
+// measurements CSV or gcp_list.txt, EXIF of the image folder and ODM's
+// geo.txt when no GNSS/IMU CSV is named), sets up the mapping frame (origin: the project's `origin`,
 // else the centroid of the GNSS positions at ellipsoidal height 0), converts
 // every coordinate into it, computes R_n^m per exposure and assigns strips.
 // Throws InputError on any bad input.

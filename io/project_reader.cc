@@ -193,10 +193,10 @@ class ProjectLoader {
       } else {
         path_of("geo", &geo_path_);
       }
-      if (!project_.gnss_imu_path.empty()) {
+      if (!geo_disabled_ && !project_.gnss_imu_path.empty()) {
         yaml_.Fail(n, "geo", "give either gnss_imu or geo, not both");
       }
-      if (project_.images_dir.empty()) {
+      if (!geo_disabled_ && project_.images_dir.empty()) {
         yaml_.Fail(n, "geo", "needs images (the folder the file describes)");
       }
     }
@@ -703,8 +703,10 @@ class ProjectLoader {
     const Eigen::Vector3d& xyz = entry.position_in_crs;
     if (file_crs.is_geographic()) {
       if (std::abs(xyz.y()) > 90.0) {
-        ThrowInputError(
-            path, entry.line, "y", "|latitude| must be <= 90 (x is the longitude)");
+        ThrowInputError(path,
+                        entry.line,
+                        "y",
+                        "|latitude| must be <= 90 (x is the longitude)");
       }
       if (std::abs(xyz.x()) > 360.0) {
         ThrowInputError(path, entry.line, "x", "|longitude| must be <= 360");
@@ -743,9 +745,8 @@ class ProjectLoader {
     const Eigen::Matrix3d nav_from_camera =
         RotationFromRollPitchYaw(aerial.x(), aerial.y(), aerial.z()) *
         DefaultBodyFromCameraMounting();
-    return RollPitchYawFromRotation(
-        Eigen::Matrix3d(nav_from_camera *
-                        project_.nominal_body_from_camera.transpose()));
+    return RollPitchYawFromRotation(Eigen::Matrix3d(
+        nav_from_camera * project_.nominal_body_from_camera.transpose()));
   }
 
   void ReadImagesFromExif() {
@@ -956,8 +957,8 @@ class ProjectLoader {
                      std::to_string(geo->file.entries[i].line) + ")";
         }
       }
-      LOG(INFO) << geo->file.path << " (" << geo->file.crs
-                << "): position in " << num_geo_positions << " of " << n
+      LOG(INFO) << geo->file.path << " (" << geo->file.crs << "): position in "
+                << num_geo_positions << " of " << n
                 << " images (the others keep their EXIF/XMP; height from "
                    "EXIF in "
                 << num_geo_exif_heights << "), yaw/pitch/roll in "
@@ -975,8 +976,7 @@ class ProjectLoader {
       LOG(WARNING) << project_.images_dir << ": the EXIF image size differs "
                    << "from the stored pixel grid in " << num_size_notes
                    << " of " << n << " images (resized?), e.g. "
-                   << first_size_note
-                   << "; the cameras use the stored grid";
+                   << first_size_note << "; the cameras use the stored grid";
     }
     for (const auto& [orientation, count] : orientations) {
       LOG(INFO) << project_.images_dir << ": EXIF Orientation " << orientation
@@ -1341,7 +1341,7 @@ class ProjectLoader {
   std::unique_ptr<CrsTransformer> transformer_;  // null for `local`
   std::optional<Eigen::Vector3d> origin_;
   std::string calibration_path_;
-  std::string geo_path_;      // geo.txt: `geo`, else found beside the images
+  std::string geo_path_;       // geo.txt: `geo`, else found beside the images
   bool geo_disabled_ = false;  // `geo: none`
   CameraId first_camera_id_ = kInvalidCameraId;
   bool mounting_given_ = false;
