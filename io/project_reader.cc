@@ -934,7 +934,10 @@ class ProjectLoader {
     }
     // Once per folder: which tags each value came from.
     const int n = static_cast<int>(files.size());
-    std::string positions;
+    std::string positions =
+        geo ? "geo file in " + std::to_string(num_geo_positions) + " of " +
+                  std::to_string(n)
+            : "";
     for (const auto& [source, count] : position_sources) {
       if (!positions.empty()) positions += ", ";
       positions += std::string(PositionSourceName(source)) + " in " +
@@ -987,8 +990,11 @@ class ProjectLoader {
     LOG(INFO) << project_.images_dir << ": attitude: "
               << (attitude_source ? AttitudeSourceName(*attitude_source)
                                   : "none")
-              << " in " << num_attitudes << " of " << n
-              << " images; position: " << positions
+              << " in " << num_attitudes << " of " << n << " images"
+              << (geo ? ", geo file yaw/pitch/roll in " +
+                            std::to_string(num_geo_attitudes)
+                      : "")
+              << "; position: " << positions
               << "; GNSS sigma: Camera:GPSXY/ZAccuracy in " << num_gnss_sigma
               << " of " << n
               << "; heading-only EXIF GPSImgDirection (not used) in "
