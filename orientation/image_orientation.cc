@@ -459,10 +459,12 @@ void IncrementalOrientation::Bundle() {
                                         })->second.camera;
     std::vector<int> held;
     for (int i = 0; i < kNumCameraParams; ++i) {
-      if (i != kParamC && i != kParamK1 && i != kParamK2) held.push_back(i);
+      const bool free = (i == kParamC && options_.refine_camera_constant) ||
+                        i == kParamK1 || i == kParamK2;
+      if (!free) held.push_back(i);
     }
     problem.SetManifold(block, new ceres::SubsetManifold(kNumCameraParams, held));
-    problem.AddResidualBlock(
+    if (options_.refine_camera_constant) problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<ParamPriorFunctor, 1, kNumCameraParams>(
             new ParamPriorFunctor(kParamC, prior.camera_constant_mm,
                                   options_.camera_constant_prior_share *

@@ -67,6 +67,10 @@ struct ImageOrientationOptions {
   // seeded by a factory calibration (a principal point or distortion
   // already set) are held.
   bool refine_intrinsics = true;
+  // With refine_intrinsics: also c (else only k1, k2). A block whose datum
+  // will be its GNSS positions cannot determine c (it trades against the
+  // flying height), so the caller holds it there.
+  bool refine_camera_constant = true;
   // Weak priors of refine_intrinsics: c as a share of its a-priori value,
   // k1 and k2 absolute.
   double camera_constant_prior_share = 0.1;

@@ -121,6 +121,8 @@ TEST(ImageOrientation, RecoversTheBlockUpToASimilarity) {
 TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
   testing::SyntheticBlockOptions block_options;
   block_options.num_tie_points = 1500;
+  // Relief of a fifth of the flying height: c is determined by the images.
+  block_options.terrain_relief_m = 150.0;
   const testing::SyntheticBlock block = testing::MakeSyntheticBlock(block_options);
   const SyntheticMatches matches = MatchesOf(block, 0.15);
   // A nominal camera 3 % off in c: registration must survive it and the
@@ -128,6 +130,9 @@ TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
   Camera camera = block.truth_camera;
   camera.camera_constant_mm *= 1.03;
   camera.nominal = true;
+  // Known from its EXIF focal length alone: no principal point or
+  // distortion of a factory calibration.
+  camera.principal_point_mm.setZero();
   const ImageOrientationResult result = OrientImagesFromMatches(
       InputsOf(matches, &camera), matches.pairs, ImageOrientationOptions());
   ASSERT_TRUE(result.Success()) << result.failure;
@@ -140,13 +145,15 @@ TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
             << block.truth_camera.camera_constant_mm << ", start "
             << camera.camera_constant_mm << ")\n";
   EXPECT_LT(centre_rms_m, 2.0) << result.BriefReport();
-  // Relief of 30 m under 765 m: c is weakly determined, but the estimate
-  // moves most of the way from the start to the truth.
+  // The estimate moves most of the way from the start to the truth.
   EXPECT_LT(std::abs(result.cameras.at(1).camera_constant_mm -
                      block.truth_camera.camera_constant_mm),
             0.3 * std::abs(camera.camera_constant_mm -
                            block.truth_camera.camera_constant_mm));
-  EXPECT_LT(max_angle_gon, 0.1) << result.BriefReport();
+  // The principal point (3 px off, not estimated here) and the c error
+  // tilt the model a little: initial values, well inside the adjustment's
+  // convergence region.
+  EXPECT_LT(max_angle_gon, 0.3) << result.BriefReport();
 }
 
 TEST(ImageOrientation, AnImageWithoutMatchesStaysUnregistered) {

@@ -2,7 +2,9 @@
 #include "pipeline/adjustment_output.h"
 
 #include <filesystem>
+#include <iomanip>
 #include <locale>
+#include <map>
 #include <sstream>
 
 #include "core/units.h"
@@ -226,6 +228,31 @@ void WriteOrientationAndCalibration(const std::string& dir,
   precision.correlation = summary.calibration_correlation;
   WriteCalibrationYaml(dir + "/calibration.yaml", project, result.calibration,
                        summary.covariance_computed ? &precision : nullptr);
+  // Control points: given minus adjusted coordinates (mapping frame), the
+  // rays that entered and whether data snooping rejected the coordinate
+  // observation or image measurements.
+  std::map<std::string, std::string> rejected;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group == ObservationGroup::GCP) {
+      rejected[r.point] += "coordinates;";
+    } else if (r.group == ObservationGroup::CONTROL_IMAGE) {
+      rejected[r.point] += r.image + ";";
+    }
+  }
+  std::ostringstream csv;
+  csv.imbue(std::locale::classic());
+  csv << "# control points: given - adjusted, mapping frame, m\n"
+      << "point,rays,dx_m,dy_m,dz_m,rejected\n"
+      << std::fixed << std::setprecision(4);
+  for (const AdjustedPoint& p : result.points) {
+    if (p.kind != AdjustedPointKind::CONTROL) continue;
+    const GroundPoint* given = project.FindGroundPoint(p.name);
+    if (given == nullptr) continue;
+    const Eigen::Vector3d d = given->position_in_mapping - p.position_in_mapping;
+    csv << p.name << "," << p.num_rays << "," << d.x() << "," << d.y() << ","
+        << d.z() << "," << rejected[p.name] << "\n";
+  }
+  WriteFileAtomically(dir + "/control_points.csv", csv.str());
 }
 
 }  // namespace aat

@@ -71,7 +71,16 @@ InitialOrientationOutcome OrientFromImages(
     images[image.image_id] =
         OrientationImage{&project->CameraOf(image), &keypoints[image.image_id]};
   }
-  outcome.model = OrientImagesFromMatches(images, pairs, options);
+  // c is estimated from the images only where the adjustment will free it
+  // too: a block whose datum is its control points. With GNSS as the datum
+  // it is held at its a-priori value (not separable from the flying height).
+  int num_positions = 0;
+  for (const Image& image : project->images)
+    num_positions += image.gnss_imu.has_position ? 1 : 0;
+  ImageOrientationOptions sfm_options = options;
+  sfm_options.refine_camera_constant =
+      options.refine_camera_constant && num_positions < 3;
+  outcome.model = OrientImagesFromMatches(images, pairs, sfm_options);
   const ImageOrientationResult& model = outcome.model;
   log << "orientation: from the images: " << model.BriefReport() << std::endl;
   if (!model.Success()) {

@@ -716,8 +716,16 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
 
   // Integrated adjustment.
   InputHasher adjust_hasher;
+  // The initial orientation and cameras enter too: from the images they
+  // change with the matches, not with the project.
+  std::ostringstream cameras_text;
+  cameras_text.precision(17);
+  for (const auto& [id, camera] : project.cameras)
+    cameras_text << id << " " << camera.Params().transpose() << "\n";
   adjust_hasher.Add(project_hash)
       .Add(ties_hash)
+      .Add(EoHash(prior_eos))
+      .Add(cameras_text.str())
       .Add(options.calibration)
       .Add(fs::exists(options.calibration)
                ? ReadFileOrEmpty(options.calibration)

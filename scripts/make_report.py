@@ -41,9 +41,15 @@ def f(x, digits=3):
     return "-" if x is None else ("%.*f" % (digits, x))
 
 
+def adjusted_key(report):
+    """The adjusted column the plots show: ISO, else (a block whose only
+    datum is its control points) AAT."""
+    return "iso" if "iso" in report else "aat"
+
+
 def icp_plot(report, title):
     fig, axes = plt.subplots(1, 2, figsize=(11, 5))
-    for ax, key in zip(axes, ("dso", "iso")):
+    for ax, key in zip(axes, ("dso", adjusted_key(report))):
         points = report[key]["check_points"]["points"]
         if not points:
             continue
@@ -71,7 +77,7 @@ def icp_plot(report, title):
 
 
 def region_plot(report):
-    grid = report["iso"]["residuals_by_region"]
+    grid = report[adjusted_key(report)]["residuals_by_region"]
     n = grid["grid"]
     fig, ax = plt.subplots(figsize=(5, 5))
     xs, ys, us, vs = [], [], [], []
@@ -92,14 +98,15 @@ def region_plot(report):
     ax.set_yticks(range(n + 1))
     ax.grid(True)
     ax.set_aspect("equal")
-    ax.set_title("ISO mean tie-point residual per image region\n"
+    ax.set_title(adjusted_key(report).upper() +
+                 " mean tie-point residual per image region\n"
                  "(longest %.2f um; counts in grey)" % longest, fontsize=9)
     return png(fig)
 
 
 def parallax_plot(report):
     fig, ax = plt.subplots(figsize=(7, 4))
-    for key, colour in (("dso", "tab:red"), ("iso", "tab:blue")):
+    for key, colour in (("dso", "tab:red"), (adjusted_key(report), "tab:blue")):
         values = [m["rms_y_parallax_um"] for m in
                   report[key]["stereo_models"]["models"]
                   if "rms_y_parallax_um" in m]
@@ -176,7 +183,7 @@ def main():
 
     parts.append("<h2>Stereo models (seed table 7)</h2>")
     rows = []
-    for key in ("dso", "iso"):
+    for key in ("dso", adjusted_key(report)):
         m = report[key]["stereo_models"]
         cp = m["check_points"]
         shares = ["%.0f %%" % (100 * s) for s in m["share_above"]]
