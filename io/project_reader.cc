@@ -89,6 +89,7 @@ class ProjectLoader {
     }
     if (!project_.ground_points_path.empty()) ReadGroundPoints();
     if (!project_.gcp_list_path.empty()) ReadGcpListFile();
+    ApplyCheckPoints();
     SetUpFrame();
     if (!project_.measurements_path.empty()) {
       ReadMeasurements(project_.measurements_path, false, &project_.measurements);
@@ -130,6 +131,7 @@ class ProjectLoader {
                     "ground_points",
                     "image_measurements",
                     "gcp_list",
+                    "check_points",
                     "tie_points",
                     "calibration",
                     "cameras",
@@ -1073,6 +1075,30 @@ class ProjectLoader {
       }
       project_.ground_points.push_back(point);
       point_positions_.push_back(position);
+    }
+  }
+
+  // `check_points: [name, ...]`: ground points held out of every
+  // adjustment as independent check points, whatever their file says (a
+  // gcp_list.txt has no role column).
+  void ApplyCheckPoints() {
+    const YAML::Node node = root_["check_points"];
+    if (!node) return;
+    if (!node.IsSequence()) {
+      yaml_.Fail(node, "check_points", "expected a list of point names");
+    }
+    for (size_t i = 0; i < node.size(); ++i) {
+      const std::string field = "check_points[" + std::to_string(i) + "]";
+      const std::string name = yaml_.String(node[i], field);
+      bool found = false;
+      for (GroundPoint& point : project_.ground_points) {
+        if (point.name != name) continue;
+        point.role = GroundPointRole::CHECK;
+        found = true;
+      }
+      if (!found) {
+        yaml_.Fail(node[i], field, "unknown ground point '" + name + "'");
+      }
     }
   }
 

@@ -278,6 +278,23 @@ TEST(LoadProject, LocalCrsAndMounting) {
 
 // ---- Bad input: project.yaml ----
 
+TEST(LoadProject, CheckPointsKeyHoldsPointsOut) {
+  ProjectFiles files;
+  files["project.yaml"] += "check_points: [P1]\n";
+  testing::TempDir dir;
+  const Project project = LoadProject(files.Write(dir));
+  ASSERT_EQ(project.ground_points.size(), 2u);
+  EXPECT_EQ(project.ground_points[0].role, GroundPointRole::CHECK);
+  EXPECT_EQ(project.ground_points[1].role, GroundPointRole::CHECK);
+}
+
+TEST(LoadProjectErrors, UnknownCheckPoint) {
+  ProjectFiles files;
+  files["project.yaml"] += "check_points: [P1, P9]\n";
+  EXPECT_THAT(ExpectInputError(files, "project.yaml", 20, "check_points[1]"),
+              HasSubstr("unknown ground point 'P9'"));
+}
+
 TEST(LoadProjectErrors, UnknownCrs) {
   ProjectFiles files;
   files["project.yaml"].replace(0, 15, "crs: EPSG:99999");
