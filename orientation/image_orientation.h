@@ -51,7 +51,7 @@ struct ImageOrientationOptions {
   // Candidate initial pairs tried (most matches first), >= 1.
   int max_initial_candidates = 40;
   // Median intersection angle an initial pair should reach, deg (> 0).
-  double min_initial_angle_deg = 4.0;
+  double min_initial_angle_deg = 15.0;
   // Inlier threshold of the essential matrix, PnP and triangulation, px.
   double max_reprojection_error_px = 6.0;
   // Smallest largest-intersection-angle of a triangulated track, deg.

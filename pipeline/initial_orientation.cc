@@ -128,6 +128,17 @@ InitialOrientationOutcome OrientFromImages(
     }
     if (!fit.Success()) {
       log << "orientation: GNSS datum: " << fit.failure << std::endl;
+    } else {
+      size_t i = 0;
+      for (const auto& [id, pose] : model.poses) {
+        if (!project->images.at(id - 1).gnss_imu.has_position) continue;
+        if (!fit.inlier[i] || fit.residual_m[i] > 3.0 * gnss_sigma_m) {
+          log << "orientation: GNSS datum: " << project->images.at(id - 1).name
+              << " residual " << Fixed(fit.residual_m[i], 2) << " m"
+              << (fit.inlier[i] ? "" : " (not used)") << std::endl;
+        }
+        ++i;
+      }
     }
   }
   // Datum 2: control points intersected in the model.
