@@ -4,6 +4,7 @@ aat_add_library(NAME aat_evaluation
     sensor_orientation_evaluation.h sensor_orientation_evaluation.cc
     y_parallax.h y_parallax.cc
     precision_against_truth.h precision_against_truth.cc
+    plausibility.h plausibility.cc
   DEPS
     aat_core
     aat_adjustment
@@ -19,3 +20,6 @@ aat_add_test(NAME evaluation/precision_monte_carlo_test
 aat_add_test(NAME evaluation/calibration_groups_test
              SRCS calibration_groups_test.cc
              DEPS aat_evaluation aat_io aat_simulation)
+aat_add_test(NAME evaluation/plausibility_test
+             SRCS plausibility_test.cc
+             DEPS aat_evaluation)

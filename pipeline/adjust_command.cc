@@ -34,6 +34,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -47,8 +48,10 @@
 #include "core/units.h"
 #include "io/csv.h"
 #include "io/project_io.h"
+#include "matching/pairs.h"
 #include "pipeline/adjustment_output.h"
 #include "pipeline/commands.h"
+#include "pipeline/plausibility_output.h"
 
 namespace aat {
 namespace {
@@ -292,13 +295,22 @@ void RunAdjust(const AdjustArgs &args) {
   const BundleAdjustmentSummary summary =
       adjuster.Solve(project, ties, &result);
   std::cout << summary.BriefReport();
+  // Plausibility (evaluation/plausibility.h) against the priors the adjuster
+  // started from (direct georeferencing); with --strict a warning fails the
+  // command once every output is written.
+  const std::vector<PlausibilityWarning> warnings = CheckPlausibility(
+      project, ties, summary, result, PriorExteriorOrientations(project));
+  LogPlausibility(warnings, std::cerr);
+  const std::optional<std::string> failure =
+      args.strict ? StrictPlausibilityFailure(warnings) : std::nullopt;
 
   // Everything is computed before the output folder is touched.
   fs::create_directories(args.out_dir);
   const std::string dir = args.out_dir + "/";
   WriteAdjustmentReports(args.out_dir,
                          {args.project_path, args.calibration, args.control},
-                         project, summary, tie_names);
+                         project, summary, tie_names, warnings,
+                         failure.value_or(""));
   if (!result.images.empty()) {
     WriteOrientationAndCalibration(args.out_dir, project, summary, result);
     WriteFileAtomically(dir + "points.csv",
@@ -308,6 +320,11 @@ void RunAdjust(const AdjustArgs &args) {
   if (!summary.success) {
     throw std::runtime_error("adjustment failed: " + summary.message +
                              " (details in " + dir + "adjustment.json)");
+  }
+  if (failure) {
+    throw std::runtime_error(*failure + " (outputs written to " +
+                             args.out_dir + ", details in " + dir +
+                             "adjustment.json)");
   }
   std::cout << "adjust: " << result.images.size() << " images -> "
             << args.out_dir << std::endl;
@@ -337,7 +354,8 @@ void AddAdjustCommand(CLI::App *app) {
                   "project's, else tie_measurements.csv beside project.yaml");
   cmd->add_flag("--strict", args->strict,
                 "Treat a degenerate block (no datum, rank deficiency, |rho| > "
-                "0.95 between calibration parameters) as an error");
+                "0.95 between calibration parameters) or a plausibility "
+                "warning (evaluation/plausibility.h) as an error");
   cmd->add_flag("--check-points-as-tie-points",
                 args->check_points_as_tie_points,
                 "Intersect the image measurements of check points (and "

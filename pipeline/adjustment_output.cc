@@ -11,6 +11,7 @@
 #include "io/csv.h"
 #include "io/json_writer.h"
 #include "io/project_io.h"
+#include "pipeline/plausibility_output.h"
 
 namespace aat {
 
@@ -40,10 +41,13 @@ std::optional<std::set<std::string>> ControlPointSelection(
   return names;
 }
 
-std::string AdjustmentJson(const AdjustmentRequestInfo& request,
-                           const Project& project,
-                           const BundleAdjustmentSummary& s,
-                           const std::vector<std::string>& tie_names) {
+std::string AdjustmentJson(
+    const AdjustmentRequestInfo& request,
+    const Project& project,
+    const BundleAdjustmentSummary& s,
+    const std::vector<std::string>& tie_names,
+    const std::vector<PlausibilityWarning>& plausibility,
+    const std::string& plausibility_failure) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
   JsonWriter json(&text);
@@ -157,6 +161,10 @@ std::string AdjustmentJson(const AdjustmentRequestInfo& request,
     json.EndObject();
   }
   json.EndArray();
+  json.Key("plausibility_warnings");
+  WritePlausibilityJson(plausibility, &json);
+  if (!plausibility_failure.empty())
+    json.Key("plausibility_failure").Value(plausibility_failure);
   json.Key("angle_unit").Value(AngleUnitName(project.angle_unit));
   json.EndObject();
   text << "\n";
@@ -186,14 +194,18 @@ std::string GnssImuResidualsCsv(const Project& project,
   return out;
 }
 
-void WriteAdjustmentReports(const std::string& dir,
-                            const AdjustmentRequestInfo& request,
-                            const Project& project,
-                            const BundleAdjustmentSummary& summary,
-                            const std::vector<std::string>& tie_names) {
+void WriteAdjustmentReports(
+    const std::string& dir,
+    const AdjustmentRequestInfo& request,
+    const Project& project,
+    const BundleAdjustmentSummary& summary,
+    const std::vector<std::string>& tie_names,
+    const std::vector<PlausibilityWarning>& plausibility,
+    const std::string& plausibility_failure) {
   fs::create_directories(dir);
   WriteFileAtomically(dir + "/adjustment.json",
-                      AdjustmentJson(request, project, summary, tie_names));
+                      AdjustmentJson(request, project, summary, tie_names,
+                                     plausibility, plausibility_failure));
   WriteFileAtomically(dir + "/gnss_imu_residuals.csv",
                       GnssImuResidualsCsv(project, summary));
 }

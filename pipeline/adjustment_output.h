@@ -22,6 +22,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
+#include "evaluation/plausibility.h"
 
 namespace aat {
 
@@ -40,10 +41,16 @@ struct AdjustmentRequestInfo {
 
 // adjustment.json. `tie_names[id - 1]` names tie point `id` in the list of
 // rejected observations (ids beyond it are written as "tie <id>").
-std::string AdjustmentJson(const AdjustmentRequestInfo& request,
-                           const Project& project,
-                           const BundleAdjustmentSummary& summary,
-                           const std::vector<std::string>& tie_names);
+// `plausibility` (evaluation/plausibility.h) is written as
+// "plausibility_warnings" and, when not empty, `plausibility_failure` (the
+// reason --strict failed) as "plausibility_failure".
+std::string AdjustmentJson(
+    const AdjustmentRequestInfo& request,
+    const Project& project,
+    const BundleAdjustmentSummary& summary,
+    const std::vector<std::string>& tie_names,
+    const std::vector<PlausibilityWarning>& plausibility = {},
+    const std::string& plausibility_failure = "");
 
 // gnss_imu_residuals.csv, one row per summary.image_residuals entry:
 //   image, strip,
@@ -66,10 +73,13 @@ void WriteOrientationAndCalibration(const std::string& dir,
                                     const BundleAdjustmentResult& result);
 
 // Writes both files into `dir` (created if missing), each atomically.
-void WriteAdjustmentReports(const std::string& dir,
-                            const AdjustmentRequestInfo& request,
-                            const Project& project,
-                            const BundleAdjustmentSummary& summary,
-                            const std::vector<std::string>& tie_names);
+void WriteAdjustmentReports(
+    const std::string& dir,
+    const AdjustmentRequestInfo& request,
+    const Project& project,
+    const BundleAdjustmentSummary& summary,
+    const std::vector<std::string>& tie_names,
+    const std::vector<PlausibilityWarning>& plausibility = {},
+    const std::string& plausibility_failure = "");
 
 }  // namespace aat

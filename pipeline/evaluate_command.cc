@@ -24,6 +24,8 @@
 #include "pipeline/commands.h"
 #include "pipeline/run_evaluation.h"
 #include "io/json_writer.h"
+#include "matching/pairs.h"
+#include "pipeline/plausibility_output.h"
 
 namespace aat {
 namespace {
@@ -230,6 +232,7 @@ struct AdjustedColumn {
   CheckPointAccuracy icp;
   StereoModelsReport models;
   std::vector<std::string> notes;  // how the column was made
+  std::vector<PlausibilityWarning> plausibility;
 };
 
 std::string AatLabel(int num_gcps) {
@@ -382,6 +385,16 @@ EvaluationHeadline RunEvaluation(const Project& project,
     column->models = EvaluateStereoModels(project, column->block,
                                           project.tie_measurements, options);
   }
+  // Plausibility of each adjustment against the priors it started from.
+  const std::map<ImageId, ExteriorOrientation> priors =
+      iso_input != nullptr && iso_input->initial_orientations != nullptr
+          ? *iso_input->initial_orientations
+          : PriorExteriorOrientations(project);
+  for (const auto& column : columns) {
+    column->plausibility =
+        CheckPlausibility(project, project.tie_measurements, *column->summary,
+                          *column->result, priors);
+  }
   // The headline's ISO: the one without GCPs when there is one.
   const AdjustedColumn& headline_column = *columns.front();
 
@@ -395,6 +408,14 @@ EvaluationHeadline RunEvaluation(const Project& project,
   json.Key("angle_unit").Value(AngleUnitName(project.angle_unit));
   json.Key("num_images").Value(static_cast<int>(project.images.size()));
   json.Key("image_sigma_um").Value(project.stochastic.image_sigma_mm * 1e3);
+  // Plausibility warnings of every adjustment (scripts/make_report.py shows
+  // them first).
+  json.Key("plausibility_warnings").BeginArray();
+  for (const auto& column : columns) {
+    for (const PlausibilityWarning& w : column->plausibility)
+      WritePlausibilityJsonObject(w, &json, column->label);
+  }
+  json.EndArray();
   json.Key("dso").BeginObject();
   json.Key("check_points");
   WriteAccuracy(dso_icp, &json);
@@ -490,6 +511,10 @@ EvaluationHeadline RunEvaluation(const Project& project,
   headline.iso_sigma0_um = headline_column.summary->sigma0_um;
   headline.iso_label = headline_column.label;
   for (const auto& column : columns) {
+    for (PlausibilityWarning w : column->plausibility) {
+      w.message = column->label + ": " + w.message;
+      headline.plausibility.push_back(w);
+    }
     if (column->key == "aat") {
       headline.num_aat_check_points = column->icp.num_points;
       headline.aat_icp_rms_m = column->icp.rms_m;
@@ -559,7 +584,14 @@ void RunEvaluate(const EvaluateArgs& args) {
   request.control = args.control;
   request.strict = args.strict;
   request.write_html = !args.no_html;
-  RunEvaluation(project, request, args.out_dir, std::cout);
+  const EvaluationHeadline headline =
+      RunEvaluation(project, request, args.out_dir, std::cout);
+  LogPlausibility(headline.plausibility, std::cerr);
+  if (args.strict) {
+    if (const auto failure = StrictPlausibilityFailure(headline.plausibility))
+      throw std::runtime_error(*failure + " (report written: " +
+                               headline.report_json + ")");
+  }
 }
 
 }  // namespace
@@ -583,7 +615,9 @@ void AddEvaluateCommand(CLI::App* app) {
                   "(default), none (no such column) or comma-separated "
                   "names; the ISO column never uses any (the seed's table 8)");
   cmd->add_flag("--strict", args->strict,
-                "Degenerate calibration parameters are an error");
+                "Degenerate calibration parameters or a plausibility warning "
+                "(evaluation/plausibility.h) are an error; the report is "
+                "kept");
   cmd->add_flag("--no-html", args->no_html, "Write report.json only");
   cmd->callback([args]() { RunEvaluate(*args); });
 }

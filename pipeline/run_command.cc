@@ -85,7 +85,9 @@ void AddRunCommand(CLI::App* app) {
          "consumer grade), images, or gnss-imu (direct georeferencing)")
       ->check(CLI::IsMember({"auto", "images", "gnss-imu"}))
       ->default_str("auto");
-  cmd->add_flag("--strict", o->strict, "Treat a degenerate block as an error");
+  cmd->add_flag("--strict", o->strict,
+                "Treat a degenerate block or a plausibility warning "
+                "(evaluation/plausibility.h) as an error; outputs are kept");
   cmd->add_flag("!--stated-tie-sigma", o->estimate_tie_sigma,
                 "Weight the tie points with the project's image sigma "
                 "instead of estimating their sigma (variance component)");

@@ -11,9 +11,11 @@
 #include <iosfwd>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
+#include "evaluation/plausibility.h"
 
 namespace aat {
 
@@ -63,12 +65,17 @@ struct EvaluationHeadline {
   int num_aat_check_points = 0;
   Eigen::Vector3d aat_icp_rms_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d aat_icp_predicted_rms_m = Eigen::Vector3d::Zero();
+  // Plausibility of every adjustment of the report (evaluation/
+  // plausibility.h), each message prefixed with the adjustment's label
+  // ("ISO (no GCPs): ..."); report.json has them as plausibility_warnings.
+  std::vector<PlausibilityWarning> plausibility;
 };
 
 // Evaluates `project` (its calibration is the one under evaluation; its
 // tie_measurements are the tie points) and writes out_dir/report.json (and
 // report.html); prints the summary lines to `out`. Throws when the ISO
-// adjustment fails.
+// adjustment fails. Plausibility warnings never throw here (the caller
+// decides what --strict makes of EvaluationHeadline::plausibility).
 EvaluationHeadline RunEvaluation(const Project& project,
                                  const EvaluationRequest& request,
                                  const std::string& out_dir,

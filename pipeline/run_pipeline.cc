@@ -30,6 +30,7 @@
 #include "matching/tiepoint_quality.h"
 #include "matching/workspace.h"
 #include "pipeline/adjustment_output.h"
+#include "pipeline/plausibility_output.h"
 #include "pipeline/prior_check.h"
 #include "pipeline/run_evaluation.h"
 
@@ -352,6 +353,7 @@ std::string SummaryYaml(
   y += "report_json: '" + s.report_json + "'\n";
   y += "report_html: '" + s.report_html + "'\n";
   y += "colmap_dir: '" + s.colmap_dir + "'\n";
+  y += PlausibilityYaml(s.warnings, s.success ? "" : s.message);
   y += "# value, sigma and truth in the parameter's unit (rad, m, s, mm)\n";
   y += "calibration:\n";
   for (const CalibrationParameterEstimate& c : adjustment.calibration) {
@@ -423,6 +425,7 @@ void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
   s->report_json = n["report_json"].as<std::string>();
   s->report_html = n["report_html"].as<std::string>();
   s->colmap_dir = n["colmap_dir"].as<std::string>();
+  s->warnings = PlausibilityFromYaml(n["warnings"]);
 }
 
 }  // namespace
@@ -485,6 +488,9 @@ std::string RunPipelineSummary::BriefReport() const {
   if (!report_json.empty()) s << "  report: " << report_json << "\n";
   if (!report_html.empty()) s << "  report: " << report_html << "\n";
   if (!colmap_dir.empty()) s << "  COLMAP model: " << colmap_dir << "\n";
+  for (const PlausibilityWarning& w : warnings)
+    s << "  " << PlausibilitySeverityName(w.severity) << ": " << w.code << ": "
+      << w.message << "\n";
   return s.str();
 }
 
@@ -756,6 +762,11 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     timed("evaluate", true, start);
     timed("export", true, start);
     summary.success = true;
+    if (const auto failure = StrictPlausibilityFailure(summary.warnings);
+        failure && options.strict) {
+      summary.success = false;
+      summary.message = *failure;
+    }
     summary.total_seconds = SecondsSince(run_start);
     return summary;
   }
@@ -773,12 +784,15 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   const BundleAdjustmentSummary adjustment =
       adjuster.Solve(project, ties, &result, prior_eos);
   log << adjustment.BriefReport();
+  summary.warnings =
+      CheckPlausibility(project, ties, adjustment, result, prior_eos);
+  LogPlausibility(summary.warnings, log);
   if (!result.images.empty()) {
     WriteAdjustment(adjustment_dir, project, adjustment, result);
     WriteAdjustmentReports(adjustment_dir,
                            {options.project_path, options.calibration,
                             options.control},
-                           project, adjustment, tie_names);
+                           project, adjustment, tie_names, summary.warnings);
   }
   if (!adjustment.success) {
     summary.message = "adjustment failed: " + adjustment.message;
@@ -868,6 +882,11 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         image.eo.center_in_mapping - prior->second.center_in_mapping);
   }
   summary.success = true;
+  if (const auto failure = StrictPlausibilityFailure(summary.warnings);
+      failure && options.strict) {
+    summary.success = false;
+    summary.message = *failure;
+  }
   WriteFileAtomically(out + "/summary.yaml",
                       SummaryYaml(summary, adjustment, truth, gnss_residuals));
   summary.total_seconds = SecondsSince(run_start);

@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluation/plausibility.h"
 #include "matching/features.h"
 #include "matching/matcher.h"
 #include "matching/pairs.h"
@@ -139,6 +140,10 @@ struct RunPipelineSummary {
   std::string report_json;
   std::string report_html;
   std::string colmap_dir;
+  // Plausibility of the adjustment (evaluation/plausibility.h); with
+  // `strict` a finding of severity WARNING makes the run fail (success
+  // false, message StrictPlausibilityFailure) after every output is written.
+  std::vector<PlausibilityWarning> warnings;
   double total_seconds = 0.0;
   std::string BriefReport() const;
 };

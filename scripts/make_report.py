@@ -152,6 +152,22 @@ def main():
                                           "(project)"),
                               report["num_images"], report["image_sigma_um"])]
 
+    # Plausibility warnings of the adjustments (evaluation/plausibility.h)
+    # come first: a report whose numbers look fine can still describe a
+    # block that is not.
+    warnings = report.get("plausibility_warnings", [])
+    if warnings:
+        parts.append("<h2>Warnings</h2>")
+        parts.append("<table style='text-align:left'><tr><th>severity</th>"
+                     "<th>code</th><th>adjustment</th><th>message</th></tr>" +
+                     "".join("<tr><td>%s</td><td>%s</td><td>%s</td>"
+                             "<td style='text-align:left'>%s</td></tr>" % (
+                                 html.escape(w["severity"]),
+                                 html.escape(w["code"]),
+                                 html.escape(w.get("adjustment", "")),
+                                 html.escape(w["message"]))
+                             for w in warnings) + "</table>")
+
     used = report["calibration_used"]
     truth = report.get("calibration_truth")
     rows = []
