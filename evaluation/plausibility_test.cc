@@ -2,7 +2,9 @@
 #include "evaluation/plausibility.h"
 
 #include <iostream>
+#include <cmath>
 #include <map>
+#include <random>
 #include <set>
 #include <string>
 #include <vector>
@@ -46,11 +48,12 @@ std::map<ImageId, ExteriorOrientation> Priors(const Project& project) {
   return priors;
 }
 
-Solved Solve(SyntheticBlock block) {
+Solved Solve(SyntheticBlock block, bool data_snooping = true) {
   Solved s;
   s.block = std::move(block);
   BundleAdjustmentOptions options;
   options.num_threads = 2;
+  options.data_snooping = data_snooping;
   s.priors = Priors(s.block.project);
   s.summary =
       BundleAdjuster(options, *BundleAdjustmentConfig::FromCalibrationSet("9"))
@@ -222,6 +225,51 @@ TEST(Plausibility, WeakImageAndSingleRayPoints) {
   ASSERT_NE(rays, nullptr);
   EXPECT_EQ(Items(*rays), (std::set<std::string>{"GCP2", "ICP7"}))
       << rays->message;
+}
+
+TEST(Plausibility, WrongStatedSigmasShowInGroupSigma0) {
+  SyntheticBlock block = MakeSyntheticBlock(BlockOptions());
+  // GNSS noise 0.1 m stated as 0.03 m (sigma0 ~ 3: a WARNING); IMU noise
+  // 5.5 / 8.9 mgon stated 5 times larger (sigma0 ~ 0.2: a NOTE). Without
+  // data snooping, which would otherwise remove most GNSS positions (and
+  // rejected_share say so).
+  block.project.stochastic.gnss_sigma_m *= 0.3;
+  block.project.stochastic.imu_sigma_rad *= 5.0;
+  const Solved s = Solve(block, /*data_snooping=*/false);
+  ASSERT_TRUE(s.summary.success) << s.summary.BriefReport();
+  bool gnss = false, imu = false;
+  for (const PlausibilityWarning& w : s.warnings) {
+    if (w.code != "sigma0_group") continue;
+    if (w.message.find("the gnss group") != std::string::npos) {
+      gnss = true;
+      EXPECT_EQ(w.severity, PlausibilitySeverity::WARNING) << w.message;
+    }
+    if (w.message.find("the imu group") != std::string::npos) {
+      imu = true;
+      EXPECT_EQ(w.severity, PlausibilitySeverity::NOTE) << w.message;
+    }
+  }
+  EXPECT_TRUE(gnss);
+  EXPECT_TRUE(imu);
+}
+
+TEST(Plausibility, ManyTieBlundersShowAsRejectedShare) {
+  SyntheticBlock block = MakeSyntheticBlock(BlockOptions());
+  // Every third tie measurement off by 10 to 50 px (0.2 to 1 mm).
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> size(0.2, 1.0), angle(0, 2 * kPi);
+  for (size_t k = 0; k < block.tie_measurements.size(); k += 3) {
+    const double e = size(rng), a = angle(rng);
+    block.tie_measurements[k].xy_mm +=
+        e * Eigen::Vector2d(std::cos(a), std::sin(a));
+  }
+  const Solved s = Solve(block);
+  ASSERT_TRUE(s.summary.success) << s.summary.BriefReport();
+  const PlausibilityWarning* w = Find(s.warnings, "rejected_share");
+  ASSERT_NE(w, nullptr);
+  EXPECT_NE(w->message.find("tie-point image observations"),
+            std::string::npos)
+      << w->message;
 }
 
 TEST(Plausibility, StrictFailsOnWarningsNotOnNotes) {
