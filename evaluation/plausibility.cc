@@ -105,7 +105,7 @@ bool PlausibilityOptions::Check() const {
   CHECK_OPTION_GT(max_rotation_vs_prior_rad, 0.0);
   for (double share : {max_rejected_share_tie, max_rejected_share_gnss,
                        max_rejected_share_imu, max_rejected_share_control,
-                       max_two_ray_share}) {
+                       max_dropped_share, max_two_ray_share}) {
     CHECK_OPTION_GT(share, 0.0);
     CHECK_OPTION_LE(share, 1.0);
   }
@@ -333,6 +333,21 @@ std::vector<PlausibilityWarning> CheckPlausibility(
             what + " (" + Percent(share) + ", limit " + Percent(limit) +
             ") were rejected as blunders" + detail,
         items);
+  }
+
+  // Dropped tie points.
+  {
+    const int total = summary.num_tie_points + summary.num_dropped_points;
+    const double share =
+        total > 0 ? static_cast<double>(summary.num_dropped_points) / total
+                  : 0.0;
+    if (share > options.max_dropped_share) {
+      add("dropped_points", PlausibilitySeverity::WARNING,
+          std::to_string(summary.num_dropped_points) + " of " +
+              std::to_string(total) + " tie points (" + Percent(share) +
+              ", limit " + Percent(options.max_dropped_share) +
+              ") were dropped without two usable rays");
+    }
   }
 
   // Two-ray tie points.

@@ -16,6 +16,8 @@
 //   sigma0_group       an observation group whose a-posteriori sigma0 says
 //                      its stated sigma is wrong by a large factor
 //   rejected_share     a large share of a group rejected as blunders
+//   dropped_points     a large share of the tie points dropped (fewer than
+//                      two usable rays left)
 //   two_ray_points     most tie points measured in two images only
 //   weak_image         images with few image points or with points in few
 //                      cells of a 3 x 3 grid over the format
@@ -115,6 +117,11 @@ struct PlausibilityOptions {
   double max_rejected_share_gnss = 0.3;
   double max_rejected_share_imu = 0.3;
   double max_rejected_share_control = 0.3;
+  // Share of the tie points the adjustment dropped for want of two usable
+  // rays (summary.num_dropped_points of all tie points): like rejected tie
+  // observations, at most a few percent in a healthy block; 20 % means
+  // whole images lost their connections. In (0, 1].
+  double max_dropped_share = 0.2;
 
   // Share of two-ray tie points above which the block is weak. A two-ray
   // point has one redundant coordinate (its y-parallax): a mismatch along
@@ -127,10 +134,12 @@ struct PlausibilityOptions {
   int min_tie_points = 20;
 
   // An image is weakly tied with fewer image points (tie and control rays)
-  // than this: six well-distributed points orient an image (von Gruber
-  // positions), automatic matching gives hundreds; below 30 the image's
-  // blunders go undetected and its orientation leans on GNSS/IMU. >= 1.
-  int min_image_points = 30;
+  // than this. Six points in the von Gruber positions orient an image;
+  // three in each of the six regions keep every region determined when one
+  // of its points is a blunder and make that blunder detectable: 18.
+  // Automatic matching gives hundreds, so an image below 18 has lost its
+  // tie points and its orientation leans on GNSS/IMU. >= 1.
+  int min_image_points = 18;
   // ... or when its points fall into fewer than this many cells of a 3 x 3
   // grid over the image format. Points along one band (3 cells) leave the
   // rotation about it open, a quadrant (4) a short lever; an image at the

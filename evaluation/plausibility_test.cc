@@ -292,6 +292,36 @@ TEST(Plausibility, StrictFailsOnWarningsNotOnNotes) {
   EXPECT_EQ(*failure, "plausibility (--strict): 2 warnings: two_ray_points");
 }
 
+TEST(Plausibility, DroppedTiePoints) {
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  project.cameras[1] = camera;
+  Image image;
+  image.image_id = 1;
+  image.name = "a.tif";
+  image.camera_id = 1;
+  project.images.push_back(image);
+  BundleAdjustmentSummary summary;
+  summary.num_tie_points = 70;
+  summary.num_dropped_points = 30;
+  BundleAdjustmentResult result;
+  AdjustedImage adjusted;
+  adjusted.image_id = 1;
+  result.images.push_back(adjusted);
+  const std::vector<PlausibilityWarning> warnings =
+      CheckPlausibility(project, {}, summary, result, {});
+  const PlausibilityWarning* w = Find(warnings, "dropped_points");
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->message,
+            "30 of 100 tie points (30 %, limit 20 %) were dropped without "
+            "two usable rays");
+  summary.num_dropped_points = 17;  // 17 of 87: 19.5 %
+  EXPECT_EQ(Find(CheckPlausibility(project, {}, summary, result, {}),
+                 "dropped_points"),
+            nullptr);
+}
+
 TEST(Plausibility, EmptyResultGivesNoWarnings) {
   const Project project;
   EXPECT_TRUE(CheckPlausibility(project, {}, BundleAdjustmentSummary(),
@@ -317,6 +347,7 @@ TEST(PlausibilityOptions, Check) {
   EXPECT_FALSE(broken([](auto* o) { o->max_rejected_share_imu = -0.1; }));
   EXPECT_FALSE(broken([](auto* o) { o->max_rejected_share_control = 0.0; }));
   EXPECT_FALSE(broken([](auto* o) { o->max_two_ray_share = 0.0; }));
+  EXPECT_FALSE(broken([](auto* o) { o->max_dropped_share = 1.1; }));
   EXPECT_FALSE(broken([](auto* o) { o->min_tie_points = -1; }));
   EXPECT_FALSE(broken([](auto* o) { o->min_image_points = 0; }));
   EXPECT_FALSE(broken([](auto* o) { o->min_grid_cells = 10; }));

@@ -24,3 +24,8 @@ aat_add_test(NAME integration/brighton_beach_test
 if(TARGET integration_brighton_beach_test)
   add_dependencies(integration_brighton_beach_test aat)
 endif()
+aat_add_test(NAME integration/plausibility_cli_test
+             SRCS integration/plausibility_cli_test.cc DEPS aat_io)
+if(TARGET integration_plausibility_cli_test)
+  add_dependencies(integration_plausibility_cli_test aat)
+endif()
