@@ -24,8 +24,8 @@ std::string Short(double value) {
   if (a < 1e-12) {
     decimals = 0;
   } else if (a < 1.0) {
-    decimals = std::min(
-        9, 2 + static_cast<int>(std::ceil(-std::log10(a) - 1e-12)));
+    decimals =
+        std::min(9, 2 + static_cast<int>(std::ceil(-std::log10(a) - 1e-12)));
   } else if (a < 10.0) {
     decimals = 2;
   } else if (a < 100.0) {
@@ -70,7 +70,7 @@ const char* const kComponentNames[2][3] = {{"X", "Y", "Z"},
 // One image's GNSS or IMU observation judged against the adjusted block.
 struct ObservationMisfit {
   std::string image;
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();  // predicted - observed
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();           // predicted - observed
   Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // v / sigma
   bool rejected = false;
 };
@@ -103,9 +103,9 @@ bool PlausibilityOptions::Check() const {
   CHECK_OPTION_GT(min_group_sigma0, 0.0);
   CHECK_OPTION_GE(min_group_redundancy, 1.0);
   CHECK_OPTION_GT(max_rotation_vs_prior_rad, 0.0);
-  for (double share : {max_rejected_share_tie, max_rejected_share_gnss,
-                       max_rejected_share_imu, max_rejected_share_control,
-                       max_dropped_share, max_two_ray_share}) {
+  for (double share :
+       {max_rejected_share_tie, max_rejected_share_gnss, max_rejected_share_imu,
+        max_rejected_share_control, max_dropped_share, max_two_ray_share}) {
     CHECK_OPTION_GT(share, 0.0);
     CHECK_OPTION_LE(share, 1.0);
   }
@@ -202,8 +202,9 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       if (worst > options.max_normalized_residual) bad.emplace_back(worst, &m);
     }
     if (bad.empty()) return;
-    std::stable_sort(bad.begin(), bad.end(),
-                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::stable_sort(bad.begin(), bad.end(), [](const auto& a, const auto& b) {
+      return a.first > b.first;
+    });
     std::vector<std::string> items, entries;
     for (const auto& [worst, m] : bad) {
       int c = 0;
@@ -247,9 +248,9 @@ std::vector<PlausibilityWarning> CheckPlausibility(
         bad.emplace_back(angle, image.name);
     }
     if (!bad.empty()) {
-      std::stable_sort(bad.begin(), bad.end(), [](const auto& a, const auto& b) {
-        return a.first > b.first;
-      });
+      std::stable_sort(
+          bad.begin(), bad.end(),
+          [](const auto& a, const auto& b) { return a.first > b.first; });
       std::vector<std::string> items, entries;
       for (const auto& [angle, name] : bad) {
         items.push_back(name);
@@ -396,10 +397,12 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       const Camera& camera =
           cam != result.cameras.end() ? cam->second : project.CameraOf(image);
       const int col = std::clamp(
-          static_cast<int>(std::floor((m.xy_mm.x() / camera.WidthMm() + 0.5) * 3)),
+          static_cast<int>(
+              std::floor((m.xy_mm.x() / camera.WidthMm() + 0.5) * 3)),
           0, 2);
       const int row = std::clamp(
-          static_cast<int>(std::floor((0.5 - m.xy_mm.y() / camera.HeightMm()) * 3)),
+          static_cast<int>(
+              std::floor((0.5 - m.xy_mm.y() / camera.HeightMm()) * 3)),
           0, 2);
       cells[m.image_id] |= 1 << (3 * row + col);
     };

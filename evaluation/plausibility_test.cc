@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/plausibility.h"
 
-#include <iostream>
+#include <gtest/gtest.h>
+
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <random>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "adjustment/synthetic_block_for_tests.h"
 #include "core/sensor_orientation.h"
@@ -61,8 +61,8 @@ Solved Solve(SyntheticBlock block, bool data_snooping = true) {
   s.warnings = CheckPlausibility(s.block.project, s.block.tie_measurements,
                                  s.summary, s.result, s.priors);
   for (const PlausibilityWarning& w : s.warnings) {
-    std::cout << PlausibilitySeverityName(w.severity) << ": " << w.code
-              << ": " << w.message << "\n";
+    std::cout << PlausibilitySeverityName(w.severity) << ": " << w.code << ": "
+              << w.message << "\n";
   }
   return s;
 }
@@ -94,8 +94,8 @@ std::set<std::string> Items(const PlausibilityWarning& w) {
 TEST(Plausibility, Nominal) {
   const Solved s = Solve(MakeSyntheticBlock(BlockOptions()));
   ASSERT_TRUE(s.summary.success) << s.summary.BriefReport();
-  EXPECT_TRUE(s.warnings.empty()) << s.warnings.size() << " warnings, first "
-                                  << s.warnings.front().message;
+  EXPECT_TRUE(s.warnings.empty())
+      << s.warnings.size() << " warnings, first " << s.warnings.front().message;
   EXPECT_FALSE(StrictPlausibilityFailure(s.warnings).has_value());
 }
 
@@ -160,8 +160,7 @@ TEST(Plausibility, GnssOffByTwentyMetresNamesItsImage) {
   ASSERT_NE(gnss, nullptr);
   EXPECT_EQ(Items(*gnss), std::set<std::string>{image.name}) << gnss->message;
   // Rejected by data snooping, judged all the same.
-  EXPECT_NE(gnss->message.find("rejected"), std::string::npos)
-      << gnss->message;
+  EXPECT_NE(gnss->message.find("rejected"), std::string::npos) << gnss->message;
   // Nothing else is named. (The 200-sigma position pulls the image in the
   // adjuster's first passes, so that most of its tie observations are
   // rejected before data snooping removes the position: weak_image may name
@@ -203,7 +202,8 @@ TEST(Plausibility, WeakImageAndSingleRayPoints) {
   block.tie_measurements = ties;
   // ICP7 and GCP2 keep one measurement each.
   std::map<std::string, PointId> ids;
-  for (const GroundPoint& p : block.project.ground_points) ids[p.name] = p.point_id;
+  for (const GroundPoint& p : block.project.ground_points)
+    ids[p.name] = p.point_id;
   std::map<PointId, int> count;
   std::vector<ImageMeasurement> measurements;
   for (const ImageMeasurement& m : block.project.measurements) {
@@ -267,8 +267,7 @@ TEST(Plausibility, ManyTieBlundersShowAsRejectedShare) {
   ASSERT_TRUE(s.summary.success) << s.summary.BriefReport();
   const PlausibilityWarning* w = Find(s.warnings, "rejected_share");
   ASSERT_NE(w, nullptr);
-  EXPECT_NE(w->message.find("tie-point image observations"),
-            std::string::npos)
+  EXPECT_NE(w->message.find("tie-point image observations"), std::string::npos)
       << w->message;
 }
 

@@ -64,15 +64,14 @@ std::vector<PlausibilityWarning> PlausibilityFromYaml(const YAML::Node& node) {
       throw std::runtime_error("warnings: severity must be note or warning");
     }
     w.severity = *severity;
-    if (entry["items"])
-      w.items = entry["items"].as<std::vector<std::string>>();
+    if (entry["items"]) w.items = entry["items"].as<std::vector<std::string>>();
     warnings.push_back(w);
   }
   return warnings;
 }
 
-void WritePlausibilityJsonObject(const PlausibilityWarning& w,
-                                 JsonWriter* json, const std::string& label) {
+void WritePlausibilityJsonObject(const PlausibilityWarning& w, JsonWriter* json,
+                                 const std::string& label) {
   json->BeginObject();
   json->Key("code").Value(w.code);
   json->Key("severity").Value(PlausibilitySeverityName(w.severity));

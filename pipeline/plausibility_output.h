@@ -10,11 +10,11 @@
 //                  `plausibility_warnings`: [{code, severity, message,
 //                  items}] (report.json adds the adjustment's label)
 
+#include <yaml-cpp/yaml.h>
+
 #include <iosfwd>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "evaluation/plausibility.h"
 #include "io/json_writer.h"

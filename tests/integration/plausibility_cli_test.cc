@@ -9,13 +9,12 @@
 // warnings, and a resumed run fails again.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "tests/test_utils.h"
 
@@ -36,9 +35,11 @@ class PlausibilityCli : public ::testing::Test {
     if (!fs::exists(aat_)) GTEST_SKIP() << "aat executable not built";
     std::string output;
     ASSERT_EQ(testing::RunCommand(
-                  aat_ + " simulate --preset fredrikstad --projects cal10000 "
-                         "--boresight-gon 0.1 0.05 0.03 --interior-um 0 0 0 "
-                         "--out " + dir_.path() + "/sim",
+                  aat_ +
+                      " simulate --preset fredrikstad --projects cal10000 "
+                      "--boresight-gon 0.1 0.05 0.03 --interior-um 0 0 0 "
+                      "--out " +
+                      dir_.path() + "/sim",
                   &output),
               0)
         << output;
@@ -83,10 +84,10 @@ class PlausibilityCli : public ::testing::Test {
 
 TEST_F(PlausibilityCli, CleanBlockPassesStrict) {
   std::string output;
-  ASSERT_EQ(Run("adjust " + project_ + kFlags + " --strict --out " +
-                    dir_ / "adjust",
-                &output),
-            0)
+  ASSERT_EQ(
+      Run("adjust " + project_ + kFlags + " --strict --out " + dir_ / "adjust",
+          &output),
+      0)
       << output;
   EXPECT_THAT(output, Not(HasSubstr("warning: ")));
   EXPECT_THAT(testing::ReadTextFile(dir_ / "adjust/adjustment.json"),
@@ -108,17 +109,17 @@ TEST_F(PlausibilityCli, CleanBlockPassesStrict) {
 TEST_F(PlausibilityCli, AdjustNamesTheBlunderAndStrictFails) {
   PlantGnssBlunder();
   std::string output;
-  ASSERT_EQ(Run("adjust " + project_ + kFlags + " --out " + dir_ / "plain",
-                &output),
-            0)
+  ASSERT_EQ(
+      Run("adjust " + project_ + kFlags + " --out " + dir_ / "plain", &output),
+      0)
       << output;
   EXPECT_THAT(output, HasSubstr("warning: gnss_residuals: "));
   EXPECT_THAT(output, HasSubstr(std::string(kBadImage) + " X -"));
 
-  EXPECT_NE(Run("adjust " + project_ + kFlags + " --strict --out " +
-                    dir_ / "strict",
-                &output),
-            0)
+  EXPECT_NE(
+      Run("adjust " + project_ + kFlags + " --strict --out " + dir_ / "strict",
+          &output),
+      0)
       << output;
   EXPECT_THAT(output, HasSubstr("plausibility (--strict)"));
   EXPECT_THAT(output, HasSubstr("gnss_residuals"));
@@ -126,7 +127,8 @@ TEST_F(PlausibilityCli, AdjustNamesTheBlunderAndStrictFails) {
                            "calibration.yaml", "points.csv"}) {
     EXPECT_TRUE(fs::exists(dir_ / (std::string("strict/") + file))) << file;
   }
-  const std::string json = testing::ReadTextFile(dir_ / "strict/adjustment.json");
+  const std::string json =
+      testing::ReadTextFile(dir_ / "strict/adjustment.json");
   EXPECT_THAT(json,
               HasSubstr("\"plausibility_failure\":\"plausibility (--strict)"));
   EXPECT_THAT(json, HasSubstr("\"code\":\"gnss_residuals\""));
@@ -141,8 +143,8 @@ TEST_F(PlausibilityCli, RunStrictFailsSaysWhyAndFailsAgainWhenResumed) {
   EXPECT_THAT(output, HasSubstr("warning: gnss_residuals: "));
   EXPECT_THAT(output, HasSubstr("run: FAILED: plausibility (--strict)"));
   const YAML::Node summary = YAML::LoadFile(dir_ / "run/summary.yaml");
-  ASSERT_TRUE(summary["strict_failure"]) << testing::ReadTextFile(
-      dir_ / "run/summary.yaml");
+  ASSERT_TRUE(summary["strict_failure"])
+      << testing::ReadTextFile(dir_ / "run/summary.yaml");
   EXPECT_THAT(summary["strict_failure"].as<std::string>(),
               HasSubstr("gnss_residuals"));
   bool named = false;
@@ -162,8 +164,7 @@ TEST_F(PlausibilityCli, RunStrictFailsSaysWhyAndFailsAgainWhenResumed) {
   EXPECT_THAT(output, HasSubstr("(done before, skipped)"));
   EXPECT_THAT(output, HasSubstr("run: FAILED: plausibility (--strict)"));
   // Without --strict the same block passes with its warnings.
-  EXPECT_EQ(Run("run " + project_ + kFlags + " --no-html --out " +
-                    dir_ / "run",
+  EXPECT_EQ(Run("run " + project_ + kFlags + " --no-html --out " + dir_ / "run",
                 &output),
             0)
       << output;
