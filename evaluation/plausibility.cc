@@ -174,6 +174,7 @@ std::vector<PlausibilityWarning> CheckPlausibility(
                                                : Eigen::Vector3d::Zero()) -
             g.position_in_mapping;
       m.normalized = m.v.cwiseQuotient(
+          summary.gnss_sigma_factor *
           g.position_sigma_m.value_or(project.stochastic.gnss_sigma_m));
       m.rejected = !rep->second->gnss_m.has_value();
       gnss.push_back(m);
@@ -188,6 +189,7 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       for (int i = 0; i < 3; ++i)
         m.v[i] = WrapAngle(rpy[i] - g.roll_pitch_yaw_rad[i]);
       m.normalized = m.v.cwiseQuotient(
+          summary.imu_sigma_factor *
           g.attitude_sigma_rad.value_or(project.stochastic.imu_sigma_rad));
       m.rejected = !rep->second->imu_rad.has_value();
       imu.push_back(m);
@@ -264,6 +266,21 @@ std::vector<PlausibilityWarning> CheckPlausibility(
               NameList(entries, options.max_named_items),
           items);
     }
+  }
+
+  // Stated GNSS/IMU sigmas re-estimated by the adjustment
+  // (estimate_gnss_imu_sigmas): the factor plays the part of the group's
+  // sigma0 against the stated sigma (its sigma0 is then ~1 by construction).
+  // A NOTE: the adjustment weighted the group by its actual scatter.
+  for (const auto& [factor, name] :
+       {std::pair{summary.gnss_sigma_factor, "gnss"},
+        std::pair{summary.imu_sigma_factor, "imu"}}) {
+    if (factor > options.max_group_sigma0 || factor < options.min_group_sigma0)
+      add("sigma0_group", PlausibilitySeverity::NOTE,
+          std::string("the ") + name + " sigma was re-estimated as " +
+              Short(factor) + " x the stated one (variance component): " +
+              "the stated sigma is " +
+              (factor > 1.0 ? "too optimistic" : "too pessimistic"));
   }
 
   // Group sigma0.

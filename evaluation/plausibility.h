@@ -28,6 +28,10 @@
 // sensor_orientation.h, as in adjustment/cost_functors.h) for every image
 // with GNSS/IMU, so that the observations data snooping rejected are judged
 // too: the adjustment itself reports residuals of active observations only.
+// Sigmas are the ones the adjustment used: the stated sigma times the
+// variance-component factor where it re-estimated the GNSS/IMU sigmas
+// (BundleAdjustmentOptions::estimate_gnss_imu_sigmas; a factor outside the
+// sigma0 limits is itself a NOTE).
 // Standardised residuals |v| / sigma are used, not Baarda's w = v / (sigma
 // sqrt(r)): a rejected observation has no redundancy number. |v| / sigma <=
 // |w|, so a threshold on |v| / sigma is conservative.
@@ -160,8 +164,9 @@ struct PlausibilityOptions {
 // (project.calibration), e.g. matching/pairs.h PriorExteriorOrientations;
 // images without an attitude observation (has_attitude false) are not
 // compared with their prior. Sigmas are the per-observation ones where the
-// input has them, else the project's stochastic model (adjustment sigma
-// overrides are not seen). Returns the findings in the order of the list at
+// input has them, else the project's stochastic model, times
+// summary.gnss_sigma_factor / imu_sigma_factor (adjustment sigma overrides
+// are not seen). Returns the findings in the order of the list at
 // the top of this file; empty for a plausible block or an empty result.
 // THROW_CHECK(options.Check()).
 std::vector<PlausibilityWarning> CheckPlausibility(

@@ -321,6 +321,36 @@ TEST(Plausibility, DroppedTiePoints) {
             nullptr);
 }
 
+TEST(Plausibility, ReEstimatedGnssImuSigmasAreNotes) {
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  project.cameras[1] = camera;
+  Image image;
+  image.image_id = 1;
+  image.name = "a.tif";
+  image.camera_id = 1;
+  project.images.push_back(image);
+  BundleAdjustmentResult result;
+  AdjustedImage adjusted;
+  adjusted.image_id = 1;
+  result.images.push_back(adjusted);
+  BundleAdjustmentSummary summary;
+  summary.gnss_sigma_factor = 4.2;  // consumer GNSS 4.2 x worse than stated
+  summary.imu_sigma_factor = 1.5;   // within [0.3, 2]
+  int notes = 0;
+  for (const PlausibilityWarning& w :
+       CheckPlausibility(project, {}, summary, result, {})) {
+    if (w.code != "sigma0_group") continue;
+    ++notes;
+    EXPECT_EQ(w.severity, PlausibilitySeverity::NOTE);
+    EXPECT_EQ(w.message,
+              "the gnss sigma was re-estimated as 4.2 x the stated one "
+              "(variance component): the stated sigma is too optimistic");
+  }
+  EXPECT_EQ(notes, 1);
+}
+
 TEST(Plausibility, EmptyResultGivesNoWarnings) {
   const Project project;
   EXPECT_TRUE(CheckPlausibility(project, {}, BundleAdjustmentSummary(),

@@ -385,10 +385,11 @@ EvaluationHeadline RunEvaluation(const Project& project,
     column->models = EvaluateStereoModels(project, column->block,
                                           project.tie_measurements, options);
   }
-  // Plausibility of each adjustment against the priors it started from.
+  // Plausibility of each adjustment, its attitudes against the GNSS/IMU
+  // priors by direct georeferencing.
   const std::map<ImageId, ExteriorOrientation> priors =
-      iso_input != nullptr && iso_input->initial_orientations != nullptr
-          ? *iso_input->initial_orientations
+      iso_input != nullptr && iso_input->prior_orientations != nullptr
+          ? *iso_input->prior_orientations
           : PriorExteriorOrientations(project);
   for (const auto& column : columns) {
     column->plausibility =

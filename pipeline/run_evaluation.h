@@ -47,6 +47,10 @@ struct PrecomputedIso {
   const BundleAdjustmentConfig* config = nullptr;
   const BundleAdjustmentOptions* options = nullptr;
   const std::map<ImageId, ExteriorOrientation>* initial_orientations = nullptr;
+  // The GNSS/IMU priors (direct georeferencing as read) the plausibility
+  // checks compare the attitudes with (evaluation/plausibility.h); unset:
+  // PriorExteriorOrientations(project).
+  const std::map<ImageId, ExteriorOrientation>* prior_orientations = nullptr;
 };
 
 // Headline figures of a report.

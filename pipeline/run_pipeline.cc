@@ -785,7 +785,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       adjuster.Solve(project, ties, &result, prior_eos);
   log << adjustment.BriefReport();
   summary.warnings =
-      CheckPlausibility(project, ties, adjustment, result, prior_eos);
+      CheckPlausibility(project, ties, adjustment, result, dso_eos);
   LogPlausibility(summary.warnings, log);
   if (!result.images.empty()) {
     WriteAdjustment(adjustment_dir, project, adjustment, result);
@@ -837,7 +837,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   request.write_html = options.write_html;
   request.strict = options.strict;
   PrecomputedIso iso{&adjustment, &result, options.calibration,
-                     options.control, &config, &ba_options, &prior_eos};
+                     options.control, &config, &ba_options, &prior_eos,
+                     &dso_eos};
   std::ostringstream evaluation_log;
   const EvaluationHeadline headline =
       RunEvaluation(project, request, report_dir, evaluation_log, &iso);
