@@ -37,7 +37,9 @@
 // |w|, so a threshold on |v| / sigma is conservative.
 //
 // Severities: WARNING means the adjusted orientation itself is suspect;
-// NOTE means only its stated precision is (a stated sigma too pessimistic).
+// NOTE means only the stated sigmas are wrong while the adjustment's
+// weighting is not (a sigma too pessimistic, or one the adjustment
+// re-estimated).
 // --strict (StrictPlausibilityFailure) fails on warnings, not on notes.
 
 #include <map>
