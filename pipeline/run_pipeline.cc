@@ -345,6 +345,7 @@ std::string SummaryYaml(
   y += "reprojection_rms_px: " + Fixed(s.reprojection_rms_px, 4) + "\n";
   y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
   y += "dso_icp_rms_m: " + Vec(s.dso_icp_rms_m, 5) + "\n";
+  y += std::string("has_iso: ") + (s.has_iso ? "true" : "false") + "\n";
   y += "iso_icp_rms_m: " + Vec(s.iso_icp_rms_m, 5) + "\n";
   y += "iso_icp_predicted_rms_m: " + Vec(s.iso_icp_predicted_rms_m, 5) + "\n";
   y += "aat_label: '" + s.aat_label + "'\n";
@@ -408,6 +409,7 @@ void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
   s->reprojection_rms_px = n["reprojection_rms_px"].as<double>();
   s->num_check_points = n["num_check_points"].as<int>();
   s->dso_icp_rms_m = vec("dso_icp_rms_m");
+  s->has_iso = !n["has_iso"] || n["has_iso"].as<bool>();
   s->iso_icp_rms_m = vec("iso_icp_rms_m");
   s->iso_icp_predicted_rms_m = vec("iso_icp_predicted_rms_m");
   if (n["tie_sigma_px"]) s->tie_sigma_px = n["tie_sigma_px"].as<double>();
@@ -474,9 +476,13 @@ std::string RunPipelineSummary::BriefReport() const {
     s << "\n";
   }
   if (num_check_points > 0) {
-    s << "  ICP RMS X/Y/Z [m]: DSO " << dso_icp_rms_m.transpose()
-      << " | ISO (no GCPs) " << iso_icp_rms_m.transpose() << " (predicted "
-      << iso_icp_predicted_rms_m.transpose() << ")";
+    s << "  ICP RMS X/Y/Z [m]: DSO " << dso_icp_rms_m.transpose();
+    if (has_iso) {
+      s << " | ISO (no GCPs) " << iso_icp_rms_m.transpose() << " (predicted "
+        << iso_icp_predicted_rms_m.transpose() << ")";
+    } else {
+      s << " | ISO (no GCPs) not determinable (no datum without GCPs)";
+    }
     if (!aat_label.empty()) {
       s << " | " << aat_label << " " << aat_icp_rms_m.transpose()
         << " (predicted " << aat_icp_predicted_rms_m.transpose() << ")";
@@ -847,8 +853,12 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   summary.report_html = headline.report_html;
   summary.num_check_points = headline.num_iso_check_points;
   summary.dso_icp_rms_m = headline.dso_icp_rms_m;
-  summary.iso_icp_rms_m = headline.iso_icp_rms_m;
-  summary.iso_icp_predicted_rms_m = headline.iso_icp_predicted_rms_m;
+  // A block whose only datum is its control points has no ISO column.
+  summary.has_iso = headline.iso_label.rfind("ISO", 0) == 0;
+  if (summary.has_iso) {
+    summary.iso_icp_rms_m = headline.iso_icp_rms_m;
+    summary.iso_icp_predicted_rms_m = headline.iso_icp_predicted_rms_m;
+  }
   summary.aat_label = headline.aat_label;
   summary.aat_icp_rms_m = headline.aat_icp_rms_m;
   summary.aat_icp_predicted_rms_m = headline.aat_icp_predicted_rms_m;

@@ -132,6 +132,7 @@ struct RunPipelineSummary {
   // run used control points, "AAT with n GCPs" (aat_label empty otherwise).
   int num_check_points = 0;
   Eigen::Vector3d dso_icp_rms_m = Eigen::Vector3d::Zero();
+  bool has_iso = true;  // false: no datum without GCPs, no ISO column
   Eigen::Vector3d iso_icp_rms_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d iso_icp_predicted_rms_m = Eigen::Vector3d::Zero();
   std::string aat_label;

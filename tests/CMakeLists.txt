@@ -29,3 +29,14 @@ aat_add_test(NAME integration/plausibility_cli_test
 if(TARGET integration_plausibility_cli_test)
   add_dependencies(integration_plausibility_cli_test aat)
 endif()
+# The real folders of ../shared/data against COLMAP's reconstructions made
+# by scripts/colmap_reference.sh (issue 13); skipped without the data.
+aat_add_test(NAME integration/real_folders_test
+             SRCS integration/real_folders_test.cc
+             DEPS aat_io aat_matching aat_orientation yaml-cpp
+             TIMEOUT 1200)
+if(TARGET integration_real_folders_test)
+  add_dependencies(integration_real_folders_test aat)
+  target_compile_definitions(integration_real_folders_test PRIVATE
+    AAT_COLMAP_REFERENCE_DEFAULT="${CMAKE_BINARY_DIR}/colmap_reference")
+endif()

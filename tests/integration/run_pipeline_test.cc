@@ -477,6 +477,51 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
   EXPECT_EQ(num_compared, 6);
 }
 
+// The same block with its GNSS/IMU removed (issue 13 item 5): the project
+// without `gnss_imu`, so that neither pairs, matching nor the initial
+// orientation have priors. It is oriented from the images alone, its datum
+// from the GCPs; the check points, which enter neither, must be within 1.5
+// times the ICP RMS of the block with GNSS/IMU, axis by axis.
+TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
+  if (!block_->rendered_small) {
+    GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
+  }
+  const std::string yaml = testing::ReadTextFile(block_->project);
+  std::istringstream lines(yaml);
+  std::string text, line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("gnss_imu:", 0) == 0) continue;
+    text += line + "\n";
+  }
+  ASSERT_NE(text.size(), yaml.size()) << "no gnss_imu key in " << block_->project;
+  const std::string project =
+      (fs::path(block_->project).parent_path() / "project_without_gnss.yaml")
+          .string();
+  testing::WriteTextFile(project, text);
+  std::string log;
+  const int rc = testing::RunCommand(Aat() + " run " + project + " --out " +
+                                         (*dir_ / "without_gnss") +
+                                         " --no-html " + block_->flags,
+                                     &log);
+  ASSERT_EQ(rc, 0) << log;
+  EXPECT_NE(log.find("orientation: from the images:"), std::string::npos) << log;
+  EXPECT_NE(log.find("datum from control points"), std::string::npos) << log;
+  const YAML::Node without = YAML::LoadFile(*dir_ / "without_gnss/summary.yaml");
+  const YAML::Node with = YAML::LoadFile(Reference("summary.yaml"));
+  EXPECT_EQ(without["num_oriented_images"].as<int>(),
+            without["num_images"].as<int>());
+  EXPECT_FALSE(without["has_iso"].as<bool>());
+  ASSERT_GT(without["num_check_points"].as<int>(), 0);
+  const auto rms = without["aat_icp_rms_m"].as<std::vector<double>>();
+  const auto reference = with["aat_icp_rms_m"].as<std::vector<double>>();
+  for (int i = 0; i < 3; ++i) {
+    std::printf("[ no GNSS ] ICP RMS %c: %.4f m without GNSS/IMU, %.4f m with "
+                "(ratio %.2f)\n",
+                "XYZ"[i], rms[i], reference[i], rms[i] / reference[i]);
+    EXPECT_LE(rms[i], 1.5 * reference[i]) << "XYZ"[i];
+  }
+}
+
 // Tie points from a COLMAP database (issue 7 item 4): COLMAP 3.8's CPU
 // feature_extractor and exhaustive_matcher on the rendered-small images (it
 // numbers the images in its own order), `aat run --colmap-database`: the

@@ -1,0 +1,324 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `aat run` on the real folders of ../shared/data with a project of only
+// `crs:` and `images:` (plus `gcp_list:` for the kite set) (issue 13):
+//   brighton_beach    DJI Phantom 3, EXIF GPS and gimbal attitudes;
+//   garfield_sequoia  Parrot Sequoia on a fixed wing, Pix4D Camera: XMP
+//                     with the factory calibration, crab up to 30 deg;
+//   boruszyn_kap_gcp  kite, no GNSS, no attitude, 5 GCPs (EPSG:2180),
+//                     EXIF Orientation 8.
+// Checked against what the run did not compute:
+//  - COLMAP 3.8's reconstruction of the same folder (a reference, not
+//    truth), made by scripts/colmap_reference.sh into
+//    $AAT_COLMAP_REFERENCE_DIR/<folder> (default: colmap_reference/ in the
+//    build tree); without it that comparison is skipped with a message.
+//    Rotations and centres are compared after a similarity
+//    (orientation/model_comparison.h); verified pairs and tie points per
+//    image are printed beside COLMAP's;
+//  - the GNSS positions of the EXIF (brighton, garfield) and the factory
+//    calibration of the XMP (garfield);
+//  - the GCPs (boruszyn): each well-defined GCP held out in turn as a check
+//    point (`check_points:`), its error against its surveyed coordinates.
+// Skipped (GTEST_SKIP) when the data are absent. The printed figures are
+// the closing note's.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "io/colmap_model.h"
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "orientation/datum.h"
+#include "orientation/model_comparison.h"
+#include "tests/test_utils.h"
+
+namespace aat {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string DataDir(const std::string& folder) {
+  const std::string shared = testing::SharedDataDir();
+  if (shared.empty() || !fs::is_directory(shared + "/" + folder + "/images"))
+    return "";
+  return shared + "/" + folder;
+}
+
+std::string ReferenceDir(const std::string& folder) {
+  const char* env = std::getenv("AAT_COLMAP_REFERENCE_DIR");
+  const std::string base = env != nullptr ? env : AAT_COLMAP_REFERENCE_DEFAULT;
+  const std::string dir = base + "/" + folder;
+  return fs::exists(dir + "/model_txt/images.txt") ? dir : "";
+}
+
+struct AatRun {
+  int rc = -1;
+  double seconds = 0.0;
+  std::string log;
+  std::string out;
+};
+
+AatRun RunAat(const std::string& project, const std::string& out,
+           const std::string& args = "") {
+  AatRun run;
+  run.out = out;
+  const auto start = std::chrono::steady_clock::now();
+  run.rc = testing::RunCommand(testing::AatExecutable() + " run " + project +
+                                   " --out " + out + " " + args,
+                               &run.log);
+  run.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  return run;
+}
+
+std::map<std::string, ExteriorOrientation> Poses(const ColmapTextModel& model) {
+  std::map<std::string, ExteriorOrientation> poses;
+  for (const auto& [id, image] : model.images)
+    poses[image.name] = FromColmapPose(image.qvec_wxyz, image.tvec);
+  return poses;
+}
+
+// Triangulated points observed per image (mean over the model's images).
+double PointsPerImage(const ColmapTextModel& model) {
+  double n = 0;
+  for (const auto& [id, image] : model.images) {
+    for (int64_t p : image.point3d_ids) n += p >= 0 ? 1 : 0;
+  }
+  return model.images.empty() ? 0.0 : n / model.images.size();
+}
+
+double MeanTrackLength(const ColmapTextModel& model) {
+  double n = 0;
+  for (const auto& [id, point] : model.points) n += point.track.size();
+  return model.points.empty() ? 0.0 : n / model.points.size();
+}
+
+int VerifiedPairs(const std::string& database) {
+  const Database db(database, Database::OpenMode::kReadOnly);
+  int n = 0;
+  for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
+    const auto g = db.ReadTwoViewGeometry(id1, id2);
+    n += g && !g->inlier_matches.empty() ? 1 : 0;
+  }
+  return n;
+}
+
+YAML::Node Summary(const AatRun& run) {
+  return YAML::LoadFile(run.out + "/summary.yaml");
+}
+
+// The comparison with COLMAP's reconstruction, printed; nullopt without a
+// reference.
+std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
+                                                 const AatRun& run) {
+  const std::string reference = ReferenceDir(folder);
+  const ColmapTextModel ours = ReadColmapTextModel(run.out + "/colmap");
+  std::cout << "[" << folder << "] aat: " << run.seconds << " s, "
+            << VerifiedPairs(run.out + "/workspace/database.db")
+            << " verified pairs, " << PointsPerImage(ours)
+            << " tie points per image, mean track length "
+            << MeanTrackLength(ours) << "\n";
+  if (reference.empty()) {
+    std::cout << "[" << folder << "] no COLMAP reference (make one with "
+              << "scripts/colmap_reference.sh ../shared/data/" << folder
+              << "/images <dir>/" << folder
+              << " and set AAT_COLMAP_REFERENCE_DIR=<dir>): comparison "
+                 "skipped\n";
+    return std::nullopt;
+  }
+  const ColmapTextModel colmap = ReadColmapTextModel(reference + "/model_txt");
+  std::cout << "[" << folder << "] COLMAP 3.8: "
+            << testing::ReadTextFile(reference + "/seconds.txt")
+            << VerifiedPairs(reference + "/database.db")
+            << " verified pairs, " << PointsPerImage(colmap)
+            << " tie points per image, mean track length "
+            << MeanTrackLength(colmap) << ", " << colmap.images.size()
+            << " images registered\n";
+  const ModelComparison c = CompareOrientations(Poses(ours), Poses(colmap));
+  for (const ImageComparison& image : c.images) {
+    std::cout << "[" << folder << "]   " << image.name << ": centre "
+              << image.centre_error_m << " m, rotation "
+              << image.rotation_error_gon << " gon\n";
+  }
+  std::cout << "[" << folder << "] aat vs COLMAP: " << c.BriefReport() << "\n";
+  return c;
+}
+
+class RealFolderTest : public ::testing::Test {
+ protected:
+  testing::TempDir dir_;
+};
+
+TEST_F(RealFolderTest, BrightonBeach) {
+  const std::string data = DataDir("brighton_beach");
+  if (data.empty()) GTEST_SKIP() << "../shared/data/brighton_beach is absent";
+  testing::WriteTextFile(dir_ / "project.yaml",
+                         "crs: EPSG:32615\nimages: " + data + "/images\n");
+  const AatRun run = RunAat(dir_ / "project.yaml", dir_ / "out", "--no-html");
+  ASSERT_EQ(run.rc, 0) << run.log;
+  const YAML::Node summary = Summary(run);
+  EXPECT_EQ(summary["num_oriented_images"].as<int>(), 18);
+  const auto c = CompareWithColmap("brighton_beach", run);
+  if (!c) return;
+  ASSERT_TRUE(c->Success()) << c->failure;
+  EXPECT_EQ(c->num_common, 18);
+  // Two reconstructions of 4000 x 2250 px images at 0.5 px: their
+  // orientations agree to a few hundredths of a gon; the bound leaves room
+  // for the different camera models (COLMAP: one SIMPLE_RADIAL, principal
+  // point at the centre; aat: principal point and k1, k2 estimated).
+  EXPECT_LT(c->rotation_rms_gon, 0.5);
+  EXPECT_LT(c->centre_rms_m, 0.5);
+}
+
+TEST_F(RealFolderTest, GarfieldSequoia) {
+  const std::string data = DataDir("garfield_sequoia");
+  if (data.empty()) GTEST_SKIP() << "../shared/data/garfield_sequoia is absent";
+  testing::WriteTextFile(dir_ / "project.yaml",
+                         "crs: EPSG:32617\nimages: " + data + "/images\n");
+  const AatRun run = RunAat(dir_ / "project.yaml", dir_ / "out", "--no-html");
+  ASSERT_EQ(run.rc, 0) << run.log;
+  const YAML::Node summary = Summary(run);
+  // Not yet every image: the south end (0013 or 0090) or an E-W image
+  // stays weakly tied (issue 13's closing note); printed, and the
+  // warnings below must say so.
+  std::cout << "[garfield_sequoia] " << summary["num_oriented_images"].as<int>()
+            << " of 10 images oriented\n";
+  EXPECT_GE(summary["num_oriented_images"].as<int>(), 8);
+  // The factory calibration (README: 4.812073 mm = 3591.1 px) is the
+  // camera: without GCPs c is not determinable and stays at it.
+  const ColmapTextModel ours = ReadColmapTextModel(run.out + "/colmap");
+  ASSERT_EQ(ours.cameras.size(), 1u);
+  const double f_px = ours.cameras.begin()->second.params.at(0);
+  EXPECT_NEAR(f_px, 3591.1, 3591.1 * 1e-3);
+  // The run must not call the block clean: the XMP attitudes are degrees
+  // off and the EXIF positions 6-12 m (0.65 s of GNSS latency at 10-18 m/s)
+  // off, and the rolling shutter is not modelled.
+  std::cout << "[garfield_sequoia] warnings:\n";
+  int warnings = 0;
+  for (const YAML::Node& w : summary["warnings"]) {
+    std::cout << "  " << w["code"].as<std::string>() << ": "
+              << w["message"].as<std::string>() << "\n";
+    ++warnings;
+  }
+  EXPECT_GT(warnings, 0);
+  const auto c = CompareWithColmap("garfield_sequoia", run);
+  if (c) {
+    // COLMAP's SIMPLE_RADIAL model of this block is degenerate (f far
+    // from the factory value): printed, not used as a reference.
+    const ColmapTextModel colmap =
+        ReadColmapTextModel(ReferenceDir("garfield_sequoia") + "/model_txt");
+    std::cout << "[garfield_sequoia] COLMAP f = "
+              << colmap.cameras.begin()->second.params.at(0)
+              << " px against the factory 3591.1 px\n";
+  }
+}
+
+TEST_F(RealFolderTest, BoruszynKapGcp) {
+  const std::string data = DataDir("boruszyn_kap_gcp");
+  if (data.empty()) GTEST_SKIP() << "../shared/data/boruszyn_kap_gcp is absent";
+  const std::string project =
+      "crs: EPSG:2180\nimages: " + data + "/images\ngcp_list: " + data +
+      "/gcp_list_fullres.txt\n";
+  testing::WriteTextFile(dir_ / "project.yaml", project);
+  const AatRun run = RunAat(dir_ / "project.yaml", dir_ / "out", "--no-html");
+  ASSERT_EQ(run.rc, 0) << run.log;
+  const YAML::Node summary = Summary(run);
+  EXPECT_EQ(summary["num_oriented_images"].as<int>(), 10);
+  std::cout << "[boruszyn_kap_gcp] control points (given - adjusted):\n"
+            << testing::ReadTextFile(run.out + "/adjustment/control_points.csv");
+
+  // Each GCP with two image measurements held out in turn (README: G3 has
+  // one, G5 is doubtful): gcp1 = G1, gcp2 = G2, gcp4 = G5, gcp5 = G6.
+  std::vector<double> errors_aat, errors_colmap;
+  for (const std::string point : {"gcp1", "gcp2", "gcp4", "gcp5"}) {
+    const std::string sub = dir_ / ("loo_" + point);
+    testing::WriteTextFile(sub + "/project.yaml",
+                           project + "check_points: [" + point + "]\n");
+    // The features and matches of the first run are reused (the workspace
+    // skips unchanged images and pairs).
+    fs::create_directories(sub + "/out");
+    fs::copy(run.out + "/workspace", sub + "/out/workspace",
+             fs::copy_options::recursive);
+    const AatRun held = RunAat(sub + "/project.yaml", sub + "/out", "--no-html");
+    ASSERT_EQ(held.rc, 0) << held.log;
+    const YAML::Node s = Summary(held);
+    ASSERT_EQ(s["num_check_points"].as<int>(), 1) << held.log;
+    const auto rms = s["aat_icp_rms_m"].as<std::vector<double>>();
+    std::cout << "[boruszyn_kap_gcp] " << point << " as check point: error "
+              << rms[0] << " " << rms[1] << " " << rms[2] << " m\n";
+    errors_aat.push_back(Eigen::Vector3d(rms[0], rms[1], rms[2]).norm());
+  }
+  const auto c = CompareWithColmap("boruszyn_kap_gcp", run);
+  if (!c) return;
+  // The same leave-one-out on COLMAP's model: the GCPs intersected in it
+  // (COLMAP's poses and camera), a similarity to the other three, the
+  // error at the held-out one. Errors of this size in both say that the
+  // GCPs (their coordinates or marks), not the orientation, limit it.
+  const Project loaded = LoadProject(dir_ / "project.yaml");
+  const ColmapTextModel colmap =
+      ReadColmapTextModel(ReferenceDir("boruszyn_kap_gcp") + "/model_txt");
+  std::map<ImageId, ExteriorOrientation> poses;
+  for (const auto& [id, image] : colmap.images) {
+    const Image* ours = loaded.FindImage(image.name);
+    ASSERT_NE(ours, nullptr) << image.name;
+    poses[ours->image_id] = FromColmapPose(image.qvec_wxyz, image.tvec);
+  }
+  std::map<CameraId, Camera> cameras;
+  const Camera& nominal = loaded.cameras.begin()->second;
+  cameras[nominal.camera_id] =
+      FromColmapCamera(colmap.cameras.begin()->second, nominal.pixel_pitch_mm);
+  std::set<PointId> all;
+  for (const GroundPoint& g : loaded.ground_points) all.insert(g.point_id);
+  const std::vector<IntersectedGroundPoint> intersected =
+      IntersectGroundPoints(loaded, all, poses, cameras);
+  for (const IntersectedGroundPoint& held : intersected) {
+    std::vector<Eigen::Vector3d> from, to;
+    for (const IntersectedGroundPoint& p : intersected) {
+      if (p.point_id == held.point_id) continue;
+      from.push_back(p.position);
+      to.push_back(loaded.ground_points.at(p.point_id - 1).position_in_mapping);
+    }
+    SimilarityFitOptions options;
+    options.max_residual_m = std::numeric_limits<double>::infinity();
+    const SimilarityFit fit = FitSimilarity(from, to, options);
+    if (!fit.Success()) continue;
+    const Eigen::Vector3d e =
+        fit.transform.Apply(held.position) -
+        loaded.ground_points.at(held.point_id - 1).position_in_mapping;
+    std::cout << "[boruszyn_kap_gcp] COLMAP + similarity to the other GCPs: "
+              << loaded.ground_points.at(held.point_id - 1).name
+              << " as check point: error " << e.transpose() << " m\n";
+    errors_colmap.push_back(e.norm());
+  }
+  // Judged against the independent reconstruction: the median held-out
+  // error of aat's integrated adjustment at most twice that of COLMAP's
+  // model put on the same GCPs.
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2]
+                        : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  ASSERT_EQ(errors_colmap.size(), errors_aat.size());
+  std::cout << "[boruszyn_kap_gcp] median held-out GCP error: aat "
+            << median(errors_aat) << " m, COLMAP + similarity "
+            << median(errors_colmap) << " m\n";
+  EXPECT_LT(median(errors_aat), 2.0 * median(errors_colmap));
+  ASSERT_TRUE(c->Success()) << c->failure;
+  EXPECT_EQ(c->num_common, 10);
+  EXPECT_LT(c->rotation_rms_gon, 1.0);
+  EXPECT_LT(c->centre_rms_m, 1.0);
+}
+
+}  // namespace
+}  // namespace aat
