@@ -35,6 +35,12 @@ bool ParseInteger(std::string_view text, long long* value);
 // accepted by ParseFiniteDouble.
 std::string FormatDouble(double value);
 
+// `text` without leading and trailing blanks (space, tab, CR, LF).
+std::string TrimmedText(const std::string& text);
+// The blank-separated tokens of a line (space, tab, CR, LF), e.g. of
+// ODM's gcp_list.txt and geo.txt.
+std::vector<std::string> SplitWhitespace(const std::string& line);
+
 // Splits one CSV line into trimmed fields (quotes removed). Returns false if
 // a quoted field is not closed.
 bool SplitCsvLine(const std::string& line, std::vector<std::string>* fields);

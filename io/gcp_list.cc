@@ -10,32 +10,11 @@ namespace aat {
 
 namespace {
 
-std::string Trimmed(const std::string& text) {
-  const size_t begin = text.find_first_not_of(" \t\r\n");
-  if (begin == std::string::npos) return "";
-  const size_t end = text.find_last_not_of(" \t\r\n");
-  return text.substr(begin, end - begin + 1);
-}
-
-std::vector<std::string> SplitWhitespace(const std::string& line) {
-  std::vector<std::string> tokens;
-  std::string token;
-  for (const char c : line) {
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
-      if (!token.empty()) tokens.push_back(token);
-      token.clear();
-    } else {
-      token.push_back(c);
-    }
-  }
-  if (!token.empty()) tokens.push_back(token);
-  return tokens;
-}
 
 }  // namespace
 
 std::optional<std::string> CrsFromGcpListHeader(const std::string& header) {
-  const std::string text = Trimmed(header);
+  const std::string text = TrimmedText(header);
   const std::vector<std::string> tokens = SplitWhitespace(text);
   if (tokens.size() == 1 &&
       (tokens[0] == "WGS84" || tokens[0] == "EPSG:4326")) {
@@ -67,7 +46,7 @@ GcpList ReadGcpList(const std::string& path) {
   static const char* kFields[5] = {"geo_x", "geo_y", "geo_z", "px", "py"};
   while (std::getline(in, line)) {
     ++line_number;
-    const std::string trimmed = Trimmed(line);
+    const std::string trimmed = TrimmedText(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     if (list.crs_line == 0) {
       const std::optional<std::string> crs = CrsFromGcpListHeader(trimmed);

@@ -17,27 +17,6 @@ namespace aat {
 
 namespace {
 
-std::string Trimmed(const std::string& text) {
-  const size_t begin = text.find_first_not_of(" \t\r\n");
-  if (begin == std::string::npos) return "";
-  const size_t end = text.find_last_not_of(" \t\r\n");
-  return text.substr(begin, end - begin + 1);
-}
-
-std::vector<std::string> SplitWhitespace(const std::string& line) {
-  std::vector<std::string> tokens;
-  std::string token;
-  for (const char c : line) {
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') {
-      if (!token.empty()) tokens.push_back(token);
-      token.clear();
-    } else {
-      token.push_back(c);
-    }
-  }
-  if (!token.empty()) tokens.push_back(token);
-  return tokens;
-}
 
 std::string Lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) {
@@ -61,10 +40,10 @@ bool IsNumberToken(const std::string& token) {
 }  // namespace
 
 std::optional<std::string> CrsFromGeoFileHeader(const std::string& header) {
-  std::string text = Trimmed(header);
+  std::string text = TrimmedText(header);
   // ODM strips single quotes around a PROJ string.
   if (text.size() >= 2 && text.front() == '\'' && text.back() == '\'') {
-    text = Trimmed(text.substr(1, text.size() - 2));
+    text = TrimmedText(text.substr(1, text.size() - 2));
   }
   if (Lower(text.substr(0, 5)) == "epsg:") {
     const std::string code = text.substr(5);
@@ -99,7 +78,7 @@ GeoFile ReadGeoFile(const std::string& path) {
     if (line_number == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) {
       line.erase(0, 3);
     }
-    const std::string trimmed = Trimmed(line);
+    const std::string trimmed = TrimmedText(line);
     if (trimmed.empty() || trimmed[0] == '#') continue;
     const auto fail = [&](const std::string& field, const std::string& what) {
       ThrowInputError(path, line_number, field, what);
