@@ -785,10 +785,18 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   ba_options.compute_point_covariance = true;
   ba_options.estimate_tie_point_sigma = options.estimate_tie_sigma;
   ba_options.estimate_gnss_imu_sigmas = HasConsumerGradePriors(project);
+  // Initial EOs for the adjustment only when they come from the images:
+  // from GNSS/IMU the adjuster computes its own, after its boresight yaw
+  // search (direct georeferencing with the a-priori boresight would undo
+  // it: the simulator's Fredrikstad, boresight yaw 161.8 gon, lost every
+  // tie point that way).
+  const std::map<ImageId, ExteriorOrientation> no_initial_eos;
+  const std::map<ImageId, ExteriorOrientation>& initial_eos =
+      oriented_from_images ? prior_eos : no_initial_eos;
   const BundleAdjuster adjuster(ba_options, config);
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary adjustment =
-      adjuster.Solve(project, ties, &result, prior_eos);
+      adjuster.Solve(project, ties, &result, initial_eos);
   log << adjustment.BriefReport();
   summary.warnings =
       CheckPlausibility(project, ties, adjustment, result, dso_eos);
@@ -843,7 +851,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   request.write_html = options.write_html;
   request.strict = options.strict;
   PrecomputedIso iso{&adjustment, &result, options.calibration,
-                     options.control, &config, &ba_options, &prior_eos,
+                     options.control, &config, &ba_options, &initial_eos,
                      &dso_eos};
   std::ostringstream evaluation_log;
   const EvaluationHeadline headline =

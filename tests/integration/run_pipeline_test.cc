@@ -477,6 +477,43 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
   EXPECT_EQ(num_compared, 6);
 }
 
+// `aat run` on a project without images whose boresight is far from the
+// a-priori zero (the simulator's Fredrikstad, yaw 161.8 gon): the adjuster's
+// boresight yaw search must set the initial orientations, not direct
+// georeferencing with the a-priori boresight, which lost every tie point.
+// Every boresight angle within 3 sigma of the simulator's truth.
+TEST(RunPipeline, FredrikstadBoresightFarFromItsPrior) {
+  testing::TempDir dir;
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(Aat() + " simulate --preset fredrikstad "
+                                        "--projects cal10000 --out " +
+                                        (dir / "sim"),
+                                    &log),
+            0)
+      << log;
+  ASSERT_EQ(testing::RunCommand(Aat() + " run " + (dir / "sim/cal10000/project.yaml") +
+                                    " --out " + (dir / "out") + " --no-html",
+                                &log),
+            0)
+      << log;
+  const YAML::Node s = YAML::LoadFile(dir / "out/summary.yaml");
+  EXPECT_EQ(s["num_oriented_images"].as<int>(), s["num_images"].as<int>());
+  EXPECT_GT(s["num_tie_points"].as<int>(), 800);
+  int compared = 0;
+  for (const YAML::Node& c : s["calibration"]) {
+    const std::string name = c["name"].as<std::string>();
+    if (name.rfind("boresight_", 0) != 0 || !c["truth"]) continue;
+    const double value = c["value"].as<double>();
+    const double truth = c["truth"].as<double>();
+    const double sigma = c["sigma"].as<double>();
+    ASSERT_GT(sigma, 0.0) << name;
+    EXPECT_LE(std::abs(value - truth), 3.0 * sigma)
+        << name << " " << value << " truth " << truth;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 3);
+}
+
 // The same block with its GNSS/IMU removed (issue 13 item 5): the project
 // without `gnss_imu`, so that neither pairs, matching nor the initial
 // orientation have priors. It is oriented from the images alone, its datum
