@@ -138,9 +138,15 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
     return std::nullopt;
   }
   const ColmapTextModel colmap = ReadColmapTextModel(reference + "/model_txt");
+  // The last line of seconds.txt: "total <wall seconds>".
+  const std::string seconds = testing::ReadTextFile(reference + "/seconds.txt");
+  const size_t total = seconds.rfind("total ");
   std::cout << "[" << folder << "] COLMAP 3.8: "
-            << testing::ReadTextFile(reference + "/seconds.txt")
-            << VerifiedPairs(reference + "/database.db")
+            << (total == std::string::npos ? std::string("?")
+                                           : seconds.substr(total + 6,
+                                                            seconds.find('\n', total) -
+                                                                total - 6))
+            << " s, " << VerifiedPairs(reference + "/database.db")
             << " verified pairs, " << PointsPerImage(colmap)
             << " tie points per image, mean track length "
             << MeanTrackLength(colmap) << ", " << colmap.images.size()
@@ -174,9 +180,9 @@ TEST_F(RealFolderTest, BrightonBeach) {
   ASSERT_TRUE(c->Success()) << c->failure;
   EXPECT_EQ(c->num_common, 18);
   // The two camera models differ: COLMAP estimates f (2786 px on this
-  // nadir block, 20 % above the FC300S's nominal 3.61 mm = 2286 px, which
+  // nadir block, 25 % above the FC300S's nominal 3.61 mm = 2222 px, which
   // aat holds: without GCPs c is not separable from the flying height) and
-  // puts the principal point at the centre. A focal length 20 % apart
+  // puts the principal point at the centre. A focal length 25 % apart
   // tilts the oblique parts of the reconstruction by a gon or two; the
   // bounds are that, not the precision of either.
   const ColmapTextModel colmap =
