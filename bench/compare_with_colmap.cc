@@ -11,26 +11,15 @@
 #include "io/colmap_model.h"
 #include "orientation/model_comparison.h"
 
-namespace {
-
-std::map<std::string, aat::ExteriorOrientation> Poses(const std::string& dir) {
-  const aat::ColmapTextModel model = aat::ReadColmapTextModel(dir);
-  std::map<std::string, aat::ExteriorOrientation> poses;
-  for (const auto& [id, image] : model.images)
-    poses[image.name] = aat::FromColmapPose(image.qvec_wxyz, image.tvec);
-  return poses;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   if (argc != 3) {
     std::cerr << "usage: " << argv[0] << " OURS_MODEL_DIR REFERENCE_MODEL_DIR\n";
     return 2;
   }
   try {
-    const auto ours = Poses(argv[1]);
-    const auto reference = Poses(argv[2]);
+    const auto ours = aat::PosesByName(aat::ReadColmapTextModel(argv[1]));
+    const auto reference =
+        aat::PosesByName(aat::ReadColmapTextModel(argv[2]));
     const aat::ModelComparison c = aat::CompareOrientations(ours, reference);
     std::cout << "ours " << ours.size() << " images, reference "
               << reference.size() << " images\n";

@@ -241,6 +241,14 @@ ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
   return eo;
 }
 
+std::map<std::string, ExteriorOrientation> PosesByName(
+    const ColmapTextModel& model) {
+  std::map<std::string, ExteriorOrientation> poses;
+  for (const auto& [id, image] : model.images)
+    poses[image.name] = FromColmapPose(image.qvec_wxyz, image.tvec);
+  return poses;
+}
+
 Camera FromColmapCamera(const ColmapCamera& c, double pixel_pitch_mm) {
   THROW_CHECK_GT(pixel_pitch_mm, 0.0);
   Camera camera;

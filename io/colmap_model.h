@@ -100,6 +100,10 @@ ColmapTextModel ReadColmapTextModel(const std::string& dir);
 ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
                                    const Eigen::Vector3d& tvec);
 
+// The exterior orientation of every image of a model, by image name.
+std::map<std::string, ExteriorOrientation> PosesByName(
+    const ColmapTextModel& model);
+
 // Our camera of a COLMAP camera (inverse of ToColmapCamera; COLMAP knows no
 // pixel pitch, so it is given, > 0). Models SIMPLE_PINHOLE, PINHOLE,
 // SIMPLE_RADIAL (f, cx, cy, k), RADIAL (f, cx, cy, k1, k2), OPENCV and

@@ -5,7 +5,10 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iomanip>
+#include <locale>
 #include <set>
+#include <sstream>
 
 #include "core/logging.h"
 
@@ -57,6 +60,13 @@ std::string FormatDouble(double value) {
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
   THROW_CHECK(ec == std::errc());
   return std::string(buffer, end);
+}
+
+std::string FormatFixed(double value, int digits) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << std::fixed << std::setprecision(digits) << value;
+  return s.str();
 }
 
 std::string TrimmedText(const std::string& text) {

@@ -34,6 +34,8 @@ bool ParseInteger(std::string_view text, long long* value);
 // independent, round trip exact). "nan"/"inf" are written as such but never
 // accepted by ParseFiniteDouble.
 std::string FormatDouble(double value);
+// Fixed-point text with `digits` decimals, classic locale.
+std::string FormatFixed(double value, int digits);
 
 // `text` without leading and trailing blanks (space, tab, CR, LF).
 std::string TrimmedText(const std::string& text);

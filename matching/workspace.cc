@@ -121,14 +121,11 @@ std::string BuildTiePoints(const Project& project,
                            const TriangulationOptions& triangulation_options,
                            const WorkspacePaths& paths) {
   FilterFunnel funnel;
-  std::vector<PairMatches> pairs;
   for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
     const auto stats = database.ReadMatchStats(id1, id2);
     if (stats) funnel.Add(*stats);
-    const auto geometry = database.ReadTwoViewGeometry(id1, id2);
-    if (!geometry || geometry->inlier_matches.empty()) continue;
-    pairs.push_back({id1, id2, geometry->inlier_matches});
   }
+  const std::vector<PairMatches> pairs = ReadVerifiedMatches(database);
   const std::vector<FeatureTrack> tracks =
       BuildTracks(pairs, track_options, &funnel.tracks);
   std::map<ImageId, std::vector<Keypoint>> keypoints;
@@ -155,14 +152,20 @@ std::string BuildTiePoints(const Project& project,
          "tracks: " + quality.BriefReport();
 }
 
-namespace {
-
 void HashEo(InputHasher* h, const ExteriorOrientation& eo) {
   h->Add(eo.center_in_mapping.data(), 3 * sizeof(double));
   h->Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
 }
 
-}  // namespace
+std::vector<PairMatches> ReadVerifiedMatches(const Database& database) {
+  std::vector<PairMatches> pairs;
+  for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
+    const auto geometry = database.ReadTwoViewGeometry(id1, id2);
+    if (!geometry || geometry->inlier_matches.empty()) continue;
+    pairs.push_back({id1, id2, geometry->inlier_matches});
+  }
+  return pairs;
+}
 
 std::string FeatureExtractionHash(const std::string& path,
                            const FeatureExtractionOptions& o) {

@@ -76,6 +76,13 @@ std::string BuildTiePoints(const Project& project,
 // guided pair only, the prior EOs, terrain band and guidance options; pass
 // nullptr EOs for a pair matched without guidance, whose matches do not
 // depend on them).
+// Adds an exterior orientation (centre, rotation) to a stage hash.
+void HashEo(InputHasher* h, const ExteriorOrientation& eo);
+
+// The verified matches of every pair of `database` that has any (the
+// inlier matches of its two-view geometry), in the database's pair order.
+std::vector<PairMatches> ReadVerifiedMatches(const Database& database);
+
 std::string FeatureExtractionHash(const std::string& image_path,
                                   const FeatureExtractionOptions& options);
 std::string PairMatchingHash(const std::string& features1,

@@ -161,7 +161,8 @@ class IncrementalOrientation {
   const std::map<ImageId, OrientationImage>& images_;
   const std::vector<PairMatches>& pairs_;
   const ImageOrientationOptions& options_;
-  std::map<CameraId, Camera> cameras_;
+  std::map<CameraId, Camera> cameras_;           // as estimated
+  std::map<CameraId, Camera> a_priori_cameras_;  // as given
   std::vector<Track> tracks_;
   // Per image: (track index, element index) of its observations.
   std::map<ImageId, std::vector<std::pair<int, int>>> image_tracks_;
@@ -453,10 +454,7 @@ void IncrementalOrientation::Bundle() {
       problem.SetParameterBlockConstant(block);
       continue;
     }
-    const Camera& prior = *std::find_if(images_.begin(), images_.end(),
-                                        [&](const auto& kv) {
-                                          return kv.second.camera->camera_id == id;
-                                        })->second.camera;
+    const Camera& prior = a_priori_cameras_.at(id);
     std::vector<int> held;
     for (int i = 0; i < kNumCameraParams; ++i) {
       const bool free = (i == kParamC && options_.refine_camera_constant) ||
@@ -524,8 +522,9 @@ void IncrementalOrientation::FilterObservations() {
 ImageOrientationResult IncrementalOrientation::Run() {
   for (const auto& [id, image] : images_) {
     THROW_CHECK(image.camera != nullptr && image.keypoints != nullptr);
-    cameras_.emplace(image.camera->camera_id, *image.camera);
+    a_priori_cameras_.emplace(image.camera->camera_id, *image.camera);
   }
+  cameras_ = a_priori_cameras_;
   std::vector<PairMatches> usable;
   for (const PairMatches& p : pairs_) {
     if (static_cast<int>(p.matches.size()) >= options_.min_pair_matches &&

@@ -10,6 +10,7 @@
 #include "adjustment/synthetic_block_for_tests.h"
 #include "core/units.h"
 #include "orientation/datum.h"
+#include "orientation/model_comparison.h"
 
 namespace aat {
 namespace {
@@ -73,26 +74,20 @@ double AngleGon(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 }
 
 // Poses compared with the truth after the similarity fitted to the true
-// projection centres: RMS of the centres (m), largest rotation error (gon).
+// projection centres (orientation/model_comparison.h): RMS of the centres
+// (m), largest rotation error (gon).
 std::pair<double, double> CompareWithTruth(
     const ImageOrientationResult& result,
     const std::map<ImageId, ExteriorOrientation>& truth) {
-  std::vector<Eigen::Vector3d> model, target;
+  std::map<std::string, ExteriorOrientation> model, reference;
   for (const auto& [id, eo] : result.poses) {
-    model.push_back(eo.center_in_mapping);
-    target.push_back(truth.at(id).center_in_mapping);
+    model[std::to_string(id)] = eo;
+    reference[std::to_string(id)] = truth.at(id);
   }
-  SimilarityFitOptions options;
-  options.max_residual_m = 1e9;
-  const SimilarityFit fit = FitSimilarity(model, target, options);
-  EXPECT_TRUE(fit.Success()) << fit.failure;
-  double max_angle = 0.0;
-  for (const auto& [id, eo] : result.poses) {
-    max_angle = std::max(
-        max_angle, AngleGon(fit.transform.Apply(eo).mapping_from_camera,
-                            truth.at(id).mapping_from_camera));
-  }
-  return {fit.rms_m, max_angle};
+  // The truth is "ours": the model is fitted onto it.
+  const ModelComparison c = CompareOrientations(reference, model);
+  EXPECT_TRUE(c.Success()) << c.failure;
+  return {c.centre_rms_m, c.max_rotation_gon};
 }
 
 TEST(ImageOrientation, RecoversTheBlockUpToASimilarity) {

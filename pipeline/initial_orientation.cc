@@ -8,7 +8,9 @@
 #include <stdexcept>
 
 #include "core/units.h"
+#include "io/csv.h"
 #include "matching/database.h"
+#include "matching/workspace.h"
 #include "orientation/datum.h"
 
 namespace aat {
@@ -42,28 +44,12 @@ bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
   return HasConsumerGradePriors(project);
 }
 
-namespace {
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream s;
-  s.imbue(std::locale::classic());
-  s << std::fixed << std::setprecision(digits) << v;
-  return s.str();
-}
-
-}  // namespace
-
 InitialOrientationOutcome OrientFromImages(
     const Database& database, const std::optional<std::set<std::string>>& control,
     const ImageOrientationOptions& options, Project* project,
     std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log) {
   InitialOrientationOutcome outcome;
-  std::vector<PairMatches> pairs;
-  for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
-    const auto geometry = database.ReadTwoViewGeometry(id1, id2);
-    if (!geometry || geometry->inlier_matches.empty()) continue;
-    pairs.push_back({id1, id2, geometry->inlier_matches});
-  }
+  const std::vector<PairMatches> pairs = ReadVerifiedMatches(database);
   std::map<ImageId, std::vector<Keypoint>> keypoints;
   std::map<ImageId, OrientationImage> images;
   for (const Image& image : project->images) {
@@ -134,7 +120,7 @@ InitialOrientationOutcome OrientFromImages(
         if (!project->images.at(id - 1).gnss_imu.has_position) continue;
         if (!fit.inlier[i] || fit.residual_m[i] > 3.0 * gnss_sigma_m) {
           log << "orientation: GNSS datum: " << project->images.at(id - 1).name
-              << " residual " << Fixed(fit.residual_m[i], 2) << " m"
+              << " residual " << FormatFixed(fit.residual_m[i], 2) << " m"
               << (fit.inlier[i] ? "" : " (not used)") << std::endl;
         }
         ++i;
@@ -175,15 +161,15 @@ InitialOrientationOutcome OrientFromImages(
       log << "orientation: control point "
           << project->ground_points.at(points[i].point_id - 1).name << ": "
           << points[i].num_rays << " rays, residual "
-          << Fixed(fit.residual_m[i], 3) << " m"
+          << FormatFixed(fit.residual_m[i], 3) << " m"
           << (fit.inlier[i] ? "" : " (not used: beyond 2 m)") << std::endl;
     }
   }
   outcome.datum_rms_m = fit.rms_m;
   outcome.num_datum_points = fit.num_inliers;
   log << "orientation: datum from " << outcome.datum << ": " << fit.num_inliers
-      << " of " << fit.inlier.size() << " points, RMS " << Fixed(fit.rms_m, 3)
-      << " m, scale " << Fixed(fit.transform.scale, 6) << std::endl;
+      << " of " << fit.inlier.size() << " points, RMS " << FormatFixed(fit.rms_m, 3)
+      << " m, scale " << FormatFixed(fit.transform.scale, 6) << std::endl;
 
   for (const auto& [id, pose] : model.poses) (*eos)[id] = fit.transform.Apply(pose);
   std::vector<double> heights;
@@ -198,11 +184,11 @@ InitialOrientationOutcome OrientFromImages(
     const auto estimated = model.cameras.find(id);
     if (estimated == model.cameras.end() || !camera.nominal) continue;
     log << "orientation: camera " << camera.name << " (nominal): c "
-        << Fixed(camera.camera_constant_mm, 4) << " -> "
-        << Fixed(estimated->second.camera_constant_mm, 4) << " mm, k1 "
-        << Fixed(camera.k1, 4) << " -> " << Fixed(estimated->second.k1, 4)
-        << ", k2 " << Fixed(camera.k2, 4) << " -> "
-        << Fixed(estimated->second.k2, 4)
+        << FormatFixed(camera.camera_constant_mm, 4) << " -> "
+        << FormatFixed(estimated->second.camera_constant_mm, 4) << " mm, k1 "
+        << FormatFixed(camera.k1, 4) << " -> " << FormatFixed(estimated->second.k1, 4)
+        << ", k2 " << FormatFixed(camera.k2, 4) << " -> "
+        << FormatFixed(estimated->second.k2, 4)
         << " (initial values of the self-calibration)" << std::endl;
     camera.camera_constant_mm = estimated->second.camera_constant_mm;
     camera.k1 = estimated->second.k1;

@@ -302,22 +302,14 @@ std::string EoHash(const std::map<ImageId, ExteriorOrientation>& eos) {
   InputHasher h;
   for (const auto& [id, eo] : eos) {
     h.Add(static_cast<int64_t>(id));
-    h.Add(eo.center_in_mapping.data(), 3 * sizeof(double));
-    h.Add(eo.mapping_from_camera.data(), 9 * sizeof(double));
+    HashEo(&h, eo);
   }
   return h.Hex();
 }
 
-std::string Fixed(double value, int digits) {
-  std::ostringstream s;
-  s.imbue(std::locale::classic());
-  s << std::fixed << std::setprecision(digits) << value;
-  return s.str();
-}
-
 std::string Vec(const Eigen::Vector3d& v, int digits) {
-  return "[" + Fixed(v.x(), digits) + ", " + Fixed(v.y(), digits) + ", " +
-         Fixed(v.z(), digits) + "]";
+  return "[" + FormatFixed(v.x(), digits) + ", " + FormatFixed(v.y(), digits) + ", " +
+         FormatFixed(v.z(), digits) + "]";
 }
 
 // DIR/summary.yaml: the headline figures (read back when the later stages
@@ -332,17 +324,17 @@ std::string SummaryYaml(
   y += "num_images: " + std::to_string(s.num_images) + "\n";
   y += "num_oriented_images: " + std::to_string(s.num_oriented_images) + "\n";
   y += "num_tie_points: " + std::to_string(s.num_tie_points) + "\n";
-  y += "sigma0: " + Fixed(s.sigma0, 6) + "\n";
-  y += "sigma0_um: " + Fixed(s.sigma0_um, 4) + "\n";
-  y += "tie_sigma_um: " + Fixed(s.tie_sigma_um, 4) + "\n";
-  y += "tie_sigma_px: " + Fixed(s.tie_sigma_px, 4) + "\n";
+  y += "sigma0: " + FormatFixed(s.sigma0, 6) + "\n";
+  y += "sigma0_um: " + FormatFixed(s.sigma0_um, 4) + "\n";
+  y += "tie_sigma_um: " + FormatFixed(s.tie_sigma_um, 4) + "\n";
+  y += "tie_sigma_px: " + FormatFixed(s.tie_sigma_px, 4) + "\n";
   y += std::string("tie_sigma_estimated: ") +
        (s.tie_sigma_estimated ? "true" : "false") + "\n";
   y += "# a-posteriori sigma0 per observation group (v'Pv / redundancy)\n";
   y += "group_sigma0:\n";
   for (const auto& [group, sigma0] : s.group_sigma0)
-    y += "  " + group + ": " + Fixed(sigma0, 4) + "\n";
-  y += "reprojection_rms_px: " + Fixed(s.reprojection_rms_px, 4) + "\n";
+    y += "  " + group + ": " + FormatFixed(sigma0, 4) + "\n";
+  y += "reprojection_rms_px: " + FormatFixed(s.reprojection_rms_px, 4) + "\n";
   y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
   y += "dso_icp_rms_m: " + Vec(s.dso_icp_rms_m, 5) + "\n";
   y += std::string("has_iso: ") + (s.has_iso ? "true" : "false") + "\n";
@@ -522,7 +514,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       [&](const std::string& name, bool skipped, Clock::time_point start) {
         StageTiming t{name, skipped ? 0.0 : SecondsSince(start), skipped};
         summary.stages.push_back(t);
-        log << "stage " << name << ": " << Fixed(t.seconds, 1) << " s"
+        log << "stage " << name << ": " << FormatFixed(t.seconds, 1) << " s"
             << (skipped ? " (done before, skipped)" : "") << std::endl;
       };
 
@@ -568,8 +560,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                            options.image_orientation, &project, &prior_eos, log);
       oriented_from_images = true;
       if (!std::isfinite(options.terrain_height_m)) {
-        log << "orientation: terrain height " << Fixed(outcome.terrain_height_m, 1)
-            << " m (median of the model points; was " << Fixed(terrain_height_m, 1)
+        log << "orientation: terrain height " << FormatFixed(outcome.terrain_height_m, 1)
+            << " m (median of the model points; was " << FormatFixed(terrain_height_m, 1)
             << " m)" << std::endl;
         terrain_height_m = outcome.terrain_height_m;
       }

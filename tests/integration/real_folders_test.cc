@@ -38,6 +38,7 @@
 #include "io/colmap_model.h"
 #include "io/project_io.h"
 #include "matching/database.h"
+#include "matching/workspace.h"
 #include "orientation/datum.h"
 #include "orientation/model_comparison.h"
 #include "tests/test_utils.h"
@@ -82,13 +83,6 @@ AatRun RunAat(const std::string& project, const std::string& out,
   return run;
 }
 
-std::map<std::string, ExteriorOrientation> Poses(const ColmapTextModel& model) {
-  std::map<std::string, ExteriorOrientation> poses;
-  for (const auto& [id, image] : model.images)
-    poses[image.name] = FromColmapPose(image.qvec_wxyz, image.tvec);
-  return poses;
-}
-
 // Triangulated points observed per image (mean over the model's images).
 double PointsPerImage(const ColmapTextModel& model) {
   double n = 0;
@@ -104,14 +98,9 @@ double MeanTrackLength(const ColmapTextModel& model) {
   return model.points.empty() ? 0.0 : n / model.points.size();
 }
 
-int VerifiedPairs(const std::string& database) {
-  const Database db(database, Database::OpenMode::kReadOnly);
-  int n = 0;
-  for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
-    const auto g = db.ReadTwoViewGeometry(id1, id2);
-    n += g && !g->inlier_matches.empty() ? 1 : 0;
-  }
-  return n;
+size_t VerifiedPairs(const std::string& database) {
+  return ReadVerifiedMatches(Database(database, Database::OpenMode::kReadOnly))
+      .size();
 }
 
 YAML::Node Summary(const AatRun& run) {
@@ -151,7 +140,7 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
             << " tie points per image, mean track length "
             << MeanTrackLength(colmap) << ", " << colmap.images.size()
             << " images registered\n";
-  const ModelComparison c = CompareOrientations(Poses(ours), Poses(colmap));
+  const ModelComparison c = CompareOrientations(PosesByName(ours), PosesByName(colmap));
   for (const ImageComparison& image : c.images) {
     std::cout << "[" << folder << "]   " << image.name << ": centre "
               << image.centre_error_m << " m, rotation "
