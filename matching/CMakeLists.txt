@@ -28,6 +28,7 @@ aat_add_library(NAME aat_matching
     progress.h progress.cc
     tiepoint_quality.h tiepoint_quality.cc
     tracks.h tracks.cc
+    track_completion.h track_completion.cc
     workspace.h workspace.cc
   DEPS
     aat_core
@@ -42,6 +43,7 @@ aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching
 aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/track_completion_test SRCS track_completion_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/heading_check_test SRCS heading_check_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/pairs_test SRCS pairs_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/colmap_import_test SRCS colmap_import_test.cc DEPS aat_matching)

@@ -119,6 +119,7 @@ std::string BuildTiePoints(const Project& project,
                            const Database& database,
                            const TrackBuildingOptions& track_options,
                            const TriangulationOptions& triangulation_options,
+                           const TrackCompletionOptions& completion_options,
                            const WorkspacePaths& paths) {
   FilterFunnel funnel;
   for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
@@ -139,8 +140,42 @@ std::string BuildTiePoints(const Project& project,
     inputs[image.image_id] = TriangulationInput{
         &project.CameraOf(image), eo->second, &keypoints[image.image_id]};
   }
-  const std::vector<TriangulatedTrack> points = TriangulateTracks(
+  std::vector<TriangulatedTrack> points = TriangulateTracks(
       tracks, inputs, triangulation_options, &funnel.triangulation);
+  std::string completion_line;
+  const double triangulated_share =
+      tracks.empty() ? 1.0
+                     : static_cast<double>(points.size()) / tracks.size();
+  if (completion_options.enabled &&
+      triangulated_share < completion_options.min_triangulated_share) {
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(0)
+         << "tracks: completion: skipped: the initial EOs triangulate "
+         << 100.0 * triangulated_share << " % of the tracks (at least "
+         << 100.0 * completion_options.min_triangulated_share
+         << " % needed to predict where a feature is)\n";
+    completion_line = line.str();
+  } else if (completion_options.enabled) {
+    TrackCompletionReport completion;
+    const std::vector<FeatureTrack> completed = CompleteTracks(
+        points, inputs,
+        [&database](ImageId id) {
+          const auto features = database.ReadFeatures(id);
+          return features ? features->descriptors : cv::Mat();
+        },
+        completion_options, &completion);
+    // The funnel reports the first triangulation's rejections and the
+    // second's result.
+    TriangulationReport second;
+    points = TriangulateTracks(completed, inputs, triangulation_options,
+                               &second);
+    funnel.triangulation.num_triangulated = second.num_triangulated;
+    completion_line = "tracks: " + completion.BriefReport() + "; " +
+                      std::to_string(second.num_triangulated) + " of " +
+                      std::to_string(second.num_tracks) +
+                      " triangulated again, observations removed " +
+                      std::to_string(second.num_removed_observations) + "\n";
+  }
   const TiePointQuality quality =
       ComputeTiePointQuality(points, inputs, names, funnel);
   WriteTextAtomically(paths.tiepoints_image,
@@ -149,7 +184,7 @@ std::string BuildTiePoints(const Project& project,
   WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
   return "tracks: " + funnel.tracks.BriefReport() + "\n" +
          "tracks: " + funnel.triangulation.BriefReport() + "\n" +
-         "tracks: " + quality.BriefReport();
+         completion_line + "tracks: " + quality.BriefReport();
 }
 
 void HashEo(InputHasher* h, const ExteriorOrientation& eo) {

@@ -26,6 +26,7 @@
 #include "core/scene.h"
 #include "matching/features.h"
 #include "matching/matcher.h"
+#include "matching/track_completion.h"
 #include "matching/tracks.h"
 
 namespace aat {
@@ -59,6 +60,7 @@ std::string FormatTiePointObjectCsv(
 
 // The tracks stage of `aat tracks` and `aat run`: tracks (union-find) from
 // the verified matches of `database`, triangulated with the prior EO `eos`,
+// completed by reprojection (track_completion.h) and triangulated again,
 // written to tiepoints_image.csv, tiepoints_object.csv and tiepoints.json of
 // `paths` (atomically). Returns the stage's report lines.
 std::string BuildTiePoints(const Project& project,
@@ -66,6 +68,7 @@ std::string BuildTiePoints(const Project& project,
                            const Database& database,
                            const TrackBuildingOptions& track_options,
                            const TriangulationOptions& triangulation_options,
+                           const TrackCompletionOptions& completion_options,
                            const WorkspacePaths& paths);
 
 // Stage hashes of the workspace database (aat_stage_hashes), shared by

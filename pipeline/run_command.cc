@@ -68,6 +68,10 @@ void AddRunCommand(CLI::App* app) {
                   "Raise the detection level until the detection image's "
                   "longer side is at most this, px (0: off)")
       ->capture_default_str();
+  cmd->add_flag("--complete-tracks", o->completion.enabled,
+                "Complete the tracks by reprojection before the adjustment "
+                "(matching/track_completion.h; off by default until the "
+                "COLMAP export's ERROR check passes with it, issue 13)");
   cmd->add_option("--min-overlap",
                   o->pairs.min_overlap_share,
                   "Minimum footprint overlap share of a pair")

@@ -446,7 +446,7 @@ bool RunPipelineOptions::Check() const {
     return false;
   }
   return extraction.Check() && image_orientation.Check() && pairs.Check() && tracks.Check() &&
-         triangulation.Check();
+         triangulation.Check() && completion.Check();
 }
 
 std::string RunPipelineSummary::BriefReport() const {
@@ -580,13 +580,21 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         .Add(static_cast<int64_t>(options.tracks.conflict_policy))
         .Add(static_cast<int64_t>(options.tracks.min_track_length))
         .Add(triangulation.max_reprojection_error_px)
-        .Add(options.triangulation.min_intersection_angle_deg);
+        .Add(options.triangulation.min_intersection_angle_deg)
+        .Add(static_cast<int64_t>(options.completion.enabled))
+        .Add(options.completion.min_search_radius_px)
+        .Add(options.completion.max_search_radius_px)
+        .Add(options.completion.residual_factor)
+        .Add(options.completion.max_descriptor_angle_rad)
+        .Add(options.completion.max_ratio)
+        .Add(static_cast<int64_t>(options.completion.merge_tracks))
+        .Add(options.completion.min_triangulated_share);
     if (state.Done("tracks", tracks_hash.Hex()) &&
         fs::exists(paths.tiepoints_image)) {
       timed("tracks", true, start);
     } else {
       log << BuildTiePoints(project, prior_eos, db, options.tracks,
-                            triangulation, paths)
+                            triangulation, options.completion, paths)
           << std::endl;
       state.Finish("tracks", tracks_hash.Hex());
       timed("tracks", false, start);

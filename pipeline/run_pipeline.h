@@ -44,6 +44,7 @@
 #include "matching/features.h"
 #include "matching/matcher.h"
 #include "matching/pairs.h"
+#include "matching/track_completion.h"
 #include "matching/tracks.h"
 #include "pipeline/initial_orientation.h"
 
@@ -87,6 +88,7 @@ struct RunPipelineOptions {
   MatchingOptions matching;
   TrackBuildingOptions tracks;
   TriangulationOptions triangulation;
+  TrackCompletionOptions completion;
   // Estimate the sigma of the automatic tie points (variance component,
   // BundleAdjustmentOptions::estimate_tie_point_sigma) instead of using the
   // project's image sigma for them.

@@ -28,6 +28,7 @@ void AddTracksCommand(CLI::App* app) {
   auto workspace = std::make_shared<std::string>();
   auto track_options = std::make_shared<TrackBuildingOptions>();
   auto tri_options = std::make_shared<TriangulationOptions>();
+  auto completion = std::make_shared<TrackCompletionOptions>();
   auto drop = std::make_shared<bool>(false);
   auto colmap_database = std::make_shared<std::string>();
   cmd->add_option("project", *project_path, "project.yaml")->required();
@@ -44,12 +45,16 @@ void AddTracksCommand(CLI::App* app) {
                   "imported into WORKSPACE/colmap_import.db) instead of "
                   "the workspace's")
       ->check(CLI::ExistingFile);
+  cmd->add_flag("--complete-tracks", completion->enabled,
+                "Complete the tracks by reprojection "
+                "(matching/track_completion.h)");
   cmd->add_flag("--drop-conflicts", *drop,
                 "Drop tracks that see an image twice (default: split them)");
   cmd->callback([=]() {
     track_options->conflict_policy =
         *drop ? TrackConflictPolicy::DROP : TrackConflictPolicy::SPLIT;
-    if (!track_options->Check() || !tri_options->Check()) {
+    if (!track_options->Check() || !tri_options->Check() ||
+        !completion->Check()) {
       throw std::runtime_error("invalid tracks options");
     }
     const Project project = LoadProject(*project_path);
@@ -66,7 +71,8 @@ void AddTracksCommand(CLI::App* app) {
     }
     Database db(database_path);
     std::cout << BuildTiePoints(project, PriorExteriorOrientations(project),
-                                db, *track_options, *tri_options, paths)
+                                db, *track_options, *tri_options, *completion,
+                                paths)
               << " -> " << paths.tiepoints_json << std::endl;
   });
 }
