@@ -47,11 +47,7 @@
 namespace aat {
 
 struct TrackCompletionOptions {
-  // Off by default for now (`--complete-tracks` turns it on): with it, the
-  // COLMAP export's per-point ERROR of the rendered test block differs from
-  // a reprojection through OpenCV by 1e-3 px (integration/run_pipeline_test
-  // ColmapModelIsReadByColmapAndReprojects), not yet explained.
-  bool enabled = false;
+  bool enabled = true;
   // Search radius around the projection, px: residual_factor times the
   // track's RMS reprojection error, within [min, max] (0 < min <= max).
   double min_search_radius_px = 3.0;

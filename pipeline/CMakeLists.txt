@@ -10,6 +10,7 @@ aat_add_library(NAME aat_pipeline
     prior_check.h prior_check.cc
     initial_orientation.h initial_orientation.cc
     plausibility_output.h plausibility_output.cc
+    terrain_probe.h terrain_probe.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
   DEPS
     aat_core

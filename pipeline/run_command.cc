@@ -42,7 +42,8 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_option("--terrain-height",
                   o->terrain_height_m,
                   "Mean terrain height, mapping frame Z (m); default: mean of "
-                  "the ground points, else the DJI take-off height, else 0");
+                  "the ground points, else the take-off height (DJI), else "
+                  "from unguided probe pairs of the images, else 0");
   cmd->add_option("--terrain-range",
                   o->terrain_range_m,
                   "Terrain heights within +- this of the mean (m)")
@@ -68,10 +69,9 @@ void AddRunCommand(CLI::App* app) {
                   "Raise the detection level until the detection image's "
                   "longer side is at most this, px (0: off)")
       ->capture_default_str();
-  cmd->add_flag("--complete-tracks", o->completion.enabled,
-                "Complete the tracks by reprojection before the adjustment "
-                "(matching/track_completion.h; off by default until the "
-                "COLMAP export's ERROR check passes with it, issue 13)");
+  cmd->add_flag("!--no-completion", o->completion.enabled,
+                "Do not complete the tracks by reprojection "
+                "(matching/track_completion.h)");
   cmd->add_option("--min-overlap",
                   o->pairs.min_overlap_share,
                   "Minimum footprint overlap share of a pair")

@@ -31,6 +31,7 @@
 #include "matching/workspace.h"
 #include "pipeline/adjustment_output.h"
 #include "pipeline/plausibility_output.h"
+#include "pipeline/terrain_probe.h"
 #include "pipeline/prior_check.h"
 #include "pipeline/run_evaluation.h"
 
@@ -645,6 +646,25 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     const int extracted =
         ExtractStage(project, options.extraction, options.force, &db, log);
     timed("extract", extracted == 0, start);
+    // The terrain height the pairs and the guided matching need: given,
+    // the project's, else from probe pairs of the images
+    // (pipeline/terrain_probe.h).
+    if (std::isfinite(options.terrain_height_m)) {
+      log << "terrain: height " << FormatFixed(terrain_height_m, 1)
+          << " m (--terrain-height)" << std::endl;
+    } else if (ProjectKnowsTerrainHeight(project)) {
+      log << "terrain: height " << FormatFixed(terrain_height_m, 1) << " m ("
+          << (project.ground_points.empty() ? "mean of the take-off heights"
+                                            : "mean of the ground points")
+          << ")" << std::endl;
+    } else {
+      start = Clock::now();
+      const TerrainProbe probe =
+          ProbeTerrainHeight(project, prior_eos, db, matching);
+      log << "terrain: " << probe.BriefReport() << std::endl;
+      if (probe.success) terrain_height_m = probe.height_m;
+      timed("terrain", false, start);
+    }
     start = Clock::now();
     InputHasher pairs_hash;
     pairs_hash.Add(project_hash)

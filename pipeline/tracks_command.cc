@@ -45,8 +45,8 @@ void AddTracksCommand(CLI::App* app) {
                   "imported into WORKSPACE/colmap_import.db) instead of "
                   "the workspace's")
       ->check(CLI::ExistingFile);
-  cmd->add_flag("--complete-tracks", completion->enabled,
-                "Complete the tracks by reprojection "
+  cmd->add_flag("!--no-completion", completion->enabled,
+                "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
   cmd->add_flag("--drop-conflicts", *drop,
                 "Drop tracks that see an image twice (default: split them)");

@@ -346,20 +346,20 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
       const ColmapCamera& cam = text_model.cameras.at(im.camera_id);
       const Eigen::Quaterniond q(im.qvec_wxyz[0], im.qvec_wxyz[1],
                                  im.qvec_wxyz[2], im.qvec_wxyz[3]);
-      const Eigen::Matrix3d R = q.toRotationMatrix();
-      cv::Mat rmat(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
-      for (int a = 0; a < 3; ++a) {
-        for (int c = 0; c < 3; ++c) rmat.at<double>(a, c) = R(a, c);
-        tvec.at<double>(a) = im.tvec[a];
-      }
-      cv::Rodrigues(rmat, rvec);
+      // The point in the camera frame by the quaternion itself: a rotation
+      // vector (cv::Rodrigues) loses 1e-6 rad near 180 deg, where the
+      // block's images of one flight direction are (qw ~ 1e-7).
+      const Eigen::Vector3d in_camera =
+          q.toRotationMatrix() * point.position + im.tvec;
+      const cv::Mat rvec = cv::Mat::zeros(3, 1, CV_64F);
+      const cv::Mat tvec = cv::Mat::zeros(3, 1, CV_64F);
       // COLMAP pixels (0.5 at the top-left pixel centre) to OpenCV ones.
       const std::vector<double>& k = cam.params;
       cv::Mat K = (cv::Mat_<double>(3, 3) << k[0], 0, k[2] - 0.5, 0, k[1],
                    k[3] - 0.5, 0, 0, 1);
       std::vector<double> dist(k.begin() + 4, k.end());
-      const Eigen::Vector3d& X = point.position;
-      std::vector<cv::Point3d> object = {{X.x(), X.y(), X.z()}};
+      std::vector<cv::Point3d> object = {
+          {in_camera.x(), in_camera.y(), in_camera.z()}};
       std::vector<cv::Point2d> projected;
       cv::projectPoints(object, rvec, tvec, K, dist, projected);
       const Eigen::Vector2d observed = im.points2d_px.at(index);
@@ -557,6 +557,67 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
                 "XYZ"[i], rms[i], reference[i], rms[i] / reference[i]);
     EXPECT_LE(rms[i], 1.5 * reference[i]) << "XYZ"[i];
   }
+}
+
+// Terrain height from the images (issue 13 item 4): rendered-small without
+// its ground points knows no terrain height (no GCPs, no take-off height),
+// so `aat run` takes it from unguided probe pairs scaled by the GNSS
+// baselines. The truth is the simulated ground: the mean height of the
+// block's surveyed ground points (115.5 m), the terrain varying by 3 % of
+// the 365 m flying height (11 m) under the block.
+TEST_F(RunPipelineTest, TerrainHeightFromTheImagesWithoutGroundPoints) {
+  if (!block_->rendered_small) {
+    GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
+  }
+  const fs::path dir = fs::path(block_->project).parent_path();
+  const std::string yaml = testing::ReadTextFile(block_->project);
+  std::istringstream lines(yaml);
+  std::string text, line;
+  while (std::getline(lines, line)) {
+    if (line.rfind("ground_points:", 0) == 0) continue;
+    if (line.rfind("image_measurements:", 0) == 0) continue;
+    text += line + "\n";
+  }
+  ASSERT_LT(text.size() + 20, yaml.size()) << "no ground points in " << block_->project;
+  // The truth: the mean Z of ground_points.csv (mapping frame: the
+  // project's origin is at height 0, its curvature is millimetres here).
+  double sum_z = 0.0;
+  int n = 0;
+  {
+    std::istringstream csv(testing::ReadTextFile((dir / "ground_points.csv").string()));
+    std::getline(csv, line);  // header id,X,Y,Z,role
+    while (std::getline(csv, line)) {
+      std::vector<std::string> f;
+      std::string field;
+      std::istringstream fields(line);
+      while (std::getline(fields, field, ',')) f.push_back(field);
+      if (f.size() < 4) continue;
+      sum_z += std::stod(f[3]);
+      ++n;
+    }
+  }
+  ASSERT_GT(n, 0);
+  const double truth_m = sum_z / n;
+  const std::string project = (dir / "project_without_ground_points.yaml").string();
+  testing::WriteTextFile(project, text);
+  std::string log;
+  const int rc = testing::RunCommand(Aat() + " run " + project + " --out " +
+                                         (*dir_ / "without_ground_points") +
+                                         " --no-html " + block_->flags,
+                                     &log);
+  ASSERT_EQ(rc, 0) << log;
+  const std::string key = "terrain: height ";
+  const size_t at = log.find(key);
+  ASSERT_NE(at, std::string::npos) << log;
+  EXPECT_NE(log.find("m from the images", at), std::string::npos) << log;
+  const double height_m = std::stod(log.substr(at + key.size()));
+  std::printf("[ terrain ] from the images %.1f m, ground points %.1f m\n",
+              height_m, truth_m);
+  EXPECT_NEAR(height_m, truth_m, 11.0);
+  const YAML::Node summary =
+      YAML::LoadFile(*dir_ / "without_ground_points/summary.yaml");
+  EXPECT_EQ(summary["num_oriented_images"].as<int>(),
+            summary["num_images"].as<int>());
 }
 
 // Tie points from a COLMAP database (issue 7 item 4): COLMAP 3.8's CPU
