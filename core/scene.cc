@@ -36,7 +36,7 @@ const Camera& Project::CameraOf(const Image& image) const {
   return it->second;
 }
 
-double MeanTerrainHeight(const Project& project) {
+std::optional<double> KnownTerrainHeight(const Project& project) {
   if (!project.ground_points.empty()) {
     double sum = 0.0;
     for (const GroundPoint& p : project.ground_points) {
@@ -51,7 +51,12 @@ double MeanTerrainHeight(const Project& project) {
     sum += image.gnss_imu.position_in_mapping.z() - *image.height_above_takeoff_m;
     ++count;
   }
-  return count > 0 ? sum / count : 0.0;
+  if (count == 0) return std::nullopt;
+  return sum / count;
+}
+
+double MeanTerrainHeight(const Project& project) {
+  return KnownTerrainHeight(project).value_or(0.0);
 }
 
 }  // namespace aat

@@ -182,7 +182,9 @@ struct Project {
 // default for pair selection and guided matching: the mean of its ground
 // points; else the mean take-off height of the images that have a position
 // and a height above take-off (GNSS Z minus DJI RelativeAltitude: a drone
-// folder flown over the take-off area); else 0.
+// folder flown over the take-off area); nullopt when it knows none.
+std::optional<double> KnownTerrainHeight(const Project& project);
+// KnownTerrainHeight, else 0.
 double MeanTerrainHeight(const Project& project);
 
 }  // namespace aat

@@ -9,6 +9,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "adjustment/synthetic_block_for_tests.h"
@@ -89,6 +90,25 @@ std::set<std::string> Codes(const std::vector<PlausibilityWarning>& ws) {
 
 std::set<std::string> Items(const PlausibilityWarning& w) {
   return {w.items.begin(), w.items.end()};
+}
+
+// One image ("a.tif", camera 1), adjusted: a block for the checks that
+// read only the summary's counts.
+std::pair<Project, BundleAdjustmentResult> OneImageBlock() {
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  project.cameras[1] = camera;
+  Image image;
+  image.image_id = 1;
+  image.name = "a.tif";
+  image.camera_id = 1;
+  project.images.push_back(image);
+  BundleAdjustmentResult result;
+  AdjustedImage adjusted;
+  adjusted.image_id = 1;
+  result.images.push_back(adjusted);
+  return {project, result};
 }
 
 TEST(Plausibility, Nominal) {
@@ -292,22 +312,10 @@ TEST(Plausibility, StrictFailsOnWarningsNotOnNotes) {
 }
 
 TEST(Plausibility, DroppedTiePoints) {
-  Project project;
-  Camera camera;
-  camera.camera_id = 1;
-  project.cameras[1] = camera;
-  Image image;
-  image.image_id = 1;
-  image.name = "a.tif";
-  image.camera_id = 1;
-  project.images.push_back(image);
+  const auto [project, result] = OneImageBlock();
   BundleAdjustmentSummary summary;
   summary.num_tie_points = 70;
   summary.num_dropped_points = 30;
-  BundleAdjustmentResult result;
-  AdjustedImage adjusted;
-  adjusted.image_id = 1;
-  result.images.push_back(adjusted);
   const std::vector<PlausibilityWarning> warnings =
       CheckPlausibility(project, {}, summary, result, {});
   const PlausibilityWarning* w = Find(warnings, "dropped_points");
@@ -322,19 +330,7 @@ TEST(Plausibility, DroppedTiePoints) {
 }
 
 TEST(Plausibility, ReEstimatedGnssImuSigmasAreNotes) {
-  Project project;
-  Camera camera;
-  camera.camera_id = 1;
-  project.cameras[1] = camera;
-  Image image;
-  image.image_id = 1;
-  image.name = "a.tif";
-  image.camera_id = 1;
-  project.images.push_back(image);
-  BundleAdjustmentResult result;
-  AdjustedImage adjusted;
-  adjusted.image_id = 1;
-  result.images.push_back(adjusted);
+  const auto [project, result] = OneImageBlock();
   BundleAdjustmentSummary summary;
   summary.gnss_sigma_factor = 4.2;  // consumer GNSS 4.2 x worse than stated
   summary.imu_sigma_factor = 1.5;   // within [0.3, 2]

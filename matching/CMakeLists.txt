@@ -25,9 +25,11 @@ aat_add_library(NAME aat_matching
     matcher.h matcher.cc
     pairs.h pairs.cc
     parallel.h
+    point_grid.h
     progress.h progress.cc
     tiepoint_quality.h tiepoint_quality.cc
     tracks.h tracks.cc
+    union_find.h
     track_completion.h track_completion.cc
     workspace.h workspace.cc
   DEPS

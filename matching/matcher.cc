@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/matcher.h"
 
+#include "matching/point_grid.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -101,70 +103,6 @@ class GuidanceGeometry {
   Eigen::Vector2d segment_a_, segment_b_;
 };
 
-// The keypoints of an image bucketed on a square grid of normalised
-// coordinates (compressed rows: the indices of cell c are
-// indices_[starts_[c] .. starts_[c + 1])).
-class KeypointGrid {
- public:
-  KeypointGrid(const std::vector<Eigen::Vector2d>& points, double cell) {
-    if (points.empty()) return;
-    lo_ = hi_ = points[0];
-    for (const Eigen::Vector2d& p : points) {
-      lo_ = lo_.cwiseMin(p);
-      hi_ = hi_.cwiseMax(p);
-    }
-    // At most 512 x 512 cells (the grid only has to be finer than a band).
-    cell_ = std::max(cell, (hi_ - lo_).maxCoeff() / 512.0);
-    if (!(cell_ > 0.0)) cell_ = 1.0;
-    cols_ = static_cast<int>((hi_.x() - lo_.x()) / cell_) + 1;
-    rows_ = static_cast<int>((hi_.y() - lo_.y()) / cell_) + 1;
-    std::vector<int> cell_of(points.size());
-    starts_.assign(static_cast<size_t>(cols_) * rows_ + 1, 0);
-    for (size_t i = 0; i < points.size(); ++i) {
-      cell_of[i] = Col(points[i].x()) + cols_ * Row(points[i].y());
-      ++starts_[cell_of[i] + 1];
-    }
-    for (size_t c = 1; c < starts_.size(); ++c) starts_[c] += starts_[c - 1];
-    indices_.resize(points.size());
-    std::vector<int> fill(starts_.begin(), starts_.end() - 1);
-    for (size_t i = 0; i < points.size(); ++i) {
-      indices_[fill[cell_of[i]]++] = static_cast<int>(i);
-    }
-  }
-
-  // Calls fn(index) for every point in the cells that overlap [lo, hi].
-  template <typename Fn>
-  void ForEachInBox(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
-                    Fn&& fn) const {
-    if (indices_.empty() || hi.x() < lo_.x() || hi.y() < lo_.y() ||
-        lo.x() > hi_.x() || lo.y() > hi_.y()) {
-      return;
-    }
-    const int c0 = Col(lo.x()), c1 = Col(hi.x());
-    const int r0 = Row(lo.y()), r1 = Row(hi.y());
-    for (int r = r0; r <= r1; ++r) {
-      for (int c = c0; c <= c1; ++c) {
-        const int cell = c + cols_ * r;
-        for (int k = starts_[cell]; k < starts_[cell + 1]; ++k) fn(indices_[k]);
-      }
-    }
-  }
-
- private:
-  int Col(double x) const {
-    return std::clamp(static_cast<int>((x - lo_.x()) / cell_), 0, cols_ - 1);
-  }
-  int Row(double y) const {
-    return std::clamp(static_cast<int>((y - lo_.y()) / cell_), 0, rows_ - 1);
-  }
-
-  Eigen::Vector2d lo_ = Eigen::Vector2d::Zero(), hi_ = Eigen::Vector2d::Zero();
-  double cell_ = 1.0;
-  int cols_ = 0, rows_ = 0;
-  std::vector<int> starts_;
-  std::vector<int> indices_;
-};
-
 // Squared L2 distance of two uint8 descriptor rows (exact in int32: 128 *
 // 255^2 < 2^31), the distance FLANN computes on their float copies.
 float SquaredDescriptorDistance(const uint8_t* a, const uint8_t* b) {
@@ -189,7 +127,7 @@ std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
   const double focal_b = b.FocalPx();
   const double band = prior.band_px / focal_b;  // normalised units of b
   const double wide = options.spatial_second_band_factor * band;
-  const KeypointGrid grid(b.normalized, std::max(band, 16.0 / focal_b));
+  const PointGrid grid(b.normalized, std::max(band, 16.0 / focal_b));
   GuidanceGeometry guidance(prior, forward, focal_b);
   const double ratio2 = options.spatial_max_ratio * options.spatial_max_ratio;
   // |a - b|^2 = 2 s^2 (1 - cos angle) for descriptors of norm s = 512

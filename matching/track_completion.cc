@@ -11,6 +11,8 @@
 #include <unordered_map>
 
 #include "core/logging.h"
+#include "matching/point_grid.h"
+#include "matching/union_find.h"
 
 namespace aat {
 namespace {
@@ -31,102 +33,49 @@ double MeanLength(const std::vector<size_t>& lengths) {
   return sum / static_cast<double>(lengths.size());
 }
 
-// Keypoints of one image on a grid of square cells.
-class KeypointGrid {
- public:
-  KeypointGrid(const std::vector<Keypoint>& keypoints, double cell_px)
-      : cell_(cell_px) {
-    for (uint32_t i = 0; i < keypoints.size(); ++i) {
-      cells_[Key(keypoints[i].x_px, keypoints[i].y_px)].push_back(i);
-    }
-  }
-  // Keypoints within `radius` (<= the cell size) of (x, y).
-  template <typename F>
-  void ForEachNear(const std::vector<Keypoint>& keypoints, double x, double y,
-                   double radius, F&& f) const {
-    const int64_t cx = static_cast<int64_t>(std::floor(x / cell_));
-    const int64_t cy = static_cast<int64_t>(std::floor(y / cell_));
-    const double r2 = radius * radius;
-    for (int64_t dy = -1; dy <= 1; ++dy) {
-      for (int64_t dx = -1; dx <= 1; ++dx) {
-        const auto it = cells_.find(Pack(cx + dx, cy + dy));
-        if (it == cells_.end()) continue;
-        for (uint32_t i : it->second) {
-          const double ex = keypoints[i].x_px - x, ey = keypoints[i].y_px - y;
-          if (ex * ex + ey * ey <= r2) f(i);
-        }
-      }
-    }
-  }
-
- private:
-  static int64_t Pack(int64_t cx, int64_t cy) {
-    return (cx << 32) ^ (cy & 0xffffffff);
-  }
-  int64_t Key(double x, double y) const {
-    return Pack(static_cast<int64_t>(std::floor(x / cell_)),
-                static_cast<int64_t>(std::floor(y / cell_)));
-  }
-  double cell_;
-  std::unordered_map<int64_t, std::vector<uint32_t>> cells_;
-};
-
-// The track points on a grid of the mapping frame's XY, with their height
-// range: which points an image can see at all.
-class PointGrid {
- public:
-  explicit PointGrid(const std::vector<TriangulatedTrack>& points)
-      : points_(points) {
+// The track points in the mapping frame's XY, with their height range:
+// which points an image can see at all.
+struct TrackPoints {
+  explicit TrackPoints(const std::vector<TriangulatedTrack>& points)
+      : xy(XyOf(points)),
+        // About 64 cells along the longer side.
+        grid(xy, (Box(xy).sizes().maxCoeff()) / 64.0),
+        box(Box(xy)) {
     for (const TriangulatedTrack& p : points) {
-      box_.extend(p.position_in_mapping.head<2>());
-      z_min_ = std::min(z_min_, p.position_in_mapping.z());
-      z_max_ = std::max(z_max_, p.position_in_mapping.z());
-    }
-    // About 64 cells along the longer side.
-    cell_ = std::max(box_.sizes().maxCoeff() / 64.0, 1e-6);
-    for (int t = 0; t < static_cast<int>(points.size()); ++t) {
-      cells_[Key(points[t].position_in_mapping.head<2>())].push_back(t);
+      z_min = std::min(z_min, p.position_in_mapping.z());
+      z_max = std::max(z_max, p.position_in_mapping.z());
     }
   }
-  double z_min() const { return z_min_; }
-  double z_max() const { return z_max_; }
-  const Eigen::AlignedBox2d& box() const { return box_; }
-  // The points inside `box` (the whole box: every point).
-  std::vector<int> Near(const Eigen::AlignedBox2d& box) const {
+  // The points inside `b`, ascending.
+  std::vector<int> Inside(const Eigen::AlignedBox2d& b) const {
     std::vector<int> out;
-    const Eigen::AlignedBox2d b = box.intersection(box_);
-    if (b.isEmpty()) return out;
-    const int64_t x0 = Cell(b.min().x()), x1 = Cell(b.max().x());
-    const int64_t y0 = Cell(b.min().y()), y1 = Cell(b.max().y());
-    for (int64_t cx = x0; cx <= x1; ++cx) {
-      for (int64_t cy = y0; cy <= y1; ++cy) {
-        const auto it = cells_.find(Pack(cx, cy));
-        if (it == cells_.end()) continue;
-        for (int t : it->second) {
-          if (b.contains(points_[t].position_in_mapping.head<2>()))
-            out.push_back(t);
-        }
-      }
-    }
+    grid.ForEachInBox(b.min(), b.max(), [&](int t) {
+      if (b.contains(xy[t])) out.push_back(t);
+    });
+    std::sort(out.begin(), out.end());
     return out;
   }
 
- private:
-  static int64_t Pack(int64_t cx, int64_t cy) {
-    return (cx << 32) ^ (cy & 0xffffffff);
+  static std::vector<Eigen::Vector2d> XyOf(
+      const std::vector<TriangulatedTrack>& points) {
+    std::vector<Eigen::Vector2d> xy;
+    xy.reserve(points.size());
+    for (const TriangulatedTrack& p : points) {
+      xy.push_back(p.position_in_mapping.head<2>());
+    }
+    return xy;
   }
-  int64_t Cell(double v) const {
-    return static_cast<int64_t>(std::floor(v / cell_));
+  static Eigen::AlignedBox2d Box(const std::vector<Eigen::Vector2d>& xy) {
+    Eigen::AlignedBox2d b;
+    for (const Eigen::Vector2d& p : xy) b.extend(p);
+    return b;
   }
-  int64_t Key(const Eigen::Vector2d& xy) const {
-    return Pack(Cell(xy.x()), Cell(xy.y()));
-  }
-  const std::vector<TriangulatedTrack>& points_;
-  Eigen::AlignedBox2d box_;
-  double z_min_ = std::numeric_limits<double>::infinity();
-  double z_max_ = -std::numeric_limits<double>::infinity();
-  double cell_ = 1.0;
-  std::unordered_map<int64_t, std::vector<int>> cells_;
+
+  const std::vector<Eigen::Vector2d> xy;
+  const PointGrid grid;
+  const Eigen::AlignedBox2d box;
+  double z_min = std::numeric_limits<double>::infinity();
+  double z_max = -std::numeric_limits<double>::infinity();
 };
 
 // The XY box of what the image's format sees between the lowest and the
@@ -134,7 +83,7 @@ class PointGrid {
 // corner rays do not all reach down to the points (oblique, or below them)
 // gets the box of every point.
 Eigen::AlignedBox2d FootprintBox(const TriangulationInput& input,
-                                 const PointGrid& grid) {
+                                 const TrackPoints& points) {
   const Camera& camera = *input.camera;
   const Eigen::Vector3d& c = input.eo.center_in_mapping;
   Eigen::AlignedBox2d box;
@@ -145,9 +94,9 @@ Eigen::AlignedBox2d FootprintBox(const TriangulationInput& input,
     const Eigen::Vector3d d =
         input.eo.mapping_from_camera *
         camera.RayFromImage(camera.ImageFromPixel(corner));
-    for (double z : {grid.z_min(), grid.z_max()}) {
+    for (double z : {points.z_min, points.z_max}) {
       const double lambda = (z - c.z()) / d.z();
-      if (!(d.z() < 0.0) || !(lambda > 0.0)) return grid.box();
+      if (!(d.z() < 0.0) || !(lambda > 0.0)) return points.box;
       box.extend((c + lambda * d).head<2>());
     }
   }
@@ -225,7 +174,7 @@ std::vector<FeatureTrack> CompleteTracks(
   for (Descriptor& m : mean) {
     if (m.squaredNorm() > 0.0f) m.normalize();
   }
-  const PointGrid grid_of_points(points);
+  const TrackPoints track_points(points);
 
   const double max_l2_best =
       2.0 * std::sin(0.5 * options.max_descriptor_angle_rad);
@@ -241,7 +190,7 @@ std::vector<FeatureTrack> CompleteTracks(
       continue;
     }
     const std::vector<int> candidates =
-        grid_of_points.Near(FootprintBox(input, grid_of_points));
+        track_points.Inside(FootprintBox(input, track_points));
     const std::vector<Keypoint>& keypoints = *input.keypoints;
     const cv::Mat d = descriptors(image_id);
     if (d.rows != static_cast<int>(keypoints.size())) continue;
@@ -251,7 +200,10 @@ std::vector<FeatureTrack> CompleteTracks(
         own_it == observed.end() ? none : own_it->second;
     std::unordered_map<uint32_t, int> owner;
     for (const auto& [t, k] : own) owner[k] = t;
-    const KeypointGrid grid(keypoints, options.max_search_radius_px);
+    std::vector<Eigen::Vector2d> pixels;
+    pixels.reserve(keypoints.size());
+    for (const Keypoint& kp : keypoints) pixels.push_back(kp.Pixel());
+    const PointGrid grid(pixels, options.max_search_radius_px);
     std::unordered_map<uint32_t, Claim> claims;
     const Camera& camera = *input.camera;
     for (int t : candidates) {
@@ -271,19 +223,18 @@ std::vector<FeatureTrack> CompleteTracks(
       float best = std::numeric_limits<float>::infinity();
       float second = best;
       int best_k = -1;
-      grid.ForEachNear(
-          keypoints, pixel.x(), pixel.y(), radius, [&](uint32_t k) {
-            const float dist =
-                (RowAsFloat(d, static_cast<int>(k)).normalized() - mean[t])
-                    .norm();
-            if (dist < best) {
-              second = best;
-              best = dist;
-              best_k = static_cast<int>(k);
-            } else if (dist < second) {
-              second = dist;
-            }
-          });
+      const Eigen::Vector2d reach = Eigen::Vector2d::Constant(radius);
+      grid.ForEachInBox(pixel - reach, pixel + reach, [&](int k) {
+        if ((pixels[k] - pixel).squaredNorm() > radius * radius) return;
+        const float dist = (RowAsFloat(d, k).normalized() - mean[t]).norm();
+        if (dist < best) {
+          second = best;
+          best = dist;
+          best_k = k;
+        } else if (dist < second) {
+          second = dist;
+        }
+      });
       if (best_k < 0 || best > max_l2_best) continue;
       if (std::isfinite(second) && best > options.max_ratio * second) {
         continue;
@@ -309,14 +260,9 @@ std::vector<FeatureTrack> CompleteTracks(
     for (const TrackElement& e : added[t]) tracks[t].elements.push_back(e);
     for (const TrackElement& e : tracks[t].elements) seen[t].insert(e.image_id);
   }
-  std::vector<int> parent(points.size());
-  for (int t = 0; t < n; ++t) parent[t] = t;
-  const auto find = [&parent](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
+  UnionFind sets(n);
   for (const auto& [a, b] : merges) {
-    const int ra = find(a), rb = find(b);
+    const int ra = sets.Find(a), rb = sets.Find(b);
     if (ra == rb) continue;
     bool disjoint = true;
     for (ImageId id : seen[rb]) {
@@ -326,13 +272,13 @@ std::vector<FeatureTrack> CompleteTracks(
       }
     }
     if (!disjoint) continue;
-    parent[rb] = ra;
+    sets.parent()[rb] = ra;
     seen[ra].insert(seen[rb].begin(), seen[rb].end());
     ++report->num_merged;
   }
   std::map<int, FeatureTrack> merged;
   for (int t = 0; t < n; ++t) {
-    std::vector<TrackElement>& into = merged[find(t)].elements;
+    std::vector<TrackElement>& into = merged[sets.Find(t)].elements;
     into.insert(into.end(), tracks[t].elements.begin(),
                 tracks[t].elements.end());
   }

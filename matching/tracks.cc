@@ -10,31 +10,9 @@
 
 #include "core/logging.h"
 #include "core/units.h"
+#include "matching/union_find.h"
 
 namespace aat {
-namespace {
-
-class UnionFind {
- public:
-  int Add() {
-    parent_.push_back(static_cast<int>(parent_.size()));
-    return parent_.back();
-  }
-  int Find(int x) {
-    while (parent_[x] != x) {
-      parent_[x] = parent_[parent_[x]];
-      x = parent_[x];
-    }
-    return x;
-  }
-  size_t size() const { return parent_.size(); }
-  std::vector<int>& parent() { return parent_; }
-
- private:
-  std::vector<int> parent_;
-};
-
-}  // namespace
 
 bool TrackBuildingOptions::Check() const {
   CHECK_OPTION_GE(min_track_length, 2);

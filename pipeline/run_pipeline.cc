@@ -652,7 +652,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     if (std::isfinite(options.terrain_height_m)) {
       log << "terrain: height " << FormatFixed(terrain_height_m, 1)
           << " m (--terrain-height)" << std::endl;
-    } else if (ProjectKnowsTerrainHeight(project)) {
+    } else if (KnownTerrainHeight(project)) {
       log << "terrain: height " << FormatFixed(terrain_height_m, 1) << " m ("
           << (project.ground_points.empty() ? "mean of the take-off heights"
                                             : "mean of the ground points")

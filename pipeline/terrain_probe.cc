@@ -14,15 +14,6 @@
 
 namespace aat {
 
-bool ProjectKnowsTerrainHeight(const Project& project) {
-  if (!project.ground_points.empty()) return true;
-  for (const Image& image : project.images) {
-    if (image.gnss_imu.has_position && image.height_above_takeoff_m)
-      return true;
-  }
-  return false;
-}
-
 std::string TerrainProbe::BriefReport() const {
   std::ostringstream out;
   out.setf(std::ios::fixed);

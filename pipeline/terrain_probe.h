@@ -2,8 +2,8 @@
 #pragma once
 
 // The terrain height from the imagery (issue 13, item 4), for a project that
-// knows of none: no ground points, no take-off height (DJI RelativeAltitude)
-// and no --terrain-height. Pair selection (footprints) and the guided
+// knows of none (KnownTerrainHeight, core/scene.h: no ground points, no
+// take-off height) and no --terrain-height. Pair selection (footprints) and the guided
 // matching band need it before any tie point exists, and a silent 0 m puts
 // the footprints of a block flown over 300 m high ground three times too
 // large and the guided band's segment beside the ground.
@@ -27,11 +27,6 @@
 #include "matching/matcher.h"
 
 namespace aat {
-
-// True when the project itself knows a terrain height (MeanTerrainHeight
-// returns a measured value, not its 0 m fallback): ground points, or an
-// image with a take-off height and a position.
-bool ProjectKnowsTerrainHeight(const Project& project);
 
 struct TerrainProbe {
   bool success = false;
