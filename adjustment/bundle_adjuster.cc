@@ -194,7 +194,7 @@ BundleAdjustmentConfig::ResolveAuto(const Project &project,
        {&config.decentring_distortion, &config.lever_arm, &config.time_offset,
         &config.strip_gnss_shift,
         &config.strip_gnss_drift, &config.strip_attitude_shift,
-        &config.strip_attitude_drift}) {
+        &config.strip_attitude_drift, &config.rolling_shutter}) {
     if (group->mode == ParameterMode::AUTO)
       group->mode = ParameterMode::FIXED;
   }
@@ -326,10 +326,39 @@ struct ImageBlock {
   double center[3] = {};
   double rotation[4] = {};
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  // Rolling shutter: the camera's readout time (0: global shutter) and the
+  // image's angular rate during it (camera frame, rad/s).
+  double readout_s = 0.0;
+  double rate[3] = {};
   bool constant = false;
   // The caller's initial orientation, which overrides direct georeferencing.
   std::optional<ExteriorOrientation> initial;
 };
+
+// The orientation of `image` when the row of image point xy_mm was exposed
+// (cost_functors.h RollingShutterReprojectionCostFunctor); its mid-exposure
+// orientation for a global shutter.
+ExteriorOrientation OrientationAtRow(const ImageBlock &image,
+                                     const Camera &camera,
+                                     const Eigen::Vector2d &xy_mm) {
+  ExteriorOrientation eo;
+  eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
+  eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+  if (image.readout_s > 0.0) {
+    const double tau = RollingShutterReprojectionCostFunctor::RowTime(
+        xy_mm, camera.HeightMm(), image.readout_s);
+    const Eigen::Vector3d angle_axis =
+        Eigen::Map<const Eigen::Vector3d>(image.rate) * tau;
+    eo.center_in_mapping += image.velocity * tau;
+    if (angle_axis.norm() > 0.0) {
+      eo.mapping_from_camera =
+          eo.mapping_from_camera *
+          Eigen::AngleAxisd(angle_axis.norm(), angle_axis.normalized())
+              .toRotationMatrix();
+    }
+  }
+  return eo;
+}
 
 struct PointBlock {
   AdjustedPointKind kind = AdjustedPointKind::TIE;
@@ -611,6 +640,7 @@ bool Adjustment::Setup(
     const auto v = velocities.find(image.image_id);
     if (v != velocities.end())
       block.velocity = v->second;
+    block.readout_s = cameras_[cam->second].certificate.rolling_shutter_readout_s;
     block.constant = config_.constant_images.count(image.image_id) > 0;
     const auto initial = initial_orientations.find(image.image_id);
     const bool has_initial = initial != initial_orientations.end();
@@ -982,6 +1012,13 @@ void Adjustment::AddPriors() {
     obs.label = "interior" + camera.suffix;
     observations_.push_back(obs);
   }
+  for (ImageBlock &image : images_) {
+    if (image.readout_s > 0.0 && !image.constant) {
+      add(config_.rolling_shutter, image.rate, 3, Eigen::VectorXd::Zero(3),
+          Eigen::VectorXd::Constant(3, 0.1 / image.readout_s),
+          image.image->name + ".shutter_rate");
+    }
+  }
   for (StripBlock &strip : strips_) {
     const std::string s = "strip" + std::to_string(strip.id);
     add(config_.strip_gnss_shift, strip.gnss_shift, 3,
@@ -1241,9 +1278,8 @@ void Adjustment::InitializePoints() {
       const ImageBlock &image = images_[obs.image];
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
-      ray.eo.center_in_mapping =
-          Eigen::Map<const Eigen::Vector3d>(image.center);
-      ray.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+      ray.eo = OrientationAtRow(image, cameras[image.camera],
+                                obs.value.head<2>());
       ray.xy_mm = obs.value.head<2>();
       ray.sigma_mm = obs.sigma[0];
       rays.push_back(ray);
@@ -1289,6 +1325,18 @@ void Adjustment::BuildProblem(bool robust) {
       ImageBlock &image = images_[obs.image];
       const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
       loss_used |= use_loss;
+      if (image.readout_s > 0.0) {
+        const Camera &camera = cameras_[image.camera].certificate;
+        obs.residual_block = problem.AddResidualBlock(
+            RollingShutterReprojectionCostFunctor::Create(
+                obs.value.head<2>(), obs.sigma[0],
+                RollingShutterReprojectionCostFunctor::RowTime(
+                    obs.value.head<2>(), camera.HeightMm(), image.readout_s),
+                image.velocity),
+            use_loss ? loss : nullptr, cameras_[image.camera].params,
+            image.center, image.rotation, points_[obs.point].xyz, image.rate);
+        break;
+      }
       obs.residual_block = problem.AddResidualBlock(
           new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
           use_loss ? loss : nullptr, cameras_[image.camera].params,
@@ -1375,6 +1423,8 @@ void Adjustment::BuildProblem(bool robust) {
     problem.SetManifold(image.rotation, new ceres::EigenQuaternionManifold);
     set_constant(image.center, image.constant);
     set_constant(image.rotation, image.constant);
+    set_constant(image.rate, image.constant ||
+                                 !config_.rolling_shutter.IsEstimated());
   }
   if (problem.HasParameterBlock(mounting_)) {
     problem.SetManifold(mounting_, new ceres::EigenQuaternionManifold);
@@ -1561,8 +1611,7 @@ void Adjustment::IntersectCheckPoints() {
       const ImageBlock &image = images_[r.image];
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
-      ray.eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
-      ray.eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
+      ray.eo = OrientationAtRow(image, cameras[image.camera], r.xy_mm);
       ray.xy_mm = r.xy_mm;
       ray.sigma_mm = r.sigma_mm;
       rays.push_back(ray);
@@ -1589,6 +1638,10 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     others.push_back({image.rotation, names3(n + ".rotation_", kXyz)});
   }
   const size_t num_image_entries = others.size();
+  for (ImageBlock &image : images_) {
+    others.push_back(
+        {image.rate, names3(image.image->name + ".shutter_rate_", kXyz)});
+  }
   others.push_back({mounting_, names3("boresight_", kRpy)});
   others.push_back({gnss_shift_, names3("gnss_shift_", kXyz)});
   others.push_back({lever_arm_, names3("lever_arm_", kXyz)});
@@ -2618,7 +2671,40 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     } else if (image.constant && have_q) {
       adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
     }
+    if (image.readout_s > 0.0) {
+      adjusted.shutter_rate_rad_s = Eigen::Map<const Eigen::Vector3d>(image.rate);
+    }
     result->images.push_back(adjusted);
+  }
+  {
+    // One line on the rolling shutter: the rates the images needed.
+    double sum2 = 0.0, largest = 0.0, readout = 0.0;
+    int n = 0;
+    std::string largest_name;
+    for (const ImageBlock &image : images_) {
+      if (!(image.readout_s > 0.0)) continue;
+      const double w = Eigen::Map<const Eigen::Vector3d>(image.rate).norm();
+      VLOG(1) << "shutter rate " << image.image->name << " "
+              << RadToDeg(image.rate[0]) << " " << RadToDeg(image.rate[1])
+              << " " << RadToDeg(image.rate[2]) << " deg/s";
+      sum2 += w * w;
+      ++n;
+      readout = image.readout_s;
+      if (w >= largest) {
+        largest = w;
+        largest_name = image.image->name;
+      }
+    }
+    if (n > 0) {
+      std::ostringstream note;
+      note << "rolling shutter: readout " << FormatDouble(readout * 1e3, 1)
+           << " ms, " << n << " images, angular rate during the readout "
+           << (config_.rolling_shutter.IsEstimated() ? "estimated" : "held at 0")
+           << ": RMS " << FormatDouble(RadToDeg(std::sqrt(sum2 / n)), 1)
+           << " deg/s, largest " << FormatDouble(RadToDeg(largest), 1)
+           << " deg/s (" << largest_name << ")";
+      summary_.notes.push_back(note.str());
+    }
   }
   if (!weak_images.empty()) {
     std::string names;
@@ -2955,7 +3041,7 @@ BundleAdjustmentSummary BundleAdjuster::Solve(
   Adjustment adjustment(options_, config, project);
   BundleAdjustmentSummary summary =
       adjustment.Run(tie_measurements, initial_orientations, result);
-  summary.notes = notes;
+  summary.notes.insert(summary.notes.begin(), notes.begin(), notes.end());
   return summary;
 }
 

@@ -219,6 +219,16 @@ struct BundleAdjustmentConfig {
   ParameterGroupConfig strip_gnss_drift;     // m/s
   ParameterGroupConfig strip_attitude_shift; // rad
   ParameterGroupConfig strip_attitude_drift; // rad/s
+  // Rolling shutter (cameras with Camera::rolling_shutter_readout_s > 0):
+  // each image's angular rate w during the readout, camera frame, rad/s
+  // (cost_functors.h RollingShutterReprojectionCostFunctor). Not a
+  // calibration group: the rates belong to the images' orientation, so
+  // every set estimates them, tied to 0. Without a sigma here, the sigma of
+  // the rotation during the whole readout is 0.1 rad (5.7 deg: a fixed
+  // wing rolling at 35 deg/s in gusts over a 160 ms readout), i.e. 0.1 /
+  // readout rad/s. FIXED holds them at 0, leaving only the motion v tau of
+  // the projection centre.
+  ParameterGroupConfig rolling_shutter{ParameterMode::PRIOR, {}};
 
   // Observation groups.
   bool use_gnss = true;
@@ -432,6 +442,9 @@ struct AdjustedImage {
   // (fewer than kMinImagePointsForOrientation: the image is not tied into
   // the block, its orientation rests on GNSS/IMU alone).
   int num_image_points = 0;
+  // Rolling-shutter cameras: the estimated angular rate during the readout
+  // (camera frame, rad/s; cost_functors.h).
+  std::optional<Eigen::Vector3d> shutter_rate_rad_s;
 };
 
 // Image points an image needs to count as oriented by the triangulation (a

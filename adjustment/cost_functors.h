@@ -124,6 +124,74 @@ private:
 };
 
 // ---------------------------------------------------------------------------
+// Image coordinates of a rolling-shutter camera (core/camera.h
+// rolling_shutter_readout_s): the row of the observation is exposed at
+//   tau = (row - (H-1)/2) / H * readout = -y'_obs / H_mm * readout   (s)
+// from the image's mid-exposure, when the camera was at
+//   X0(tau) = X0 + v tau,   R(tau) = R_c^m Exp([w]x tau)
+// with v the image's velocity (mapping frame, m/s; a constant of the
+// observation) and w its angular rate in the camera frame (rad/s, the
+// estimated block `rate`). Then as ReprojectionCostFunctor:
+//   P = R(tau)^T (X - X0(tau)),  residual[2] = (x'(params) - x'_obs) / sigma
+//   blocks: intrinsics[8], center[3], rotation[4], point[3], rate[3]
+// With w = 0 and v = 0 it is the frame camera's observation.
+struct RollingShutterReprojectionCostFunctor {
+  RollingShutterReprojectionCostFunctor(const Eigen::Vector2d &observed_xy_mm,
+                                        double sigma_mm, double tau_s,
+                                        const Eigen::Vector3d &velocity)
+      : observed_xy_mm_(observed_xy_mm), inv_sigma_(1.0 / sigma_mm),
+        tau_s_(tau_s), velocity_(velocity) {}
+
+  // tau of an observation at image coordinates xy_mm (y' up, row 0 first).
+  static double RowTime(const Eigen::Vector2d &xy_mm, double height_mm,
+                        double readout_s) {
+    return -xy_mm.y() / height_mm * readout_s;
+  }
+
+  template <typename T>
+  bool operator()(const T *intrinsics, const T *center, const T *rotation,
+                  const T *point, const T *rate, T *residuals) const {
+    const Eigen::Matrix<T, 3, 3> mapping_from_camera =
+        RotationFromEigenQuaternion(rotation);
+    const T angle_axis[3] = {rate[0] * T(tau_s_), rate[1] * T(tau_s_),
+                             rate[2] * T(tau_s_)};
+    Eigen::Matrix<T, 3, 3, Eigen::RowMajor> increment;
+    ceres::AngleAxisToRotationMatrix(
+        angle_axis, ceres::RowMajorAdapter3x3(increment.data()));
+    const Eigen::Matrix<T, 3, 3> rotation_at_row =
+        mapping_from_camera * increment;
+    const Eigen::Matrix<T, 3, 1> delta(
+        point[0] - center[0] - T(velocity_[0] * tau_s_),
+        point[1] - center[1] - T(velocity_[1] * tau_s_),
+        point[2] - center[2] - T(velocity_[2] * tau_s_));
+    const Eigen::Matrix<T, 3, 1> point_in_camera =
+        rotation_at_row.transpose() * delta;
+    T xy[2];
+    if (!ProjectWithParams(intrinsics, point_in_camera.data(), xy)) {
+      return false;
+    }
+    residuals[0] = (xy[0] - T(observed_xy_mm_.x())) * T(inv_sigma_);
+    residuals[1] = (xy[1] - T(observed_xy_mm_.y())) * T(inv_sigma_);
+    return true;
+  }
+
+  static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
+                                     double sigma_mm, double tau_s,
+                                     const Eigen::Vector3d &velocity) {
+    return new ceres::AutoDiffCostFunction<
+        RollingShutterReprojectionCostFunctor, 2, kNumCameraParams, 3, 4, 3,
+        3>(new RollingShutterReprojectionCostFunctor(observed_xy_mm, sigma_mm,
+                                                     tau_s, velocity));
+  }
+
+private:
+  Eigen::Vector2d observed_xy_mm_;
+  double inv_sigma_;
+  double tau_s_;
+  Eigen::Vector3d velocity_;
+};
+
+// ---------------------------------------------------------------------------
 // Ground control point coordinates (3D), ICPs never get one.
 //
 //   residual[3] = (X - X_obs) / sigma        per axis of the mapping frame

@@ -65,6 +65,12 @@ struct Camera {
   // than a calibration certificate: its interior orientation and distortion
   // need self-calibration.
   bool nominal = false;
+  // Rolling shutter: the time from reading the first (top, row 0) row of the
+  // stored image to the last, s; 0 for a global shutter. Row `row` is
+  // exposed at t + (row - (H-1)/2) / H * readout, so the projection centre
+  // and the attitude of an observation depend on its row (the adjustment
+  // estimates each image's angular rate, cost_functors.h).
+  double rolling_shutter_readout_s = 0.0;
 
   // Parameters in CameraParam order and back.
   Eigen::Matrix<double, kNumCameraParams, 1> Params() const;

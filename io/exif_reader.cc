@@ -339,8 +339,16 @@ void ReadXmp(const std::string& path,
     if (rpy) CheckAngles(path, field, *rpy);
   }
 
-  // Pix4D factory calibration (perspective model only).
   std::string key;
+  metadata->line_readout_time_us = xmp.Number(kPix4dNs, "LineReadoutTime");
+  if (metadata->line_readout_time_us &&
+      !(*metadata->line_readout_time_us >= 0.0 &&
+        *metadata->line_readout_time_us < 1e6)) {
+    xmp.Text(kPix4dNs, "LineReadoutTime", &key);
+    ThrowInputError(path, 0, key, "must be in [0, 1e6) microseconds");
+  }
+
+  // Pix4D factory calibration (perspective model only).
   const std::optional<std::string> model_type =
       xmp.Text(kPix4dNs, "ModelType", &key);
   if (!model_type || Trim(*model_type) == "perspective") {
@@ -840,6 +848,9 @@ std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata) {
   camera.width_px = metadata.width_px;
   camera.height_px = metadata.height_px;
   camera.nominal = true;
+  if (metadata.line_readout_time_us) {
+    camera.rolling_shutter_readout_s = *metadata.line_readout_time_us * 1e-6;
+  }
   std::string why_not;
   const CalibrationChoice choice = ChooseCalibration(metadata, p, &why_not);
   if (!why_not.empty()) {

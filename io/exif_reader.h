@@ -158,6 +158,11 @@ struct ImageMetadata {
   // Factory calibrations from XMP, as written (units above).
   std::optional<Pix4dCalibration> pix4d_calibration;
   std::optional<DjiDewarpData> dji_dewarp;
+  // Camera:LineReadoutTime (Pix4D namespace): the rolling shutter's readout
+  // time from the first to the last row of the sensor, written in
+  // microseconds (Parrot Sequoia: 47500). Absent for a global shutter or an
+  // unknown one.
+  std::optional<double> line_readout_time_us;
 
   // Exif.Photo.DateTimeOriginal (+ SubSecTimeOriginal) as seconds since
   // 1970-01-01 00:00:00, the clock taken as UTC (no time zone in EXIF).

@@ -9,6 +9,7 @@ aat_add_library(NAME aat_pipeline
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
     prior_check.h prior_check.cc
     initial_orientation.h initial_orientation.cc
+    colmap_mapper.h colmap_mapper.cc
     plausibility_output.h plausibility_output.cc
     terrain_probe.h terrain_probe.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h

@@ -138,7 +138,8 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
         {"strip_gnss_shift", &config->strip_gnss_shift},
         {"strip_gnss_drift", &config->strip_gnss_drift},
         {"strip_attitude_shift", &config->strip_attitude_shift},
-        {"strip_attitude_drift", &config->strip_attitude_drift}};
+        {"strip_attitude_drift", &config->strip_attitude_drift},
+        {"rolling_shutter", &config->rolling_shutter}};
     for (const auto &entry : root) {
       const std::string key = entry.first.as<std::string>();
       if (key == "set")

@@ -2,6 +2,7 @@
 #include "pipeline/initial_orientation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
@@ -14,6 +15,14 @@
 #include "orientation/datum.h"
 
 namespace aat {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
 
 InitialOrientationMode ParseInitialOrientationMode(const std::string& text) {
   if (text == "auto") return InitialOrientationMode::kAuto;
@@ -47,7 +56,8 @@ bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
 InitialOrientationOutcome OrientFromImages(
     const Database& database, const std::optional<std::set<std::string>>& control,
     const ImageOrientationOptions& options, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log) {
+    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log,
+    const ColmapRoute& colmap_route) {
   InitialOrientationOutcome outcome;
   const std::vector<PairMatches> pairs = ReadVerifiedMatches(database);
   std::map<ImageId, std::vector<Keypoint>> keypoints;
@@ -67,8 +77,34 @@ InitialOrientationOutcome OrientFromImages(
   sfm_options.refine_camera_constant =
       options.refine_camera_constant && num_positions < 3;
   outcome.model = OrientImagesFromMatches(images, pairs, sfm_options);
+  log << "orientation: from the images: " << outcome.model.BriefReport()
+      << std::endl;
+  if (colmap_route.enabled &&
+      (!outcome.model.Success() || !outcome.model.unregistered.empty())) {
+    const Clock::time_point start = Clock::now();
+    ColmapMapperOptions mapper = colmap_route.mapper;
+    mapper.refine_focal_length = sfm_options.refine_camera_constant;
+    std::string why;
+    std::optional<ImageOrientationResult> colmap = OrientWithColmapMapper(
+        database.path(), colmap_route.image_dir, colmap_route.work_dir,
+        *project, mapper, &why);
+    const size_t ours = outcome.model.Success() ? outcome.model.poses.size() : 0;
+    if (!colmap) {
+      log << "orientation: COLMAP's mapper (second route): " << why << std::endl;
+    } else {
+      const bool better = colmap->poses.size() > ours;
+      log << "orientation: COLMAP's mapper on the same matches (second route, "
+          << FormatFixed(SecondsSince(start), 1) << " s): "
+          << colmap->poses.size() << " images registered, "
+          << colmap->points.size() << " points, mean track length "
+          << FormatFixed(colmap->mean_track_length, 2) << ", RMS "
+          << FormatFixed(colmap->rms_reprojection_error_px, 2) << " px; "
+          << (better ? "used" : "not used") << " (the run's own: " << ours
+          << " images)" << std::endl;
+      if (better) outcome.model = std::move(*colmap);
+    }
+  }
   const ImageOrientationResult& model = outcome.model;
-  log << "orientation: from the images: " << model.BriefReport() << std::endl;
   if (!model.Success()) {
     throw std::runtime_error("the images could not be oriented from their "
                              "matches: " + model.failure);

@@ -30,6 +30,7 @@
 
 #include "core/scene.h"
 #include "orientation/image_orientation.h"
+#include "pipeline/colmap_mapper.h"
 
 namespace aat {
 
@@ -60,6 +61,17 @@ struct InitialOrientationOutcome {
   double terrain_height_m = 0.0;
 };
 
+// The second route (pipeline/colmap_mapper.h): COLMAP's mapper on the same
+// matches when the run's own structure from motion leaves images
+// unregistered; the model registering more images is kept (on a tie, the
+// run's own).
+struct ColmapRoute {
+  bool enabled = true;
+  ColmapMapperOptions mapper;
+  std::string work_dir;   // the mapper's folder (replaced on each run)
+  std::string image_dir;  // the project's images
+};
+
 // Orients the project's images from the verified matches of `database` and
 // sets `*eos` (registered images) and the nominal cameras of `*project`.
 // `control` is the run's control-point selection (ControlPointSelection);
@@ -68,6 +80,7 @@ struct InitialOrientationOutcome {
 InitialOrientationOutcome OrientFromImages(
     const Database& database, const std::optional<std::set<std::string>>& control,
     const ImageOrientationOptions& options, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log);
+    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log,
+    const ColmapRoute& colmap_route = ColmapRoute{false, {}, "", ""});
 
 }  // namespace aat

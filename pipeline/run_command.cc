@@ -72,6 +72,12 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_flag("!--no-completion", o->completion.enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
+  cmd->add_flag("!--no-colmap-mapper", o->colmap_mapper,
+                "Never run COLMAP's mapper as the second route of the "
+                "initial orientation (pipeline/colmap_mapper.h)");
+  cmd->add_option("--colmap", o->colmap_executable,
+                  "COLMAP executable of that route (a path or a name in PATH)")
+      ->capture_default_str();
   cmd->add_option("--min-overlap",
                   o->pairs.min_overlap_share,
                   "Minimum footprint overlap share of a pair")

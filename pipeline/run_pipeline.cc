@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/logging.h"
@@ -232,6 +233,7 @@ BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
     mode("strip_gnss_drift", &config->strip_gnss_drift);
     mode("strip_attitude_shift", &config->strip_attitude_shift);
     mode("strip_attitude_drift", &config->strip_attitude_drift);
+    mode("rolling_shutter", &config->rolling_shutter);
     if (root["use_gnss"]) config->use_gnss = root["use_gnss"].as<bool>();
     if (root["use_imu"]) config->use_imu = root["use_imu"].as<bool>();
   }
@@ -546,6 +548,15 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
   }
   if (!matching.Check()) throw std::runtime_error("invalid matching options");
+  ColmapRoute colmap_route;
+  colmap_route.enabled = options.colmap_mapper;
+  colmap_route.mapper.executable = options.colmap_executable;
+  colmap_route.mapper.num_threads =
+      options.num_threads > 0
+          ? options.num_threads
+          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  colmap_route.work_dir = paths.dir + "/colmap_mapper";
+  colmap_route.image_dir = project.images_dir;
   auto tracks_stage = [&](const std::string& matches_hash,
                           const Database& db) {
     // Initial orientation from the images where the priors are missing or
@@ -558,7 +569,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       const Clock::time_point start = Clock::now();
       const InitialOrientationOutcome outcome =
           OrientFromImages(db, ControlPointSelection(options.control),
-                           options.image_orientation, &project, &prior_eos, log);
+                           options.image_orientation, &project, &prior_eos, log,
+                           colmap_route);
       oriented_from_images = true;
       if (!std::isfinite(options.terrain_height_m)) {
         log << "orientation: terrain height " << FormatFixed(outcome.terrain_height_m, 1)

@@ -83,6 +83,11 @@ struct RunPipelineOptions {
   // (pipeline/initial_orientation.h).
   InitialOrientationMode initial_orientation = InitialOrientationMode::kAuto;
   ImageOrientationOptions image_orientation;
+  // COLMAP's mapper as the second route where the run's own structure from
+  // motion leaves images unregistered (pipeline/colmap_mapper.h); its
+  // folder is workspace/colmap_mapper.
+  bool colmap_mapper = true;
+  std::string colmap_executable = "colmap";
   FeatureExtractionOptions extraction;
   PairSelectionOptions pairs;
   MatchingOptions matching;
