@@ -524,6 +524,87 @@ TEST(BundleAdjuster, TiePointBlundersRejected) {
   EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
 }
 
+// Rolling shutter (cost_functors.h RollingShutterReprojectionCostFunctor):
+// the image points of this block are projections from the pose of their
+// row (the projection centre moving at 70 m/s, each image turning at its
+// own true rate). Estimating the rates fits the block to its noise and
+// recovers the rates and the check points; held at zero (only the motion v
+// tau modelled) or with the frame model, the adjustment rejects a large
+// share of the tie observations and the check points are decimetres off, so
+// the comparison can fail.
+TEST(BundleAdjuster, RollingShutterRatesRecovered) {
+  SyntheticBlockOptions options = SetSixOptions(900);
+  options.rolling_shutter_readout_s = 0.05;
+  options.shutter_rate_sigma_rad_s = 0.02;  // 0.5 mrad at the edge: 13 sigma
+  const SyntheticBlock block = MakeSyntheticBlock(options);
+  auto solve = [&](const Project &project, const BundleAdjustmentConfig &c,
+                   BundleAdjustmentResult *result) {
+    BundleAdjustmentOptions o = TestOptions();
+    return BundleAdjuster(o, c).Solve(project, block.tie_measurements, result);
+  };
+  auto rejected_share = [](const BundleAdjustmentSummary &summary) {
+    for (const ResidualGroupStatistics &g : summary.groups) {
+      if (g.group == ObservationGroup::TIE_IMAGE) {
+        return static_cast<double>(g.num_rejected) /
+               (g.num_observations + g.num_rejected);
+      }
+    }
+    return 1.0;
+  };
+  auto check_rms = [&](const BundleAdjustmentResult &result) {
+    double sum = 0.0;
+    for (const CheckPointPrediction &p : result.check_points) {
+      sum += (p.position_in_mapping - block.truth_ground_points.at(p.name))
+                 .squaredNorm();
+    }
+    return std::sqrt(sum / std::max<size_t>(1, result.check_points.size()));
+  };
+  const BundleAdjustmentConfig set6 =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
+  BundleAdjustmentResult estimated;
+  const BundleAdjustmentSummary summary =
+      solve(block.project, set6, &estimated);
+  ASSERT_TRUE(summary.success) << summary.BriefReport();
+  EXPECT_NEAR(summary.sigma0, 1.0, 0.1) << summary.BriefReport();
+  double error2 = 0.0, truth2 = 0.0;
+  for (const AdjustedImage &image : estimated.images) {
+    ASSERT_TRUE(image.shutter_rate_rad_s.has_value());
+    const Eigen::Vector3d &truth = block.truth_shutter_rate.at(image.image_id);
+    error2 += (*image.shutter_rate_rad_s - truth).squaredNorm();
+    truth2 += truth.squaredNorm();
+  }
+  EXPECT_LT(std::sqrt(error2 / truth2), 0.1)
+      << "rate error RMS / truth RMS";
+  const double check_estimated = check_rms(estimated);
+  ASSERT_FALSE(estimated.check_points.empty());
+  EXPECT_LT(rejected_share(summary), 0.02);
+
+  BundleAdjustmentConfig held = set6;
+  held.rolling_shutter.mode = ParameterMode::FIXED;
+  BundleAdjustmentResult held_result;
+  const BundleAdjustmentSummary held_summary =
+      solve(block.project, held, &held_result);
+  EXPECT_GT(rejected_share(held_summary), 0.2);
+
+  Project frame = block.project;
+  frame.cameras[1].rolling_shutter_readout_s = 0.0;
+  BundleAdjustmentResult frame_result;
+  const BundleAdjustmentSummary frame_summary =
+      solve(frame, set6, &frame_result);
+  EXPECT_GT(rejected_share(frame_summary), 0.2);
+  EXPECT_FALSE(frame_result.images.front().shutter_rate_rad_s.has_value());
+  std::cout << "rolling shutter: sigma0 " << summary.sigma0 << " (rates held "
+            << held_summary.sigma0 << ", frame model " << frame_summary.sigma0
+            << "); tie observations rejected " << rejected_share(summary)
+            << " (" << rejected_share(held_summary) << ", "
+            << rejected_share(frame_summary) << "); check points RMS "
+            << check_estimated << " m (" << check_rms(held_result) << ", "
+            << check_rms(frame_result) << ")\n";
+  EXPECT_LT(check_estimated, 0.1);
+  EXPECT_LT(5.0 * check_estimated, check_rms(held_result));
+  EXPECT_LT(5.0 * check_estimated, check_rms(frame_result));
+}
+
 TEST(BundleAdjustmentOptions, Check) {
   EXPECT_TRUE(BundleAdjustmentOptions().Check());
   BundleAdjustmentOptions options;

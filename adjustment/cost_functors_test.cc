@@ -219,6 +219,60 @@ TEST(ReprojectionCostFunction, BehindCameraFailsAndWeightChanges) {
   EXPECT_FALSE(cost.Evaluate(blocks.data(), r, nullptr));
 }
 
+// The rolling-shutter observation: without motion it is the frame camera's;
+// with motion it is the frame camera's projection from the pose of the row,
+// built here with Eigen's angle-axis rotation: a pure rate about the camera's
+// x' axis over tau turns the ray by rate * tau, and a velocity moves the
+// centre by v * tau.
+TEST(RollingShutterReprojectionCostFunctor, FrameCameraAtTheRowsPose) {
+  Scene s;
+  const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.01, -0.02);
+  double rate[3] = {0.0, 0.0, 0.0};
+  std::unique_ptr<ceres::CostFunction> frame(
+      ReprojectionCostFunctor::Create(observed, 0.006));
+  const double tau = RollingShutterReprojectionCostFunctor::RowTime(
+      observed, 100.0, 0.05);
+  EXPECT_NEAR(tau, -observed.y() / 100.0 * 0.05, 1e-15);
+  std::unique_ptr<ceres::CostFunction> still(
+      RollingShutterReprojectionCostFunctor::Create(observed, 0.006, tau,
+                                                    Eigen::Vector3d::Zero()));
+  const auto rf = Evaluate(*frame, {s.intrinsics, s.center, s.rotation, s.point});
+  const auto rs = Evaluate(*still, {s.intrinsics, s.center, s.rotation, s.point, rate});
+  EXPECT_NEAR(rs[0], rf[0], 1e-12);
+  EXPECT_NEAR(rs[1], rf[1], 1e-12);
+
+  // Moving: the pose at the row, then the frame functor.
+  const Eigen::Vector3d velocity(60.0, -10.0, 1.0);
+  rate[0] = 0.3;
+  rate[1] = -0.1;
+  rate[2] = 0.05;
+  const Eigen::Vector3d angle = Eigen::Map<Eigen::Vector3d>(rate) * tau;
+  const Eigen::Matrix3d at_row =
+      s.mapping_from_camera *
+      Eigen::AngleAxisd(angle.norm(), angle.normalized()).toRotationMatrix();
+  double q[4];
+  EigenQuaternionFromRotation(at_row, q);
+  Eigen::Vector3d center = Eigen::Map<Eigen::Vector3d>(s.center) + velocity * tau;
+  std::unique_ptr<ceres::CostFunction> moving(
+      RollingShutterReprojectionCostFunctor::Create(observed, 0.006, tau,
+                                                    velocity));
+  const auto rm = Evaluate(*moving, {s.intrinsics, s.center, s.rotation, s.point, rate});
+  const auto rr = Evaluate(*frame, {s.intrinsics, center.data(), q, s.point});
+  EXPECT_NEAR(rm[0], rr[0], 1e-9);
+  EXPECT_NEAR(rm[1], rr[1], 1e-9);
+  EXPECT_GT(std::abs(rm[0] - rf[0]) + std::abs(rm[1] - rf[1]), 1.0);
+  // Its Jacobian, rate block included, agrees with numeric differences.
+  auto* numeric = new RollingShutterReprojectionCostFunctor(observed, 0.006,
+                                                            tau, velocity);
+  ceres::NumericDiffCostFunction<RollingShutterReprojectionCostFunctor,
+                                 ceres::CENTRAL, 2, kNumCameraParams, 3, 4, 3,
+                                 3>
+      numeric_cost(numeric);
+  ExpectJacobiansAgree(*moving, numeric_cost,
+                       {s.intrinsics, s.center, s.rotation, s.point, rate},
+                       1e-5);
+}
+
 TEST(GcpCostFunctor, ZeroAtTruthAndJacobian) {
   double point[3] = {1.0, 2.0, 3.0};
   std::unique_ptr<ceres::CostFunction> cost(GcpCostFunctor::Create(

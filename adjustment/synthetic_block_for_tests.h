@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "core/geodesy.h"
 #include "core/rotation.h"
@@ -57,6 +58,12 @@ struct SyntheticBlockOptions {
   Eigen::Vector3d lever_arm_body_m = Eigen::Vector3d(0.2, 0.1, -1.6);
   bool add_noise = true;
   unsigned seed = 7;
+  // Rolling shutter: readout time of the frame (s, 0: global shutter) and
+  // the sigma of each image's true angular rate during it (camera frame,
+  // rad/s); the image point of a row is the projection from the pose at its
+  // row time, with the exposure's velocity along its strip.
+  double rolling_shutter_readout_s = 0.0;
+  double shutter_rate_sigma_rad_s = 0.0;
 };
 
 struct SyntheticBlock {
@@ -65,6 +72,8 @@ struct SyntheticBlock {
   SystemCalibration truth_calibration;
   Camera truth_camera;
   std::map<ImageId, ExteriorOrientation> truth_eo;
+  std::map<ImageId, Eigen::Vector3d> truth_velocity;      // m/s, mapping
+  std::map<ImageId, Eigen::Vector3d> truth_shutter_rate;  // rad/s, camera
   std::map<PointId, Eigen::Vector3d> truth_tie_points;
   std::map<std::string, Eigen::Vector3d> truth_ground_points;
 };
@@ -116,6 +125,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
   camera.width_px = 11500;
   camera.height_px = 11500;
   camera.sigma << 0.005, 0.005, 0.005, 0, 0, 0, 0, 0;
+  camera.rolling_shutter_readout_s = options.rolling_shutter_readout_s;
   project.cameras[1] = camera;
   block.truth_camera = camera;
   block.truth_camera.camera_constant_mm += options.dc_mm;
@@ -201,6 +211,14 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
         eo.mapping_from_camera =
             MappingFromCamera(mapping_from_nav, rpy, body_from_camera);
         block.truth_eo[image.image_id] = eo;
+        block.truth_velocity[image.image_id] =
+            speed * Eigen::Vector3d(std::sin(heading), std::cos(heading), 0.0);
+        Eigen::Vector3d rate = Eigen::Vector3d::Zero();
+        if (options.shutter_rate_sigma_rad_s > 0.0) {  // keeps other draws
+          rate = options.shutter_rate_sigma_rad_s *
+                 Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+        }
+        block.truth_shutter_rate[image.image_id] = rate;
         const Eigen::Vector3d lever_in_camera = LeverArmInCamera(
             project.lever_arm, Eigen::Vector3d::Zero(), body_from_camera);
         GnssImuObservation &g = image.gnss_imu;
@@ -234,6 +252,22 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
       Eigen::Vector2d xy;
       if (!block.truth_camera.Project(eo.CameraFromMapping(x), &xy))
         continue;
+      const double readout = options.rolling_shutter_readout_s;
+      for (int k = 0; readout > 0.0 && k < 10; ++k) {
+        // The row's pose, then the row again (a fixed point: converges for
+        // any motion that moves a point by less than the image per readout).
+        const double tau = -xy.y() / block.truth_camera.HeightMm() * readout;
+        const Eigen::Vector3d angle = block.truth_shutter_rate[image.image_id] * tau;
+        ExteriorOrientation at_row = eo;
+        at_row.center_in_mapping += block.truth_velocity[image.image_id] * tau;
+        if (angle.norm() > 0.0) {
+          at_row.mapping_from_camera =
+              eo.mapping_from_camera *
+              Eigen::AngleAxisd(angle.norm(), angle.normalized()).toRotationMatrix();
+        }
+        if (!block.truth_camera.Project(at_row.CameraFromMapping(x), &xy))
+          break;
+      }
       if (!block.truth_camera.IsInsideFormat(xy * 1.02))
         continue;
       ImageMeasurement m;
