@@ -340,12 +340,12 @@ void ReadXmp(const std::string& path,
   }
 
   std::string key;
-  metadata->line_readout_time_us = xmp.Number(kPix4dNs, "LineReadoutTime");
-  if (metadata->line_readout_time_us &&
-      !(*metadata->line_readout_time_us >= 0.0 &&
-        *metadata->line_readout_time_us < 1e6)) {
+  metadata->line_readout_time_ns = xmp.Number(kPix4dNs, "LineReadoutTime");
+  if (metadata->line_readout_time_ns &&
+      !(*metadata->line_readout_time_ns >= 0.0 &&
+        *metadata->line_readout_time_ns < 1e6)) {
     xmp.Text(kPix4dNs, "LineReadoutTime", &key);
-    ThrowInputError(path, 0, key, "must be in [0, 1e6) microseconds");
+    ThrowInputError(path, 0, key, "must be in [0, 1e6) ns");
   }
 
   // Pix4D factory calibration (perspective model only).
@@ -848,8 +848,10 @@ std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata) {
   camera.width_px = metadata.width_px;
   camera.height_px = metadata.height_px;
   camera.nominal = true;
-  if (metadata.line_readout_time_us) {
-    camera.rolling_shutter_readout_s = *metadata.line_readout_time_us * 1e-6;
+  if (metadata.line_readout_time_ns) {
+    // Per row, in ns (exif_reader.h), times the rows of the stored grid.
+    camera.rolling_shutter_readout_s =
+        *metadata.line_readout_time_ns * 1e-9 * metadata.height_px;
   }
   std::string why_not;
   const CalibrationChoice choice = ChooseCalibration(metadata, p, &why_not);

@@ -159,10 +159,15 @@ struct ImageMetadata {
   std::optional<Pix4dCalibration> pix4d_calibration;
   std::optional<DjiDewarpData> dji_dewarp;
   // Camera:LineReadoutTime (Pix4D namespace): the rolling shutter's readout
-  // time from the first to the last row of the sensor, written in
-  // microseconds (Parrot Sequoia: 47500). Absent for a global shutter or an
-  // unknown one.
-  std::optional<double> line_readout_time_us;
+  // time of one row, taken as nanoseconds (Parrot Sequoia: 47500, i.e.
+  // 47.5 us per row and 164 ms for its 3456 rows). The unit is not
+  // documented; on ../shared/data/garfield_sequoia the angular rates the
+  // adjustment estimates with this reading agree in scale with the camera's
+  // own gyro record (XMP Camera:IMUAngularVelocity) to 0.8-1.3, where
+  // reading 47500 as microseconds for the whole frame made them 2.8-4.5
+  // times too large (docs/real-folders.md). Absent for a global shutter or
+  // an unknown one.
+  std::optional<double> line_readout_time_ns;
 
   // Exif.Photo.DateTimeOriginal (+ SubSecTimeOriginal) as seconds since
   // 1970-01-01 00:00:00, the clock taken as UTC (no time zone in EXIF).

@@ -289,7 +289,8 @@ TEST(ReadImageMetadata, NoXmpNoGps) {
                m.camera_roll_pitch_yaw_deg ||
                m.sensefly_roll_pitch_heading_deg);
   EXPECT_FALSE(m.relative_altitude_m || m.gnss_sigma_xy_m ||
-               m.pix4d_calibration || m.dji_dewarp || m.gps_img_direction_deg);
+               m.pix4d_calibration || m.dji_dewarp || m.gps_img_direction_deg ||
+               m.line_readout_time_ns);
   EXPECT_FALSE(AttitudeFromMetadata(m).has_value());
   // XMP of another kind only (xmp:Rating, as the Canon images carry).
   WriteJpeg(path,
@@ -373,6 +374,7 @@ TEST(ReadImageMetadata, Pix4dCameraNamespace) {
                        {"Camera:ModelType", "perspective"},
                        {"Camera:PrincipalPoint", "3.042001,2.280612"},
                        {"Camera:PerspectiveFocalLength", "4.812073"},
+                       {"Camera:LineReadoutTime", "47500"},
                        {"Camera:PerspectiveDistortion",
                         "0.178441961,-0.4745818,0.402026402,-0.000900784,"
                         "-0.000653429"}}));
@@ -412,6 +414,9 @@ TEST(ReadImageMetadata, Pix4dCameraNamespace) {
   // OpenCV (p1, p2) = (T1, T2) -> ours p1 = T2, p2 = -T1.
   EXPECT_EQ(camera->p1, -0.000653429);
   EXPECT_EQ(camera->p2, 0.000900784);
+  // 47500 ns per row x 3456 rows = 0.16416 s.
+  EXPECT_EQ(m.line_readout_time_ns, 47500.0);
+  EXPECT_NEAR(camera->rolling_shutter_readout_s, 0.16416, 1e-12);
 }
 
 // Hand-derived camera rotations R_c^n (columns: image x', y', z' in NED).
@@ -775,6 +780,8 @@ TEST(ReadImageMetadata, MalformedTags) {
        {{"Camera:PerspectiveDistortion", "0.1,0.2,0.3,0.4"}},
        "Xmp.Camera.PerspectiveDistortion"},
       {pix4d, {{"Camera:PrincipalPoint", "3.0;2.2"}}, "Xmp.Camera.PrincipalPoint"},
+      {pix4d, {{"Camera:LineReadoutTime", "-1"}}, "Xmp.Camera.LineReadoutTime"},
+      {pix4d, {{"Camera:LineReadoutTime", "fast"}}, "Xmp.Camera.LineReadoutTime"},
       {pix4d,
        {{"Camera:PerspectiveFocalLength", "0"}},
        "Xmp.Camera.PerspectiveFocalLength"},

@@ -190,21 +190,36 @@ TEST_F(RealFolderTest, GarfieldSequoia) {
   const AatRun run = RunAat(dir_ / "project.yaml", dir_ / "out", "--no-html");
   ASSERT_EQ(run.rc, 0) << run.log;
   const YAML::Node summary = Summary(run);
-  // Not yet every image: the south end (0013 or 0090) or an E-W image
-  // stays weakly tied (issue 13's closing note); printed, and the
-  // warnings below must say so.
+  // Every image: the run's own structure from motion leaves two images
+  // unregistered on this weak, nearly flat block, COLMAP's mapper on the
+  // same matches (the second route, pipeline/colmap_mapper.h) registers all
+  // ten, and the adjustment models the rolling shutter (XMP
+  // Camera:LineReadoutTime).
   std::cout << "[garfield_sequoia] " << summary["num_oriented_images"].as<int>()
             << " of 10 images oriented\n";
-  EXPECT_GE(summary["num_oriented_images"].as<int>(), 8);
+  EXPECT_EQ(summary["num_oriented_images"].as<int>(), 10);
+  EXPECT_NE(run.log.find("COLMAP's mapper on the same matches"),
+            std::string::npos);
+  EXPECT_NE(run.log.find("rolling shutter: readout 164.2 ms"), std::string::npos);
+  // The EXIF positions are the check here (XMP GPSXYAccuracy 1.8-2.1 m,
+  // GPSZAccuracy 2.5-2.7 m): the adjusted block fits them to their stated
+  // accuracy (without the rolling shutter and the second route: 10-22 m).
+  const std::vector<double> gnss_rms =
+      summary["gnss_residuals"]["rms_m"].as<std::vector<double>>();
+  ASSERT_EQ(gnss_rms.size(), 3u);
+  std::cout << "[garfield_sequoia] GNSS residual RMS " << gnss_rms[0] << " "
+            << gnss_rms[1] << " " << gnss_rms[2] << " m\n";
+  EXPECT_LT(gnss_rms[0], 4.0);
+  EXPECT_LT(gnss_rms[1], 4.0);
+  EXPECT_LT(gnss_rms[2], 5.0);
   // The factory calibration (README: 4.812073 mm = 3591.1 px) is the
   // camera: without GCPs c is not determinable and stays at it.
   const ColmapTextModel ours = ReadColmapTextModel(run.out + "/colmap");
   ASSERT_EQ(ours.cameras.size(), 1u);
   const double f_px = ours.cameras.begin()->second.params.at(0);
   EXPECT_NEAR(f_px, 3591.1, 3591.1 * 1e-3);
-  // The run must not call the block clean: the XMP attitudes are degrees
-  // off and the EXIF positions 6-12 m (0.65 s of GNSS latency at 10-18 m/s)
-  // off, and the rolling shutter is not modelled.
+  // The run must not call the block clean: the XMP attitudes are 10-20 deg
+  // from the adjusted ones and most tie points have two rays.
   std::cout << "[garfield_sequoia] warnings:\n";
   int warnings = 0;
   for (const YAML::Node& w : summary["warnings"]) {
