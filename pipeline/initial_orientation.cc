@@ -32,6 +32,14 @@ InitialOrientationMode ParseInitialOrientationMode(const std::string& text) {
                               "': expected auto, gnss-imu or images");
 }
 
+ColmapRouteUse ParseColmapRouteUse(const std::string& text) {
+  if (text == "never") return ColmapRouteUse::kNever;
+  if (text == "fallback") return ColmapRouteUse::kFallback;
+  if (text == "always") return ColmapRouteUse::kAlways;
+  throw std::invalid_argument("COLMAP mapper use '" + text +
+                              "': expected never, fallback or always");
+}
+
 bool HasConsumerGradePriors(const Project& project) {
   return RadToDeg(project.stochastic.imu_sigma_rad.maxCoeff()) >=
          kConsumerAttitudeSigmaDeg;
@@ -79,8 +87,10 @@ InitialOrientationOutcome OrientFromImages(
   outcome.model = OrientImagesFromMatches(images, pairs, sfm_options);
   log << "orientation: from the images: " << outcome.model.BriefReport()
       << std::endl;
-  if (colmap_route.enabled &&
-      (!outcome.model.Success() || !outcome.model.unregistered.empty())) {
+  const bool incomplete =
+      !outcome.model.Success() || !outcome.model.unregistered.empty();
+  if (colmap_route.use == ColmapRouteUse::kAlways ||
+      (colmap_route.use == ColmapRouteUse::kFallback && incomplete)) {
     const Clock::time_point start = Clock::now();
     ColmapMapperOptions mapper = colmap_route.mapper;
     mapper.refine_focal_length = sfm_options.refine_camera_constant;
@@ -92,7 +102,9 @@ InitialOrientationOutcome OrientFromImages(
     if (!colmap) {
       log << "orientation: COLMAP's mapper (second route): " << why << std::endl;
     } else {
-      const bool better = colmap->poses.size() > ours;
+      const bool better = colmap_route.use == ColmapRouteUse::kAlways
+                              ? colmap->poses.size() >= ours
+                              : colmap->poses.size() > ours;
       log << "orientation: COLMAP's mapper on the same matches (second route, "
           << FormatFixed(SecondsSince(start), 1) << " s): "
           << colmap->poses.size() << " images registered, "

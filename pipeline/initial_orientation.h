@@ -62,11 +62,17 @@ struct InitialOrientationOutcome {
 };
 
 // The second route (pipeline/colmap_mapper.h): COLMAP's mapper on the same
-// matches when the run's own structure from motion leaves images
-// unregistered; the model registering more images is kept (on a tie, the
-// run's own).
+// matches. kFallback runs it when the run's own structure from motion leaves
+// images unregistered and keeps the model registering more images (on a
+// tie, the run's own); kAlways runs it and keeps it unless it registers
+// fewer; kNever does not run it.
+enum class ColmapRouteUse { kNever, kFallback, kAlways };
+
+// "never", "fallback", "always"; throws std::invalid_argument otherwise.
+ColmapRouteUse ParseColmapRouteUse(const std::string& text);
+
 struct ColmapRoute {
-  bool enabled = true;
+  ColmapRouteUse use = ColmapRouteUse::kFallback;
   ColmapMapperOptions mapper;
   std::string work_dir;   // the mapper's folder (replaced on each run)
   std::string image_dir;  // the project's images
@@ -81,6 +87,7 @@ InitialOrientationOutcome OrientFromImages(
     const Database& database, const std::optional<std::set<std::string>>& control,
     const ImageOrientationOptions& options, Project* project,
     std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log,
-    const ColmapRoute& colmap_route = ColmapRoute{false, {}, "", ""});
+    const ColmapRoute& colmap_route = ColmapRoute{ColmapRouteUse::kNever, {},
+                                                  "", ""});
 
 }  // namespace aat

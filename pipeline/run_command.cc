@@ -72,9 +72,14 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_flag("!--no-completion", o->completion.enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
-  cmd->add_flag("!--no-colmap-mapper", o->colmap_mapper,
-                "Never run COLMAP's mapper as the second route of the "
-                "initial orientation (pipeline/colmap_mapper.h)");
+  cmd->add_option_function<std::string>(
+         "--colmap-mapper",
+         [o](const std::string& v) { o->colmap_mapper = ParseColmapRouteUse(v); },
+         "COLMAP's mapper as the second route of the initial orientation "
+         "from the images (pipeline/colmap_mapper.h): fallback (where the "
+         "run's own leaves images unregistered), always, or never")
+      ->check(CLI::IsMember({"fallback", "always", "never"}))
+      ->default_str("fallback");
   cmd->add_option("--colmap", o->colmap_executable,
                   "COLMAP executable of that route (a path or a name in PATH)")
       ->capture_default_str();

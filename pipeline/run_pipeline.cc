@@ -549,7 +549,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   }
   if (!matching.Check()) throw std::runtime_error("invalid matching options");
   ColmapRoute colmap_route;
-  colmap_route.enabled = options.colmap_mapper;
+  colmap_route.use = options.colmap_mapper;
   colmap_route.mapper.executable = options.colmap_executable;
   colmap_route.mapper.num_threads =
       options.num_threads > 0

@@ -86,7 +86,7 @@ struct RunPipelineOptions {
   // COLMAP's mapper as the second route where the run's own structure from
   // motion leaves images unregistered (pipeline/colmap_mapper.h); its
   // folder is workspace/colmap_mapper.
-  bool colmap_mapper = true;
+  ColmapRouteUse colmap_mapper = ColmapRouteUse::kFallback;
   std::string colmap_executable = "colmap";
   FeatureExtractionOptions extraction;
   PairSelectionOptions pairs;

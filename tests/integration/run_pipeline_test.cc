@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <algorithm>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -519,43 +520,111 @@ TEST(RunPipeline, FredrikstadBoresightFarFromItsPrior) {
 // orientation have priors. It is oriented from the images alone, its datum
 // from the GCPs; the check points, which enter neither, must be within 1.5
 // times the ICP RMS of the block with GNSS/IMU, axis by axis.
+// The project of the block without the lines starting with `key` (written
+// beside it as `name`).
+std::string ProjectWithout(const std::string& block_project,
+                           const std::string& key, const std::string& name) {
+  const std::string yaml = testing::ReadTextFile(block_project);
+  std::istringstream lines(yaml);
+  std::string text, line;
+  while (std::getline(lines, line)) {
+    if (line.rfind(key, 0) == 0) continue;
+    text += line + "\n";
+  }
+  EXPECT_NE(text.size(), yaml.size()) << "no " << key << " in " << block_project;
+  const std::string project =
+      (fs::path(block_project).parent_path() / name).string();
+  testing::WriteTextFile(project, text);
+  return project;
+}
+
+// Without GNSS/IMU, from the images and the GCPs: ICP RMS within 1.5x of the
+// same block with GNSS/IMU, by the run's own structure from motion and by
+// COLMAP's mapper on the same matches (the second route,
+// pipeline/colmap_mapper.h, forced with --colmap-mapper always).
 TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
   if (!block_->rendered_small) {
     GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
   }
-  const std::string yaml = testing::ReadTextFile(block_->project);
-  std::istringstream lines(yaml);
-  std::string text, line;
-  while (std::getline(lines, line)) {
-    if (line.rfind("gnss_imu:", 0) == 0) continue;
-    text += line + "\n";
+  const std::string project = ProjectWithout(block_->project, "gnss_imu:",
+                                             "project_without_gnss.yaml");
+  // The initial projection centres (mapping frame) of each route: the two
+  // structures from motion of the same matches, each put on the GCPs, agree
+  // to centimetres, so COLMAP's model is read back in our frame.
+  auto InitialCentres = [](const std::string& table) {
+    std::map<std::string, Eigen::Vector3d> centres;
+    std::istringstream csv(testing::ReadTextFile(table));
+    std::string line;
+    std::vector<std::string> header;
+    while (std::getline(csv, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::vector<std::string> f;
+      std::string field;
+      std::istringstream fields(line);
+      while (std::getline(fields, field, ',')) f.push_back(field);
+      if (header.empty()) {
+        header = f;
+        continue;
+      }
+      auto at = [&](const std::string& name) {
+        const auto i = std::find(header.begin(), header.end(), name);
+        return std::stod(f.at(i - header.begin()));
+      };
+      centres[f[0]] = Eigen::Vector3d(at("X0_m"), at("Y0_m"), at("Z0_m"));
+    }
+    return centres;
+  };
+  std::map<std::string, std::map<std::string, Eigen::Vector3d>> initial;
+  std::string which;
+  const bool have_colmap =
+      testing::RunCommand("command -v colmap", &which) == 0;
+  for (const std::string route : {"own", "colmap"}) {
+    if (route == "colmap" && !have_colmap) {
+      std::printf("[ no GNSS ] colmap not installed: the second route is not "
+                  "tested\n");
+      continue;
+    }
+    const std::string out = *dir_ / ("without_gnss_" + route);
+    std::string log;
+    const int rc = testing::RunCommand(
+        Aat() + " run " + project + " --out " + out + " --no-html " +
+            block_->flags +
+            (route == "colmap" ? " --colmap-mapper always" : ""),
+        &log);
+    ASSERT_EQ(rc, 0) << log;
+    EXPECT_NE(log.find("orientation: from the images:"), std::string::npos) << log;
+    EXPECT_NE(log.find("datum from control points"), std::string::npos) << log;
+    const bool colmap_used =
+        log.find("COLMAP's mapper on the same matches") != std::string::npos &&
+        log.find("px; used") != std::string::npos;
+    EXPECT_EQ(colmap_used, route == "colmap") << log;
+    initial[route] = InitialCentres(out + "/initial/orientation.csv");
+    const YAML::Node without = YAML::LoadFile(out + "/summary.yaml");
+    const YAML::Node with = YAML::LoadFile(Reference("summary.yaml"));
+    EXPECT_EQ(without["num_oriented_images"].as<int>(),
+              without["num_images"].as<int>());
+    EXPECT_FALSE(without["has_iso"].as<bool>());
+    ASSERT_GT(without["num_check_points"].as<int>(), 0);
+    const auto rms = without["aat_icp_rms_m"].as<std::vector<double>>();
+    const auto reference = with["aat_icp_rms_m"].as<std::vector<double>>();
+    for (int i = 0; i < 3; ++i) {
+      std::printf("[ no GNSS, %s route ] ICP RMS %c: %.4f m without GNSS/IMU, "
+                  "%.4f m with (ratio %.2f)\n",
+                  route.c_str(), "XYZ"[i], rms[i], reference[i],
+                  rms[i] / reference[i]);
+      EXPECT_LE(rms[i], 1.5 * reference[i]) << route << " " << "XYZ"[i];
+    }
   }
-  ASSERT_NE(text.size(), yaml.size()) << "no gnss_imu key in " << block_->project;
-  const std::string project =
-      (fs::path(block_->project).parent_path() / "project_without_gnss.yaml")
-          .string();
-  testing::WriteTextFile(project, text);
-  std::string log;
-  const int rc = testing::RunCommand(Aat() + " run " + project + " --out " +
-                                         (*dir_ / "without_gnss") +
-                                         " --no-html " + block_->flags,
-                                     &log);
-  ASSERT_EQ(rc, 0) << log;
-  EXPECT_NE(log.find("orientation: from the images:"), std::string::npos) << log;
-  EXPECT_NE(log.find("datum from control points"), std::string::npos) << log;
-  const YAML::Node without = YAML::LoadFile(*dir_ / "without_gnss/summary.yaml");
-  const YAML::Node with = YAML::LoadFile(Reference("summary.yaml"));
-  EXPECT_EQ(without["num_oriented_images"].as<int>(),
-            without["num_images"].as<int>());
-  EXPECT_FALSE(without["has_iso"].as<bool>());
-  ASSERT_GT(without["num_check_points"].as<int>(), 0);
-  const auto rms = without["aat_icp_rms_m"].as<std::vector<double>>();
-  const auto reference = with["aat_icp_rms_m"].as<std::vector<double>>();
-  for (int i = 0; i < 3; ++i) {
-    std::printf("[ no GNSS ] ICP RMS %c: %.4f m without GNSS/IMU, %.4f m with "
-                "(ratio %.2f)\n",
-                "XYZ"[i], rms[i], reference[i], rms[i] / reference[i]);
-    EXPECT_LE(rms[i], 1.5 * reference[i]) << "XYZ"[i];
+  if (initial.count("colmap")) {
+    double largest = 0.0;
+    ASSERT_EQ(initial["own"].size(), initial["colmap"].size());
+    for (const auto& [name, centre] : initial["own"]) {
+      ASSERT_TRUE(initial["colmap"].count(name)) << name;
+      largest = std::max(largest, (centre - initial["colmap"][name]).norm());
+    }
+    std::printf("[ no GNSS ] initial centres, own vs COLMAP route: largest "
+                "difference %.3f m\n", largest);
+    EXPECT_LT(largest, 0.5);
   }
 }
 
