@@ -7,7 +7,8 @@
 //
 //   aat_bal_bench [--file PATH] [--threads N] [--gauge-sigma S]
 //                 [--max-iterations N]
-// --file: default /work/shared/data/bal/problem-49-7776-pre.txt; a missing
+// --file: default ../shared/data/bal/problem-49-7776-pre.txt (relative to the
+//   working directory, the repository); a missing
 //   file is reported and the program exits 0.
 // --gauge-sigma: sigma of the weak position priors that give (b) a datum,
 //   in the problem's length unit (default 1000).
@@ -352,7 +353,7 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string path = "/work/shared/data/bal/problem-49-7776-pre.txt";
+  std::string path = "../shared/data/bal/problem-49-7776-pre.txt";
   int num_threads = 2;
   double gauge_sigma = 1000.0;
   int max_iterations = 100;

@@ -255,6 +255,7 @@ class ProjectLoader {
                     "pixel_pitch_mm",
                     "image_size_px",
                     "distortion",
+                    "rolling_shutter_readout_ms",
                     "sigma"});
     Camera camera;
     const YAML::Node id = yaml_.Require(node, "id", field + ".id");
@@ -294,6 +295,11 @@ class ProjectLoader {
         yaml_.Fail(size[i], size_field, "must be an integer > 0");
       }
       (i == 0 ? camera.width_px : camera.height_px) = static_cast<int>(v);
+    }
+    if (const YAML::Node r = node["rolling_shutter_readout_ms"];
+        r.IsDefined()) {
+      camera.rolling_shutter_readout_s =
+          1e-3 * yaml_.NonNegativeDouble(r, field + ".rolling_shutter_readout_ms");
     }
     if (const YAML::Node d = node["distortion"]; d.IsDefined()) {
       const std::string f = field + ".distortion";

@@ -257,7 +257,7 @@ TEST(LoadProject, LocalCrsAndMounting) {
       "angle_unit: deg\n"
       "gnss_imu: gnss.csv\n"
       "cameras: [{id: 7, camera_constant_mm: 50, pixel_pitch_mm: 0.005, "
-      "image_size_px: [200, 100]}]\n"
+      "image_size_px: [200, 100], rolling_shutter_readout_ms: 30}]\n"
       "mounting: {body_from_camera: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n"
       "strips: {max_heading_change_deg: 10, max_time_gap_s: 5}\n";
   files.Erase("gcp.csv");
@@ -272,6 +272,7 @@ TEST(LoadProject, LocalCrsAndMounting) {
   EXPECT_EQ(project.images[0].gnss_imu.position_in_mapping,
             Eigen::Vector3d(10, 20, 30));
   EXPECT_EQ(project.nominal_body_from_camera, Eigen::Matrix3d::Identity());
+  EXPECT_NEAR(project.cameras.at(7).rolling_shutter_readout_s, 0.030, 1e-15);
   EXPECT_NEAR(project.strip_options.max_heading_change_rad, kPi / 18, 1e-15);
   EXPECT_EQ(project.strip_options.max_time_gap_s, 5.0);
 }
@@ -341,6 +342,14 @@ TEST(LoadProjectErrors, BadCameraValues) {
   files3["project.yaml"].replace(
       files3["project.yaml"].find("0.01\n"), 4, ".nan");
   ExpectInputError(files3, "project.yaml", 12, "cameras[0].pixel_pitch_mm");
+  // A negative readout time; absent, the camera has a global shutter.
+  ProjectFiles files4;
+  EXPECT_EQ(files4["project.yaml"].find("rolling_shutter"), std::string::npos);
+  files4["project.yaml"].replace(files4["project.yaml"].find("    pixel_pitch_mm"),
+                                 0, "    rolling_shutter_readout_ms: -2\n");
+  EXPECT_THAT(ExpectInputError(files4, "project.yaml", 12,
+                               "cameras[0].rolling_shutter_readout_ms"),
+              HasSubstr(">= 0"));
 }
 
 TEST(LoadProjectErrors, ImproperMounting) {
