@@ -95,9 +95,15 @@ InitialOrientationOutcome OrientFromImages(
     ColmapMapperOptions mapper = colmap_route.mapper;
     mapper.refine_focal_length = sfm_options.refine_camera_constant;
     std::string why;
-    std::optional<ImageOrientationResult> colmap = OrientWithColmapMapper(
-        database.path(), colmap_route.image_dir, colmap_route.work_dir,
-        *project, mapper, &why);
+    std::optional<ImageOrientationResult> colmap;
+    try {
+      colmap = OrientWithColmapMapper(database.path(), colmap_route.image_dir,
+                                      colmap_route.work_dir, *project, mapper,
+                                      &why);
+    } catch (const std::exception& e) {
+      // A second route that fails leaves the run's own result.
+      why = e.what();
+    }
     const size_t ours = outcome.model.Success() ? outcome.model.poses.size() : 0;
     if (!colmap) {
       log << "orientation: COLMAP's mapper (second route): " << why << std::endl;
