@@ -346,16 +346,23 @@ void Database::Transaction::Commit() {
 }
 
 void Database::WriteCamera(const Camera& camera) {
-  THROW_CHECK_LT(static_cast<uint64_t>(camera.camera_id), kMaxNumImages);
-  const std::vector<double> params = ColmapParamsFromCamera(camera);
+  WriteColmapCamera(camera.camera_id, kColmapFullOpenCvModelId,
+                    camera.width_px, camera.height_px,
+                    ColmapParamsFromCamera(camera));
+}
+
+void Database::WriteColmapCamera(CameraId camera_id, int model_id,
+                                 int width_px, int height_px,
+                                 const std::vector<double>& params) {
+  THROW_CHECK_LT(static_cast<uint64_t>(camera_id), kMaxNumImages);
   Statement s(db_,
               "INSERT OR REPLACE INTO cameras(camera_id, model, width, "
               "height, params, prior_focal_length) VALUES(?, ?, ?, ?, ?, 1);",
               path_);
-  s.Bind(1, camera.camera_id)
-      .Bind(2, kColmapFullOpenCvModelId)
-      .Bind(3, camera.width_px)
-      .Bind(4, camera.height_px)
+  s.Bind(1, camera_id)
+      .Bind(2, model_id)
+      .Bind(3, width_px)
+      .Bind(4, height_px)
       .BindBlob(5, params.data(), params.size() * sizeof(double));
   s.Step();
 }

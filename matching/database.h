@@ -53,6 +53,7 @@ namespace aat {
 // COLMAP's camera model ids.
 constexpr int kColmapSimplePinholeModelId = 0;
 constexpr int kColmapPinholeModelId = 1;
+constexpr int kColmapRadialModelId = 3;
 constexpr int kColmapOpenCvModelId = 4;
 constexpr int kColmapFullOpenCvModelId = 6;
 
@@ -113,6 +114,10 @@ class Database {
 
   // Cameras and images (INSERT OR REPLACE; ids as given, must be < 2^31).
   void WriteCamera(const Camera& camera);
+  // A camera row as COLMAP's parameters of `model_id` (for a model other
+  // than the FULL_OPENCV that WriteCamera writes).
+  void WriteColmapCamera(CameraId camera_id, int model_id, int width_px,
+                         int height_px, const std::vector<double>& params);
   void WriteImage(ImageId image_id, const std::string& name,
                   CameraId camera_id);
   int NumImages() const;

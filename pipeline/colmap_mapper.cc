@@ -77,8 +77,18 @@ std::optional<ImageOrientationResult> OrientWithColmapMapper(
   {
     Database db(database, Database::OpenMode::kReadWrite);
     for (const auto& [id, camera] : project.cameras) {
-      db.WriteCamera(camera);
-      refine_extra |= IsPlainPinholeOfExif(camera);
+      if (IsPlainPinholeOfExif(camera)) {
+        // COLMAP's RADIAL (f, cx, cy, k1, k2): what it refines is k1, k2
+        // (the extra parameters of FULL_OPENCV would be k1 .. k6, p1, p2).
+        const double p = camera.pixel_pitch_mm;
+        db.WriteColmapCamera(
+            id, kColmapRadialModelId, camera.width_px, camera.height_px,
+            {camera.camera_constant_mm / p, 0.5 * camera.width_px,
+             0.5 * camera.height_px, 0.0, 0.0});
+        refine_extra = true;
+      } else {
+        db.WriteCamera(camera);
+      }
     }
   }
   const bool refine_focal = refine_extra && options.refine_focal_length;
