@@ -80,6 +80,21 @@ void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
                                  double *q_xyzw);
 Eigen::Matrix3d RotationFromEigenQuaternion(const double *q_xyzw);
 
+// The whitened image residual (x'(params) - x'_obs) / sigma of a point given
+// in the camera frame; false for a point behind the camera.
+template <typename T>
+bool WhitenedImageResidual(const T *intrinsics, const T *point_in_camera,
+                           const Eigen::Vector2d &observed_xy_mm,
+                           double inv_sigma, T *residuals) {
+  T xy[2];
+  if (!ProjectWithParams(intrinsics, point_in_camera, xy)) {
+    return false;
+  }
+  residuals[0] = (xy[0] - T(observed_xy_mm.x())) * T(inv_sigma);
+  residuals[1] = (xy[1] - T(observed_xy_mm.y())) * T(inv_sigma);
+  return true;
+}
+
 // ---------------------------------------------------------------------------
 // Image coordinates (seed eq. 1): x' = x0 + u + dx, y' = y0 + v + dy with
 // (u, v) = -c (Px, Py)/Pz and P = R^T (X - X0) (core/camera.h).
@@ -102,13 +117,8 @@ struct ReprojectionCostFunctor {
         point[0] - center[0], point[1] - center[1], point[2] - center[2]);
     const Eigen::Matrix<T, 3, 1> point_in_camera =
         mapping_from_camera.transpose() * delta;
-    T xy[2];
-    if (!ProjectWithParams(intrinsics, point_in_camera.data(), xy)) {
-      return false;
-    }
-    residuals[0] = (xy[0] - T(observed_xy_mm_.x())) * T(inv_sigma_);
-    residuals[1] = (xy[1] - T(observed_xy_mm_.y())) * T(inv_sigma_);
-    return true;
+    return WhitenedImageResidual(intrinsics, point_in_camera.data(),
+                                 observed_xy_mm_, inv_sigma_, residuals);
   }
 
   static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
@@ -166,13 +176,8 @@ struct RollingShutterReprojectionCostFunctor {
         point[2] - center[2] - T(velocity_[2] * tau_s_));
     const Eigen::Matrix<T, 3, 1> point_in_camera =
         rotation_at_row.transpose() * delta;
-    T xy[2];
-    if (!ProjectWithParams(intrinsics, point_in_camera.data(), xy)) {
-      return false;
-    }
-    residuals[0] = (xy[0] - T(observed_xy_mm_.x())) * T(inv_sigma_);
-    residuals[1] = (xy[1] - T(observed_xy_mm_.y())) * T(inv_sigma_);
-    return true;
+    return WhitenedImageResidual(intrinsics, point_in_camera.data(),
+                                 observed_xy_mm_, inv_sigma_, residuals);
   }
 
   static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
