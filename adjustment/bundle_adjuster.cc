@@ -527,7 +527,11 @@ private:
   double last_final_cost_ = 0.0;
   bool last_pass_converged_ = false;
   std::vector<Eigen::Matrix3d> point_covariances_; // by point, if computed
-  std::vector<bool> point_covariance_valid_;
+  // One byte per point, not std::vector<bool>: the normal analysis sets the
+  // flags from several threads, and vector<bool> packs neighbours into one
+  // word (a data race that lost flags: SparseInverseEqualsDenseInverse
+  // failed in half of its runs).
+  std::vector<unsigned char> point_covariance_valid_;
 };
 
 std::string Adjustment::ObservationImage(const Observation &obs) const {
@@ -2058,7 +2062,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   const ReducedNormalMatrix q_blocks = s.InverseOnPattern(analysis->q);
   s = ReducedNormalMatrix(block_sizes);
   point_covariances_.assign(points_.size(), Eigen::Matrix3d::Zero());
-  point_covariance_valid_.assign(points_.size(), false);
+  point_covariance_valid_.assign(points_.size(), 0);
   run_parallel([&](int, int task) {
     Local local;
     const bool is_point = task < static_cast<int>(point_list.size());
@@ -2095,7 +2099,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     if (is_point && (want_point_covariance ||
                      points_[p].kind == AdjustedPointKind::CONTROL)) {
       point_covariances_[p] = npp_inv[p] + b * q_sub * b.transpose();
-      point_covariance_valid_[p] = true;
+      point_covariance_valid_[p] = 1;
     }
   });
   // Check point predictions (unscaled): (A^T A)^-1 + G Q G^T with
@@ -2673,6 +2677,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     }
     if (image.readout_s > 0.0) {
       adjusted.shutter_rate_rad_s = Eigen::Map<const Eigen::Vector3d>(image.rate);
+      summary_.shutter_rates_rad_s[image.image->name] =
+          *adjusted.shutter_rate_rad_s;
     }
     result->images.push_back(adjusted);
   }

@@ -419,6 +419,10 @@ struct BundleAdjustmentSummary {
   std::vector<ImageGnssImuResiduals> image_residuals;
   // How the AUTO calibration groups were decided (empty without AUTO).
   std::vector<std::string> notes;
+  // Rolling-shutter cameras: each image's estimated angular rate during the
+  // readout (camera frame, rad/s; AdjustedImage::shutter_rate_rad_s), by
+  // image name.
+  std::map<std::string, Eigen::Vector3d> shutter_rates_rad_s;
   std::vector<CalibrationParameterEstimate> calibration;
   // Correlation of the estimated calibration parameters, in the order of the
   // entries of `calibration` with sigma > 0 (names in

@@ -571,6 +571,9 @@ TEST(BundleAdjuster, RollingShutterRatesRecovered) {
     ASSERT_TRUE(image.shutter_rate_rad_s.has_value());
     const Eigen::Vector3d &truth = block.truth_shutter_rate.at(image.image_id);
     error2 += (*image.shutter_rate_rad_s - truth).squaredNorm();
+    const std::string &name = block.project.images.at(image.image_id - 1).name;
+    ASSERT_TRUE(summary.shutter_rates_rad_s.count(name)) << name;
+    EXPECT_EQ(summary.shutter_rates_rad_s.at(name), *image.shutter_rate_rad_s);
     truth2 += truth.squaredNorm();
   }
   EXPECT_LT(std::sqrt(error2 / truth2), 0.1)
@@ -593,6 +596,7 @@ TEST(BundleAdjuster, RollingShutterRatesRecovered) {
       solve(frame, set6, &frame_result);
   EXPECT_GT(rejected_share(frame_summary), 0.2);
   EXPECT_FALSE(frame_result.images.front().shutter_rate_rad_s.has_value());
+  EXPECT_TRUE(frame_summary.shutter_rates_rad_s.empty());
   std::cout << "rolling shutter: sigma0 " << summary.sigma0 << " (rates held "
             << held_summary.sigma0 << ", frame model " << frame_summary.sigma0
             << "); tie observations rejected " << rejected_share(summary)

@@ -116,6 +116,14 @@ std::string AdjustmentJson(
     json.EndObject();
   }
   json.EndArray();
+  // Rolling shutter: each image's angular rate during the readout, deg/s in
+  // the camera frame (x', y', z'); an empty object for global shutters.
+  json.Key("shutter_rates_deg_s").BeginObject();
+  for (const auto& [image, rate] : s.shutter_rates_rad_s) {
+    json.Key(image).Value(Eigen::Vector3d(RadToDeg(rate.x()), RadToDeg(rate.y()),
+                                          RadToDeg(rate.z())));
+  }
+  json.EndObject();
   json.Key("calibration").BeginArray();
   for (const CalibrationParameterEstimate& c : s.calibration) {
     json.BeginObject();

@@ -201,6 +201,11 @@ TEST_F(RealFolderTest, GarfieldSequoia) {
   EXPECT_NE(run.log.find("COLMAP's mapper on the same matches"),
             std::string::npos);
   EXPECT_NE(run.log.find("rolling shutter: readout 164.2 ms"), std::string::npos);
+  // Each image's estimated angular rate during the readout (deg/s).
+  EXPECT_EQ(YAML::LoadFile(run.out + "/adjustment/adjustment.json")
+                ["shutter_rates_deg_s"]
+                    .size(),
+            10u);
   // The EXIF positions are the check here (XMP GPSXYAccuracy 1.8-2.1 m,
   // GPSZAccuracy 2.5-2.7 m): the adjusted block fits them to their stated
   // accuracy (without the rolling shutter and the second route: 10-22 m).
