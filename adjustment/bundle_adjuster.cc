@@ -26,6 +26,7 @@
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
+#include "core/timer.h"
 
 namespace aat {
 
@@ -203,10 +204,6 @@ BundleAdjustmentConfig::ResolveAuto(const Project &project,
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 std::string FormatDouble(double value, int precision = 3) {
   std::ostringstream s;
@@ -326,9 +323,8 @@ struct ImageBlock {
   double center[3] = {};
   double rotation[4] = {};
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
-  // Rolling shutter: the camera's readout time (0: global shutter) and the
-  // image's angular rate during it (camera frame, rad/s).
-  double readout_s = 0.0;
+  // Rolling shutter (the camera's rolling_shutter_readout_s > 0): the
+  // image's angular rate during the readout (camera frame, rad/s).
   double rate[3] = {};
   bool constant = false;
   // The caller's initial orientation, which overrides direct georeferencing.
@@ -344,9 +340,9 @@ ExteriorOrientation OrientationAtRow(const ImageBlock &image,
   ExteriorOrientation eo;
   eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
   eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
-  if (image.readout_s > 0.0) {
+  if (camera.rolling_shutter_readout_s > 0.0) {
     const double tau = RollingShutterReprojectionCostFunctor::RowTime(
-        xy_mm, camera.HeightMm(), image.readout_s);
+        xy_mm, camera.HeightMm(), camera.rolling_shutter_readout_s);
     const Eigen::Vector3d angle_axis =
         Eigen::Map<const Eigen::Vector3d>(image.rate) * tau;
     eo.center_in_mapping += image.velocity * tau;
@@ -502,6 +498,10 @@ private:
   std::string ObservationPoint(const Observation &obs) const;
   void Degenerate(const std::string &message);
   bool IsEstimatedBlock(const double *block) const;
+  // The readout time of the image's camera, s (0: global shutter).
+  double ReadoutOf(const ImageBlock &image) const {
+    return cameras_[image.camera].certificate.rolling_shutter_readout_s;
+  }
 
   const BundleAdjustmentOptions &options_;
   const BundleAdjustmentConfig &config_;
@@ -644,7 +644,6 @@ bool Adjustment::Setup(
     const auto v = velocities.find(image.image_id);
     if (v != velocities.end())
       block.velocity = v->second;
-    block.readout_s = cameras_[cam->second].certificate.rolling_shutter_readout_s;
     block.constant = config_.constant_images.count(image.image_id) > 0;
     const auto initial = initial_orientations.find(image.image_id);
     const bool has_initial = initial != initial_orientations.end();
@@ -1017,9 +1016,10 @@ void Adjustment::AddPriors() {
     observations_.push_back(obs);
   }
   for (ImageBlock &image : images_) {
-    if (image.readout_s > 0.0 && !image.constant) {
+    const double readout = ReadoutOf(image);
+    if (readout > 0.0 && !image.constant) {
       add(config_.rolling_shutter, image.rate, 3, Eigen::VectorXd::Zero(3),
-          Eigen::VectorXd::Constant(3, 0.1 / image.readout_s),
+          Eigen::VectorXd::Constant(3, 0.1 / readout),
           image.image->name + ".shutter_rate");
     }
   }
@@ -1329,13 +1329,14 @@ void Adjustment::BuildProblem(bool robust) {
       ImageBlock &image = images_[obs.image];
       const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
       loss_used |= use_loss;
-      if (image.readout_s > 0.0) {
-        const Camera &camera = cameras_[image.camera].certificate;
+      const Camera &camera = cameras_[image.camera].certificate;
+      if (camera.rolling_shutter_readout_s > 0.0) {
         obs.residual_block = problem.AddResidualBlock(
             RollingShutterReprojectionCostFunctor::Create(
                 obs.value.head<2>(), obs.sigma[0],
                 RollingShutterReprojectionCostFunctor::RowTime(
-                    obs.value.head<2>(), camera.HeightMm(), image.readout_s),
+                    obs.value.head<2>(), camera.HeightMm(),
+                    camera.rolling_shutter_readout_s),
                 image.velocity),
             use_loss ? loss : nullptr, cameras_[image.camera].params,
             image.center, image.rotation, points_[obs.point].xyz, image.rate);
@@ -2675,42 +2676,36 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     } else if (image.constant && have_q) {
       adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
     }
-    if (image.readout_s > 0.0) {
+    if (ReadoutOf(image) > 0.0) {
       adjusted.shutter_rate_rad_s = Eigen::Map<const Eigen::Vector3d>(image.rate);
       summary_.shutter_rates_rad_s[image.image->name] =
           *adjusted.shutter_rate_rad_s;
     }
     result->images.push_back(adjusted);
   }
-  {
+  if (!summary_.shutter_rates_rad_s.empty()) {
     // One line on the rolling shutter: the rates the images needed.
     double sum2 = 0.0, largest = 0.0, readout = 0.0;
-    int n = 0;
     std::string largest_name;
-    for (const ImageBlock &image : images_) {
-      if (!(image.readout_s > 0.0)) continue;
-      const double w = Eigen::Map<const Eigen::Vector3d>(image.rate).norm();
-      VLOG(1) << "shutter rate " << image.image->name << " "
-              << RadToDeg(image.rate[0]) << " " << RadToDeg(image.rate[1])
-              << " " << RadToDeg(image.rate[2]) << " deg/s";
-      sum2 += w * w;
-      ++n;
-      readout = image.readout_s;
-      if (w >= largest) {
-        largest = w;
-        largest_name = image.image->name;
+    for (const auto &[name, rate] : summary_.shutter_rates_rad_s) {
+      sum2 += rate.squaredNorm();
+      if (rate.norm() >= largest) {
+        largest = rate.norm();
+        largest_name = name;
       }
     }
-    if (n > 0) {
-      std::ostringstream note;
-      note << "rolling shutter: readout " << FormatDouble(readout * 1e3, 1)
-           << " ms, " << n << " images, angular rate during the readout "
-           << (config_.rolling_shutter.IsEstimated() ? "estimated" : "held at 0")
-           << ": RMS " << FormatDouble(RadToDeg(std::sqrt(sum2 / n)), 1)
-           << " deg/s, largest " << FormatDouble(RadToDeg(largest), 1)
-           << " deg/s (" << largest_name << ")";
-      summary_.notes.push_back(note.str());
-    }
+    for (const CameraBlock &camera : cameras_)
+      readout = std::max(readout, camera.certificate.rolling_shutter_readout_s);
+    const double n = static_cast<double>(summary_.shutter_rates_rad_s.size());
+    std::ostringstream note;
+    note << "rolling shutter: readout " << FormatDouble(readout * 1e3, 1)
+         << " ms, " << summary_.shutter_rates_rad_s.size()
+         << " images, angular rate during the readout "
+         << (config_.rolling_shutter.IsEstimated() ? "estimated" : "held at 0")
+         << ": RMS " << FormatDouble(RadToDeg(std::sqrt(sum2 / n)), 1)
+         << " deg/s, largest " << FormatDouble(RadToDeg(largest), 1)
+         << " deg/s (" << largest_name << ")";
+    summary_.notes.push_back(note.str());
   }
   if (!weak_images.empty()) {
     std::string names;

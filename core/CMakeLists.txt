@@ -7,6 +7,7 @@ aat_add_library(NAME aat_core
     rotation.h rotation.cc
     scene.h scene.cc
     sensor_orientation.h sensor_orientation.cc
+    timer.h
     types.h
     units.h units.cc
   DEPS

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/logging.h"
+#include "core/timer.h"
 
 namespace aat {
 namespace {
@@ -720,10 +721,6 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
                                const MatchableImage& image2,
                                const EpipolarPrior* prior,
                                const MatchingOptions& options) {
-  using Clock = std::chrono::steady_clock;
-  auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-  };
   const Clock::time_point start = Clock::now();
   PairMatchResult result;
   result.guided =
@@ -733,10 +730,10 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
     Clock::time_point t = Clock::now();
     result.putative =
         MatchDescriptors(image1, image2, prior, options, &result.stats);
-    result.guided_search_seconds = since(t);
+    result.guided_search_seconds = SecondsSince(t);
     t = Clock::now();
     result.geometry = VerifyMatches(image1, image2, result.putative, options);
-    result.guided_verify_seconds = since(t);
+    result.guided_verify_seconds = SecondsSince(t);
     result.success = result.geometry.config != TwoViewConfig::UNDEFINED;
   }
   if (!result.success) {
@@ -755,7 +752,7 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
     // Lowe's test on the best two of all the other image.
     result.putative = SelectMutual(
         candidates, options, [](int, int) { return true; }, &stats);
-    result.exhaustive_search_seconds = since(t);
+    result.exhaustive_search_seconds = SecondsSince(t);
     t = Clock::now();
     result.geometry = VerifyMatches(image1, image2, result.putative, options);
     result.success = result.geometry.config != TwoViewConfig::UNDEFINED;
@@ -785,11 +782,11 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
         result.stats = stats;
       }
     }
-    result.exhaustive_verify_seconds = since(t);
+    result.exhaustive_verify_seconds = SecondsSince(t);
   }
   result.stats.num_inliers =
       static_cast<int>(result.geometry.inlier_matches.size());
-  result.stats.seconds = since(start);
+  result.stats.seconds = SecondsSince(start);
   return result;
 }
 

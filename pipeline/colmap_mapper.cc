@@ -146,21 +146,19 @@ std::optional<ImageOrientationResult> OrientWithColmapMapper(
     }
   }
   for (const auto& [id, camera] : project.cameras) result.cameras[id] = camera;
-  if (refine_extra) {
-    // COLMAP's distortion of the cameras it refined.
-    for (const auto& [colmap_id, image] : best->images) {
-      const auto ours = project_id.find(colmap_id);
-      const auto cam = best->cameras.find(image.camera_id);
-      if (ours == project_id.end() || cam == best->cameras.end()) continue;
-      const Image& im = project.images.at(ours->second - 1);
-      Camera& camera = result.cameras.at(im.camera_id);
-      if (!IsPlainPinholeOfExif(project.cameras.at(im.camera_id))) continue;
-      const Camera estimated =
-          FromColmapCamera(cam->second, camera.pixel_pitch_mm);
-      camera.camera_constant_mm = estimated.camera_constant_mm;
-      camera.k1 = estimated.k1;
-      camera.k2 = estimated.k2;
+  // COLMAP's c, k1, k2 of the cameras it refined (its camera ids are ours:
+  // the copy's cameras table was written from the project above).
+  for (auto& [id, camera] : result.cameras) {
+    const auto refined = best->cameras.find(id);
+    if (!IsPlainPinholeOfExif(project.cameras.at(id)) ||
+        refined == best->cameras.end()) {
+      continue;
     }
+    const Camera estimated =
+        FromColmapCamera(refined->second, camera.pixel_pitch_mm);
+    camera.camera_constant_mm = estimated.camera_constant_mm;
+    camera.k1 = estimated.k1;
+    camera.k2 = estimated.k2;
   }
   double sum_error = 0.0, sum_length = 0.0;
   for (const auto& [id, point] : best->points) {

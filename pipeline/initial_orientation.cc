@@ -2,12 +2,12 @@
 #include "pipeline/initial_orientation.h"
 
 #include <algorithm>
-#include <chrono>
 #include <iomanip>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/timer.h"
 #include "core/units.h"
 #include "io/csv.h"
 #include "matching/database.h"
@@ -15,14 +15,6 @@
 #include "orientation/datum.h"
 
 namespace aat {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-}  // namespace
 
 InitialOrientationMode ParseInitialOrientationMode(const std::string& text) {
   if (text == "auto") return InitialOrientationMode::kAuto;

@@ -20,6 +20,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/logging.h"
+#include "core/timer.h"
 #include "core/units.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "pipeline/initial_orientation.h"
@@ -40,12 +41,6 @@ namespace aat {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 std::string ReadFileOrEmpty(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return "";
