@@ -17,6 +17,7 @@ find_package(GDAL CONFIG REQUIRED)
 
 aat_add_library(NAME aat_matching
   SRCS
+    area_matching.h area_matching.cc
     colmap_import.h colmap_import.cc
     database.h database.cc
     feature_types.h feature_types.cc
@@ -31,6 +32,7 @@ aat_add_library(NAME aat_matching
     tracks.h tracks.cc
     union_find.h
     track_completion.h track_completion.cc
+    track_footprint.h
     workspace.h workspace.cc
   DEPS
     aat_core
@@ -45,6 +47,7 @@ aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching
 aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/area_matching_test SRCS area_matching_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/track_completion_test SRCS track_completion_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/heading_check_test SRCS heading_check_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/pairs_test SRCS pairs_test.cc DEPS aat_matching)

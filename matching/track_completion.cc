@@ -12,6 +12,7 @@
 
 #include "core/logging.h"
 #include "matching/point_grid.h"
+#include "matching/track_footprint.h"
 #include "matching/union_find.h"
 
 namespace aat {
@@ -26,83 +27,6 @@ Descriptor RowAsFloat(const cv::Mat& descriptors, int row) {
   return d;
 }
 
-double MeanLength(const std::vector<size_t>& lengths) {
-  if (lengths.empty()) return 0.0;
-  double sum = 0.0;
-  for (size_t l : lengths) sum += static_cast<double>(l);
-  return sum / static_cast<double>(lengths.size());
-}
-
-// The track points in the mapping frame's XY, with their height range:
-// which points an image can see at all.
-struct TrackPoints {
-  explicit TrackPoints(const std::vector<TriangulatedTrack>& points)
-      : xy(XyOf(points)),
-        // About 64 cells along the longer side.
-        grid(xy, (Box(xy).sizes().maxCoeff()) / 64.0),
-        box(Box(xy)) {
-    for (const TriangulatedTrack& p : points) {
-      z_min = std::min(z_min, p.position_in_mapping.z());
-      z_max = std::max(z_max, p.position_in_mapping.z());
-    }
-  }
-  // The points inside `b`, ascending.
-  std::vector<int> Inside(const Eigen::AlignedBox2d& b) const {
-    std::vector<int> out;
-    grid.ForEachInBox(b.min(), b.max(), [&](int t) {
-      if (b.contains(xy[t])) out.push_back(t);
-    });
-    std::sort(out.begin(), out.end());
-    return out;
-  }
-
-  static std::vector<Eigen::Vector2d> XyOf(
-      const std::vector<TriangulatedTrack>& points) {
-    std::vector<Eigen::Vector2d> xy;
-    xy.reserve(points.size());
-    for (const TriangulatedTrack& p : points) {
-      xy.push_back(p.position_in_mapping.head<2>());
-    }
-    return xy;
-  }
-  static Eigen::AlignedBox2d Box(const std::vector<Eigen::Vector2d>& xy) {
-    Eigen::AlignedBox2d b;
-    for (const Eigen::Vector2d& p : xy) b.extend(p);
-    return b;
-  }
-
-  const std::vector<Eigen::Vector2d> xy;
-  const PointGrid grid;
-  const Eigen::AlignedBox2d box;
-  double z_min = std::numeric_limits<double>::infinity();
-  double z_max = -std::numeric_limits<double>::infinity();
-};
-
-// The XY box of what the image's format sees between the lowest and the
-// highest point: its corner rays cut with both heights. An image whose
-// corner rays do not all reach down to the points (oblique, or below them)
-// gets the box of every point.
-Eigen::AlignedBox2d FootprintBox(const TriangulationInput& input,
-                                 const TrackPoints& points) {
-  const Camera& camera = *input.camera;
-  const Eigen::Vector3d& c = input.eo.center_in_mapping;
-  Eigen::AlignedBox2d box;
-  const double w = camera.width_px - 1.0, h = camera.height_px - 1.0;
-  for (const Eigen::Vector2d& corner :
-       {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
-        Eigen::Vector2d(w, h)}) {
-    const Eigen::Vector3d d =
-        input.eo.mapping_from_camera *
-        camera.RayFromImage(camera.ImageFromPixel(corner));
-    for (double z : {points.z_min, points.z_max}) {
-      const double lambda = (z - c.z()) / d.z();
-      if (!(d.z() < 0.0) || !(lambda > 0.0)) return points.box;
-      box.extend((c + lambda * d).head<2>());
-    }
-  }
-  return box;
-}
-
 }  // namespace
 
 bool TrackCompletionOptions::Check() const {
@@ -115,7 +39,7 @@ bool TrackCompletionOptions::Check() const {
   CHECK_OPTION_LE(max_ratio, 1.0);
   CHECK_OPTION_GE(min_triangulated_share, 0.0);
   CHECK_OPTION_LE(min_triangulated_share, 1.0);
-  return true;
+  return area.Check();
 }
 
 std::string TrackCompletionReport::BriefReport() const {
@@ -148,7 +72,7 @@ std::vector<FeatureTrack> CompleteTracks(
     tracks.push_back(p.track);
     lengths_before.push_back(p.track.elements.size());
   }
-  report->mean_length_before = MeanLength(lengths_before);
+  report->mean_length_before = MeanTrackLength(lengths_before);
   report->mean_length_after = report->mean_length_before;
   if (!options.enabled || n == 0) return tracks;
 
@@ -190,7 +114,7 @@ std::vector<FeatureTrack> CompleteTracks(
       continue;
     }
     const std::vector<int> candidates =
-        track_points.Inside(FootprintBox(input, track_points));
+        track_points.SeenBy(input);
     const std::vector<Keypoint>& keypoints = *input.keypoints;
     const cv::Mat d = descriptors(image_id);
     if (d.rows != static_cast<int>(keypoints.size())) continue;
@@ -292,7 +216,7 @@ std::vector<FeatureTrack> CompleteTracks(
     lengths_after.push_back(track.elements.size());
     out.push_back(std::move(track));
   }
-  report->mean_length_after = MeanLength(lengths_after);
+  report->mean_length_after = MeanTrackLength(lengths_after);
   return out;
 }
 

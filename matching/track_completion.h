@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "matching/area_matching.h"
 #include "matching/feature_types.h"
 #include "matching/tracks.h"
 
@@ -66,6 +67,9 @@ struct TrackCompletionOptions {
   // this share of the tracks, [0, 1]: EOs that lose more (a block whose
   // initial orientation is itself doubtful) cannot say where a feature is.
   double min_triangulated_share = 0.8;
+  // Then the images themselves are searched at the projections no keypoint
+  // answered (area_matching.h).
+  AreaMatchingOptions area;
   bool Check() const;
 };
 

@@ -20,7 +20,9 @@
 #include <optional>
 
 #include "core/logging.h"
+#include "matching/area_matching.h"
 #include "matching/database.h"
+#include "matching/features.h"
 #include "matching/parallel.h"
 #include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
@@ -175,6 +177,30 @@ std::string BuildTiePoints(const Project& project,
                       std::to_string(second.num_tracks) +
                       " triangulated again, observations removed " +
                       std::to_string(second.num_removed_observations) + "\n";
+    if (completion_options.area.enabled) {
+      AreaMatchingReport area;
+      const std::vector<AreaMatch> matches = MatchTracksByArea(
+          points, inputs,
+          [&](ImageId id) {
+            try {
+              return ReadImageForExtraction(project.images_dir + "/" +
+                                            names.at(id));
+            } catch (const std::exception&) {
+              return cv::Mat();  // counted as unreadable
+            }
+          },
+          completion_options.area, &area);
+      TriangulationReport third;
+      points = TriangulateTracks(AddAreaMatches(points, matches, &keypoints),
+                                 inputs, triangulation_options, &third);
+      funnel.triangulation.num_triangulated = third.num_triangulated;
+      completion_line += "tracks: " + area.BriefReport() + "; " +
+                         std::to_string(third.num_triangulated) + " of " +
+                         std::to_string(third.num_tracks) +
+                         " triangulated again, observations removed " +
+                         std::to_string(third.num_removed_observations) +
+                         "\n";
+    }
   }
   const TiePointQuality quality =
       ComputeTiePointQuality(points, inputs, names, funnel);

@@ -72,6 +72,9 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_flag("!--no-completion", o->completion.enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
+  cmd->add_flag("!--no-area-matching", o->completion.area.enabled,
+                "Do not search the images themselves for the tie points' "
+                "missing rays (matching/area_matching.h)");
   cmd->add_option_function<std::string>(
          "--colmap-mapper",
          [o](const std::string& v) { o->colmap_mapper = ParseColmapRouteUse(v); },

@@ -597,6 +597,19 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         .Add(options.completion.max_ratio)
         .Add(static_cast<int64_t>(options.completion.merge_tracks))
         .Add(options.completion.min_triangulated_share);
+    const AreaMatchingOptions& area = options.completion.area;
+    tracks_hash.Add(static_cast<int64_t>(area.enabled))
+        .Add(static_cast<int64_t>(area.patch_radius_px))
+        .Add(area.min_search_radius_px)
+        .Add(area.max_search_radius_px)
+        .Add(area.residual_factor)
+        .Add(area.min_coarse_correlation)
+        .Add(area.min_correlation)
+        .Add(area.min_peak_margin)
+        .Add(area.min_template_std)
+        .Add(area.max_affine_scale)
+        .Add(static_cast<int64_t>(area.max_iterations))
+        .Add(static_cast<int64_t>(area.max_rounds));
     if (state.Done("tracks", tracks_hash.Hex()) &&
         fs::exists(paths.tiepoints_image)) {
       timed("tracks", true, start);

@@ -48,6 +48,9 @@ void AddTracksCommand(CLI::App* app) {
   cmd->add_flag("!--no-completion", completion->enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
+  cmd->add_flag("!--no-area-matching", completion->area.enabled,
+                "Do not search the images themselves for the tie points' "
+                "missing rays (matching/area_matching.h)");
   cmd->add_flag("--drop-conflicts", *drop,
                 "Drop tracks that see an image twice (default: split them)");
   cmd->callback([=]() {
