@@ -14,8 +14,12 @@
 // For every triangulated point and every image that sees it (in front,
 // inside the format with a margin) without observing it:
 // 1. reference: of the images observing the point, the one whose map into
-//    the target (step 2) is the least distorted; template: the (2r+1)^2
-//    grey values around its observation, sampled at its sub-pixel position;
+//    the target (step 2) is the least distorted, then, where it finds
+//    nothing, the next; template: (2r+1)^2 grey values around its
+//    observation at its sub-pixel position, every 2^l px, on the level l of
+//    the image pyramid (cv::pyrDown) where the keypoint's SIFT scale is about
+//    two samples (features detected on a reduced image have no detail at
+//    full resolution);
 // 2. geometry: the affine map of the template into the target, the
 //    derivative of reference pixel -> ray -> plane through the point
 //    (normal: the bisector of the two rays) -> target pixel, distortion
@@ -35,13 +39,15 @@
 //    findTransformECC, Evangelidis & Psarakis 2008); the refined
 //    correlation must reach min_correlation, the refined shift stay within
 //    the radius and the refined affine part within 20 % of the predicted.
-// The match is the template centre mapped into the target. The caller adds
-// it as an observation and triangulates again (TriangulateTracks), whose
-// reprojection test removes what does not fit; the adjustment's data
-// snooping removes what the test does not see.
+// The match is the template centre mapped into the target. A point extended
+// in one round is searched again, up to max_rounds, in the images it still
+// misses, from its new observations (nearer to them) and intersected again
+// with them. The caller adds the matches as observations and triangulates
+// again (TriangulateTracks), whose reprojection test removes what does not
+// fit; the adjustment's data snooping removes what the test does not see.
 //
-// Images are read twice at most (templates, then searches), once when all
-// of them fit max_cached_image_bytes; templates are cut only for the
+// Images are decoded once when all of them fit max_cached_image_bytes, else
+// twice per round (templates, then searches); templates are cut only for the
 // (point, reference) pairs some search uses.
 
 #include <Eigen/Core>
