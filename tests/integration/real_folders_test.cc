@@ -12,8 +12,9 @@
 //    $AAT_COLMAP_REFERENCE_DIR/<folder> (default: colmap_reference/ in the
 //    build tree); without it that comparison is skipped with a message.
 //    Rotations and centres are compared after a similarity
-//    (orientation/model_comparison.h); verified pairs and tie points per
-//    image are printed beside COLMAP's;
+//    (orientation/model_comparison.h); verified pairs are printed beside
+//    COLMAP's, and the tie points per image and the mean track length must
+//    be at least COLMAP's;
 //  - the GNSS positions of the EXIF (brighton, garfield) and the factory
 //    calibration of the XMP (garfield);
 //  - the GCPs (boruszyn): each well-defined GCP held out in turn as a check
@@ -140,6 +141,12 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
             << " tie points per image, mean track length "
             << MeanTrackLength(colmap) << ", " << colmap.images.size()
             << " images registered\n";
+  // Tie-point recall (issue 13, item 7): aat's tie points must not fall
+  // behind those of COLMAP's exhaustive matcher and mapper on the same
+  // images, per image and in rays per point (both after each one's
+  // adjustment: rejected observations are not in the models).
+  EXPECT_GE(PointsPerImage(ours), PointsPerImage(colmap)) << folder;
+  EXPECT_GE(MeanTrackLength(ours), MeanTrackLength(colmap)) << folder;
   const ModelComparison c = CompareOrientations(PosesByName(ours), PosesByName(colmap));
   for (const ImageComparison& image : c.images) {
     std::cout << "[" << folder << "]   " << image.name << ": centre "
