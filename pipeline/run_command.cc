@@ -86,10 +86,11 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_option("--colmap", o->colmap_executable,
                   "COLMAP executable of that route (a path or a name in PATH)")
       ->capture_default_str();
-  cmd->add_option("--min-overlap",
-                  o->pairs.min_overlap_share,
-                  "Minimum footprint overlap share of a pair")
-      ->capture_default_str();
+  CLI::Option* min_overlap =
+      cmd->add_option("--min-overlap", o->pairs.min_overlap_share,
+                      "Minimum footprint overlap share of a pair (default "
+                      "with consumer-grade attitudes: 0.02)")
+          ->capture_default_str();
   cmd->add_option("--threads",
                   o->num_threads,
                   "Threads of extraction, matching and the solver (0: all)")
@@ -114,7 +115,8 @@ void AddRunCommand(CLI::App* app) {
       [o](int64_t) { o->write_html = false; },
       "Write report.json only");
   cmd->add_flag("--force", o->force, "Redo every stage");
-  cmd->callback([o]() {
+  cmd->callback([o, min_overlap]() {
+    o->min_overlap_share_given = min_overlap->count() > 0;
     if (o->num_threads > 0) {
       o->extraction.num_threads = o->num_threads;
       o->matching.num_threads = o->num_threads;

@@ -435,6 +435,10 @@ bool RunPipelineOptions::Check() const {
     LOG(ERROR) << "RunPipelineOptions: terrain_range_m must be >= 0";
     return false;
   }
+  if (!(consumer_min_overlap_share > 0.0 && consumer_min_overlap_share <= 1.0)) {
+    LOG(ERROR) << "RunPipelineOptions: consumer_min_overlap_share must be in (0, 1]";
+    return false;
+  }
   if (!(boresight_sigma_deg >= 0.0)) {
     LOG(ERROR) << "RunPipelineOptions: boresight_sigma_deg must be >= 0";
     return false;
@@ -686,10 +690,17 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       timed("terrain", false, start);
     }
     start = Clock::now();
+    PairSelectionOptions pair_options = options.pairs;
+    if (!options.min_overlap_share_given && HasConsumerGradePriors(project)) {
+      pair_options.min_overlap_share = options.consumer_min_overlap_share;
+      log << "pairs: consumer-grade attitudes: footprint overlap of at least "
+          << FormatFixed(100.0 * pair_options.min_overlap_share, 0)
+          << " % (--min-overlap to set it)" << std::endl;
+    }
     InputHasher pairs_hash;
     pairs_hash.Add(project_hash)
         .Add(terrain_height_m)
-        .Add(options.pairs.min_overlap_share)
+        .Add(pair_options.min_overlap_share)
         .Add(static_cast<int64_t>(options.pairs.footprint_samples_per_edge))
         .Add(static_cast<int64_t>(options.pairs.exhaustive_without_priors));
     if (state.Done("pairs", pairs_hash.Hex()) && fs::exists(paths.pairs)) {
@@ -698,7 +709,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       const ConstantTerrainHeight terrain(terrain_height_m);
       PairSelectionReport report;
       const std::vector<ImagePair> pairs =
-          SelectPairsForProject(project, terrain, options.pairs, &report);
+          SelectPairsForProject(project, terrain, pair_options, &report);
       std::vector<std::pair<std::string, std::string>> names;
       for (const ImagePair& p : pairs) {
         names.emplace_back(project.images[p.image_id1 - 1].name,

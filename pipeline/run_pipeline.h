@@ -90,6 +90,11 @@ struct RunPipelineOptions {
   std::string colmap_executable = "colmap";
   FeatureExtractionOptions extraction;
   PairSelectionOptions pairs;
+  // Footprints computed from consumer-grade attitudes (EXIF/XMP, 0.5 deg or
+  // worse) are uncertain: pairs.min_overlap_share is lowered to this for
+  // them unless it was set explicitly (min_overlap_share_given); in (0, 1].
+  double consumer_min_overlap_share = 0.02;
+  bool min_overlap_share_given = false;
   MatchingOptions matching;
   TrackBuildingOptions tracks;
   TriangulationOptions triangulation;
