@@ -81,7 +81,7 @@ struct AreaMatchingOptions {
   // Largest scale change of the reference->target map (both singular values
   // within [1/s, s]), >= 1.
   double max_affine_scale = 2.5;
-  int max_iterations = 30;
+  int max_iterations = 10;
   // Rounds: a point extended in one round is searched again in the images
   // it still misses, from its new observations, [1, ...).
   int max_rounds = 3;
