@@ -25,7 +25,8 @@ namespace aat {
 namespace {
 
 // One projection to search: point t in the target image, from the point's
-// element `reference` (index into its track).
+// observation `reference` (index into its observations: its track's
+// keypoints, then its matches of earlier rounds).
 struct Search {
   int point = -1;
   int reference = -1;
@@ -62,15 +63,6 @@ bool InsideWithMargin(const Eigen::Vector2d& pixel, const Camera& camera,
          pixel.y() <= camera.height_px - 1.0 - margin;
 }
 
-std::optional<Eigen::Vector2d> PixelOf(const TriangulationInput& input,
-                                       const Eigen::Vector3d& x) {
-  Eigen::Vector2d xy_mm;
-  if (!input.camera->Project(input.eo.CameraFromMapping(x), &xy_mm)) {
-    return std::nullopt;
-  }
-  return input.camera->PixelFromImage(xy_mm);
-}
-
 // The target pixel of reference pixel `pixel`: its ray cut with the plane
 // through `point` of normal `normal`.
 std::optional<Eigen::Vector2d> Transfer(const TriangulationInput& reference,
@@ -78,15 +70,13 @@ std::optional<Eigen::Vector2d> Transfer(const TriangulationInput& reference,
                                         const Eigen::Vector3d& point,
                                         const Eigen::Vector3d& normal,
                                         const Eigen::Vector2d& pixel) {
-  const Eigen::Vector3d d =
-      reference.eo.mapping_from_camera *
-      reference.camera->RayFromImage(reference.camera->ImageFromPixel(pixel));
+  const Eigen::Vector3d d = RayInMapping(reference, pixel);
   const double denominator = normal.dot(d);
   if (std::abs(denominator) < 1e-9) return std::nullopt;
   const double lambda =
       normal.dot(point - reference.eo.center_in_mapping) / denominator;
   if (!(lambda > 0.0)) return std::nullopt;
-  return PixelOf(target, reference.eo.center_in_mapping + lambda * d);
+  return PixelInImage(target, reference.eo.center_in_mapping + lambda * d);
 }
 
 // The affine part of the reference -> target map at the reference
@@ -243,6 +233,15 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   return Outcome::kFound;
 }
 
+// A match as a keypoint of its image.
+Keypoint KeypointOf(const AreaMatch& m) {
+  Keypoint kp;
+  kp.x_px = static_cast<float>(m.pixel.x());
+  kp.y_px = static_cast<float>(m.pixel.y());
+  kp.scale_px = m.scale_px;
+  return kp;
+}
+
 // An observation of a point: a keypoint of its track or a match of an
 // earlier round.
 struct Observation {
@@ -271,17 +270,13 @@ PointState Reintersect(const PointState& before,
   for (const Observation& o : observations) {
     const TriangulationInput& input = images.at(o.image_id);
     centers.push_back(input.eo.center_in_mapping);
-    directions.push_back(
-        (input.eo.mapping_from_camera *
-         input.camera->RayFromImage(
-             input.camera->ImageFromPixel(o.keypoint.Pixel())))
-            .normalized());
+    directions.push_back(RayInMapping(input, o.keypoint.Pixel()));
   }
   PointState after;
   if (!IntersectRays(centers, directions, &after.position)) return before;
   double sum = 0.0;
   for (const Observation& o : observations) {
-    const auto pixel = PixelOf(images.at(o.image_id), after.position);
+    const auto pixel = PixelInImage(images.at(o.image_id), after.position);
     if (!pixel) return before;
     sum += (*pixel - o.keypoint.Pixel()).squaredNorm();
   }
@@ -310,7 +305,7 @@ Searches PlanSearches(const std::vector<PointState>& points,
         observed |= o.image_id == image_id;
       }
       if (observed) continue;
-      const auto predicted = PixelOf(input, x);
+      const auto predicted = PixelInImage(input, x);
       if (!predicted || !InsideWithMargin(*predicted, *input.camera, r)) {
         continue;
       }
@@ -463,6 +458,7 @@ std::vector<AreaMatch> MatchTracksByArea(
   // Decoded images, kept across the passes and rounds when all fit.
   int64_t total_bytes = 0;
   for (const auto& [image_id, input] : images) {
+    if (input.camera == nullptr) continue;
     total_bytes += static_cast<int64_t>(input.camera->width_px) *
                    input.camera->height_px;
   }
@@ -586,11 +582,7 @@ std::vector<AreaMatch> MatchTracksByArea(
       report->num_ambiguous += outcomes[i][3];
       report->num_not_converged += outcomes[i][4];
       for (const AreaMatch& m : found[i]) {
-        Keypoint kp;
-        kp.x_px = static_cast<float>(m.pixel.x());
-        kp.y_px = static_cast<float>(m.pixel.y());
-        kp.scale_px = m.scale_px;
-        observations[m.point].push_back({m.image_id, kp});
+        observations[m.point].push_back({m.image_id, KeypointOf(m)});
         active[m.point] = 1;
         matches.push_back(m);
         ++added;
@@ -599,7 +591,7 @@ std::vector<AreaMatch> MatchTracksByArea(
     for (size_t t = 0; t < points.size(); ++t) {
       if (active[t]) states[t] = Reintersect(states[t], observations[t], images);
     }
-    // Rounds stop when they find little (below 2 % of the first's).
+    // Rounds stop when they find little (below 2 % of all found so far).
     if (added == 0 ||
         (round > 0 && added < 0.02 * static_cast<double>(matches.size()))) {
       break;
@@ -635,11 +627,7 @@ std::vector<FeatureTrack> AddAreaMatches(
     THROW_CHECK_GE(m.point, 0);
     THROW_CHECK_LT(m.point, static_cast<int>(points.size()));
     std::vector<Keypoint>& own = (*keypoints)[m.image_id];
-    Keypoint kp;
-    kp.x_px = static_cast<float>(m.pixel.x());
-    kp.y_px = static_cast<float>(m.pixel.y());
-    kp.scale_px = m.scale_px;
-    own.push_back(kp);
+    own.push_back(KeypointOf(m));
     tracks[m.point].elements.push_back(
         {m.image_id, static_cast<uint32_t>(own.size() - 1)});
   }

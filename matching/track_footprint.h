@@ -63,9 +63,7 @@ class TrackPoints {
     for (const Eigen::Vector2d& corner :
          {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
           Eigen::Vector2d(w, h)}) {
-      const Eigen::Vector3d d =
-          input.eo.mapping_from_camera *
-          camera.RayFromImage(camera.ImageFromPixel(corner));
+      const Eigen::Vector3d d = RayInMapping(input, corner);
       for (double z : {z_min_, z_max_}) {
         const double lambda = (z - c.z()) / d.z();
         if (!(d.z() < 0.0) || !(lambda > 0.0)) return box_;

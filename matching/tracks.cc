@@ -165,6 +165,22 @@ bool IntersectRays(const std::vector<Eigen::Vector3d>& centers,
   return point->allFinite();
 }
 
+Eigen::Vector3d RayInMapping(const TriangulationInput& input,
+                             const Eigen::Vector2d& pixel) {
+  return (input.eo.mapping_from_camera *
+          input.camera->RayFromImage(input.camera->ImageFromPixel(pixel)))
+      .normalized();
+}
+
+std::optional<Eigen::Vector2d> PixelInImage(const TriangulationInput& input,
+                                            const Eigen::Vector3d& x) {
+  Eigen::Vector2d xy_mm;
+  if (!input.camera->Project(input.eo.CameraFromMapping(x), &xy_mm)) {
+    return std::nullopt;
+  }
+  return input.camera->PixelFromImage(xy_mm);
+}
+
 std::vector<TriangulatedTrack> TriangulateTracks(
     const std::vector<FeatureTrack>& tracks,
     const std::map<ImageId, TriangulationInput>& images,
@@ -192,13 +208,11 @@ std::vector<TriangulatedTrack> TriangulateTracks(
       }
       const TriangulationInput& in = it->second;
       const Eigen::Vector2d pixel = (*in.keypoints)[e.point2d_index].Pixel();
-      const Eigen::Vector3d ray =
-          in.camera->RayFromImage(in.camera->ImageFromPixel(pixel));
       elements.push_back(e);
       inputs.push_back(&in);
       pixels.push_back(pixel);
       centers.push_back(in.eo.center_in_mapping);
-      directions.push_back((in.eo.mapping_from_camera * ray).normalized());
+      directions.push_back(RayInMapping(in, pixel));
     }
     TriangulatedTrack result;
     bool ok = false;
@@ -210,14 +224,12 @@ std::vector<TriangulatedTrack> TriangulateTracks(
       std::vector<double> errors(elements.size());
       bool behind = false;
       for (size_t i = 0; i < elements.size(); ++i) {
-        Eigen::Vector2d xy_mm;
-        if (!inputs[i]->camera->Project(inputs[i]->eo.CameraFromMapping(x),
-                                        &xy_mm)) {
+        const auto pixel = PixelInImage(*inputs[i], x);
+        if (!pixel) {
           behind = true;
           break;
         }
-        errors[i] =
-            (inputs[i]->camera->PixelFromImage(xy_mm) - pixels[i]).norm();
+        errors[i] = (*pixel - pixels[i]).norm();
       }
       if (behind) break;
       const size_t worst =

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,15 @@ struct TriangulationReport {
   int num_missing_image = 0;          // observation of an image not given
   std::string BriefReport() const;
 };
+
+// The unit direction, in the mapping frame, of the ray through `pixel`
+// (distortion removed).
+Eigen::Vector3d RayInMapping(const TriangulationInput& input,
+                             const Eigen::Vector2d& pixel);
+// The pixel of mapping-frame point `x`; nullopt when it is not in front of
+// the camera.
+std::optional<Eigen::Vector2d> PixelInImage(const TriangulationInput& input,
+                                            const Eigen::Vector3d& x);
 
 // Linear least-squares intersection of rays (centres, unit directions);
 // false when the rays are (nearly) parallel.

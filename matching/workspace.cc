@@ -116,6 +116,18 @@ std::string FormatTiePointObjectCsv(
   return out.str();
 }
 
+namespace {
+
+// The log line's end after a completion: what the triangulation kept.
+std::string TriangulatedAgain(const TriangulationReport& report) {
+  return std::to_string(report.num_triangulated) + " of " +
+         std::to_string(report.num_tracks) +
+         " triangulated again, observations removed " +
+         std::to_string(report.num_removed_observations) + "\n";
+}
+
+}  // namespace
+
 std::string BuildTiePoints(const Project& project,
                            const std::map<ImageId, ExteriorOrientation>& eos,
                            const Database& database,
@@ -173,10 +185,7 @@ std::string BuildTiePoints(const Project& project,
                                &second);
     funnel.triangulation.num_triangulated = second.num_triangulated;
     completion_line = "tracks: " + completion.BriefReport() + "; " +
-                      std::to_string(second.num_triangulated) + " of " +
-                      std::to_string(second.num_tracks) +
-                      " triangulated again, observations removed " +
-                      std::to_string(second.num_removed_observations) + "\n";
+                      TriangulatedAgain(second);
     if (completion_options.area.enabled) {
       AreaMatchingReport area;
       const std::vector<AreaMatch> matches = MatchTracksByArea(
@@ -194,12 +203,8 @@ std::string BuildTiePoints(const Project& project,
       points = TriangulateTracks(AddAreaMatches(points, matches, &keypoints),
                                  inputs, triangulation_options, &third);
       funnel.triangulation.num_triangulated = third.num_triangulated;
-      completion_line += "tracks: " + area.BriefReport() + "; " +
-                         std::to_string(third.num_triangulated) + " of " +
-                         std::to_string(third.num_tracks) +
-                         " triangulated again, observations removed " +
-                         std::to_string(third.num_removed_observations) +
-                         "\n";
+      completion_line +=
+          "tracks: " + area.BriefReport() + "; " + TriangulatedAgain(third);
     }
   }
   const TiePointQuality quality =
