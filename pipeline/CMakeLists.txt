@@ -12,6 +12,7 @@ aat_add_library(NAME aat_pipeline
     colmap_mapper.h colmap_mapper.cc
     plausibility_output.h plausibility_output.cc
     terrain_probe.h terrain_probe.cc
+    retrack.h retrack.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
   DEPS
     aat_core
@@ -31,3 +32,5 @@ target_compile_definitions(aat_pipeline PRIVATE
 add_executable(aat main.cc)
 target_compile_options(aat PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat PRIVATE aat_pipeline)
+
+aat_add_test(NAME pipeline/retrack_test SRCS retrack_test.cc DEPS aat_pipeline)

@@ -75,6 +75,10 @@ void AddRunCommand(CLI::App* app) {
   cmd->add_flag("!--no-area-matching", o->completion.area.enabled,
                 "Do not search the images themselves for the tie points' "
                 "missing rays (matching/area_matching.h)");
+  cmd->add_flag("!--no-retrack", o->retrack.enabled,
+                "Do not build the tie points again with the adjusted "
+                "orientation where the priors misplaced the searches "
+                "(pipeline/retrack.h)");
   cmd->add_option_function<std::string>(
          "--colmap-mapper",
          [o](const std::string& v) { o->colmap_mapper = ParseColmapRouteUse(v); },

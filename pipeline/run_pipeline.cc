@@ -35,6 +35,7 @@
 #include "pipeline/plausibility_output.h"
 #include "pipeline/terrain_probe.h"
 #include "pipeline/prior_check.h"
+#include "pipeline/retrack.h"
 #include "pipeline/run_evaluation.h"
 
 namespace aat {
@@ -448,7 +449,7 @@ bool RunPipelineOptions::Check() const {
     return false;
   }
   return extraction.Check() && image_orientation.Check() && pairs.Check() && tracks.Check() &&
-         triangulation.Check() && completion.Check();
+         triangulation.Check() && completion.Check() && retrack.Check();
 }
 
 std::string RunPipelineSummary::BriefReport() const {
@@ -537,6 +538,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   const WorkspacePaths paths(out + "/workspace");
   std::vector<std::string> tie_names;
   std::vector<ImageMeasurement> ties;
+  // The database of the verified matches the tracks stage used.
+  std::string tracks_database;
   std::string ties_hash;
   // The matching prior: the project's GNSS/IMU sigma and the boresight's.
   MatchingOptions matching = options.matching;
@@ -662,6 +665,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       state.Finish("import", import_hash);
       timed("import", false, start);
     }
+    tracks_database = paths.colmap_import;
     tracks_stage(import_hash, Database(paths.colmap_import));
   } else if (match_images) {
     fs::create_directories(paths.dir);
@@ -735,6 +739,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                             terrain_height_m, &db, log);
     }
     timed("match", matched == 0, start);
+    tracks_database = paths.database;
     tracks_stage(MatchStateHash(project, paths, db), db);
   } else {
     if (project.tie_measurements.empty()) {
@@ -778,41 +783,78 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   }
 
   // Integrated adjustment.
-  InputHasher adjust_hasher;
   // The initial orientation and cameras enter too: from the images they
   // change with the matches, not with the project.
   std::ostringstream cameras_text;
   cameras_text.precision(17);
   for (const auto& [id, camera] : project.cameras)
     cameras_text << id << " " << camera.Params().transpose() << "\n";
-  adjust_hasher.Add(project_hash)
-      .Add(ties_hash)
-      .Add(EoHash(prior_eos))
-      .Add(cameras_text.str())
-      .Add(options.calibration)
-      .Add(fs::exists(options.calibration)
-               ? ReadFileOrEmpty(options.calibration)
-               : std::string())
-      .Add(options.control)
-      .Add(static_cast<int64_t>(options.strict))
-      .Add(static_cast<int64_t>(options.estimate_tie_sigma));
-  const std::string adjust_hash = adjust_hasher.Hex();
-  const std::string evaluate_hash =
+  auto adjust_hash_of = [&](const std::string& tie_points_hash) {
+    return InputHasher()
+        .Add(project_hash)
+        .Add(tie_points_hash)
+        .Add(EoHash(prior_eos))
+        .Add(cameras_text.str())
+        .Add(options.calibration)
+        .Add(fs::exists(options.calibration)
+                 ? ReadFileOrEmpty(options.calibration)
+                 : std::string())
+        .Add(options.control)
+        .Add(static_cast<int64_t>(options.strict))
+        .Add(static_cast<int64_t>(options.estimate_tie_sigma))
+        .Hex();
+  };
+  std::string adjust_hash = adjust_hash_of(ties_hash);
+  // The tie points again with the adjusted orientation (pipeline/retrack.h):
+  // its state is keyed by the first adjustment's inputs, so that a rerun
+  // finds the second tie points without the first adjustment.
+  const WorkspacePaths retrack_paths(out + "/workspace/adjusted");
+  const bool can_retrack = options.retrack.enabled && !tracks_database.empty();
+  const std::string retrack_hash =
       InputHasher()
           .Add(adjust_hash)
-          .Add(static_cast<int64_t>(options.write_html))
+          .Add(options.retrack.min_missed_share)
+          .Add(static_cast<int64_t>(options.retrack.max_sampled_points))
+          .Add(options.triangulation.max_reprojection_error_px)
           .Hex();
+  bool retracked = false;
+  auto use_retracked_ties = [&]() {
+    tie_names.clear();
+    ties = ReadTieMeasurements(retrack_paths.tiepoints_image, project,
+                               &tie_names);
+    ties_hash = InputHasher()
+                    .Add(ReadFileOrEmpty(retrack_paths.tiepoints_image))
+                    .Hex();
+    project.tie_measurements = ties;
+    adjust_hash = adjust_hash_of(ties_hash);
+    retracked = true;
+  };
+  if (can_retrack && state.Done("retrack", retrack_hash) &&
+      fs::exists(retrack_paths.tiepoints_image)) {
+    use_retracked_ties();
+  }
+  // Decided before: the first adjustment is the final one.
+  const std::string kept_hash = "kept-" + retrack_hash;
+  const bool retrack_decided =
+      !can_retrack || retracked || state.Done("retrack", kept_hash);
+  auto evaluate_hash_of = [&](const std::string& adjustment_hash) {
+    return InputHasher()
+        .Add(adjustment_hash)
+        .Add(static_cast<int64_t>(options.write_html))
+        .Hex();
+  };
   const std::string adjustment_dir = out + "/adjustment";
   const std::string report_dir = out + "/report";
   const std::string colmap_dir = out + "/colmap";
   const bool adjust_done = state.Done("adjust", adjust_hash) &&
                            fs::exists(adjustment_dir + "/orientation.csv") &&
                            fs::exists(out + "/summary.yaml");
-  const bool evaluate_done = state.Done("evaluate", evaluate_hash) &&
-                             fs::exists(report_dir + "/report.json");
+  const bool evaluate_done =
+      state.Done("evaluate", evaluate_hash_of(adjust_hash)) &&
+      fs::exists(report_dir + "/report.json");
   const bool export_done = state.Done("export", adjust_hash) &&
                            fs::exists(colmap_dir + "/points3D.txt");
-  if (adjust_done && evaluate_done && export_done) {
+  if (adjust_done && evaluate_done && export_done && retrack_decided) {
     const Clock::time_point start = Clock::now();
     ReadSummaryYaml(out + "/summary.yaml", &summary);
     timed("adjust", true, start);
@@ -846,9 +888,57 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       oriented_from_images ? prior_eos : no_initial_eos;
   const BundleAdjuster adjuster(ba_options, config);
   BundleAdjustmentResult result;
-  const BundleAdjustmentSummary adjustment =
+  BundleAdjustmentSummary adjustment =
       adjuster.Solve(project, ties, &result, initial_eos);
   log << adjustment.BriefReport();
+  if (!retrack_decided && adjustment.success) {
+    const RetrackDecision decision = DecideRetrack(
+        project, prior_eos, ReadTiePointObjectCsv(paths.tiepoints_object),
+        ties, tie_names, result, options.completion.area, options.retrack);
+    log << "retrack: " << decision.BriefReport() << "; "
+        << (decision.retrack
+                ? "tie points built again with the adjusted orientation"
+                : "kept")
+        << std::endl;
+    if (!decision.retrack) state.Finish("retrack", kept_hash);
+    if (decision.retrack) {
+      timed("first-adjust", false, start);
+      start = Clock::now();
+      // The verified matches again, intersected and completed with the
+      // adjusted EOs and cameras; the adjustment keeps the a-priori cameras.
+      Project adjusted = project;
+      for (const auto& [id, camera] : result.cameras)
+        adjusted.cameras[id] = camera;
+      std::map<ImageId, ExteriorOrientation> adjusted_eos = prior_eos;
+      for (const AdjustedImage& image : result.images)
+        adjusted_eos[image.image_id] = image.eo;
+      fs::create_directories(retrack_paths.dir);
+      state.Forget("retrack");
+      log << BuildTiePoints(adjusted, adjusted_eos, Database(tracks_database),
+                            options.tracks, options.triangulation,
+                            options.completion, retrack_paths)
+          << std::endl;
+      const size_t first_size = ties.size();
+      std::vector<std::string> names;
+      const size_t second_size =
+          ReadTieMeasurements(retrack_paths.tiepoints_image, project, &names)
+              .size();
+      timed("retrack", false, start);
+      if (second_size < first_size) {
+        log << "retrack: " << second_size << " tie observations against "
+            << first_size << " of the first tie points; the first kept"
+            << std::endl;
+        state.Finish("retrack", kept_hash);
+      } else {
+        state.Finish("retrack", retrack_hash);
+        use_retracked_ties();
+        start = Clock::now();
+        result = BundleAdjustmentResult();
+        adjustment = adjuster.Solve(project, ties, &result, initial_eos);
+        log << adjustment.BriefReport();
+      }
+    }
+  }
   summary.warnings =
       CheckPlausibility(project, ties, adjustment, result, dso_eos);
   LogPlausibility(summary.warnings, log);
@@ -891,8 +981,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     if (g.sigma0 > 0) summary.group_sigma0[ObservationGroupName(g.group)] = g.sigma0;
   }
   summary.reprojection_rms_px = adjustment.tie_rms_px;
-  timed("adjust", adjust_done, start);
-  if (!adjust_done) state.Finish("adjust", adjust_hash);
+  timed("adjust", false, start);
+  state.Finish("adjust", adjust_hash);
 
   // Evaluation: the report of `aat evaluate` with this adjustment as ISO;
   // DSO under the project's a-priori calibration.
@@ -921,7 +1011,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   summary.aat_label = headline.aat_label;
   summary.aat_icp_rms_m = headline.aat_icp_rms_m;
   summary.aat_icp_predicted_rms_m = headline.aat_icp_predicted_rms_m;
-  state.Finish("evaluate", evaluate_hash);
+  state.Finish("evaluate", evaluate_hash_of(adjust_hash));
   timed("evaluate", false, start);
 
   // COLMAP text model of the adjusted block.

@@ -47,6 +47,7 @@
 #include "matching/track_completion.h"
 #include "matching/tracks.h"
 #include "pipeline/initial_orientation.h"
+#include "pipeline/retrack.h"
 
 namespace aat {
 
@@ -99,6 +100,9 @@ struct RunPipelineOptions {
   TrackBuildingOptions tracks;
   TriangulationOptions triangulation;
   TrackCompletionOptions completion;
+  // The tracks stage again with the adjusted orientation where the priors
+  // put its predictions beyond the search radius (pipeline/retrack.h).
+  RetrackOptions retrack;
   // Estimate the sigma of the automatic tie points (variance component,
   // BundleAdjustmentOptions::estimate_tie_point_sigma) instead of using the
   // project's image sigma for them.

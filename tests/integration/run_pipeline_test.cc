@@ -478,6 +478,96 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
   EXPECT_EQ(num_compared, 6);
 }
 
+// The tie observations of a tiepoints_image.csv against the simulator's
+// truth: each observation after a point's first against the first one's
+// ray cast onto the true terrain and projected into its image.
+struct TieTruthFigures {
+  int num_points = 0;
+  int num_observations = 0;
+  int num_compared = 0;
+  int num_within_1px = 0;
+  int num_beyond_2px = 0;
+  double rms_within_2px = 0.0;
+  double MeanTrackLength() const {
+    return num_points > 0 ? static_cast<double>(num_observations) / num_points
+                          : 0.0;
+  }
+};
+
+TieTruthFigures CompareTiesWithTruth(const std::string& path,
+                                     const Project& project,
+                                     const SimulationTruth& truth) {
+  const CsvTable table = CsvTable::Read(path, {});
+  std::map<std::string, std::vector<std::pair<ImageId, Eigen::Vector2d>>>
+      points;
+  for (size_t r = 0; r < table.NumRows(); ++r) {
+    const Image* image = project.FindImage(table.GetString(r, "image"));
+    EXPECT_NE(image, nullptr);
+    if (image == nullptr) continue;
+    points[table.GetString(r, "point")].emplace_back(
+        image->image_id,
+        Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
+  }
+  TieTruthFigures f;
+  double sum = 0.0;
+  int within_2px = 0;
+  for (const auto& [name, observations] : points) {
+    ++f.num_points;
+    f.num_observations += static_cast<int>(observations.size());
+    for (size_t k = 1; k < observations.size(); ++k) {
+      const auto expected =
+          TruePixelInImage(project, truth, observations[0].first,
+                           observations[k].first, observations[0].second);
+      ++f.num_compared;
+      const double e = expected ? (*expected - observations[k].second).norm()
+                                : std::numeric_limits<double>::infinity();
+      f.num_within_1px += e <= 1.0;
+      if (e <= 2.0) {
+        sum += e * e;
+        ++within_2px;
+      } else {
+        ++f.num_beyond_2px;
+      }
+    }
+  }
+  f.rms_within_2px = within_2px > 0 ? std::sqrt(sum / within_2px) : 0.0;
+  return f;
+}
+
+// Issue 13 item 7: the rendered block's boresight misalignment (0.1 gon)
+// puts the tracks stage's predictions into the other strips beyond the
+// search radius; `aat run` builds the tie points again with the adjusted
+// orientation (pipeline/retrack.h). Against the simulator's truth: more
+// rays per point, as accurate as the first tie points.
+TEST_F(RunPipelineTest, RetrackFindsTheRaysThePriorsMisplaced) {
+  if (!block_->rendered_small) {
+    GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
+  }
+  ASSERT_NE(reference_log_->find("tie points built again with the adjusted "
+                                 "orientation"),
+            std::string::npos)
+      << *reference_log_;
+  const Project project = LoadProject(block_->project);
+  const SimulationTruth truth = LoadSimulationTruth(project);
+  const TieTruthFigures first = CompareTiesWithTruth(
+      Reference("workspace/tiepoints_image.csv"), project, truth);
+  const TieTruthFigures second = CompareTiesWithTruth(
+      Reference("workspace/adjusted/tiepoints_image.csv"), project, truth);
+  for (const auto& [label, f] : {std::make_pair("first", first),
+                                 std::make_pair("second", second)}) {
+    std::printf("[ retrack ] %s: %d points, mean track length %.3f, %d of %d "
+                "transfers within 1 px of the truth, RMS %.3f px within 2 px, "
+                "%d beyond\n",
+                label, f.num_points, f.MeanTrackLength(), f.num_within_1px,
+                f.num_compared, f.rms_within_2px, f.num_beyond_2px);
+  }
+  ASSERT_GT(first.num_compared, 1000);
+  EXPECT_GE(second.MeanTrackLength(), first.MeanTrackLength() + 0.15);
+  EXPECT_GE(second.num_within_1px, first.num_within_1px * 11 / 10);
+  EXPECT_LE(second.rms_within_2px, 0.3);
+  EXPECT_LE(second.num_beyond_2px, std::max(5, second.num_compared / 100));
+}
+
 // `aat run` on a project without images whose boresight is far from the
 // a-priori zero (the simulator's Fredrikstad, yaw 161.8 gon): the adjuster's
 // boresight yaw search must set the initial orientations, not direct
