@@ -62,3 +62,8 @@ target_link_libraries(aat_match_bench PRIVATE aat_matching aat_io)
 add_executable(aat_compare_with_colmap compare_with_colmap.cc)
 target_compile_options(aat_compare_with_colmap PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat_compare_with_colmap PRIVATE aat_io aat_orientation)
+
+# Tie-point figures of COLMAP text models: aat's export beside COLMAP's.
+add_executable(aat_model_stats model_stats.cc)
+target_compile_options(aat_model_stats PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_model_stats PRIVATE aat_orientation aat_io)

@@ -8,6 +8,7 @@ aat_add_library(NAME aat_orientation
     model_comparison.h model_comparison.cc
   DEPS
     aat_core
+    aat_io
     aat_matching
     Ceres::ceres
     ${OpenCV_LIBS}
@@ -15,3 +16,5 @@ aat_add_library(NAME aat_orientation
 
 aat_add_test(NAME orientation/image_orientation_test
              SRCS image_orientation_test.cc DEPS aat_orientation)
+aat_add_test(NAME orientation/model_comparison_test
+             SRCS model_comparison_test.cc DEPS aat_orientation)

@@ -13,8 +13,9 @@
 //    build tree); without it that comparison is skipped with a message.
 //    Rotations and centres are compared after a similarity
 //    (orientation/model_comparison.h); verified pairs are printed beside
-//    COLMAP's, and the tie points per image and the mean track length must
-//    be at least COLMAP's;
+//    COLMAP's, and the tie points per image, the mean track length and the
+//    image pairs linked by 15 or more common points in the model must be at
+//    least COLMAP's (TiePointStatistics, the same count on both models);
 //  - the GNSS positions of the EXIF (brighton, garfield) and the factory
 //    calibration of the XMP (garfield);
 //  - the GCPs (boruszyn): each well-defined GCP held out in turn as a check
@@ -84,21 +85,6 @@ AatRun RunAat(const std::string& project, const std::string& out,
   return run;
 }
 
-// Triangulated points observed per image (mean over the model's images).
-double PointsPerImage(const ColmapTextModel& model) {
-  double n = 0;
-  for (const auto& [id, image] : model.images) {
-    for (int64_t p : image.point3d_ids) n += p >= 0 ? 1 : 0;
-  }
-  return model.images.empty() ? 0.0 : n / model.images.size();
-}
-
-double MeanTrackLength(const ColmapTextModel& model) {
-  double n = 0;
-  for (const auto& [id, point] : model.points) n += point.track.size();
-  return model.points.empty() ? 0.0 : n / model.points.size();
-}
-
 size_t VerifiedPairs(const std::string& database) {
   return ReadVerifiedMatches(Database(database, Database::OpenMode::kReadOnly))
       .size();
@@ -114,11 +100,10 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
                                                  const AatRun& run) {
   const std::string reference = ReferenceDir(folder);
   const ColmapTextModel ours = ReadColmapTextModel(run.out + "/colmap");
+  const TiePointStatistics our_ties = ComputeTiePointStatistics(ours);
   std::cout << "[" << folder << "] aat: " << run.seconds << " s, "
             << VerifiedPairs(run.out + "/workspace/database.db")
-            << " verified pairs, " << PointsPerImage(ours)
-            << " tie points per image, mean track length "
-            << MeanTrackLength(ours) << "\n";
+            << " verified pairs; " << our_ties.BriefReport() << "\n";
   if (reference.empty()) {
     std::cout << "[" << folder << "] no COLMAP reference (make one with "
               << "scripts/colmap_reference.sh ../shared/data/" << folder
@@ -128,6 +113,7 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
     return std::nullopt;
   }
   const ColmapTextModel colmap = ReadColmapTextModel(reference + "/model_txt");
+  const TiePointStatistics colmap_ties = ComputeTiePointStatistics(colmap);
   // The last line of seconds.txt: "total <wall seconds>".
   const std::string seconds = testing::ReadTextFile(reference + "/seconds.txt");
   const size_t total = seconds.rfind("total ");
@@ -137,16 +123,16 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
                                                             seconds.find('\n', total) -
                                                                 total - 6))
             << " s, " << VerifiedPairs(reference + "/database.db")
-            << " verified pairs, " << PointsPerImage(colmap)
-            << " tie points per image, mean track length "
-            << MeanTrackLength(colmap) << ", " << colmap.images.size()
-            << " images registered\n";
+            << " verified pairs; " << colmap_ties.BriefReport() << "\n";
   // Tie-point recall (issue 13, item 7): aat's tie points must not fall
   // behind those of COLMAP's exhaustive matcher and mapper on the same
-  // images, per image and in rays per point (both after each one's
-  // adjustment: rejected observations are not in the models).
-  EXPECT_GE(PointsPerImage(ours), PointsPerImage(colmap)) << folder;
-  EXPECT_GE(MeanTrackLength(ours), MeanTrackLength(colmap)) << folder;
+  // images, per image, in rays per point and in the image pairs they link
+  // (both after each one's adjustment: rejected observations are not in
+  // the models).
+  EXPECT_GE(our_ties.points_per_image, colmap_ties.points_per_image) << folder;
+  EXPECT_GE(our_ties.mean_track_length, colmap_ties.mean_track_length)
+      << folder;
+  EXPECT_GE(our_ties.num_linked_pairs, colmap_ties.num_linked_pairs) << folder;
   const ModelComparison c = CompareOrientations(PosesByName(ours), PosesByName(colmap));
   for (const ImageComparison& image : c.images) {
     std::cout << "[" << folder << "]   " << image.name << ": centre "
