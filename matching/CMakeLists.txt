@@ -20,6 +20,7 @@ aat_add_library(NAME aat_matching
     area_matching.h area_matching.cc
     colmap_import.h colmap_import.cc
     database.h database.cc
+    descriptor_dots.h descriptor_dots.cc descriptor_dots_kernel.inc
     feature_types.h feature_types.cc
     features.h features.cc
     heading_check.h heading_check.cc
@@ -42,9 +43,21 @@ aat_add_library(NAME aat_matching
     SQLite::SQLite3
     Threads::Threads
 )
+# The exhaustive search's dot products also for AVX2 + FMA, chosen at run
+# time (descriptor_dots.h).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" AAT_COMPILER_HAS_AVX2)
+if(AAT_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  target_sources(aat_matching PRIVATE descriptor_dots_avx2.cc)
+  set_source_files_properties(descriptor_dots_avx2.cc PROPERTIES
+    COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(descriptor_dots.cc PROPERTIES
+    COMPILE_DEFINITIONS AAT_HAVE_AVX2_DOTS)
+endif()
 
 aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
+aat_add_test(NAME matching/descriptor_dots_test SRCS descriptor_dots_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/area_matching_test SRCS area_matching_test.cc synthetic_views.h DEPS aat_matching)

@@ -142,11 +142,16 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   if (sv(0) > 1.05) {
     cv::GaussianBlur(input, input, cv::Size(), 0.5 * std::sqrt(sv(0) * sv(0) - 1.0));
   }
-  cv::Mat patch = full_patch;
+  // A new buffer for the blurred template: `full_patch` is shared by the
+  // searches of every target (a Mat copy would share it, and the blur would
+  // write into it, for the other searches and threads too).
+  cv::Mat patch;
   if (sv(1) < 1.0 / 1.05) {
     const double s_inv = 1.0 / sv(1);
     cv::GaussianBlur(full_patch, patch, cv::Size(),
                      0.5 * std::sqrt(s_inv * s_inv - 1.0));
+  } else {
+    patch = full_patch;
   }
   // The target resampled into the template's frame over the search window:
   // window pixel (u, v) is target pixel predicted + A ((u, v) - (r + reach)).
@@ -432,6 +437,13 @@ std::vector<AreaMatch> MatchTracksByArea(
     AreaMatchingReport* report) {
   THROW_CHECK(options.Check());
   const auto start = Clock::now();
+  // OpenCV's own threads off while the searches run in ours (restored on
+  // return).
+  struct OpenCvThreads {
+    int saved = cv::getNumThreads();
+    OpenCvThreads() { cv::setNumThreads(0); }
+    ~OpenCvThreads() { cv::setNumThreads(saved); }
+  } opencv_threads;
   AreaMatchingReport local;
   if (report == nullptr) report = &local;
   *report = AreaMatchingReport();

@@ -46,6 +46,8 @@
 // again (TriangulateTracks), whose reprojection test removes what does not
 // fit; the adjustment's data snooping removes what the test does not see.
 //
+// The searches run on num_threads threads of their own, with OpenCV's
+// threads off meanwhile (its calls inside them would only compete).
 // Images are decoded once when all of them fit max_cached_image_bytes, else
 // twice per round (templates, then searches); templates are cut only for the
 // (point, reference) pairs some search uses.

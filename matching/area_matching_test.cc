@@ -168,6 +168,46 @@ TEST(MatchTracksByArea, FindsTheMissingRaysToATenthOfAPixel) {
   EXPECT_EQ(report.num_unreadable_images, 0);
 }
 
+// A search must not change what another search uses: the templates are
+// shared by every target, and where a target sees the points smaller the
+// search low-passes the template (into a buffer of its own). View 3 (scale
+// 0.9) is searched first, as image 3, then view 2 (same scale) as image 4;
+// view 2's matches must be those it gets alone, to the bit, and the same
+// with two threads (the shared template once was blurred in place, so the
+// result depended on the order and the threads).
+TEST(MatchTracksByArea, ASearchDoesNotChangeTheTemplatesOfAnother) {
+  const AreaFixture f;
+  std::map<ImageId, TriangulationInput> inputs = f.Inputs({0, 1});
+  inputs[3] = {&f.views[3].camera, f.views[3].eo, &f.keypoints[3]};
+  inputs[4] = {&f.views[2].camera, f.views[2].eo, &f.keypoints[2]};
+  const ImageSource source = [&f](ImageId id) {
+    return id == 3 ? f.views[3].image
+                   : id == 4 ? f.views[2].image : f.views[id - 1].image;
+  };
+  AreaMatchingOptions options;
+  options.num_threads = 1;
+  options.max_rounds = 1;
+  auto in_image_4 = [](const std::vector<AreaMatch>& matches) {
+    std::vector<std::pair<int, Eigen::Vector2d>> out;
+    for (const AreaMatch& m : matches) {
+      if (m.image_id == 4) out.emplace_back(m.point, m.pixel);
+    }
+    return out;
+  };
+  const auto together =
+      in_image_4(MatchTracksByArea(f.points, inputs, source, options));
+  options.num_threads = 2;
+  const auto two_threads =
+      in_image_4(MatchTracksByArea(f.points, inputs, source, options));
+  inputs.erase(3);
+  options.num_threads = 1;
+  const auto alone =
+      in_image_4(MatchTracksByArea(f.points, inputs, source, options));
+  ASSERT_GT(alone.size(), 150u);
+  EXPECT_EQ(together, alone);
+  EXPECT_EQ(two_threads, alone);
+}
+
 TEST(MatchTracksByArea, TriesTheSecondReferenceWhereTheFirstFails) {
   AreaFixture f;
   // View 1 sees another ground (an occlusion, a change): its patches find

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/matcher.h"
 
+#include "matching/descriptor_dots.h"
 #include "matching/point_grid.h"
 
 #include <Eigen/Geometry>
@@ -234,8 +235,9 @@ ExhaustiveCandidates ExhaustiveSearch(const MatchableImage& a,
   const float* norms_b = b.squared_norms.data();
   for (int r0 = 0; r0 < na; r0 += kExhaustiveBlockRows) {
     const int m = std::min(kExhaustiveBlockRows, na - r0);
-    dots.topRows(m).noalias() = a.descriptors_float.middleRows(r0, m) *
-                                b.descriptors_float.transpose();
+    DescriptorDots(a.descriptors_float.row(r0).data(), m,
+                   b.descriptors_float.data(), nb,
+                   static_cast<int>(a.descriptors_float.cols()), dots.data());
     for (int r = 0; r < m; ++r) {
       const int i = r0 + r;
       const float* dot = dots.row(r).data();
