@@ -569,9 +569,12 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                                                   project, prior_eos);
     if (from_images) {
       const Clock::time_point start = Clock::now();
+      // Its bundle adjustments on the run's threads.
+      ImageOrientationOptions image_orientation = options.image_orientation;
+      image_orientation.num_threads = colmap_route.mapper.num_threads;
       const InitialOrientationOutcome outcome =
           OrientFromImages(db, ControlPointSelection(options.control),
-                           options.image_orientation, &project, &prior_eos, log,
+                           image_orientation, &project, &prior_eos, log,
                            colmap_route);
       oriented_from_images = true;
       if (!std::isfinite(options.terrain_height_m)) {
