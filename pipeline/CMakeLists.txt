@@ -34,3 +34,4 @@ target_compile_options(aat PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat PRIVATE aat_pipeline)
 
 aat_add_test(NAME pipeline/retrack_test SRCS retrack_test.cc DEPS aat_pipeline)
+aat_add_test(NAME pipeline/initial_orientation_test SRCS initial_orientation_test.cc DEPS aat_pipeline)

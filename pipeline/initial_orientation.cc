@@ -2,11 +2,15 @@
 #include "pipeline/initial_orientation.h"
 
 #include <algorithm>
+#include <array>
+#include <fstream>
 #include <iomanip>
+#include <optional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/logging.h"
 #include "core/timer.h"
 #include "core/units.h"
 #include "io/csv.h"
@@ -241,6 +245,94 @@ InitialOrientationOutcome OrientFromImages(
     camera.k2 = estimated->second.k2;
   }
   return outcome;
+}
+
+std::string FormatImageOrientationState(
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    double terrain_height_m) {
+  std::ostringstream s;
+  s.imbue(std::locale::classic());
+  s << std::setprecision(17);
+  s << "terrain_height_m " << terrain_height_m << "\n";
+  for (const auto& [id, camera] : project.cameras) {
+    s << "camera " << id << " " << camera.camera_constant_mm << " "
+      << camera.k1 << " " << camera.k2 << "\n";
+  }
+  for (const auto& [id, eo] : eos) {
+    s << "eo " << id;
+    for (int i = 0; i < 3; ++i) s << " " << eo.center_in_mapping(i);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) s << " " << eo.mapping_from_camera(r, c);
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+double ApplyImageOrientationState(
+    const std::string& path, Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos) {
+  std::ifstream in(path);
+  if (!in) ThrowInputError(path, 0, "", "cannot open");
+  std::optional<double> terrain;
+  std::map<CameraId, std::array<double, 3>> cameras;
+  std::map<ImageId, ExteriorOrientation> read;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    std::istringstream fields(line);
+    fields.imbue(std::locale::classic());
+    std::string kind;
+    if (!(fields >> kind)) continue;
+    std::string rest;
+    if (kind == "terrain_height_m") {
+      double h = 0.0;
+      if (!(fields >> h) || (fields >> rest)) {
+        ThrowInputError(path, number, kind, "expected one number");
+      }
+      terrain = h;
+    } else if (kind == "camera") {
+      CameraId id = 0;
+      std::array<double, 3> v{};
+      if (!(fields >> id >> v[0] >> v[1] >> v[2]) || (fields >> rest)) {
+        ThrowInputError(path, number, kind, "expected ID C_MM K1 K2");
+      }
+      if (project->cameras.count(id) == 0) {
+        ThrowInputError(path, number, kind,
+                        "camera " + std::to_string(id) + " not in the project");
+      }
+      cameras[id] = v;
+    } else if (kind == "eo") {
+      ImageId id = 0;
+      ExteriorOrientation eo;
+      bool ok = static_cast<bool>(fields >> id);
+      for (int i = 0; i < 3 && ok; ++i) ok = static_cast<bool>(fields >> eo.center_in_mapping(i));
+      for (int i = 0; i < 9 && ok; ++i) {
+        ok = static_cast<bool>(fields >> eo.mapping_from_camera(i / 3, i % 3));
+      }
+      if (!ok || (fields >> rest)) {
+        ThrowInputError(path, number, kind, "expected IMAGE_ID and 12 numbers");
+      }
+      if (id < 1 || id > project->images.size()) {
+        ThrowInputError(path, number, kind,
+                        "image " + std::to_string(id) + " not in the project");
+      }
+      read[id] = eo;
+    } else {
+      ThrowInputError(path, number, kind, "unknown line");
+    }
+  }
+  if (!terrain) ThrowInputError(path, number, "terrain_height_m", "missing");
+  for (const auto& [id, v] : cameras) {
+    Camera& camera = project->cameras.at(id);
+    camera.camera_constant_mm = v[0];
+    camera.k1 = v[1];
+    camera.k2 = v[2];
+  }
+  for (const auto& [id, eo] : read) (*eos)[id] = eo;
+  return *terrain;
 }
 
 }  // namespace aat

@@ -61,6 +61,24 @@ struct InitialOrientationOutcome {
   double terrain_height_m = 0.0;
 };
 
+// What OrientFromImages sets, kept by `aat run` for a resume: the EOs, the
+// nominal cameras' c, k1, k2 and the terrain height, each number with 17
+// significant digits (read back to the bit). Lines:
+//   terrain_height_m H
+//   camera ID C_MM K1 K2
+//   eo IMAGE_ID X Y Z R00 R01 R02 R10 R11 R12 R20 R21 R22
+std::string FormatImageOrientationState(
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    double terrain_height_m);
+// Applies a file written from FormatImageOrientationState to `project`'s
+// cameras and `eos`; returns the terrain height. Throws InputError naming
+// the file and line (nothing applied) on a line it cannot read or an image
+// or camera the project does not have.
+double ApplyImageOrientationState(
+    const std::string& path, Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos);
+
 // The second route (pipeline/colmap_mapper.h): COLMAP's mapper on the same
 // matches. kFallback runs it when the run's own structure from motion leaves
 // images unregistered and keeps the model registering more images (on a

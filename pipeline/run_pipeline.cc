@@ -507,8 +507,8 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   StageState state(out + "/run_state.txt");
   if (options.force) {
     for (const char* s :
-         {"import", "pairs", "tracks", "orientation", "adjust", "evaluate",
-          "export"}) {
+         {"import", "pairs", "image-orientation", "tracks", "orientation",
+          "retrack", "adjust", "evaluate", "export"}) {
       state.Forget(s);
     }
   }
@@ -572,18 +572,54 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       // Its bundle adjustments on the run's threads.
       ImageOrientationOptions image_orientation = options.image_orientation;
       image_orientation.num_threads = colmap_route.mapper.num_threads;
-      const InitialOrientationOutcome outcome =
-          OrientFromImages(db, ControlPointSelection(options.control),
-                           image_orientation, &project, &prior_eos, log,
-                           colmap_route);
+      const ImageOrientationOptions& o = image_orientation;
+      InputHasher orientation_hash;
+      orientation_hash.Add(project_hash)
+          .Add(matches_hash)
+          .Add(EoHash(prior_eos))
+          .Add(options.control)
+          .Add(static_cast<int64_t>(colmap_route.use))
+          .Add(static_cast<int64_t>(o.min_pair_matches))
+          .Add(static_cast<int64_t>(o.max_initial_candidates))
+          .Add(o.min_initial_angle_deg)
+          .Add(o.max_reprojection_error_px)
+          .Add(o.min_triangulation_angle_deg)
+          .Add(static_cast<int64_t>(o.min_registration_inliers))
+          .Add(o.min_registration_inlier_share)
+          .Add(static_cast<int64_t>(o.ransac_iterations))
+          .Add(static_cast<int64_t>(o.refine_intrinsics))
+          .Add(static_cast<int64_t>(o.refine_camera_constant))
+          .Add(o.camera_constant_prior_share)
+          .Add(o.distortion_prior_sigma)
+          .Add(o.bundle_growth_factor)
+          .Add(static_cast<int64_t>(o.max_bundle_iterations));
+      const std::string state_file = paths.dir + "/image_orientation.txt";
+      double model_terrain_m = 0.0;
+      const bool done = state.Done("image-orientation", orientation_hash.Hex()) &&
+                        fs::exists(state_file);
+      if (done) {
+        model_terrain_m =
+            ApplyImageOrientationState(state_file, &project, &prior_eos);
+      } else {
+        state.Forget("image-orientation");
+        model_terrain_m =
+            OrientFromImages(db, ControlPointSelection(options.control),
+                             image_orientation, &project, &prior_eos, log,
+                             colmap_route)
+                .terrain_height_m;
+        WriteTextAtomically(state_file,
+                            FormatImageOrientationState(project, prior_eos,
+                                                        model_terrain_m));
+        state.Finish("image-orientation", orientation_hash.Hex());
+      }
       oriented_from_images = true;
       if (!std::isfinite(options.terrain_height_m)) {
-        log << "orientation: terrain height " << FormatFixed(outcome.terrain_height_m, 1)
+        log << "orientation: terrain height " << FormatFixed(model_terrain_m, 1)
             << " m (median of the model points; was " << FormatFixed(terrain_height_m, 1)
             << " m)" << std::endl;
-        terrain_height_m = outcome.terrain_height_m;
+        terrain_height_m = model_terrain_m;
       }
-      timed("image-orientation", false, start);
+      timed("image-orientation", done, start);
     }
     const TriangulationOptions triangulation =
         from_images ? options.triangulation
