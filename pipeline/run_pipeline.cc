@@ -335,13 +335,25 @@ std::string SummaryYaml(
     y += "  " + group + ": " + FormatFixed(sigma0, 4) + "\n";
   y += "reprojection_rms_px: " + FormatFixed(s.reprojection_rms_px, 4) + "\n";
   y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
-  y += "dso_icp_rms_m: " + Vec(s.dso_icp_rms_m, 5) + "\n";
+  // Figures that were not computed are null, with the reason, never zeros.
+  const bool icps = s.num_check_points > 0;
+  auto icp_figure = [&](const char* key, bool computed,
+                        const Eigen::Vector3d& v, const char* why_not) {
+    y += std::string(key) + ": " +
+         (computed ? Vec(v, 5) : std::string("null  # ") + why_not) + "\n";
+  };
+  icp_figure("dso_icp_rms_m", icps, s.dso_icp_rms_m, "no check points");
   y += std::string("has_iso: ") + (s.has_iso ? "true" : "false") + "\n";
-  y += "iso_icp_rms_m: " + Vec(s.iso_icp_rms_m, 5) + "\n";
-  y += "iso_icp_predicted_rms_m: " + Vec(s.iso_icp_predicted_rms_m, 5) + "\n";
+  const char* no_iso = icps ? "no ISO adjustment" : "no check points";
+  icp_figure("iso_icp_rms_m", icps && s.has_iso, s.iso_icp_rms_m, no_iso);
+  icp_figure("iso_icp_predicted_rms_m", icps && s.has_iso,
+             s.iso_icp_predicted_rms_m, no_iso);
   y += "aat_label: '" + s.aat_label + "'\n";
-  y += "aat_icp_rms_m: " + Vec(s.aat_icp_rms_m, 5) + "\n";
-  y += "aat_icp_predicted_rms_m: " + Vec(s.aat_icp_predicted_rms_m, 5) + "\n";
+  const char* no_aat = icps ? "no adjustment with control points" : "no check points";
+  icp_figure("aat_icp_rms_m", icps && !s.aat_label.empty(), s.aat_icp_rms_m,
+             no_aat);
+  icp_figure("aat_icp_predicted_rms_m", icps && !s.aat_label.empty(),
+             s.aat_icp_predicted_rms_m, no_aat);
   y += "report_json: '" + s.report_json + "'\n";
   y += "report_html: '" + s.report_html + "'\n";
   y += "colmap_dir: '" + s.colmap_dir + "'\n";
@@ -387,7 +399,10 @@ std::string SummaryYaml(
 
 void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
   const YAML::Node n = YAML::LoadFile(path);
+  // null (not computed): zeros in memory, where num_check_points, has_iso
+  // and aat_label say what was computed.
   auto vec = [&](const char* key) {
+    if (!n[key] || n[key].IsNull()) return Eigen::Vector3d::Zero().eval();
     const auto v = n[key].as<std::vector<double>>();
     return Eigen::Vector3d(v.at(0), v.at(1), v.at(2));
   };

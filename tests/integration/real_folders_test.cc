@@ -249,6 +249,12 @@ TEST_F(RealFolderTest, BoruszynKapGcp) {
   ASSERT_EQ(run.rc, 0) << run.log;
   const YAML::Node summary = Summary(run);
   EXPECT_EQ(summary["num_oriented_images"].as<int>(), 10);
+  // No check points: no ICP figure is printed as if it had been computed.
+  EXPECT_EQ(summary["num_check_points"].as<int>(), 0);
+  for (const char* key : {"dso_icp_rms_m", "iso_icp_rms_m", "aat_icp_rms_m",
+                          "aat_icp_predicted_rms_m"}) {
+    EXPECT_TRUE(summary[key].IsNull()) << key;
+  }
   std::cout << "[boruszyn_kap_gcp] control points (given - adjusted):\n"
             << testing::ReadTextFile(run.out + "/adjustment/control_points.csv");
 
