@@ -13,7 +13,7 @@ PACKAGES=(
   libeigen3-dev libceres-dev libgoogle-glog-dev libgflags-dev
   libopencv-dev libflann-dev libproj-dev proj-data libgeographiclib-dev
   libyaml-cpp-dev libcli11-dev libexiv2-dev libsqlite3-dev sqlite3 libgdal-dev
-  libgtest-dev libgmock-dev
+  libgtest-dev libgmock-dev clang-format
   colmap python3 python3-numpy python3-matplotlib
 )
 

@@ -5,4 +5,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${AAT_BUILD_DIR:-build}"
 AAT_WERROR=ON scripts/setup.sh
+# The sources as .clang-format says (STYLE.md); scripts/format.sh fixes them.
+scripts/format.sh --check
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
