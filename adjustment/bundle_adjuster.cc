@@ -1,24 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/bundle_adjuster.h"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <functional>
-#include <limits>
-#include <iomanip>
-#include <memory>
-#include <set>
-#include <sstream>
-#include <thread>
-#include <unordered_map>
-#include <unordered_set>
-
-#include <Eigen/Dense>
-#include <Eigen/Sparse>
-#include <ceres/ceres.h>
-#include <ceres/manifold.h>
-
 #include "adjustment/cost_functors.h"
 #include "adjustment/intersection.h"
 #include "adjustment/reduced_normals.h"
@@ -28,10 +10,28 @@
 #include "core/sensor_orientation.h"
 #include "core/timer.h"
 
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <limits>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
+#include <unordered_set>
+
 namespace aat {
 
-void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
-                                 double *q_xyzw) {
+void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
+                                 double* q_xyzw) {
   Eigen::Quaterniond q(rotation);
   q.normalize();
   q_xyzw[0] = q.x();
@@ -40,24 +40,24 @@ void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
   q_xyzw[3] = q.w();
 }
 
-Eigen::Matrix3d RotationFromEigenQuaternion(const double *q_xyzw) {
+Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw) {
   return RotationFromEigenQuaternion<double>(q_xyzw);
 }
 
-const char *ObservationGroupName(ObservationGroup group) {
+const char* ObservationGroupName(ObservationGroup group) {
   switch (group) {
-  case ObservationGroup::TIE_IMAGE:
-    return "image_tie";
-  case ObservationGroup::CONTROL_IMAGE:
-    return "image_control";
-  case ObservationGroup::GCP:
-    return "gcp";
-  case ObservationGroup::GNSS:
-    return "gnss";
-  case ObservationGroup::IMU:
-    return "imu";
-  case ObservationGroup::PRIOR:
-    return "prior";
+    case ObservationGroup::TIE_IMAGE:
+      return "image_tie";
+    case ObservationGroup::CONTROL_IMAGE:
+      return "image_control";
+    case ObservationGroup::GCP:
+      return "gcp";
+    case ObservationGroup::GNSS:
+      return "gnss";
+    case ObservationGroup::IMU:
+      return "imu";
+    case ObservationGroup::PRIOR:
+      return "prior";
   }
   return "?";
 }
@@ -77,16 +77,11 @@ BundleAdjustmentOptions::BundleAdjustmentOptions() {
 bool BundleAdjustmentOptions::Check() const {
   CHECK_OPTION_GT(tie_point_loss_scale, 0.0);
   CHECK_OPTION_GT(tie_point_rejection_threshold, 0.0);
-  if (image_sigma_mm)
-    CHECK_OPTION_GT(*image_sigma_mm, 0.0);
-  if (gcp_sigma_xy_m)
-    CHECK_OPTION_GT(*gcp_sigma_xy_m, 0.0);
-  if (gcp_sigma_z_m)
-    CHECK_OPTION_GT(*gcp_sigma_z_m, 0.0);
-  if (gnss_sigma_m)
-    CHECK_OPTION(gnss_sigma_m->minCoeff() > 0.0);
-  if (imu_sigma_rad)
-    CHECK_OPTION(imu_sigma_rad->minCoeff() > 0.0);
+  if (image_sigma_mm) CHECK_OPTION_GT(*image_sigma_mm, 0.0);
+  if (gcp_sigma_xy_m) CHECK_OPTION_GT(*gcp_sigma_xy_m, 0.0);
+  if (gcp_sigma_z_m) CHECK_OPTION_GT(*gcp_sigma_z_m, 0.0);
+  if (gnss_sigma_m) CHECK_OPTION(gnss_sigma_m->minCoeff() > 0.0);
+  if (imu_sigma_rad) CHECK_OPTION(imu_sigma_rad->minCoeff() > 0.0);
   CHECK_OPTION_GT(snooping_threshold, 0.0);
   CHECK_OPTION_GT(tie_point_snooping_threshold, 0.0);
   CHECK_OPTION_GE(max_snooping_iterations, 0);
@@ -115,20 +110,20 @@ bool BundleAdjustmentOptions::Check() const {
 }
 
 std::optional<BundleAdjustmentConfig>
-BundleAdjustmentConfig::FromCalibrationSet(const std::string &name) {
+BundleAdjustmentConfig::FromCalibrationSet(const std::string& name) {
   BundleAdjustmentConfig config;
-  if (name == "0")
-    return config;
+  if (name == "0") return config;
   if (name == "auto") {
-    for (ParameterGroupConfig *group :
-         {&config.boresight, &config.gnss_shift, &config.camera_constant,
-          &config.principal_point, &config.radial_distortion}) {
+    for (ParameterGroupConfig* group : {&config.boresight,
+                                        &config.gnss_shift,
+                                        &config.camera_constant,
+                                        &config.principal_point,
+                                        &config.radial_distortion}) {
       group->mode = ParameterMode::AUTO;
     }
     return config;
   }
-  if (name != "6" && name != "9")
-    return std::nullopt;
+  if (name != "6" && name != "9") return std::nullopt;
   config.boresight.mode = ParameterMode::FREE;
   config.gnss_shift.mode = ParameterMode::FREE;
   if (name == "9") {
@@ -138,14 +133,14 @@ BundleAdjustmentConfig::FromCalibrationSet(const std::string &name) {
   return config;
 }
 
-BundleAdjustmentConfig
-BundleAdjustmentConfig::ResolveAuto(const Project &project,
-                                    std::vector<std::string> *notes) const {
+BundleAdjustmentConfig BundleAdjustmentConfig::ResolveAuto(
+    const Project& project, std::vector<std::string>* notes) const {
   BundleAdjustmentConfig config = *this;
-  auto decide = [notes](ParameterGroupConfig *group, const char *name,
-                        bool free, const std::string &reason) {
-    if (group->mode != ParameterMode::AUTO)
-      return;
+  auto decide = [notes](ParameterGroupConfig* group,
+                        const char* name,
+                        bool free,
+                        const std::string& reason) {
+    if (group->mode != ParameterMode::AUTO) return;
     group->mode = free ? ParameterMode::FREE : ParameterMode::FIXED;
     if (notes != nullptr) {
       notes->push_back(std::string("auto calibration: ") + name +
@@ -153,57 +148,65 @@ BundleAdjustmentConfig::ResolveAuto(const Project &project,
     }
   };
   bool has_attitude = false;
-  for (const Image &image : project.images)
+  for (const Image& image : project.images)
     has_attitude |= image.gnss_imu.has_attitude;
   int num_control = 0;
-  for (const GroundPoint &point : project.ground_points) {
+  for (const GroundPoint& point : project.ground_points) {
     const bool selected = config.control_points
                               ? config.control_points->count(point.name) > 0
                               : point.role == GroundPointRole::CONTROL;
-    if (selected)
-      ++num_control;
+    if (selected) ++num_control;
   }
   bool nominal = false;
-  for (const auto &[id, camera] : project.cameras)
-    nominal |= camera.nominal;
+  for (const auto& [id, camera] : project.cameras) nominal |= camera.nominal;
   const bool control = num_control > 0;
   const std::string control_reason =
       control ? std::to_string(num_control) + " control points"
               : "no control points";
-  decide(&config.boresight, "boresight", has_attitude && config.use_imu,
+  decide(&config.boresight,
+         "boresight",
+         has_attitude && config.use_imu,
          has_attitude && config.use_imu ? "the images have attitudes"
                                         : "no attitude observations");
-  decide(&config.gnss_shift, "gnss_shift", control,
+  decide(&config.gnss_shift,
+         "gnss_shift",
+         control,
          control ? control_reason
                  : control_reason + ": the GNSS positions are the datum");
-  decide(&config.camera_constant, "camera_constant", control,
-         control ? control_reason
-                 : control_reason +
-                       ": c is not separable from the flying height");
-  decide(&config.principal_point, "principal_point", control || nominal,
-         control ? control_reason
-         : nominal
-             ? "nominal camera from EXIF"
-             : control_reason + ": not separable from the boresight");
+  decide(&config.camera_constant,
+         "camera_constant",
+         control,
+         control
+             ? control_reason
+             : control_reason + ": c is not separable from the flying height");
+  decide(&config.principal_point,
+         "principal_point",
+         control || nominal,
+         control   ? control_reason
+         : nominal ? "nominal camera from EXIF"
+                   : control_reason + ": not separable from the boresight");
   if (config.radial_distortion.mode == ParameterMode::AUTO && nominal)
     config.num_radial_terms = 2;
-  decide(&config.radial_distortion, "radial_distortion (k1, k2)", nominal,
+  decide(&config.radial_distortion,
+         "radial_distortion (k1, k2)",
+         nominal,
          nominal ? "nominal camera from EXIF, self-calibrated"
                  : "calibrated camera: held at the certificate");
   // Any other group left AUTO (set by a caller) is held.
-  for (ParameterGroupConfig *group :
-       {&config.decentring_distortion, &config.lever_arm, &config.time_offset,
-        &config.strip_gnss_shift,
-        &config.strip_gnss_drift, &config.strip_attitude_shift,
-        &config.strip_attitude_drift, &config.rolling_shutter}) {
-    if (group->mode == ParameterMode::AUTO)
-      group->mode = ParameterMode::FIXED;
+  for (ParameterGroupConfig* group : {&config.decentring_distortion,
+                                      &config.lever_arm,
+                                      &config.time_offset,
+                                      &config.strip_gnss_shift,
+                                      &config.strip_gnss_drift,
+                                      &config.strip_attitude_shift,
+                                      &config.strip_attitude_drift,
+                                      &config.rolling_shutter}) {
+    if (group->mode == ParameterMode::AUTO) group->mode = ParameterMode::FIXED;
   }
   return config;
 }
 
 namespace {
-
 
 std::string FormatDouble(double value, int precision = 3) {
   std::ostringstream s;
@@ -219,12 +222,13 @@ std::string FormatDouble(double value, int precision = 3) {
 // EigenQuaternionManifold rotates by 2|delta|, not |delta|, so a Jacobian
 // that took delta for a rotation vector halved every angle sigma.
 template <typename AnglesFn>
-Eigen::Matrix3d AngleJacobian(const ceres::Manifold &manifold,
-                              const double *q_xyzw, const AnglesFn &angles) {
+Eigen::Matrix3d AngleJacobian(const ceres::Manifold& manifold,
+                              const double* q_xyzw,
+                              const AnglesFn& angles) {
   THROW_CHECK_EQ(manifold.AmbientSize(), 4);
   THROW_CHECK_EQ(manifold.TangentSize(), 3);
   constexpr double kStep = 1e-6;
-  auto rotation_at = [&](const Eigen::Vector3d &delta) {
+  auto rotation_at = [&](const Eigen::Vector3d& delta) {
     double q[4];
     THROW_CHECK(manifold.Plus(q_xyzw, delta.data(), q));
     return RotationFromEigenQuaternion(q);
@@ -234,8 +238,7 @@ Eigen::Matrix3d AngleJacobian(const ceres::Manifold &manifold,
     const Eigen::Vector3d delta = Eigen::Vector3d::Unit(k) * kStep;
     Eigen::Vector3d diff =
         angles(rotation_at(delta)) - angles(rotation_at(-delta));
-    for (int i = 0; i < 3; ++i)
-      diff[i] = WrapAngle(diff[i]);
+    for (int i = 0; i < 3; ++i) diff[i] = WrapAngle(diff[i]);
     jacobian.col(k) = diff / (2.0 * kStep);
   }
   return jacobian;
@@ -243,10 +246,10 @@ Eigen::Matrix3d AngleJacobian(const ceres::Manifold &manifold,
 
 // The manifold of a rotation block in `problem`; the one the problem would
 // get (EigenQuaternionManifold) when the block is not in it.
-const ceres::Manifold &RotationManifoldOf(const ceres::Problem *problem,
-                                          const double *block) {
+const ceres::Manifold& RotationManifoldOf(const ceres::Problem* problem,
+                                          const double* block) {
   static const ceres::EigenQuaternionManifold kDefault;
-  double *b = const_cast<double *>(block);
+  double* b = const_cast<double*>(block);
   if (problem != nullptr && problem->HasParameterBlock(b) &&
       problem->GetManifold(b) != nullptr) {
     return *problem->GetManifold(b);
@@ -254,21 +257,20 @@ const ceres::Manifold &RotationManifoldOf(const ceres::Problem *problem,
   return kDefault;
 }
 
-const char *const kXyz[3] = {"x", "y", "z"};
-const char *const kRpy[3] = {"roll", "pitch", "yaw"};
+const char* const kXyz[3] = {"x", "y", "z"};
+const char* const kRpy[3] = {"roll", "pitch", "yaw"};
 
 // Names the parameters of a null-space direction: calibration parameters by
 // name (largest first), orientation parameters of images counted by kind
 // ("24 images' X0").
-std::string DescribeNullVector(const Eigen::VectorXd &v,
-                               const std::vector<std::string> &names) {
+std::string DescribeNullVector(const Eigen::VectorXd& v,
+                               const std::vector<std::string>& names) {
   const double max_abs = v.cwiseAbs().maxCoeff();
   std::vector<int> calibration;
   std::map<std::string, int> eo_kinds;
   for (int k = 0; k < v.size(); ++k) {
-    if (std::abs(v[k]) < 0.1 * max_abs)
-      continue;
-    const std::string &name = names[k];
+    if (std::abs(v[k]) < 0.1 * max_abs) continue;
+    const std::string& name = names[k];
     const size_t dot = name.rfind('.');
     const bool is_eo = dot != std::string::npos && name.rfind("strip", 0) != 0;
     if (is_eo) {
@@ -277,8 +279,9 @@ std::string DescribeNullVector(const Eigen::VectorXd &v,
       calibration.push_back(k);
     }
   }
-  std::sort(calibration.begin(), calibration.end(),
-            [&v](int a, int b) { return std::abs(v[a]) > std::abs(v[b]); });
+  std::sort(calibration.begin(), calibration.end(), [&v](int a, int b) {
+    return std::abs(v[a]) > std::abs(v[b]);
+  });
   std::vector<std::string> parts;
   for (size_t k = 0; k < calibration.size() && k < 6; ++k) {
     parts.push_back(names[calibration[k]]);
@@ -286,7 +289,7 @@ std::string DescribeNullVector(const Eigen::VectorXd &v,
   if (calibration.size() > 6) {
     parts.push_back(std::to_string(calibration.size() - 6) + " more");
   }
-  for (const auto &[kind, count] : eo_kinds) {
+  for (const auto& [kind, count] : eo_kinds) {
     parts.push_back(std::to_string(count) + " images' " + kind);
   }
   std::ostringstream msg;
@@ -300,10 +303,10 @@ std::string DescribeNullVector(const Eigen::VectorXd &v,
 struct CameraBlock {
   CameraId id = kInvalidCameraId;
   Camera certificate;
-  Eigen::Matrix<double, kNumCameraParams, 1> a_priori; // cert + correction
+  Eigen::Matrix<double, kNumCameraParams, 1> a_priori;  // cert + correction
   double params[kNumCameraParams] = {};
   std::vector<int> constant_indices;
-  std::string suffix; // "" or "[id]"
+  std::string suffix;  // "" or "[id]"
 };
 
 struct StripBlock {
@@ -317,7 +320,7 @@ struct StripBlock {
 };
 
 struct ImageBlock {
-  const Image *image = nullptr;
+  const Image* image = nullptr;
   int camera = -1;
   int strip = -1;
   double center[3] = {};
@@ -334,9 +337,9 @@ struct ImageBlock {
 // The orientation of `image` when the row of image point xy_mm was exposed
 // (cost_functors.h RollingShutterReprojectionCostFunctor); its mid-exposure
 // orientation for a global shutter.
-ExteriorOrientation OrientationAtRow(const ImageBlock &image,
-                                     const Camera &camera,
-                                     const Eigen::Vector2d &xy_mm) {
+ExteriorOrientation OrientationAtRow(const ImageBlock& image,
+                                     const Camera& camera,
+                                     const Eigen::Vector2d& xy_mm) {
   ExteriorOrientation eo;
   eo.center_in_mapping = Eigen::Map<const Eigen::Vector3d>(image.center);
   eo.mapping_from_camera = RotationFromEigenQuaternion(image.rotation);
@@ -360,10 +363,10 @@ struct PointBlock {
   AdjustedPointKind kind = AdjustedPointKind::TIE;
   PointId id = kInvalidPointId;
   std::string name;
-  const GroundPoint *ground = nullptr;
+  const GroundPoint* ground = nullptr;
   double xyz[3] = {};
   bool active = true;
-  int num_rays = 0; // active image observations
+  int num_rays = 0;  // active image observations
 };
 
 // A check point: never an observation; intersected after the adjustment
@@ -375,12 +378,12 @@ struct CheckRay {
   double sigma_mm = 0.0;
 };
 struct CheckPointBlock {
-  const GroundPoint *ground = nullptr;
+  const GroundPoint* ground = nullptr;
   std::vector<CheckRay> rays;
   bool intersected = false;
   Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
   bool covariance_valid = false;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero(); // unscaled
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // unscaled
 };
 
 struct Observation {
@@ -392,13 +395,13 @@ struct Observation {
   Eigen::Vector3d sigma = Eigen::Vector3d::Ones();
   bool active = true;
   // PRIOR observations.
-  double *prior_block = nullptr;
+  double* prior_block = nullptr;
   Eigen::VectorXd prior_value;
   Eigen::VectorXd prior_weight;
   bool prior_is_boresight = false;
   // A joint prior with a full covariance (prior_block unused).
   std::shared_ptr<const CorrelatedPriorFunctor> joint_prior;
-  std::vector<double *> prior_blocks;
+  std::vector<double*> prior_blocks;
   std::vector<int> prior_block_sizes;
   std::string label;
   // State of the last pass.
@@ -411,27 +414,24 @@ struct Observation {
 
 // Weight vector 1/sigma from a group's sigma list (one or n values) or from
 // `fallback` (per component, 0 = none): a component without sigma gets 0.
-Eigen::VectorXd PriorWeights(const ParameterGroupConfig &group,
-                             const Eigen::VectorXd &fallback) {
+Eigen::VectorXd PriorWeights(const ParameterGroupConfig& group,
+                             const Eigen::VectorXd& fallback) {
   const int n = static_cast<int>(fallback.size());
   Eigen::VectorXd weight = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i) {
     double sigma = fallback[i];
-    if (group.sigma.size() == 1)
-      sigma = group.sigma[0];
-    if (static_cast<int>(group.sigma.size()) == n)
-      sigma = group.sigma[i];
-    if (sigma > 0.0)
-      weight[i] = 1.0 / sigma;
+    if (group.sigma.size() == 1) sigma = group.sigma[0];
+    if (static_cast<int>(group.sigma.size()) == n) sigma = group.sigma[i];
+    if (sigma > 0.0) weight[i] = 1.0 / sigma;
   }
   return weight;
 }
 
 // Columns of the reduced normal matrix analysis.
 struct ColumnBlock {
-  double *block = nullptr;
-  int offset = 0; // first column among the non-point columns
-  int size = 0;   // tangent size
+  double* block = nullptr;
+  int offset = 0;  // first column among the non-point columns
+  int size = 0;    // tangent size
 };
 
 struct NormalAnalysis {
@@ -439,76 +439,77 @@ struct NormalAnalysis {
   int num_point_columns = 0;
   int num_other_columns = 0;
   std::vector<ColumnBlock> columns;
-  std::unordered_map<const double *, int> column_of_block; // -> columns index
+  std::unordered_map<const double*, int> column_of_block;  // -> columns index
   std::vector<std::string> column_names;
-  InverseSubset q; // inverse of the reduced normal matrix (unscaled)
+  InverseSubset q;  // inverse of the reduced normal matrix (unscaled)
   std::vector<std::string> rank_messages;
   std::vector<std::string> unobserved;
 };
 
 class Adjustment {
-public:
-  Adjustment(const BundleAdjustmentOptions &options,
-             const BundleAdjustmentConfig &config, const Project &project)
+ public:
+  Adjustment(const BundleAdjustmentOptions& options,
+             const BundleAdjustmentConfig& config,
+             const Project& project)
       : options_(options), config_(config), project_(project) {}
 
-  BundleAdjustmentSummary
-  Run(const std::vector<ImageMeasurement> &tie_measurements,
-      const std::map<ImageId, ExteriorOrientation> &initial_orientations,
-      BundleAdjustmentResult *result);
+  BundleAdjustmentSummary Run(
+      const std::vector<ImageMeasurement>& tie_measurements,
+      const std::map<ImageId, ExteriorOrientation>& initial_orientations,
+      BundleAdjustmentResult* result);
 
-private:
-  bool
-  Setup(const std::vector<ImageMeasurement> &tie_measurements,
-        const std::map<ImageId, ExteriorOrientation> &initial_orientations);
+ private:
+  bool Setup(
+      const std::vector<ImageMeasurement>& tie_measurements,
+      const std::map<ImageId, ExteriorOrientation>& initial_orientations);
   void AddPriors();
   // The joint prior of config_.calibration_prior; `covered` receives the
   // (block, component) pairs it constrains.
   void AddJointCalibrationPrior(
-      std::set<std::pair<const double *, int>> *covered);
+      std::set<std::pair<const double*, int>>* covered);
   bool HasDatum() const;
   void SearchBoresightYaw();
   // `sample_observations[i]`: the image observations of sample point i.
   double ScoreMounting(
-      const Eigen::Matrix3d &body_from_camera,
-      const std::vector<std::vector<int>> &sample_observations) const;
-  ExteriorOrientation
-  InitialOrientation(const ImageBlock &image,
-                     const SystemCalibration &calibration) const;
+      const Eigen::Matrix3d& body_from_camera,
+      const std::vector<std::vector<int>>& sample_observations) const;
+  ExteriorOrientation InitialOrientation(
+      const ImageBlock& image, const SystemCalibration& calibration) const;
   void InitializeOrientations();
   void InitializePoints();
   // Deactivates points with too few active rays; after a rejection stage
   // (non-empty `stage`) the last ray of such a tie point is listed as removed.
-  void UpdatePointActivity(const std::string &stage = "");
+  void UpdatePointActivity(const std::string& stage = "");
   void BuildProblem(bool robust);
   // `preliminary`: looser tolerances (the initial and the robust pass).
-  bool SolvePass(bool robust, const std::string &label,
+  bool SolvePass(bool robust,
+                 const std::string& label,
                  bool preliminary = false);
   void EvaluateResiduals();
   void RejectTieOutliers();
-  bool AnalyseNormals(NormalAnalysis *analysis, bool want_point_covariance);
+  bool AnalyseNormals(NormalAnalysis* analysis, bool want_point_covariance);
   // Forward intersection of the check points with the current parameters
   // held (CheckPointBlock::xyz, intersected).
   void IntersectCheckPoints();
   int SnoopingRound(int round);
   // Variance component estimation of the tie sigma; false if a pass failed.
   bool EstimateVarianceComponents();
-  void Finish(const NormalAnalysis *analysis, BundleAdjustmentResult *result);
-  std::string ObservationImage(const Observation &obs) const;
-  std::string ObservationPoint(const Observation &obs) const;
-  void Degenerate(const std::string &message);
-  bool IsEstimatedBlock(const double *block) const;
+  void Finish(const NormalAnalysis* analysis, BundleAdjustmentResult* result);
+  std::string ObservationImage(const Observation& obs) const;
+  std::string ObservationPoint(const Observation& obs) const;
+  void Degenerate(const std::string& message);
+  bool IsEstimatedBlock(const double* block) const;
   // The readout time of the image's camera, s (0: global shutter).
-  double ReadoutOf(const ImageBlock &image) const {
+  double ReadoutOf(const ImageBlock& image) const {
     return cameras_[image.camera].certificate.rolling_shutter_readout_s;
   }
 
-  const BundleAdjustmentOptions &options_;
-  const BundleAdjustmentConfig &config_;
-  const Project &project_;
+  const BundleAdjustmentOptions& options_;
+  const BundleAdjustmentConfig& config_;
+  const Project& project_;
   BundleAdjustmentSummary summary_;
 
-  SystemCalibration calibration_; // a-priori (after the yaw search)
+  SystemCalibration calibration_;  // a-priori (after the yaw search)
   std::vector<CameraBlock> cameras_;
   std::map<CameraId, int> camera_index_;
   std::vector<StripBlock> strips_;
@@ -521,12 +522,12 @@ private:
   double lever_arm_[3] = {};
   double gnss_shift_[3] = {};
   double time_offset_[1] = {};
-  std::unordered_set<const double *> point_blocks_;
+  std::unordered_set<const double*> point_blocks_;
   std::unique_ptr<ceres::Problem> problem_;
   double image_sigma_mm_ = 0.006;
   double last_final_cost_ = 0.0;
   bool last_pass_converged_ = false;
-  std::vector<Eigen::Matrix3d> point_covariances_; // by point, if computed
+  std::vector<Eigen::Matrix3d> point_covariances_;  // by point, if computed
   // One byte per point, not std::vector<bool>: the normal analysis sets the
   // flags from several threads, and vector<bool> packs neighbours into one
   // word (a data race that lost flags: SparseInverseEqualsDenseInverse
@@ -534,48 +535,45 @@ private:
   std::vector<unsigned char> point_covariance_valid_;
 };
 
-std::string Adjustment::ObservationImage(const Observation &obs) const {
+std::string Adjustment::ObservationImage(const Observation& obs) const {
   return obs.image >= 0 ? images_[obs.image].image->name : std::string();
 }
 
-std::string Adjustment::ObservationPoint(const Observation &obs) const {
-  if (obs.point < 0)
-    return obs.label;
-  const PointBlock &point = points_[obs.point];
+std::string Adjustment::ObservationPoint(const Observation& obs) const {
+  if (obs.point < 0) return obs.label;
+  const PointBlock& point = points_[obs.point];
   if (point.kind == AdjustedPointKind::TIE) {
     return "tie " + std::to_string(point.id);
   }
   return point.name;
 }
 
-void Adjustment::Degenerate(const std::string &message) {
+void Adjustment::Degenerate(const std::string& message) {
   summary_.degeneracies.push_back(message);
   summary_.warnings.push_back(message);
   LOG(WARNING) << "adjustment: " << message;
 }
 
 bool Adjustment::Setup(
-    const std::vector<ImageMeasurement> &tie_measurements,
-    const std::map<ImageId, ExteriorOrientation> &initial_orientations) {
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
   calibration_ = project_.calibration;
-  const StochasticModel &stochastic = project_.stochastic;
+  const StochasticModel& stochastic = project_.stochastic;
   image_sigma_mm_ = options_.image_sigma_mm.value_or(stochastic.image_sigma_mm);
   summary_.image_sigma_um = image_sigma_mm_ * 1e3;
 
   // Cameras.
-  for (const auto &[id, camera] : project_.cameras) {
+  for (const auto& [id, camera] : project_.cameras) {
     CameraBlock block;
     block.id = id;
     block.certificate = camera;
     block.a_priori = camera.Params() + calibration_.InteriorCorrection(id);
     for (int i = 0; i < kNumCameraParams; ++i)
       block.params[i] = block.a_priori[i];
-    auto fix = [&block](const ParameterGroupConfig &group,
+    auto fix = [&block](const ParameterGroupConfig& group,
                         std::initializer_list<int> indices) {
-      if (group.IsEstimated())
-        return;
-      for (int index : indices)
-        block.constant_indices.push_back(index);
+      if (group.IsEstimated()) return;
+      for (int index : indices) block.constant_indices.push_back(index);
     };
     fix(config_.camera_constant, {kParamC});
     fix(config_.principal_point, {kParamX0, kParamY0});
@@ -596,10 +594,10 @@ bool Adjustment::Setup(
 
   // Strips: t0 is the a-priori calibration's or the strip's mean time.
   std::map<StripId, std::vector<double>> strip_times;
-  for (const Image &image : project_.images) {
+  for (const Image& image : project_.images) {
     strip_times[image.strip_id].push_back(image.time_s);
   }
-  for (const auto &[id, times] : strip_times) {
+  for (const auto& [id, times] : strip_times) {
     StripBlock strip;
     strip.id = id;
     const auto it = calibration_.strips.find(id);
@@ -607,8 +605,7 @@ bool Adjustment::Setup(
       strip.a_priori = it->second;
     } else {
       double mean = 0.0;
-      for (double t : times)
-        mean += t;
+      for (double t : times) mean += t;
       strip.a_priori.t0_s = mean / times.size();
     }
     strip.t0_s = strip.a_priori.t0_s;
@@ -633,7 +630,7 @@ bool Adjustment::Setup(
   // Images.
   const auto velocities = EstimateVelocities(project_);
   std::map<ImageId, int> image_index;
-  for (const Image &image : project_.images) {
+  for (const Image& image : project_.images) {
     ImageBlock block;
     block.image = &image;
     const auto cam = camera_index_.find(image.camera_id);
@@ -642,8 +639,7 @@ bool Adjustment::Setup(
     block.camera = cam->second;
     block.strip = strip_index_.at(image.strip_id);
     const auto v = velocities.find(image.image_id);
-    if (v != velocities.end())
-      block.velocity = v->second;
+    if (v != velocities.end()) block.velocity = v->second;
     block.constant = config_.constant_images.count(image.image_id) > 0;
     const auto initial = initial_orientations.find(image.image_id);
     const bool has_initial = initial != initial_orientations.end();
@@ -662,71 +658,66 @@ bool Adjustment::Setup(
 
   // Ground points: control or (optionally) tie.
   if (config_.control_points) {
-    for (const std::string &name : *config_.control_points) {
-      const GroundPoint *point = project_.FindGroundPoint(name);
+    for (const std::string& name : *config_.control_points) {
+      const GroundPoint* point = project_.FindGroundPoint(name);
       THROW_CHECK_MSG(point != nullptr, "unknown control point " << name);
       THROW_CHECK_MSG(point->role == GroundPointRole::CONTROL,
                       "point " << name << " is a check point");
     }
   }
   std::unordered_map<PointId, int> ground_index;
-  for (const GroundPoint &ground : project_.ground_points) {
+  for (const GroundPoint& ground : project_.ground_points) {
     const bool control =
         ground.role == GroundPointRole::CONTROL &&
         (!config_.control_points || config_.control_points->count(ground.name));
-    if (!control && !config_.non_control_points_as_tie_points)
-      continue;
+    if (!control && !config_.non_control_points_as_tie_points) continue;
     PointBlock point;
     point.kind =
         control ? AdjustedPointKind::CONTROL : AdjustedPointKind::CHECK_AS_TIE;
     point.id = ground.point_id;
     point.name = ground.name;
     point.ground = &ground;
-    for (int i = 0; i < 3; ++i)
-      point.xyz[i] = ground.position_in_mapping[i];
+    for (int i = 0; i < 3; ++i) point.xyz[i] = ground.position_in_mapping[i];
     ground_index[ground.point_id] = static_cast<int>(points_.size());
     points_.push_back(point);
   }
 
-  auto image_sigma = [&](const ImageMeasurement &m) {
-    if (options_.image_sigma_mm)
-      return *options_.image_sigma_mm;
-    if (options_.use_observation_sigmas && m.sigma_mm > 0.0)
-      return m.sigma_mm;
+  auto image_sigma = [&](const ImageMeasurement& m) {
+    if (options_.image_sigma_mm) return *options_.image_sigma_mm;
+    if (options_.use_observation_sigmas && m.sigma_mm > 0.0) return m.sigma_mm;
     return stochastic.image_sigma_mm;
   };
   // (point, image) pairs seen so far.
   std::unordered_set<uint64_t> seen;
   seen.reserve(project_.measurements.size() + tie_measurements.size());
-  observations_.reserve(project_.measurements.size() +
-                        tie_measurements.size() + points_.size() +
-                        2 * images_.size() + 64);
+  observations_.reserve(project_.measurements.size() + tie_measurements.size() +
+                        points_.size() + 2 * images_.size() + 64);
   int duplicates = 0;
-  auto add_image_obs = [&](const ImageMeasurement &m, int point,
-                           ObservationGroup group) {
-    const auto img = image_index.find(m.image_id);
-    THROW_CHECK_MSG(img != image_index.end(),
-                    "measurement of unknown image " << m.image_id);
-    const uint64_t key = (static_cast<uint64_t>(point) << 32) |
-                         static_cast<uint32_t>(img->second);
-    if (!seen.insert(key).second) {
-      ++duplicates;
-      return;
-    }
-    Observation obs;
-    obs.group = group;
-    obs.image = img->second;
-    obs.point = point;
-    obs.size = 2;
-    obs.value.head<2>() = m.xy_mm;
-    obs.sigma = Eigen::Vector3d::Constant(image_sigma(m));
-    observations_.push_back(obs);
-  };
+  auto add_image_obs =
+      [&](const ImageMeasurement& m, int point, ObservationGroup group) {
+        const auto img = image_index.find(m.image_id);
+        THROW_CHECK_MSG(img != image_index.end(),
+                        "measurement of unknown image " << m.image_id);
+        const uint64_t key = (static_cast<uint64_t>(point) << 32) |
+                             static_cast<uint32_t>(img->second);
+        if (!seen.insert(key).second) {
+          ++duplicates;
+          return;
+        }
+        Observation obs;
+        obs.group = group;
+        obs.image = img->second;
+        obs.point = point;
+        obs.size = 2;
+        obs.value.head<2>() = m.xy_mm;
+        obs.sigma = Eigen::Vector3d::Constant(image_sigma(m));
+        observations_.push_back(obs);
+      };
   // Check points that do not enter (the default): their rays are kept for
   // the prediction only.
   std::unordered_map<PointId, int> check_index;
   if (options_.predict_check_points) {
-    for (const GroundPoint &ground : project_.ground_points) {
+    for (const GroundPoint& ground : project_.ground_points) {
       if (ground.role != GroundPointRole::CHECK ||
           ground_index.count(ground.point_id))
         continue;
@@ -736,14 +727,14 @@ bool Adjustment::Setup(
       check_points_.push_back(check);
     }
   }
-  for (const ImageMeasurement &m : project_.measurements) {
+  for (const ImageMeasurement& m : project_.measurements) {
     const auto check = check_index.find(m.point_id);
     if (check != check_index.end()) {
       const auto img = image_index.find(m.image_id);
       if (img != image_index.end()) {
-        CheckPointBlock &point = check_points_[check->second];
+        CheckPointBlock& point = check_points_[check->second];
         bool seen_image = false;
-        for (const CheckRay &ray : point.rays)
+        for (const CheckRay& ray : point.rays)
           seen_image |= ray.image == img->second;
         if (!seen_image)
           point.rays.push_back({img->second, m.xy_mm, image_sigma(m)});
@@ -751,16 +742,16 @@ bool Adjustment::Setup(
       continue;
     }
     const auto it = ground_index.find(m.point_id);
-    if (it == ground_index.end())
-      continue; // ICP or unknown: never enters
-    const PointBlock &point = points_[it->second];
-    add_image_obs(m, it->second,
+    if (it == ground_index.end()) continue;  // ICP or unknown: never enters
+    const PointBlock& point = points_[it->second];
+    add_image_obs(m,
+                  it->second,
                   point.kind == AdjustedPointKind::CONTROL
                       ? ObservationGroup::CONTROL_IMAGE
                       : ObservationGroup::TIE_IMAGE);
   }
   std::unordered_map<PointId, int> tie_index;
-  for (const ImageMeasurement &m : tie_measurements) {
+  for (const ImageMeasurement& m : tie_measurements) {
     auto it = tie_index.find(m.point_id);
     if (it == tie_index.end()) {
       PointBlock point;
@@ -780,9 +771,8 @@ bool Adjustment::Setup(
 
   // GCP coordinates.
   for (size_t p = 0; p < points_.size(); ++p) {
-    const PointBlock &point = points_[p];
-    if (point.kind != AdjustedPointKind::CONTROL)
-      continue;
+    const PointBlock& point = points_[p];
+    if (point.kind != AdjustedPointKind::CONTROL) continue;
     Observation obs;
     obs.group = ObservationGroup::GCP;
     obs.point = static_cast<int>(p);
@@ -801,7 +791,7 @@ bool Adjustment::Setup(
 
   // GNSS and IMU.
   for (size_t i = 0; i < images_.size(); ++i) {
-    const GnssImuObservation &g = images_[i].image->gnss_imu;
+    const GnssImuObservation& g = images_[i].image->gnss_imu;
     if (config_.use_gnss && g.has_position) {
       Observation obs;
       obs.group = ObservationGroup::GNSS;
@@ -812,8 +802,7 @@ bool Adjustment::Setup(
       if (options_.use_observation_sigmas && g.position_sigma_m) {
         obs.sigma = *g.position_sigma_m;
       }
-      if (options_.gnss_sigma_m)
-        obs.sigma = *options_.gnss_sigma_m;
+      if (options_.gnss_sigma_m) obs.sigma = *options_.gnss_sigma_m;
       observations_.push_back(obs);
     }
     if (config_.use_imu && g.has_attitude) {
@@ -826,8 +815,7 @@ bool Adjustment::Setup(
       if (options_.use_observation_sigmas && g.attitude_sigma_rad) {
         obs.sigma = *g.attitude_sigma_rad;
       }
-      if (options_.imu_sigma_rad)
-        obs.sigma = *options_.imu_sigma_rad;
+      if (options_.imu_sigma_rad) obs.sigma = *options_.imu_sigma_rad;
       observations_.push_back(obs);
     }
   }
@@ -836,37 +824,37 @@ bool Adjustment::Setup(
 }
 
 void Adjustment::AddJointCalibrationPrior(
-    std::set<std::pair<const double *, int>> *covered) {
-  const BundleAdjustmentConfig::CalibrationPrior &prior =
+    std::set<std::pair<const double*, int>>* covered) {
+  const BundleAdjustmentConfig::CalibrationPrior& prior =
       *config_.calibration_prior;
   const int n = static_cast<int>(prior.names.size());
   THROW_CHECK_EQ(prior.covariance.rows(), n);
   THROW_CHECK_EQ(prior.covariance.cols(), n);
   // Each name: its group, block, component and a-priori value.
   struct Entry {
-    int index = 0; // in prior.names
-    double *block = nullptr;
+    int index = 0;  // in prior.names
+    double* block = nullptr;
     int block_size = 0;
     int component = 0;
     bool boresight = false;
     double value = 0.0;
   };
   std::vector<Entry> entries;
-  auto axis = [](const std::string &name, const std::string &prefix,
-                 const char *const *axes) {
+  auto axis = [](const std::string& name,
+                 const std::string& prefix,
+                 const char* const* axes) {
     for (int i = 0; i < 3; ++i) {
-      if (name == prefix + axes[i])
-        return i;
+      if (name == prefix + axes[i]) return i;
     }
     return -1;
   };
   for (int k = 0; k < n; ++k) {
-    const std::string &name = prior.names[k];
+    const std::string& name = prior.names[k];
     THROW_CHECK_MSG(name.rfind("strip", 0) != 0,
                     "calibration_prior: strip parameters are not supported ("
                         << name << ")");
     Entry e;
-    const ParameterGroupConfig *group = nullptr;
+    const ParameterGroupConfig* group = nullptr;
     int i = -1;
     if ((i = axis(name, "boresight_", kRpy)) >= 0) {
       group = &config_.boresight;
@@ -881,28 +869,25 @@ void Adjustment::AddJointCalibrationPrior(
       group = &config_.time_offset;
       e = {k, time_offset_, 1, 0, false, calibration_.time_offset_s};
     } else {
-      for (CameraBlock &camera : cameras_) {
+      for (CameraBlock& camera : cameras_) {
         for (int p = 0; p < kNumCameraParams; ++p) {
           std::string param = CameraParamName(p);
-          if (p <= kParamY0)
-            param = "d" + param;
-          if (name != param + camera.suffix)
-            continue;
-          group = p == kParamC                         ? &config_.camera_constant
-                  : p <= kParamY0                      ? &config_.principal_point
-                  : p <= kParamK3                      ? &config_.radial_distortion
-                                                       : &config_.decentring_distortion;
-          e = {k, camera.params, kNumCameraParams, p, false, camera.a_priori[p]};
+          if (p <= kParamY0) param = "d" + param;
+          if (name != param + camera.suffix) continue;
+          group = p == kParamC    ? &config_.camera_constant
+                  : p <= kParamY0 ? &config_.principal_point
+                  : p <= kParamK3 ? &config_.radial_distortion
+                                  : &config_.decentring_distortion;
+          e = {
+              k, camera.params, kNumCameraParams, p, false, camera.a_priori[p]};
         }
       }
     }
     THROW_CHECK_MSG(group != nullptr,
                     "calibration_prior: unknown parameter " << name);
-    if (group->mode == ParameterMode::PRIOR)
-      entries.push_back(e);
+    if (group->mode == ParameterMode::PRIOR) entries.push_back(e);
   }
-  if (entries.empty())
-    return;
+  if (entries.empty()) return;
   // The covariance of the entries kept, and its whitening W = L^-1.
   const int m = static_cast<int>(entries.size());
   Eigen::MatrixXd sigma(m, m);
@@ -923,16 +908,17 @@ void Adjustment::AddJointCalibrationPrior(
   obs.prior_weight = Eigen::VectorXd::Ones(m);
   obs.label = "calibration (joint)";
   for (int a = 0; a < m; ++a) {
-    const Entry &e = entries[a];
-    auto it = std::find(obs.prior_blocks.begin(), obs.prior_blocks.end(),
-                        e.block);
+    const Entry& e = entries[a];
+    auto it =
+        std::find(obs.prior_blocks.begin(), obs.prior_blocks.end(), e.block);
     if (it == obs.prior_blocks.end()) {
       obs.prior_blocks.push_back(e.block);
       obs.prior_block_sizes.push_back(e.block_size);
       it = obs.prior_blocks.end() - 1;
     }
     functor->components.push_back(
-        {static_cast<int>(it - obs.prior_blocks.begin()), e.component,
+        {static_cast<int>(it - obs.prior_blocks.begin()),
+         e.component,
          e.boresight});
     functor->prior[a] = e.value;
     covered->insert({e.block, e.component});
@@ -945,16 +931,16 @@ void Adjustment::AddJointCalibrationPrior(
 void Adjustment::AddPriors() {
   // The joint prior of BundleAdjustmentConfig::calibration_prior first; the
   // components it covers get no independent prior below.
-  std::set<std::pair<const double *, int>> covered;
-  if (config_.calibration_prior)
-    AddJointCalibrationPrior(&covered);
-  auto add = [this, &covered](const ParameterGroupConfig &group, double *block,
-                              int size, const Eigen::VectorXd &value,
-                              const Eigen::VectorXd &fallback_sigma,
-                              const std::string &label,
+  std::set<std::pair<const double*, int>> covered;
+  if (config_.calibration_prior) AddJointCalibrationPrior(&covered);
+  auto add = [this, &covered](const ParameterGroupConfig& group,
+                              double* block,
+                              int size,
+                              const Eigen::VectorXd& value,
+                              const Eigen::VectorXd& fallback_sigma,
+                              const std::string& label,
                               bool boresight = false) {
-    if (group.mode != ParameterMode::PRIOR)
-      return;
+    if (group.mode != ParameterMode::PRIOR) return;
     Observation obs;
     obs.group = ObservationGroup::PRIOR;
     obs.size = size;
@@ -962,50 +948,59 @@ void Adjustment::AddPriors() {
     obs.prior_value = value;
     obs.prior_weight = PriorWeights(group, fallback_sigma);
     for (int i = 0; i < size; ++i) {
-      if (covered.count({block, i}))
-        obs.prior_weight[i] = 0.0;
+      if (covered.count({block, i})) obs.prior_weight[i] = 0.0;
     }
     obs.prior_is_boresight = boresight;
     obs.label = label;
-    if (obs.prior_weight.maxCoeff() > 0.0)
-      observations_.push_back(obs);
+    if (obs.prior_weight.maxCoeff() > 0.0) observations_.push_back(obs);
   };
-  add(config_.boresight, mounting_, 3, calibration_.boresight_rpy_rad,
-      Eigen::VectorXd::Zero(3), "boresight", true);
-  add(config_.gnss_shift, gnss_shift_, 3, calibration_.gnss_shift_m,
-      Eigen::VectorXd::Zero(3), "gnss_shift");
-  add(config_.lever_arm, lever_arm_, 3, calibration_.lever_arm_correction_m,
-      project_.lever_arm.sigma_m, "lever_arm");
-  add(config_.time_offset, time_offset_, 1,
+  add(config_.boresight,
+      mounting_,
+      3,
+      calibration_.boresight_rpy_rad,
+      Eigen::VectorXd::Zero(3),
+      "boresight",
+      true);
+  add(config_.gnss_shift,
+      gnss_shift_,
+      3,
+      calibration_.gnss_shift_m,
+      Eigen::VectorXd::Zero(3),
+      "gnss_shift");
+  add(config_.lever_arm,
+      lever_arm_,
+      3,
+      calibration_.lever_arm_correction_m,
+      project_.lever_arm.sigma_m,
+      "lever_arm");
+  add(config_.time_offset,
+      time_offset_,
+      1,
       Eigen::VectorXd::Constant(1, calibration_.time_offset_s),
-      Eigen::VectorXd::Zero(1), "time_offset");
-  for (CameraBlock &camera : cameras_) {
+      Eigen::VectorXd::Zero(1),
+      "time_offset");
+  for (CameraBlock& camera : cameras_) {
     // One prior over all 8 intrinsics, each component weighted by its own
     // group's sigma (or the certificate's); fixed components get weight 0.
     Eigen::VectorXd weight = Eigen::VectorXd::Zero(kNumCameraParams);
-    auto fill = [&](const ParameterGroupConfig &group,
+    auto fill = [&](const ParameterGroupConfig& group,
                     std::initializer_list<int> indices) {
-      if (group.mode != ParameterMode::PRIOR)
-        return;
+      if (group.mode != ParameterMode::PRIOR) return;
       Eigen::VectorXd fallback(indices.size());
       int k = 0;
-      for (int index : indices)
-        fallback[k++] = camera.certificate.sigma[index];
+      for (int index : indices) fallback[k++] = camera.certificate.sigma[index];
       const Eigen::VectorXd w = PriorWeights(group, fallback);
       k = 0;
-      for (int index : indices)
-        weight[index] = w[k++];
+      for (int index : indices) weight[index] = w[k++];
     };
     fill(config_.camera_constant, {kParamC});
     fill(config_.principal_point, {kParamX0, kParamY0});
     fill(config_.radial_distortion, {kParamK1, kParamK2, kParamK3});
     fill(config_.decentring_distortion, {kParamP1, kParamP2});
     for (int i = 0; i < kNumCameraParams; ++i) {
-      if (covered.count({camera.params, i}))
-        weight[i] = 0.0;
+      if (covered.count({camera.params, i})) weight[i] = 0.0;
     }
-    if (weight.maxCoeff() <= 0.0)
-      continue;
+    if (weight.maxCoeff() <= 0.0) continue;
     Observation obs;
     obs.group = ObservationGroup::PRIOR;
     obs.size = kNumCameraParams;
@@ -1015,51 +1010,63 @@ void Adjustment::AddPriors() {
     obs.label = "interior" + camera.suffix;
     observations_.push_back(obs);
   }
-  for (ImageBlock &image : images_) {
+  for (ImageBlock& image : images_) {
     const double readout = ReadoutOf(image);
     if (readout > 0.0 && !image.constant) {
-      add(config_.rolling_shutter, image.rate, 3, Eigen::VectorXd::Zero(3),
+      add(config_.rolling_shutter,
+          image.rate,
+          3,
+          Eigen::VectorXd::Zero(3),
           Eigen::VectorXd::Constant(3, 0.1 / readout),
           image.image->name + ".shutter_rate");
     }
   }
-  for (StripBlock &strip : strips_) {
+  for (StripBlock& strip : strips_) {
     const std::string s = "strip" + std::to_string(strip.id);
-    add(config_.strip_gnss_shift, strip.gnss_shift, 3,
-        strip.a_priori.gnss_shift_m, Eigen::VectorXd::Zero(3),
+    add(config_.strip_gnss_shift,
+        strip.gnss_shift,
+        3,
+        strip.a_priori.gnss_shift_m,
+        Eigen::VectorXd::Zero(3),
         s + ".gnss_shift");
-    add(config_.strip_gnss_drift, strip.gnss_drift, 3,
-        strip.a_priori.gnss_drift_m_per_s, Eigen::VectorXd::Zero(3),
+    add(config_.strip_gnss_drift,
+        strip.gnss_drift,
+        3,
+        strip.a_priori.gnss_drift_m_per_s,
+        Eigen::VectorXd::Zero(3),
         s + ".gnss_drift");
-    add(config_.strip_attitude_shift, strip.attitude_shift, 3,
-        strip.a_priori.attitude_shift_rad, Eigen::VectorXd::Zero(3),
+    add(config_.strip_attitude_shift,
+        strip.attitude_shift,
+        3,
+        strip.a_priori.attitude_shift_rad,
+        Eigen::VectorXd::Zero(3),
         s + ".attitude_shift");
-    add(config_.strip_attitude_drift, strip.attitude_drift, 3,
-        strip.a_priori.attitude_drift_rad_per_s, Eigen::VectorXd::Zero(3),
+    add(config_.strip_attitude_drift,
+        strip.attitude_drift,
+        3,
+        strip.a_priori.attitude_drift_rad_per_s,
+        Eigen::VectorXd::Zero(3),
         s + ".attitude_drift");
   }
 }
 
 bool Adjustment::HasDatum() const {
   int gnss = 0, gcps = 0;
-  for (const Observation &obs : observations_) {
-    if (obs.group == ObservationGroup::GNSS)
-      ++gnss;
-    if (obs.group == ObservationGroup::GCP)
-      ++gcps;
+  for (const Observation& obs : observations_) {
+    if (obs.group == ObservationGroup::GNSS) ++gnss;
+    if (obs.group == ObservationGroup::GCP) ++gcps;
   }
   return gnss >= 2 || gcps >= 3;
 }
 
-ExteriorOrientation
-Adjustment::InitialOrientation(const ImageBlock &image,
-                               const SystemCalibration &calibration) const {
-  return DirectGeoreference(project_, calibration, *image.image,
-                            image.velocity);
+ExteriorOrientation Adjustment::InitialOrientation(
+    const ImageBlock& image, const SystemCalibration& calibration) const {
+  return DirectGeoreference(
+      project_, calibration, *image.image, image.velocity);
 }
 
 void Adjustment::InitializeOrientations() {
-  for (ImageBlock &image : images_) {
+  for (ImageBlock& image : images_) {
     ExteriorOrientation eo;
     if (image.initial) {
       eo = *image.initial;
@@ -1067,31 +1074,30 @@ void Adjustment::InitializeOrientations() {
                image.image->gnss_imu.has_attitude) {
       eo = InitialOrientation(image, calibration_);
     }
-    for (int i = 0; i < 3; ++i)
-      image.center[i] = eo.center_in_mapping[i];
+    for (int i = 0; i < 3; ++i) image.center[i] = eo.center_in_mapping[i];
     EigenQuaternionFromRotation(eo.mapping_from_camera, image.rotation);
   }
 }
 
 double Adjustment::ScoreMounting(
-    const Eigen::Matrix3d &body_from_camera,
-    const std::vector<std::vector<int>> &sample_observations) const {
+    const Eigen::Matrix3d& body_from_camera,
+    const std::vector<std::vector<int>>& sample_observations) const {
   SystemCalibration calibration = calibration_;
   calibration.boresight_rpy_rad = BoresightFromMounting(
       project_.nominal_body_from_camera, body_from_camera);
   std::unordered_map<int, ExteriorOrientation> eos;
   std::vector<Camera> cameras;
-  for (const CameraBlock &block : cameras_) {
+  for (const CameraBlock& block : cameras_) {
     Camera camera = block.certificate;
     camera.SetParams(block.a_priori);
     cameras.push_back(camera);
   }
   std::vector<double> scores;
-  for (const std::vector<int> &point_observations : sample_observations) {
+  for (const std::vector<int>& point_observations : sample_observations) {
     std::vector<IntersectionRay> rays;
     for (int k : point_observations) {
-      const Observation &obs = observations_[k];
-      const ImageBlock &image = images_[obs.image];
+      const Observation& obs = observations_[k];
+      const ImageBlock& image = images_[obs.image];
       if (!image.image->gnss_imu.has_position ||
           !image.image->gnss_imu.has_attitude) {
         continue;
@@ -1108,14 +1114,13 @@ double Adjustment::ScoreMounting(
       ray.sigma_mm = obs.sigma[0];
       rays.push_back(ray);
     }
-    if (rays.size() < 2)
-      continue;
+    if (rays.size() < 2) continue;
     Eigen::Vector3d x;
     double score = 1e6;
     if (IntersectRaysLinear(rays, &x)) {
       double sum = 0.0;
       bool ok = true;
-      for (const IntersectionRay &ray : rays) {
+      for (const IntersectionRay& ray : rays) {
         Eigen::Vector2d xy;
         if (!ray.camera->Project(ray.eo.CameraFromMapping(x), &xy)) {
           ok = false;
@@ -1123,34 +1128,30 @@ double Adjustment::ScoreMounting(
         }
         sum += (xy - ray.xy_mm).squaredNorm();
       }
-      if (ok)
-        score = std::sqrt(sum / rays.size());
+      if (ok) score = std::sqrt(sum / rays.size());
     }
     scores.push_back(score);
   }
-  if (scores.empty())
-    return 1e6;
-  std::nth_element(scores.begin(), scores.begin() + scores.size() / 2,
-                   scores.end());
+  if (scores.empty()) return 1e6;
+  std::nth_element(
+      scores.begin(), scores.begin() + scores.size() / 2, scores.end());
   return scores[scores.size() / 2];
 }
 
 void Adjustment::SearchBoresightYaw() {
   // Sample: the points with the most rays (at least 3 where possible).
   std::vector<int> rays(points_.size(), 0);
-  for (const Observation &obs : observations_) {
-    if (obs.point >= 0 && obs.size == 2)
-      ++rays[obs.point];
+  for (const Observation& obs : observations_) {
+    if (obs.point >= 0 && obs.size == 2) ++rays[obs.point];
   }
   std::vector<int> order;
   for (size_t p = 0; p < points_.size(); ++p) {
-    if (rays[p] >= 2)
-      order.push_back(static_cast<int>(p));
+    if (rays[p] >= 2) order.push_back(static_cast<int>(p));
   }
-  if (order.size() < 5)
-    return;
-  std::stable_sort(order.begin(), order.end(),
-                   [&rays](int a, int b) { return rays[a] > rays[b]; });
+  if (order.size() < 5) return;
+  std::stable_sort(order.begin(), order.end(), [&rays](int a, int b) {
+    return rays[a] > rays[b];
+  });
   // Spread the sample over the block rather than taking one corner.
   std::vector<int> sample;
   const size_t step = std::max<size_t>(1, order.size() / 300);
@@ -1162,9 +1163,8 @@ void Adjustment::SearchBoresightYaw() {
     sample_index[sample[i]] = static_cast<int>(i);
   std::vector<std::vector<int>> sample_observations(sample.size());
   for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation &obs = observations_[k];
-    if (obs.point < 0 || obs.size != 2)
-      continue;
+    const Observation& obs = observations_[k];
+    if (obs.point < 0 || obs.size != 2) continue;
     const auto it = sample_index.find(obs.point);
     if (it != sample_index.end())
       sample_observations[it->second].push_back(static_cast<int>(k));
@@ -1176,13 +1176,15 @@ void Adjustment::SearchBoresightYaw() {
     return BodyFromCamera(nominal,
                           a_priori + Eigen::Vector3d(0.0, 0.0, yaw_offset));
   };
-  const double base_score = ScoreMounting(mounting_for(0.0), sample_observations);
+  const double base_score =
+      ScoreMounting(mounting_for(0.0), sample_observations);
   const double step_rad = options_.boresight_search_step_rad;
   double best_offset = 0.0, best_score = base_score;
   const int n = static_cast<int>(std::ceil(2.0 * kPi / step_rad));
   for (int k = 1; k < n; ++k) {
     const double offset = WrapAngle(k * step_rad);
-    const double score = ScoreMounting(mounting_for(offset), sample_observations);
+    const double score =
+        ScoreMounting(mounting_for(offset), sample_observations);
     if (score < best_score) {
       best_score = score;
       best_offset = offset;
@@ -1191,10 +1193,10 @@ void Adjustment::SearchBoresightYaw() {
   // Refine on a grid ten times finer around the best candidate.
   const double center = best_offset;
   for (int k = -10; k <= 10; ++k) {
-    if (k == 0)
-      continue;
+    if (k == 0) continue;
     const double offset = WrapAngle(center + k * step_rad / 10.0);
-    const double score = ScoreMounting(mounting_for(offset), sample_observations);
+    const double score =
+        ScoreMounting(mounting_for(offset), sample_observations);
     if (score < best_score) {
       best_score = score;
       best_offset = offset;
@@ -1214,12 +1216,11 @@ void Adjustment::SearchBoresightYaw() {
   }
 }
 
-void Adjustment::UpdatePointActivity(const std::string &stage) {
-  for (PointBlock &point : points_)
-    point.num_rays = 0;
+void Adjustment::UpdatePointActivity(const std::string& stage) {
+  for (PointBlock& point : points_) point.num_rays = 0;
   std::vector<int> last_ray(points_.size(), -1);
   for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation &obs = observations_[k];
+    const Observation& obs = observations_[k];
     if (obs.active && obs.point >= 0 && obs.size == 2 &&
         points_[obs.point].active) {
       ++points_[obs.point].num_rays;
@@ -1227,9 +1228,8 @@ void Adjustment::UpdatePointActivity(const std::string &stage) {
     }
   }
   for (size_t p = 0; p < points_.size(); ++p) {
-    PointBlock &point = points_[p];
-    if (!point.active)
-      continue;
+    PointBlock& point = points_[p];
+    if (!point.active) continue;
     const bool needs_two = point.kind != AdjustedPointKind::CONTROL;
     if ((needs_two && point.num_rays < 2) || point.num_rays == 0) {
       point.active = false;
@@ -1239,7 +1239,7 @@ void Adjustment::UpdatePointActivity(const std::string &stage) {
       // attributed to either ray (two rays have one redundant coordinate), so
       // the remaining ray is listed as removed too.
       if (!stage.empty() && last_ray[p] >= 0) {
-        Observation &obs = observations_[last_ray[p]];
+        Observation& obs = observations_[last_ray[p]];
         obs.active = false;
         int component = 0;
         RejectedObservation rejected;
@@ -1259,31 +1259,29 @@ void Adjustment::UpdatePointActivity(const std::string &stage) {
 
 void Adjustment::InitializePoints() {
   std::vector<Camera> cameras;
-  for (const CameraBlock &block : cameras_) {
+  for (const CameraBlock& block : cameras_) {
     Camera camera = block.certificate;
     camera.SetParams(block.a_priori);
     cameras.push_back(camera);
   }
   std::vector<std::vector<int>> obs_of_point(points_.size());
   for (size_t k = 0; k < observations_.size(); ++k) {
-    const Observation &obs = observations_[k];
-    if (obs.point >= 0 && obs.size == 2)
-      obs_of_point[obs.point].push_back(k);
+    const Observation& obs = observations_[k];
+    if (obs.point >= 0 && obs.size == 2) obs_of_point[obs.point].push_back(k);
   }
   IntersectionOptions intersection;
   intersection.min_angle_rad = options_.min_intersection_angle_rad;
   for (size_t p = 0; p < points_.size(); ++p) {
-    PointBlock &point = points_[p];
-    if (point.kind == AdjustedPointKind::CONTROL)
-      continue;
+    PointBlock& point = points_[p];
+    if (point.kind == AdjustedPointKind::CONTROL) continue;
     std::vector<IntersectionRay> rays;
     for (int k : obs_of_point[p]) {
-      const Observation &obs = observations_[k];
-      const ImageBlock &image = images_[obs.image];
+      const Observation& obs = observations_[k];
+      const ImageBlock& image = images_[obs.image];
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
-      ray.eo = OrientationAtRow(image, cameras[image.camera],
-                                obs.value.head<2>());
+      ray.eo =
+          OrientationAtRow(image, cameras[image.camera], obs.value.head<2>());
       ray.xy_mm = obs.value.head<2>();
       ray.sigma_mm = obs.sigma[0];
       rays.push_back(ray);
@@ -1294,12 +1292,11 @@ void Adjustment::InitializePoints() {
       ++summary_.num_dropped_points;
       continue;
     }
-    for (int i = 0; i < 3; ++i)
-      point.xyz[i] = result.point_in_mapping[i];
+    for (int i = 0; i < 3; ++i) point.xyz[i] = result.point_in_mapping[i];
   }
 }
 
-bool Adjustment::IsEstimatedBlock(const double *block) const {
+bool Adjustment::IsEstimatedBlock(const double* block) const {
   return problem_->HasParameterBlock(block) &&
          !problem_->IsParameterBlockConstant(block);
 }
@@ -1308,8 +1305,8 @@ void Adjustment::BuildProblem(bool robust) {
   ceres::Problem::Options problem_options;
   problem_options.enable_fast_removal = false;
   problem_ = std::make_unique<ceres::Problem>(problem_options);
-  ceres::Problem &problem = *problem_;
-  ceres::LossFunction *loss = nullptr;
+  ceres::Problem& problem = *problem_;
+  ceres::LossFunction* loss = nullptr;
   if (robust) {
     const double a = options_.tie_point_loss_scale;
     if (options_.tie_point_loss == LossType::HUBER)
@@ -1318,118 +1315,139 @@ void Adjustment::BuildProblem(bool robust) {
       loss = new ceres::CauchyLoss(a);
   }
   bool loss_used = false;
-  const LeverArm &lever = project_.lever_arm;
-  for (Observation &obs : observations_) {
+  const LeverArm& lever = project_.lever_arm;
+  for (Observation& obs : observations_) {
     obs.residual_block = nullptr;
-    if (!obs.active || (obs.point >= 0 && !points_[obs.point].active))
-      continue;
+    if (!obs.active || (obs.point >= 0 && !points_[obs.point].active)) continue;
     switch (obs.group) {
-    case ObservationGroup::TIE_IMAGE:
-    case ObservationGroup::CONTROL_IMAGE: {
-      ImageBlock &image = images_[obs.image];
-      const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
-      loss_used |= use_loss;
-      const Camera &camera = cameras_[image.camera].certificate;
-      if (camera.rolling_shutter_readout_s > 0.0) {
+      case ObservationGroup::TIE_IMAGE:
+      case ObservationGroup::CONTROL_IMAGE: {
+        ImageBlock& image = images_[obs.image];
+        const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
+        loss_used |= use_loss;
+        const Camera& camera = cameras_[image.camera].certificate;
+        if (camera.rolling_shutter_readout_s > 0.0) {
+          obs.residual_block = problem.AddResidualBlock(
+              RollingShutterReprojectionCostFunctor::Create(
+                  obs.value.head<2>(),
+                  obs.sigma[0],
+                  RollingShutterReprojectionCostFunctor::RowTime(
+                      obs.value.head<2>(),
+                      camera.HeightMm(),
+                      camera.rolling_shutter_readout_s),
+                  image.velocity),
+              use_loss ? loss : nullptr,
+              cameras_[image.camera].params,
+              image.center,
+              image.rotation,
+              points_[obs.point].xyz,
+              image.rate);
+          break;
+        }
         obs.residual_block = problem.AddResidualBlock(
-            RollingShutterReprojectionCostFunctor::Create(
-                obs.value.head<2>(), obs.sigma[0],
-                RollingShutterReprojectionCostFunctor::RowTime(
-                    obs.value.head<2>(), camera.HeightMm(),
-                    camera.rolling_shutter_readout_s),
-                image.velocity),
-            use_loss ? loss : nullptr, cameras_[image.camera].params,
-            image.center, image.rotation, points_[obs.point].xyz, image.rate);
+            new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
+            use_loss ? loss : nullptr,
+            cameras_[image.camera].params,
+            image.center,
+            image.rotation,
+            points_[obs.point].xyz);
         break;
       }
-      obs.residual_block = problem.AddResidualBlock(
-          new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
-          use_loss ? loss : nullptr, cameras_[image.camera].params,
-          image.center, image.rotation, points_[obs.point].xyz);
-      break;
-    }
-    case ObservationGroup::GCP:
-      obs.residual_block =
-          problem.AddResidualBlock(GcpCostFunctor::Create(obs.value, obs.sigma),
-                                   nullptr, points_[obs.point].xyz);
-      break;
-    case ObservationGroup::GNSS: {
-      ImageBlock &image = images_[obs.image];
-      StripBlock &strip = strips_[image.strip];
-      std::vector<double *> blocks = {
-          image.center, image.rotation,   mounting_,        lever_arm_,
-          gnss_shift_,  strip.gnss_shift, strip.gnss_drift, time_offset_};
-      obs.residual_block = problem.AddResidualBlock(
-          GnssPositionCostFunctor::Create(
-              obs.value, obs.sigma, lever.offset_m, lever.frame,
-              image.image->time_s - strip.t0_s, image.velocity),
-          nullptr, blocks);
-      break;
-    }
-    case ObservationGroup::IMU: {
-      ImageBlock &image = images_[obs.image];
-      StripBlock &strip = strips_[image.strip];
-      obs.residual_block = problem.AddResidualBlock(
-          ImuAttitudeCostFunctor::Create(obs.value, obs.sigma,
+      case ObservationGroup::GCP:
+        obs.residual_block = problem.AddResidualBlock(
+            GcpCostFunctor::Create(obs.value, obs.sigma),
+            nullptr,
+            points_[obs.point].xyz);
+        break;
+      case ObservationGroup::GNSS: {
+        ImageBlock& image = images_[obs.image];
+        StripBlock& strip = strips_[image.strip];
+        std::vector<double*> blocks = {image.center,
+                                       image.rotation,
+                                       mounting_,
+                                       lever_arm_,
+                                       gnss_shift_,
+                                       strip.gnss_shift,
+                                       strip.gnss_drift,
+                                       time_offset_};
+        obs.residual_block = problem.AddResidualBlock(
+            GnssPositionCostFunctor::Create(obs.value,
+                                            obs.sigma,
+                                            lever.offset_m,
+                                            lever.frame,
+                                            image.image->time_s - strip.t0_s,
+                                            image.velocity),
+            nullptr,
+            blocks);
+        break;
+      }
+      case ObservationGroup::IMU: {
+        ImageBlock& image = images_[obs.image];
+        StripBlock& strip = strips_[image.strip];
+        obs.residual_block =
+            problem.AddResidualBlock(ImuAttitudeCostFunctor::Create(
+                                         obs.value,
+                                         obs.sigma,
                                          image.image->gnss_imu.mapping_from_nav,
                                          image.image->time_s - strip.t0_s),
-          nullptr, image.rotation, mounting_, strip.attitude_shift,
-          strip.attitude_drift);
-      break;
-    }
-    case ObservationGroup::PRIOR: {
-      ceres::CostFunction *cost = nullptr;
-      if (obs.joint_prior) {
-        auto *joint =
-            new ceres::DynamicAutoDiffCostFunction<CorrelatedPriorFunctor, 4>(
-                new CorrelatedPriorFunctor(*obs.joint_prior));
-        for (int size : obs.prior_block_sizes)
-          joint->AddParameterBlock(size);
-        joint->SetNumResiduals(obs.size);
-        obs.residual_block =
-            problem.AddResidualBlock(joint, nullptr, obs.prior_blocks);
+                                     nullptr,
+                                     image.rotation,
+                                     mounting_,
+                                     strip.attitude_shift,
+                                     strip.attitude_drift);
         break;
       }
-      if (obs.prior_is_boresight) {
-        Eigen::Vector3d sigma;
-        for (int i = 0; i < 3; ++i) {
-          sigma[i] = obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
+      case ObservationGroup::PRIOR: {
+        ceres::CostFunction* cost = nullptr;
+        if (obs.joint_prior) {
+          auto* joint =
+              new ceres::DynamicAutoDiffCostFunction<CorrelatedPriorFunctor, 4>(
+                  new CorrelatedPriorFunctor(*obs.joint_prior));
+          for (int size : obs.prior_block_sizes) joint->AddParameterBlock(size);
+          joint->SetNumResiduals(obs.size);
+          obs.residual_block =
+              problem.AddResidualBlock(joint, nullptr, obs.prior_blocks);
+          break;
         }
-        cost = BoresightPriorCostFunctor::Create(
-            project_.nominal_body_from_camera, obs.prior_value, sigma);
-      } else if (obs.size == 1) {
-        cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
-                                                    obs.prior_weight);
-      } else if (obs.size == 3) {
-        cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
-                                                    obs.prior_weight);
-      } else {
-        cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
-            obs.prior_value, obs.prior_weight);
+        if (obs.prior_is_boresight) {
+          Eigen::Vector3d sigma;
+          for (int i = 0; i < 3; ++i) {
+            sigma[i] =
+                obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
+          }
+          cost = BoresightPriorCostFunctor::Create(
+              project_.nominal_body_from_camera, obs.prior_value, sigma);
+        } else if (obs.size == 1) {
+          cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
+                                                      obs.prior_weight);
+        } else if (obs.size == 3) {
+          cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
+                                                      obs.prior_weight);
+        } else {
+          cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
+              obs.prior_value, obs.prior_weight);
+        }
+        obs.residual_block =
+            problem.AddResidualBlock(cost, nullptr, obs.prior_block);
+        break;
       }
-      obs.residual_block =
-          problem.AddResidualBlock(cost, nullptr, obs.prior_block);
-      break;
-    }
     }
   }
-  if (loss && !loss_used)
-    delete loss;
+  if (loss && !loss_used) delete loss;
 
   // Manifolds and constant blocks.
-  auto set_constant = [&problem](double *block, bool constant) {
+  auto set_constant = [&problem](double* block, bool constant) {
     if (constant && problem.HasParameterBlock(block)) {
       problem.SetParameterBlockConstant(block);
     }
   };
-  for (ImageBlock &image : images_) {
-    if (!problem.HasParameterBlock(image.rotation))
-      continue;
+  for (ImageBlock& image : images_) {
+    if (!problem.HasParameterBlock(image.rotation)) continue;
     problem.SetManifold(image.rotation, new ceres::EigenQuaternionManifold);
     set_constant(image.center, image.constant);
     set_constant(image.rotation, image.constant);
-    set_constant(image.rate, image.constant ||
-                                 !config_.rolling_shutter.IsEstimated());
+    set_constant(image.rate,
+                 image.constant || !config_.rolling_shutter.IsEstimated());
   }
   if (problem.HasParameterBlock(mounting_)) {
     problem.SetManifold(mounting_, new ceres::EigenQuaternionManifold);
@@ -1438,7 +1456,7 @@ void Adjustment::BuildProblem(bool robust) {
   set_constant(lever_arm_, !config_.lever_arm.IsEstimated());
   set_constant(gnss_shift_, !config_.gnss_shift.IsEstimated());
   set_constant(time_offset_, !config_.time_offset.IsEstimated());
-  for (StripBlock &strip : strips_) {
+  for (StripBlock& strip : strips_) {
     set_constant(strip.gnss_shift, !config_.strip_gnss_shift.IsEstimated());
     set_constant(strip.gnss_drift, !config_.strip_gnss_drift.IsEstimated());
     set_constant(strip.attitude_shift,
@@ -1446,9 +1464,8 @@ void Adjustment::BuildProblem(bool robust) {
     set_constant(strip.attitude_drift,
                  !config_.strip_attitude_drift.IsEstimated());
   }
-  for (CameraBlock &camera : cameras_) {
-    if (!problem.HasParameterBlock(camera.params))
-      continue;
+  for (CameraBlock& camera : cameras_) {
+    if (!problem.HasParameterBlock(camera.params)) continue;
     if (static_cast<int>(camera.constant_indices.size()) == kNumCameraParams) {
       problem.SetParameterBlockConstant(camera.params);
     } else if (!camera.constant_indices.empty()) {
@@ -1458,14 +1475,15 @@ void Adjustment::BuildProblem(bool robust) {
     }
   }
   point_blocks_.clear();
-  for (PointBlock &point : points_) {
+  for (PointBlock& point : points_) {
     if (point.active && problem.HasParameterBlock(point.xyz)) {
       point_blocks_.insert(point.xyz);
     }
   }
 }
 
-bool Adjustment::SolvePass(bool robust, const std::string &label,
+bool Adjustment::SolvePass(bool robust,
+                           const std::string& label,
                            bool preliminary) {
   const auto build_start = Clock::now();
   BuildProblem(robust);
@@ -1493,18 +1511,18 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
           ? options_.num_threads
           : std::max(1u, std::thread::hardware_concurrency());
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  std::vector<double *> blocks;
+  std::vector<double*> blocks;
   problem_->GetParameterBlocks(&blocks);
   // Tie points are eliminated (Schur complement); control points stay with
   // the orientation: their coordinate observations have three rows, and rows
   // of one size (two) on the eliminated blocks let Ceres use its compiled
   // <2, 3, 3> Schur eliminator.
-  std::unordered_set<const double *> control_blocks;
-  for (const PointBlock &point : points_) {
+  std::unordered_set<const double*> control_blocks;
+  for (const PointBlock& point : points_) {
     if (point.kind == AdjustedPointKind::CONTROL)
       control_blocks.insert(point.xyz);
   }
-  for (double *block : blocks) {
+  for (double* block : blocks) {
     const bool eliminated =
         point_blocks_.count(block) > 0 && control_blocks.count(block) == 0;
     ordering->AddElementToGroup(block, eliminated ? 0 : 1);
@@ -1524,8 +1542,8 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
                          ceres_summary.termination_type == ceres::USER_SUCCESS;
   VLOG(1) << "adjustment pass '" << label
           << "': " << ceres_summary.BriefReport() << "; times: build "
-          << FormatDouble(build_s) << " s, ordering " << FormatDouble(ordering_s)
-          << " s, preprocessor "
+          << FormatDouble(build_s) << " s, ordering "
+          << FormatDouble(ordering_s) << " s, preprocessor "
           << FormatDouble(ceres_summary.preprocessor_time_in_seconds)
           << " s, minimizer "
           << FormatDouble(ceres_summary.minimizer_time_in_seconds)
@@ -1539,7 +1557,7 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
           << FormatDouble(ceres_summary.postprocessor_time_in_seconds) << " s";
   if (VLOG_IS_ON(1)) {
     std::ostringstream costs;
-    for (const ceres::IterationSummary &it : ceres_summary.iterations) {
+    for (const ceres::IterationSummary& it : ceres_summary.iterations) {
       costs << " " << std::setprecision(7) << it.cost;
     }
     VLOG(1) << "adjustment pass '" << label << "': cost per iteration"
@@ -1558,24 +1576,23 @@ bool Adjustment::SolvePass(bool robust, const std::string &label,
 }
 
 void Adjustment::EvaluateResiduals() {
-  for (Observation &obs : observations_) {
+  for (Observation& obs : observations_) {
     obs.whitened.setZero();
     obs.has_redundancy = false;
-    if (obs.residual_block == nullptr)
-      continue;
+    if (obs.residual_block == nullptr) continue;
     double cost = 0.0;
     std::vector<double> residuals(
         problem_->GetCostFunctionForResidualBlock(obs.residual_block)
             ->num_residuals());
-    problem_->EvaluateResidualBlock(obs.residual_block, false, &cost,
-                                    residuals.data(), nullptr);
+    problem_->EvaluateResidualBlock(
+        obs.residual_block, false, &cost, residuals.data(), nullptr);
     for (int i = 0; i < std::min(obs.size, 3); ++i)
       obs.whitened[i] = residuals[i];
   }
 }
 
 void Adjustment::RejectTieOutliers() {
-  for (Observation &obs : observations_) {
+  for (Observation& obs : observations_) {
     if (obs.group != ObservationGroup::TIE_IMAGE ||
         obs.residual_block == nullptr) {
       continue;
@@ -1599,21 +1616,19 @@ void Adjustment::RejectTieOutliers() {
 
 void Adjustment::IntersectCheckPoints() {
   std::vector<Camera> cameras;
-  for (const CameraBlock &camera : cameras_) {
+  for (const CameraBlock& camera : cameras_) {
     Camera c = camera.certificate;
-    c.SetParams(
-        Eigen::Map<const Eigen::Matrix<double, kNumCameraParams, 1>>(
-            camera.params));
+    c.SetParams(Eigen::Map<const Eigen::Matrix<double, kNumCameraParams, 1>>(
+        camera.params));
     cameras.push_back(c);
   }
-  for (CheckPointBlock &check : check_points_) {
+  for (CheckPointBlock& check : check_points_) {
     check.intersected = false;
     check.covariance_valid = false;
-    if (check.rays.size() < 2)
-      continue;
+    if (check.rays.size() < 2) continue;
     std::vector<IntersectionRay> rays;
-    for (const CheckRay &r : check.rays) {
-      const ImageBlock &image = images_[r.image];
+    for (const CheckRay& r : check.rays) {
+      const ImageBlock& image = images_[r.image];
       IntersectionRay ray;
       ray.camera = &cameras[image.camera];
       ray.eo = OrientationAtRow(image, cameras[image.camera], r.xy_mm);
@@ -1622,28 +1637,27 @@ void Adjustment::IntersectCheckPoints() {
       rays.push_back(ray);
     }
     const IntersectionResult result = IntersectRays(rays);
-    if (!result.success)
-      continue;
+    if (!result.success) continue;
     check.xyz = result.point_in_mapping;
     check.intersected = true;
   }
 }
 
-bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
+bool Adjustment::AnalyseNormals(NormalAnalysis* analysis,
                                 bool want_point_covariance) {
   // Column blocks: every estimated non-point parameter block, images first.
-  std::vector<std::pair<double *, std::vector<std::string>>> others;
-  auto names3 = [](const std::string &prefix, const char *const *axes) {
-    return std::vector<std::string>{prefix + axes[0], prefix + axes[1],
-                                    prefix + axes[2]};
+  std::vector<std::pair<double*, std::vector<std::string>>> others;
+  auto names3 = [](const std::string& prefix, const char* const* axes) {
+    return std::vector<std::string>{
+        prefix + axes[0], prefix + axes[1], prefix + axes[2]};
   };
-  for (ImageBlock &image : images_) {
-    const std::string &n = image.image->name;
+  for (ImageBlock& image : images_) {
+    const std::string& n = image.image->name;
     others.push_back({image.center, {n + ".X0", n + ".Y0", n + ".Z0"}});
     others.push_back({image.rotation, names3(n + ".rotation_", kXyz)});
   }
   const size_t num_image_entries = others.size();
-  for (ImageBlock &image : images_) {
+  for (ImageBlock& image : images_) {
     others.push_back(
         {image.rate, names3(image.image->name + ".shutter_rate_", kXyz)});
   }
@@ -1651,21 +1665,21 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   others.push_back({gnss_shift_, names3("gnss_shift_", kXyz)});
   others.push_back({lever_arm_, names3("lever_arm_", kXyz)});
   others.push_back({time_offset_, {"time_offset"}});
-  for (CameraBlock &camera : cameras_) {
+  for (CameraBlock& camera : cameras_) {
     std::vector<std::string> names;
     for (int i = 0; i < kNumCameraParams; ++i) {
       if (std::binary_search(camera.constant_indices.begin(),
-                             camera.constant_indices.end(), i)) {
+                             camera.constant_indices.end(),
+                             i)) {
         continue;
       }
       std::string name = CameraParamName(i);
-      if (i <= kParamY0)
-        name = "d" + name;
+      if (i <= kParamY0) name = "d" + name;
       names.push_back(name + camera.suffix);
     }
     others.push_back({camera.params, names});
   }
-  for (StripBlock &strip : strips_) {
+  for (StripBlock& strip : strips_) {
     const std::string s = "strip" + std::to_string(strip.id) + ".";
     others.push_back({strip.gnss_shift, names3(s + "gnss_shift_", kXyz)});
     others.push_back({strip.gnss_drift, names3(s + "gnss_drift_", kXyz)});
@@ -1680,9 +1694,8 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   int num_image_column_blocks = 0;
   std::vector<int> block_sizes;
   for (size_t e = 0; e < others.size(); ++e) {
-    auto &[block, names] = others[e];
-    if (!IsEstimatedBlock(block))
-      continue;
+    auto& [block, names] = others[e];
+    if (!IsEstimatedBlock(block)) continue;
     ColumnBlock column;
     column.block = block;
     column.offset = nc;
@@ -1692,21 +1705,19 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
         static_cast<int>(analysis->columns.size());
     analysis->columns.push_back(column);
     block_sizes.push_back(column.size);
-    for (const std::string &name : names)
+    for (const std::string& name : names)
       analysis->column_names.push_back(name);
     nc += column.size;
-    if (e < num_image_entries)
-      ++num_image_column_blocks;
+    if (e < num_image_entries) ++num_image_column_blocks;
   }
-  std::unordered_map<const double *, int> point_of_block;
+  std::unordered_map<const double*, int> point_of_block;
   for (size_t p = 0; p < points_.size(); ++p) {
     if (points_[p].active && IsEstimatedBlock(points_[p].xyz))
       point_of_block[points_[p].xyz] = static_cast<int>(p);
   }
   analysis->num_point_columns = 3 * static_cast<int>(point_of_block.size());
   analysis->num_other_columns = nc;
-  if (nc == 0)
-    return false;
+  if (nc == 0) return false;
 
   // Observations grouped by the estimated object point they see (image
   // coordinates, GCP coordinates); the others (GNSS, IMU, priors, images of
@@ -1716,65 +1727,62 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   std::vector<int> other_obs;
   for (size_t k = 0; k < observations_.size(); ++k) {
     const ceres::ResidualBlockId rb = observations_[k].residual_block;
-    if (rb == nullptr)
-      continue;
-    std::vector<double *> blocks;
+    if (rb == nullptr) continue;
+    std::vector<double*> blocks;
     problem_->GetParameterBlocksForResidualBlock(rb, &blocks);
     int point = -1;
-    for (double *block : blocks) {
+    for (double* block : blocks) {
       const auto it = point_of_block.find(block);
-      if (it != point_of_block.end())
-        point = it->second;
+      if (it != point_of_block.end()) point = it->second;
     }
     if (point < 0) {
       other_obs.push_back(static_cast<int>(k));
     } else {
-      if (obs_of_point[point].empty())
-        point_list.push_back(point);
+      if (obs_of_point[point].empty()) point_list.push_back(point);
       obs_of_point[point].push_back(static_cast<int>(k));
     }
   }
 
   // Manifold Jacobians (ambient x tangent, row-major) of the column blocks
   // at the current values.
-  std::unordered_map<const double *, Eigen::MatrixXd> plus_jacobian;
-  for (const ColumnBlock &column : analysis->columns) {
-    const ceres::Manifold *manifold = problem_->GetManifold(column.block);
-    if (manifold == nullptr)
-      continue;
+  std::unordered_map<const double*, Eigen::MatrixXd> plus_jacobian;
+  for (const ColumnBlock& column : analysis->columns) {
+    const ceres::Manifold* manifold = problem_->GetManifold(column.block);
+    if (manifold == nullptr) continue;
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j(
         manifold->AmbientSize(), manifold->TangentSize());
     THROW_CHECK(manifold->PlusJacobian(column.block, j.data()));
     plus_jacobian[column.block] = j;
   }
-  for (const auto &[block, p] : point_of_block) {
-    THROW_CHECK_MSG(problem_->GetManifold(const_cast<double *>(block)) ==
-                        nullptr,
-                    "object points have no manifold");
+  for (const auto& [block, p] : point_of_block) {
+    THROW_CHECK_MSG(
+        problem_->GetManifold(const_cast<double*>(block)) == nullptr,
+        "object points have no manifold");
   }
 
   // The whitened Jacobian of a set of observations: point part (rows x 3)
   // and the part of the column blocks they touch (rows x k, local order).
   // Thread-safe: evaluates the cost functions directly.
   struct Local {
-    std::vector<int> blocks;  // column block indices, ascending
-    std::vector<int> offsets; // local column offsets
-    std::vector<int> columns; // global scalar columns
-    std::vector<int> obs_rows; // first row of each observation
+    std::vector<int> blocks;    // column block indices, ascending
+    std::vector<int> offsets;   // local column offsets
+    std::vector<int> columns;   // global scalar columns
+    std::vector<int> obs_rows;  // first row of each observation
     Eigen::MatrixXd jp, jc;
   };
   // One residual term: its cost function and parameter blocks.
   struct Term {
-    const ceres::CostFunction *cost = nullptr;
-    std::vector<double *> blocks;
+    const ceres::CostFunction* cost = nullptr;
+    std::vector<double*> blocks;
   };
   // `point_xyz`: the block whose Jacobian goes to jp (nullptr: none).
-  auto evaluate_terms = [&](const std::vector<Term> &terms,
-                            const double *point_xyz, Local *local) {
+  auto evaluate_terms = [&](const std::vector<Term>& terms,
+                            const double* point_xyz,
+                            Local* local) {
     local->blocks.clear();
     int rows = 0;
-    for (const Term &term : terms) {
-      for (double *block : term.blocks) {
+    for (const Term& term : terms) {
+      for (double* block : term.blocks) {
         const auto it = analysis->column_of_block.find(block);
         if (it != analysis->column_of_block.end())
           local->blocks.push_back(it->second);
@@ -1789,7 +1797,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     int k = 0;
     for (int b : local->blocks) {
       local->offsets.push_back(k);
-      const ColumnBlock &column = analysis->columns[b];
+      const ColumnBlock& column = analysis->columns[b];
       for (int i = 0; i < column.size; ++i)
         local->columns.push_back(column.offset + i);
       k += column.size;
@@ -1800,34 +1808,32 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     using RowMajor =
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     int row = 0;
-    for (const Term &term : terms) {
-      const ceres::CostFunction *cost = term.cost;
+    for (const Term& term : terms) {
+      const ceres::CostFunction* cost = term.cost;
       const int m = cost->num_residuals();
-      const std::vector<double *> &blocks = term.blocks;
+      const std::vector<double*>& blocks = term.blocks;
       std::vector<RowMajor> ambient(blocks.size());
-      std::vector<double *> jacobians(blocks.size(), nullptr);
+      std::vector<double*> jacobians(blocks.size(), nullptr);
       for (size_t b = 0; b < blocks.size(); ++b) {
         const bool wanted = analysis->column_of_block.count(blocks[b]) > 0 ||
                             (point_xyz != nullptr && blocks[b] == point_xyz);
-        if (!wanted)
-          continue;
+        if (!wanted) continue;
         ambient[b].resize(m, cost->parameter_block_sizes()[b]);
         jacobians[b] = ambient[b].data();
       }
       Eigen::VectorXd residuals(m);
-      THROW_CHECK(cost->Evaluate(blocks.data(), residuals.data(),
-                                 jacobians.data()));
+      THROW_CHECK(
+          cost->Evaluate(blocks.data(), residuals.data(), jacobians.data()));
       for (size_t b = 0; b < blocks.size(); ++b) {
-        if (jacobians[b] == nullptr)
-          continue;
+        if (jacobians[b] == nullptr) continue;
         if (point_xyz != nullptr && blocks[b] == point_xyz) {
           local->jp.middleRows(row, m) = ambient[b];
           continue;
         }
         const int index = analysis->column_of_block.at(blocks[b]);
         const int position = static_cast<int>(
-            std::lower_bound(local->blocks.begin(), local->blocks.end(),
-                             index) -
+            std::lower_bound(
+                local->blocks.begin(), local->blocks.end(), index) -
             local->blocks.begin());
         const int size = analysis->columns[index].size;
         const auto pj = plus_jacobian.find(blocks[b]);
@@ -1842,48 +1848,48 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
       row += m;
     }
   };
-  auto evaluate = [&](const std::vector<int> &obs_indices, int point,
-                      Local *local) {
-    std::vector<Term> terms(obs_indices.size());
-    for (size_t o = 0; o < obs_indices.size(); ++o) {
-      const ceres::ResidualBlockId rb =
-          observations_[obs_indices[o]].residual_block;
-      terms[o].cost = problem_->GetCostFunctionForResidualBlock(rb);
-      problem_->GetParameterBlocksForResidualBlock(rb, &terms[o].blocks);
-    }
-    evaluate_terms(terms, point >= 0 ? points_[point].xyz : nullptr, local);
-  };
+  auto evaluate =
+      [&](const std::vector<int>& obs_indices, int point, Local* local) {
+        std::vector<Term> terms(obs_indices.size());
+        for (size_t o = 0; o < obs_indices.size(); ++o) {
+          const ceres::ResidualBlockId rb =
+              observations_[obs_indices[o]].residual_block;
+          terms[o].cost = problem_->GetCostFunctionForResidualBlock(rb);
+          problem_->GetParameterBlocksForResidualBlock(rb, &terms[o].blocks);
+        }
+        evaluate_terms(terms, point >= 0 ? points_[point].xyz : nullptr, local);
+      };
 
   // Pass 1: S = sum over points of (N_cc - N_cp N_pp^-1 N_pc) plus the
   // other observations' J^T J, accumulated per thread.
   const auto timer = Clock::now();
-  const int num_threads = std::max(
-      1, options_.num_threads > 0
-             ? options_.num_threads
-             : static_cast<int>(std::thread::hardware_concurrency()));
+  const int num_threads =
+      std::max(1,
+               options_.num_threads > 0
+                   ? options_.num_threads
+                   : static_cast<int>(std::thread::hardware_concurrency()));
   const int num_tasks = static_cast<int>(point_list.size() + other_obs.size());
-  auto run_parallel = [&](const std::function<void(int, int)> &fn) {
+  auto run_parallel = [&](const std::function<void(int, int)>& fn) {
     std::vector<std::thread> threads;
     for (int t = 0; t < num_threads; ++t)
       threads.emplace_back([&, t] {
-        for (int i = t; i < num_tasks; i += num_threads)
-          fn(t, i);
+        for (int i = t; i < num_tasks; i += num_threads) fn(t, i);
       });
-    for (std::thread &thread : threads)
-      thread.join();
+    for (std::thread& thread : threads) thread.join();
   };
-  std::vector<Eigen::Matrix3d> npp_inv(points_.size(),
-                                       Eigen::Matrix3d::Zero());
+  std::vector<Eigen::Matrix3d> npp_inv(points_.size(), Eigen::Matrix3d::Zero());
   std::vector<int> undetermined(num_threads, 0);
   std::vector<ReducedNormalMatrix> partial(num_threads,
                                            ReducedNormalMatrix(block_sizes));
-  auto scatter = [&](const Local &local, const Eigen::MatrixXd &s_local,
-                     ReducedNormalMatrix *s) {
+  auto scatter = [&](const Local& local,
+                     const Eigen::MatrixXd& s_local,
+                     ReducedNormalMatrix* s) {
     for (size_t a = 0; a < local.blocks.size(); ++a) {
       const int sa = analysis->columns[local.blocks[a]].size;
       for (size_t b = a; b < local.blocks.size(); ++b) {
         const int sb = analysis->columns[local.blocks[b]].size;
-        s->Add(local.blocks[a], local.blocks[b],
+        s->Add(local.blocks[a],
+               local.blocks[b],
                s_local.block(local.offsets[a], local.offsets[b], sa, sb));
       }
     }
@@ -1910,15 +1916,13 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
       scatter(local, local.jc.transpose() * local.jc, &partial[thread]);
     }
   });
-  ReducedNormalMatrix &s = partial[0];
-  for (int t = 1; t < num_threads; ++t)
-    s.Merge(partial[t]);
+  ReducedNormalMatrix& s = partial[0];
+  for (int t = 1; t < num_threads; ++t) s.Merge(partial[t]);
   partial.erase(partial.begin() + 1, partial.end());
   // The calibration parameters form a dense block of the inverse (their
   // correlation matrix is reported).
   for (int a = num_image_column_blocks; a < s.NumBlocks(); ++a) {
-    for (int b = a; b < s.NumBlocks(); ++b)
-      s.Touch(a, b);
+    for (int b = a; b < s.NumBlocks(); ++b) s.Touch(a, b);
   }
   // Check points: their rays' Jacobians (never part of S), and the pairs of
   // blocks they see declared, so that the inverse has the entries their
@@ -1926,29 +1930,28 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   IntersectCheckPoints();
   std::vector<Local> check_locals(check_points_.size());
   for (size_t c = 0; c < check_points_.size(); ++c) {
-    CheckPointBlock &check = check_points_[c];
-    if (!check.intersected)
-      continue;
+    CheckPointBlock& check = check_points_[c];
+    if (!check.intersected) continue;
     std::vector<std::unique_ptr<ceres::CostFunction>> costs;
     std::vector<Term> terms;
-    for (const CheckRay &ray : check.rays) {
-      ImageBlock &image = images_[ray.image];
-      costs.push_back(std::make_unique<ReprojectionCostFunction>(
-          ray.xy_mm, ray.sigma_mm));
+    for (const CheckRay& ray : check.rays) {
+      ImageBlock& image = images_[ray.image];
+      costs.push_back(
+          std::make_unique<ReprojectionCostFunction>(ray.xy_mm, ray.sigma_mm));
       terms.push_back({costs.back().get(),
-                       {cameras_[image.camera].params, image.center,
-                        image.rotation, check.xyz.data()}});
+                       {cameras_[image.camera].params,
+                        image.center,
+                        image.rotation,
+                        check.xyz.data()}});
     }
     evaluate_terms(terms, check.xyz.data(), &check_locals[c]);
-    const std::vector<int> &blocks = check_locals[c].blocks;
+    const std::vector<int>& blocks = check_locals[c].blocks;
     for (size_t a = 0; a < blocks.size(); ++a) {
-      for (size_t b = a; b < blocks.size(); ++b)
-        s.Touch(blocks[a], blocks[b]);
+      for (size_t b = a; b < blocks.size(); ++b) s.Touch(blocks[a], blocks[b]);
     }
   }
   int undetermined_points = 0;
-  for (int u : undetermined)
-    undetermined_points += u;
+  for (int u : undetermined) undetermined_points += u;
   if (undetermined_points > 0) {
     Degenerate(std::to_string(undetermined_points) +
                " object points are not determined (rank deficient)");
@@ -1973,14 +1976,16 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
       d[i] = 1.0 / std::sqrt(diagonal[i]);
     }
   }
-  for (const std::string &name : analysis->unobserved) {
+  for (const std::string& name : analysis->unobserved) {
     Degenerate(name + " is not determined by the observations");
   }
   s_sparse = d.asDiagonal() * s_sparse * d.asDiagonal();
   analysis->rank_messages.clear();
   bool solved = false;
-  if (nc > options_.max_dense_inverse_parameters && analysis->unobserved.empty()) {
-    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+  if (nc > options_.max_dense_inverse_parameters &&
+      analysis->unobserved.empty()) {
+    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
+                         Eigen::Lower,
                          Eigen::AMDOrdering<int>>
         llt(s_sparse);
     if (llt.info() == Eigen::Success) {
@@ -1995,7 +2000,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
         max_pivot = std::max(max_pivot, pivot * pivot);
       }
       if (min_pivot > options_.rank_tolerance * max_pivot) {
-        const auto &indices = llt.permutationP().indices();
+        const auto& indices = llt.permutationP().indices();
         const std::vector<int> perm(indices.data(), indices.data() + nc);
         VLOG(1) << "normal analysis: sparse factor " << l.nonZeros()
                 << " non-zeros at " << SecondsSince(timer) << " s";
@@ -2025,7 +2030,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
       qn = llt.solve(Eigen::MatrixXd::Identity(nc, nc));
     } else {
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(sn);
-      const Eigen::VectorXd &lambda = eigen.eigenvalues();
+      const Eigen::VectorXd& lambda = eigen.eigenvalues();
       const double lambda_max = lambda.maxCoeff();
       Eigen::VectorXd inv_lambda = Eigen::VectorXd::Zero(nc);
       int deficiency = 0;
@@ -2035,8 +2040,7 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
           continue;
         }
         ++deficiency;
-        if (deficiency > 5)
-          continue;
+        if (deficiency > 5) continue;
         analysis->rank_messages.push_back(DescribeNullVector(
             eigen.eigenvectors().col(i), analysis->column_names));
       }
@@ -2044,12 +2048,13 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
         analysis->rank_messages.push_back(
             "rank deficient by " + std::to_string(deficiency) + " in total");
       }
-      for (const std::string &message : analysis->rank_messages)
+      for (const std::string& message : analysis->rank_messages)
         Degenerate(message);
       qn = eigen.eigenvectors() * inv_lambda.asDiagonal() *
            eigen.eigenvectors().transpose();
     }
-    analysis->q = InverseSubset::FromDense(d.asDiagonal() * qn * d.asDiagonal());
+    analysis->q =
+        InverseSubset::FromDense(d.asDiagonal() * qn * d.asDiagonal());
   }
   s_sparse.resize(0, 0);
   VLOG(1) << "normal analysis: inverse done at " << SecondsSince(timer) << " s";
@@ -2069,8 +2074,9 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     const bool is_point = task < static_cast<int>(point_list.size());
     const int p = is_point ? point_list[task] : -1;
     const std::vector<int> single =
-        is_point ? std::vector<int>() : std::vector<int>{other_obs[task - point_list.size()]};
-    const std::vector<int> &obs_indices = is_point ? obs_of_point[p] : single;
+        is_point ? std::vector<int>()
+                 : std::vector<int>{other_obs[task - point_list.size()]};
+    const std::vector<int>& obs_indices = is_point ? obs_of_point[p] : single;
     evaluate(obs_indices, p, &local);
     const Eigen::MatrixXd q_sub = q_blocks.Gather(local.blocks);
     Eigen::MatrixXd g = local.jc;
@@ -2083,11 +2089,10 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
     }
     jqj += (g * q_sub).cwiseProduct(g).rowwise().sum();
     for (size_t o = 0; o < obs_indices.size(); ++o) {
-      Observation &obs = observations_[obs_indices[o]];
+      Observation& obs = observations_[obs_indices[o]];
       obs.has_redundancy = true;
-      const int end = o + 1 < obs_indices.size()
-                          ? local.obs_rows[o + 1]
-                          : static_cast<int>(jqj.size());
+      const int end = o + 1 < obs_indices.size() ? local.obs_rows[o + 1]
+                                                 : static_cast<int>(jqj.size());
       for (int i = 0; i < 3 && local.obs_rows[o] + i < end; ++i) {
         obs.redundancy[i] =
             std::clamp(1.0 - jqj[local.obs_rows[o] + i], 0.0, 1.0);
@@ -2106,13 +2111,11 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
   // Check point predictions (unscaled): (A^T A)^-1 + G Q G^T with
   // G = (A^T A)^-1 A^T B.
   for (size_t c = 0; c < check_points_.size(); ++c) {
-    CheckPointBlock &check = check_points_[c];
-    if (!check.intersected)
-      continue;
-    const Local &local = check_locals[c];
+    CheckPointBlock& check = check_points_[c];
+    if (!check.intersected) continue;
+    const Local& local = check_locals[c];
     Eigen::FullPivLU<Eigen::Matrix3d> lu(local.jp.transpose() * local.jp);
-    if (!lu.isInvertible())
-      continue;
+    if (!lu.isInvertible()) continue;
     const Eigen::Matrix3d npp_inv_check = lu.inverse();
     check.covariance = npp_inv_check;
     if (!local.blocks.empty()) {
@@ -2131,26 +2134,24 @@ bool Adjustment::AnalyseNormals(NormalAnalysis *analysis,
 bool Adjustment::EstimateVarianceComponents() {
   // Automatic tie points only: measured image coordinates of check points
   // entering as tie points keep their stated sigma.
-  auto is_automatic_tie = [&](const Observation &obs) {
+  auto is_automatic_tie = [&](const Observation& obs) {
     return obs.group == ObservationGroup::TIE_IMAGE &&
            points_[obs.point].kind == AdjustedPointKind::TIE;
   };
   // The groups re-weighted: 0 automatic ties, 1 GNSS, 2 IMU.
-  auto group_of = [&](const Observation &obs) {
-    if (options_.estimate_tie_point_sigma && is_automatic_tie(obs))
-      return 0;
+  auto group_of = [&](const Observation& obs) {
+    if (options_.estimate_tie_point_sigma && is_automatic_tie(obs)) return 0;
     if (options_.estimate_gnss_imu_sigmas) {
-      if (obs.group == ObservationGroup::GNSS)
-        return 1;
-      if (obs.group == ObservationGroup::IMU)
-        return 2;
+      if (obs.group == ObservationGroup::GNSS) return 1;
+      if (obs.group == ObservationGroup::IMU) return 2;
     }
     return -1;
   };
   // Fewer redundancy than this in a group: its estimate would be noise.
   constexpr double kMinGroupRedundancy = 3.0;
   for (int iteration = 1;
-       iteration <= options_.max_variance_component_iterations; ++iteration) {
+       iteration <= options_.max_variance_component_iterations;
+       ++iteration) {
     // Degeneracy messages of the intermediate analyses are not kept.
     const auto degeneracies = summary_.degeneracies;
     const auto warnings = summary_.warnings;
@@ -2158,10 +2159,9 @@ bool Adjustment::EstimateVarianceComponents() {
     const bool analysed = AnalyseNormals(&analysis, false);
     summary_.degeneracies = degeneracies;
     summary_.warnings = warnings;
-    if (!analysed)
-      return true;
+    if (!analysed) return true;
     double vtpv[3] = {0.0, 0.0, 0.0}, redundancy[3] = {0.0, 0.0, 0.0};
-    for (const Observation &obs : observations_) {
+    for (const Observation& obs : observations_) {
       const int g = group_of(obs);
       if (g < 0 || obs.residual_block == nullptr || !obs.has_redundancy ||
           !obs.active) {
@@ -2175,8 +2175,7 @@ bool Adjustment::EstimateVarianceComponents() {
     double factor[3] = {1.0, 1.0, 1.0};
     bool changed = false;
     for (int g = 0; g < 3; ++g) {
-      if (redundancy[g] < kMinGroupRedundancy)
-        continue;
+      if (redundancy[g] < kMinGroupRedundancy) continue;
       factor[g] = std::sqrt(vtpv[g] / redundancy[g]);
       changed |= std::abs(factor[g] - 1.0) >= 0.01;
       VLOG(1) << "variance component " << iteration << ": group " << g
@@ -2184,15 +2183,13 @@ bool Adjustment::EstimateVarianceComponents() {
               << ")";
     }
     ++summary_.num_variance_component_iterations;
-    if (!changed)
-      return true;
+    if (!changed) return true;
     summary_.tie_sigma_um *= factor[0];
     summary_.gnss_sigma_factor *= factor[1];
     summary_.imu_sigma_factor *= factor[2];
-    for (Observation &obs : observations_) {
+    for (Observation& obs : observations_) {
       const int g = group_of(obs);
-      if (g >= 0)
-        obs.sigma *= factor[g];
+      if (g >= 0) obs.sigma *= factor[g];
     }
     if (!SolvePass(false, "variance component " + std::to_string(iteration)))
       return false;
@@ -2203,7 +2200,7 @@ bool Adjustment::EstimateVarianceComponents() {
 int Adjustment::SnoopingRound(int round) {
   const std::string stage = "data snooping round " + std::to_string(round);
   int rejected = 0;
-  auto reject = [&](Observation &obs, int component) {
+  auto reject = [&](Observation& obs, int component) {
     obs.active = false;
     RejectedObservation r;
     r.group = obs.group;
@@ -2220,15 +2217,13 @@ int Adjustment::SnoopingRound(int round) {
     ++rejected;
   };
   // The worst of the GCP, GNSS, IMU and GCP-image observations.
-  Observation *worst = nullptr;
+  Observation* worst = nullptr;
   int worst_component = 0;
   double worst_value = options_.snooping_threshold;
-  std::unordered_map<int, std::pair<Observation *, int>> worst_tie; // by point
-  for (Observation &obs : observations_) {
-    if (obs.residual_block == nullptr || !obs.has_redundancy)
-      continue;
-    if (obs.group == ObservationGroup::PRIOR)
-      continue;
+  std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
+  for (Observation& obs : observations_) {
+    if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
+    if (obs.group == ObservationGroup::PRIOR) continue;
     const int n = std::min(obs.size, 3);
     int component = 0;
     const double value = obs.normalized.head(n).cwiseAbs().maxCoeff(&component);
@@ -2250,35 +2245,30 @@ int Adjustment::SnoopingRound(int round) {
       worst_component = component;
     }
   }
-  if (worst != nullptr)
-    reject(*worst, worst_component);
-  for (auto &[point, entry] : worst_tie)
-    reject(*entry.first, entry.second);
-  if (rejected > 0)
-    UpdatePointActivity(stage);
+  if (worst != nullptr) reject(*worst, worst_component);
+  for (auto& [point, entry] : worst_tie) reject(*entry.first, entry.second);
+  if (rejected > 0) UpdatePointActivity(stage);
   return rejected;
 }
 
-void Adjustment::Finish(const NormalAnalysis *analysis,
-                        BundleAdjustmentResult *result) {
+void Adjustment::Finish(const NormalAnalysis* analysis,
+                        BundleAdjustmentResult* result) {
   // Counts, redundancy and sigma0.
   int num_residuals = 0;
-  for (const Observation &obs : observations_) {
-    if (obs.residual_block == nullptr)
-      continue;
+  for (const Observation& obs : observations_) {
+    if (obs.residual_block == nullptr) continue;
     if (obs.group == ObservationGroup::PRIOR) {
       for (int i = 0; i < obs.prior_weight.size(); ++i) {
-        if (obs.prior_weight[i] > 0.0)
-          ++num_residuals;
+        if (obs.prior_weight[i] > 0.0) ++num_residuals;
       }
     } else {
       num_residuals += obs.size;
     }
   }
   int num_parameters = 0;
-  std::vector<double *> blocks;
+  std::vector<double*> blocks;
   problem_->GetParameterBlocks(&blocks);
-  for (double *block : blocks) {
+  for (double* block : blocks) {
     if (!problem_->IsParameterBlockConstant(block)) {
       num_parameters += problem_->ParameterBlockTangentSize(block);
     }
@@ -2288,9 +2278,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   summary_.redundancy = num_residuals - num_parameters;
   summary_.sum_of_redundancy_numbers = 0.0;
   if (analysis != nullptr && analysis->ok) {
-    for (const Observation &obs : observations_) {
-      if (obs.residual_block == nullptr || !obs.has_redundancy)
-        continue;
+    for (const Observation& obs : observations_) {
+      if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
       const int n = obs.group == ObservationGroup::PRIOR
                         ? static_cast<int>(obs.prior_weight.size())
                         : std::min(obs.size, 3);
@@ -2308,9 +2297,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   summary_.sigma0_um = summary_.sigma0 * summary_.image_sigma_um;
   summary_.num_tie_points = 0;
   summary_.num_control_points = 0;
-  for (const PointBlock &point : points_) {
-    if (!point.active)
-      continue;
+  for (const PointBlock& point : points_) {
+    if (!point.active) continue;
     if (point.kind == AdjustedPointKind::CONTROL) {
       ++summary_.num_control_points;
     } else {
@@ -2319,10 +2307,12 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   }
 
   // Residual statistics per group.
-  const ObservationGroup kGroups[] = {
-      ObservationGroup::TIE_IMAGE, ObservationGroup::CONTROL_IMAGE,
-      ObservationGroup::GCP,       ObservationGroup::GNSS,
-      ObservationGroup::IMU,       ObservationGroup::PRIOR};
+  const ObservationGroup kGroups[] = {ObservationGroup::TIE_IMAGE,
+                                      ObservationGroup::CONTROL_IMAGE,
+                                      ObservationGroup::GCP,
+                                      ObservationGroup::GNSS,
+                                      ObservationGroup::IMU,
+                                      ObservationGroup::PRIOR};
   for (ObservationGroup group : kGroups) {
     ResidualGroupStatistics stats;
     stats.group = group;
@@ -2332,15 +2322,13 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
                       : 3;
     stats.rms = Eigen::VectorXd::Zero(n);
     double sum_normalized = 0.0;
-    double sum_weighted = 0.0; // v'Pv of the components with redundancy
+    double sum_weighted = 0.0;  // v'Pv of the components with redundancy
     int count_components = 0;
     bool any = false;
-    for (const Observation &obs : observations_) {
-      if (obs.group != group)
-        continue;
+    for (const Observation& obs : observations_) {
+      if (obs.group != group) continue;
       any = true;
-      if (obs.residual_block == nullptr)
-        continue;
+      if (obs.residual_block == nullptr) continue;
       ++stats.num_observations;
       for (int i = 0; i < std::min(obs.size, n); ++i) {
         double v = obs.whitened[i];
@@ -2355,18 +2343,14 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
           continue;
         }
         v *= obs.sigma[i];
-        if (n == 2)
-          v *= 1e3; // mm -> um
-        if (group == ObservationGroup::IMU)
-          v = RadToMgon(v);
+        if (n == 2) v *= 1e3;  // mm -> um
+        if (group == ObservationGroup::IMU) v = RadToMgon(v);
         stats.rms[i] += v * v;
       }
     }
-    if (!any)
-      continue;
-    for (const RejectedObservation &r : summary_.rejected) {
-      if (r.group == group)
-        ++stats.num_rejected;
+    if (!any) continue;
+    for (const RejectedObservation& r : summary_.rejected) {
+      if (r.group == group) ++stats.num_rejected;
     }
     if (stats.num_observations > 0) {
       stats.rms = (stats.rms / stats.num_observations).cwiseSqrt();
@@ -2384,7 +2368,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   // the tie group's sigma0 times the tie sigma it was weighted with (the
   // stated image sigma, or its variance-component estimate); without tie
   // redundancy, sigma0 times the image sigma.
-  for (const ResidualGroupStatistics &g : summary_.groups) {
+  for (const ResidualGroupStatistics& g : summary_.groups) {
     if (g.group == ObservationGroup::TIE_IMAGE && g.sigma0 > 0)
       summary_.sigma0_um = g.sigma0 * summary_.tie_sigma_um;
   }
@@ -2392,7 +2376,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   // Tie-point residuals in pixels.
   double sum_px2 = 0.0;
   int num_px = 0;
-  for (const Observation &obs : observations_) {
+  for (const Observation& obs : observations_) {
     if (obs.group != ObservationGroup::TIE_IMAGE ||
         obs.residual_block == nullptr) {
       continue;
@@ -2409,33 +2393,29 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
 
   // GNSS and IMU residuals per image (v = whitened residual times sigma).
   std::map<ImageId, ImageGnssImuResiduals> per_image;
-  for (const Observation &obs : observations_) {
+  for (const Observation& obs : observations_) {
     if ((obs.group != ObservationGroup::GNSS &&
          obs.group != ObservationGroup::IMU) ||
         obs.image < 0) {
       continue;
     }
-    const Image &image = *images_[obs.image].image;
-    ImageGnssImuResiduals &r = per_image[image.image_id];
+    const Image& image = *images_[obs.image].image;
+    ImageGnssImuResiduals& r = per_image[image.image_id];
     r.image_id = image.image_id;
     r.image = image.name;
     r.strip_id = image.strip_id;
-    if (obs.residual_block == nullptr)
-      continue;
+    if (obs.residual_block == nullptr) continue;
     const Eigen::Vector3d v = obs.whitened.cwiseProduct(obs.sigma);
     if (obs.group == ObservationGroup::GNSS) {
       r.gnss_m = v;
-      if (obs.has_redundancy)
-        r.gnss_normalized = obs.normalized;
+      if (obs.has_redundancy) r.gnss_normalized = obs.normalized;
     } else {
       r.imu_rad = v;
-      if (obs.has_redundancy)
-        r.imu_normalized = obs.normalized;
+      if (obs.has_redundancy) r.imu_normalized = obs.normalized;
     }
   }
   summary_.image_residuals.clear();
-  for (const auto &[id, r] : per_image)
-    summary_.image_residuals.push_back(r);
+  for (const auto& [id, r] : per_image) summary_.image_residuals.push_back(r);
 
   // Scale of the covariance.
   const double scale =
@@ -2444,18 +2424,17 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
           : 1.0;
   const bool have_q = analysis != nullptr && analysis->ok;
   summary_.covariance_computed = have_q;
-  auto q_block = [&](const double *block_a,
-                     const double *block_b) -> std::optional<Eigen::MatrixXd> {
-    if (!have_q)
-      return std::nullopt;
+  auto q_block = [&](const double* block_a,
+                     const double* block_b) -> std::optional<Eigen::MatrixXd> {
+    if (!have_q) return std::nullopt;
     const auto a = analysis->column_of_block.find(block_a);
     const auto b = analysis->column_of_block.find(block_b);
     if (a == analysis->column_of_block.end() ||
         b == analysis->column_of_block.end()) {
       return std::nullopt;
     }
-    const ColumnBlock &ca = analysis->columns[a->second];
-    const ColumnBlock &cb = analysis->columns[b->second];
+    const ColumnBlock& ca = analysis->columns[a->second];
+    const ColumnBlock& cb = analysis->columns[b->second];
     return Eigen::MatrixXd(
         scale * analysis->q.Block(ca.offset, ca.size, cb.offset, cb.size));
   };
@@ -2464,21 +2443,25 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   // jacobian row over the block's tangent).
   struct CalEntry {
     CalibrationParameterEstimate estimate;
-    const double *block = nullptr;
-    Eigen::VectorXd jacobian; // over the block's tangent
+    const double* block = nullptr;
+    Eigen::VectorXd jacobian;  // over the block's tangent
   };
   std::vector<CalEntry> entries;
   const Eigen::Matrix3d mounting = RotationFromEigenQuaternion(mounting_);
   const Eigen::Matrix3d nominal = project_.nominal_body_from_camera;
   const Eigen::Vector3d boresight = BoresightFromMounting(nominal, mounting);
   const Eigen::Matrix3d boresight_jacobian =
-      AngleJacobian(RotationManifoldOf(problem_.get(), mounting_), mounting_,
-                    [&nominal](const Eigen::Matrix3d &r) {
-        return BoresightFromMounting(nominal, r);
-      });
-  auto add_entry = [&](const std::string &name, const std::string &unit,
-                       double value, double a_priori, const double *block,
-                       const Eigen::VectorXd &jacobian) {
+      AngleJacobian(RotationManifoldOf(problem_.get(), mounting_),
+                    mounting_,
+                    [&nominal](const Eigen::Matrix3d& r) {
+                      return BoresightFromMounting(nominal, r);
+                    });
+  auto add_entry = [&](const std::string& name,
+                       const std::string& unit,
+                       double value,
+                       double a_priori,
+                       const double* block,
+                       const Eigen::VectorXd& jacobian) {
     CalEntry entry;
     entry.estimate.name = name;
     entry.estimate.unit = unit;
@@ -2493,23 +2476,38 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     row[index] = 1.0;
     return row;
   };
-  const SystemCalibration &prior = project_.calibration;
+  const SystemCalibration& prior = project_.calibration;
   for (int i = 0; i < 3; ++i) {
-    add_entry(std::string("boresight_") + kRpy[i], "rad", boresight[i],
-              prior.boresight_rpy_rad[i], mounting_,
+    add_entry(std::string("boresight_") + kRpy[i],
+              "rad",
+              boresight[i],
+              prior.boresight_rpy_rad[i],
+              mounting_,
               boresight_jacobian.row(i).transpose());
   }
   for (int i = 0; i < 3; ++i) {
-    add_entry(std::string("gnss_shift_") + kXyz[i], "m", gnss_shift_[i],
-              prior.gnss_shift_m[i], gnss_shift_, unit_row(3, i));
+    add_entry(std::string("gnss_shift_") + kXyz[i],
+              "m",
+              gnss_shift_[i],
+              prior.gnss_shift_m[i],
+              gnss_shift_,
+              unit_row(3, i));
   }
   for (int i = 0; i < 3; ++i) {
-    add_entry(std::string("lever_arm_") + kXyz[i], "m", lever_arm_[i],
-              prior.lever_arm_correction_m[i], lever_arm_, unit_row(3, i));
+    add_entry(std::string("lever_arm_") + kXyz[i],
+              "m",
+              lever_arm_[i],
+              prior.lever_arm_correction_m[i],
+              lever_arm_,
+              unit_row(3, i));
   }
-  add_entry("time_offset", "s", time_offset_[0], prior.time_offset_s,
-            time_offset_, unit_row(1, 0));
-  for (const CameraBlock &camera : cameras_) {
+  add_entry("time_offset",
+            "s",
+            time_offset_[0],
+            prior.time_offset_s,
+            time_offset_,
+            unit_row(1, 0));
+  for (const CameraBlock& camera : cameras_) {
     int tangent = 0;
     const int tangent_size =
         kNumCameraParams - static_cast<int>(camera.constant_indices.size());
@@ -2517,17 +2515,17 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
         prior.InteriorCorrection(camera.id);
     for (int i = 0; i < kNumCameraParams; ++i) {
       std::string name = CameraParamName(i);
-      if (i <= kParamY0)
-        name = "d" + name;
-      const bool fixed = std::binary_search(camera.constant_indices.begin(),
-                                            camera.constant_indices.end(), i);
+      if (i <= kParamY0) name = "d" + name;
+      const bool fixed = std::binary_search(
+          camera.constant_indices.begin(), camera.constant_indices.end(), i);
       const std::string unit = i <= kParamY0 ? "mm" : "";
-      add_entry(name + camera.suffix, unit,
+      add_entry(name + camera.suffix,
+                unit,
                 camera.params[i] - camera.certificate.Params()[i],
-                prior_correction[i], fixed ? nullptr : camera.params,
+                prior_correction[i],
+                fixed ? nullptr : camera.params,
                 fixed ? Eigen::VectorXd() : unit_row(tangent_size, tangent));
-      if (!fixed)
-        ++tangent;
+      if (!fixed) ++tangent;
     }
   }
   const bool strips_estimated = config_.strip_gnss_shift.IsEstimated() ||
@@ -2535,22 +2533,33 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
                                 config_.strip_attitude_shift.IsEstimated() ||
                                 config_.strip_attitude_drift.IsEstimated();
   if (strips_estimated) {
-    for (const StripBlock &strip : strips_) {
+    for (const StripBlock& strip : strips_) {
       const std::string s = "strip" + std::to_string(strip.id) + ".";
       for (int i = 0; i < 3; ++i) {
-        add_entry(s + "gnss_shift_" + kXyz[i], "m", strip.gnss_shift[i],
-                  strip.a_priori.gnss_shift_m[i], strip.gnss_shift,
+        add_entry(s + "gnss_shift_" + kXyz[i],
+                  "m",
+                  strip.gnss_shift[i],
+                  strip.a_priori.gnss_shift_m[i],
+                  strip.gnss_shift,
                   unit_row(3, i));
-        add_entry(s + "gnss_drift_" + kXyz[i], "m/s", strip.gnss_drift[i],
-                  strip.a_priori.gnss_drift_m_per_s[i], strip.gnss_drift,
+        add_entry(s + "gnss_drift_" + kXyz[i],
+                  "m/s",
+                  strip.gnss_drift[i],
+                  strip.a_priori.gnss_drift_m_per_s[i],
+                  strip.gnss_drift,
                   unit_row(3, i));
-        add_entry(s + "attitude_shift_" + kRpy[i], "rad",
-                  strip.attitude_shift[i], strip.a_priori.attitude_shift_rad[i],
-                  strip.attitude_shift, unit_row(3, i));
-        add_entry(s + "attitude_drift_" + kRpy[i], "rad/s",
+        add_entry(s + "attitude_shift_" + kRpy[i],
+                  "rad",
+                  strip.attitude_shift[i],
+                  strip.a_priori.attitude_shift_rad[i],
+                  strip.attitude_shift,
+                  unit_row(3, i));
+        add_entry(s + "attitude_drift_" + kRpy[i],
+                  "rad/s",
                   strip.attitude_drift[i],
                   strip.a_priori.attitude_drift_rad_per_s[i],
-                  strip.attitude_drift, unit_row(3, i));
+                  strip.attitude_drift,
+                  unit_row(3, i));
       }
     }
   }
@@ -2566,14 +2575,14 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   Eigen::MatrixXd cal_cov = Eigen::MatrixXd::Zero(ne, ne);
   for (int a = 0; a < ne; ++a) {
     for (int b = 0; b < ne; ++b) {
-      const CalEntry &ea = entries[estimated[a]];
-      const CalEntry &eb = entries[estimated[b]];
+      const CalEntry& ea = entries[estimated[a]];
+      const CalEntry& eb = entries[estimated[b]];
       const auto q = q_block(ea.block, eb.block);
       cal_cov(a, b) = ea.jacobian.dot(*q * eb.jacobian);
     }
   }
   summary_.calibration.clear();
-  for (CalEntry &entry : entries)
+  for (CalEntry& entry : entries)
     summary_.calibration.push_back(entry.estimate);
   summary_.calibration_correlation_names.clear();
   summary_.calibration_correlation = Eigen::MatrixXd::Identity(ne, ne);
@@ -2601,8 +2610,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     }
   }
 
-  if (result == nullptr)
-    return;
+  if (result == nullptr) return;
   // The adjusted block.
   result->calibration = project_.calibration;
   result->calibration.boresight_rpy_rad = boresight;
@@ -2612,10 +2620,9 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   }
   result->calibration.time_offset_s = time_offset_[0];
   result->cameras.clear();
-  for (const CameraBlock &camera : cameras_) {
+  for (const CameraBlock& camera : cameras_) {
     Eigen::Matrix<double, kNumCameraParams, 1> params;
-    for (int i = 0; i < kNumCameraParams; ++i)
-      params[i] = camera.params[i];
+    for (int i = 0; i < kNumCameraParams; ++i) params[i] = camera.params[i];
     Camera adjusted = camera.certificate;
     adjusted.SetParams(params);
     result->cameras[camera.id] = adjusted;
@@ -2627,8 +2634,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     }
   }
   if (strips_estimated) {
-    for (const StripBlock &strip : strips_) {
-      StripSystematics &s = result->calibration.strips[strip.id];
+    for (const StripBlock& strip : strips_) {
+      StripSystematics& s = result->calibration.strips[strip.id];
       s.t0_s = strip.t0_s;
       s.gnss_shift_m = Eigen::Map<const Eigen::Vector3d>(strip.gnss_shift);
       s.gnss_drift_m_per_s =
@@ -2640,7 +2647,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     }
   }
   std::vector<int> image_points(images_.size(), 0);
-  for (const Observation &obs : observations_) {
+  for (const Observation& obs : observations_) {
     if ((obs.group == ObservationGroup::TIE_IMAGE ||
          obs.group == ObservationGroup::CONTROL_IMAGE) &&
         obs.residual_block != nullptr) {
@@ -2649,7 +2656,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   }
   std::vector<std::string> weak_images;
   result->images.clear();
-  for (const ImageBlock &image : images_) {
+  for (const ImageBlock& image : images_) {
     AdjustedImage adjusted;
     adjusted.num_image_points = image_points[&image - images_.data()];
     if (adjusted.num_image_points < kMinImagePointsForOrientation)
@@ -2663,8 +2670,9 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     const auto qr = q_block(image.rotation, image.rotation);
     if (qc && qr) {
       const Eigen::Matrix3d jr = AngleJacobian(
-          RotationManifoldOf(problem_.get(), image.rotation), image.rotation,
-          [](const Eigen::Matrix3d &r) { return OpkFromRotation(r); });
+          RotationManifoldOf(problem_.get(), image.rotation),
+          image.rotation,
+          [](const Eigen::Matrix3d& r) { return OpkFromRotation(r); });
       const Eigen::Matrix3d opk_cov =
           jr * Eigen::Matrix3d(*qr) * jr.transpose();
       Eigen::Matrix<double, 6, 1> sigma;
@@ -2677,7 +2685,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
       adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
     }
     if (ReadoutOf(image) > 0.0) {
-      adjusted.shutter_rate_rad_s = Eigen::Map<const Eigen::Vector3d>(image.rate);
+      adjusted.shutter_rate_rad_s =
+          Eigen::Map<const Eigen::Vector3d>(image.rate);
       summary_.shutter_rates_rad_s[image.image->name] =
           *adjusted.shutter_rate_rad_s;
     }
@@ -2687,14 +2696,14 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     // One line on the rolling shutter: the rates the images needed.
     double sum2 = 0.0, largest = 0.0, readout = 0.0;
     std::string largest_name;
-    for (const auto &[name, rate] : summary_.shutter_rates_rad_s) {
+    for (const auto& [name, rate] : summary_.shutter_rates_rad_s) {
       sum2 += rate.squaredNorm();
       if (rate.norm() >= largest) {
         largest = rate.norm();
         largest_name = name;
       }
     }
-    for (const CameraBlock &camera : cameras_)
+    for (const CameraBlock& camera : cameras_)
       readout = std::max(readout, camera.certificate.rolling_shutter_readout_s);
     const double n = static_cast<double>(summary_.shutter_rates_rad_s.size());
     std::ostringstream note;
@@ -2711,8 +2720,7 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
     std::string names;
     for (size_t i = 0; i < weak_images.size() && i < 5; ++i)
       names += (i ? ", " : "") + weak_images[i];
-    if (weak_images.size() > 5)
-      names += ", ...";
+    if (weak_images.size() > 5) names += ", ...";
     summary_.warnings.push_back(
         std::to_string(weak_images.size()) + " of " +
         std::to_string(images_.size()) + " images have fewer than " +
@@ -2724,9 +2732,8 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   }
   result->points.clear();
   for (size_t p = 0; p < points_.size(); ++p) {
-    const PointBlock &point = points_[p];
-    if (!point.active)
-      continue;
+    const PointBlock& point = points_[p];
+    if (!point.active) continue;
     AdjustedPoint adjusted;
     adjusted.kind = point.kind;
     adjusted.point_id = point.id;
@@ -2740,12 +2747,10 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
   }
   // Check points: intersected with the final parameters (the analysis
   // intersected them already when it ran).
-  if (!have_q)
-    IntersectCheckPoints();
+  if (!have_q) IntersectCheckPoints();
   result->check_points.clear();
-  for (const CheckPointBlock &check : check_points_) {
-    if (!check.intersected)
-      continue;
+  for (const CheckPointBlock& check : check_points_) {
+    if (!check.intersected) continue;
     CheckPointPrediction prediction;
     prediction.point_id = check.ground->point_id;
     prediction.name = check.ground->name;
@@ -2758,12 +2763,11 @@ void Adjustment::Finish(const NormalAnalysis *analysis,
 }
 
 BundleAdjustmentSummary Adjustment::Run(
-    const std::vector<ImageMeasurement> &tie_measurements,
-    const std::map<ImageId, ExteriorOrientation> &initial_orientations,
-    BundleAdjustmentResult *result) {
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations,
+    BundleAdjustmentResult* result) {
   const auto start = Clock::now();
-  if (!Setup(tie_measurements, initial_orientations))
-    return summary_;
+  if (!Setup(tie_measurements, initial_orientations)) return summary_;
   VLOG(1) << "adjustment: set-up in " << FormatDouble(SecondsSince(start))
           << " s";
   if (!HasDatum()) {
@@ -2774,9 +2778,8 @@ BundleAdjustmentSummary Adjustment::Run(
     return summary_;
   }
   int num_gcps = 0;
-  for (const Observation &obs : observations_) {
-    if (obs.group == ObservationGroup::GCP)
-      ++num_gcps;
+  for (const Observation& obs : observations_) {
+    if (obs.group == ObservationGroup::GCP) ++num_gcps;
   }
   if (config_.gnss_shift.mode == ParameterMode::FREE && num_gcps == 0) {
     Degenerate(
@@ -2785,10 +2788,8 @@ BundleAdjustmentSummary Adjustment::Run(
   }
   if (config_.time_offset.IsEstimated()) {
     bool moving = false;
-    for (const ImageBlock &image : images_)
-      moving |= image.velocity.norm() > 0;
-    if (!moving)
-      Degenerate("time_offset is free but no image has a velocity");
+    for (const ImageBlock& image : images_) moving |= image.velocity.norm() > 0;
+    if (!moving) Degenerate("time_offset is free but no image has a velocity");
   }
   if (options_.strict && !summary_.degeneracies.empty()) {
     summary_.message = "degenerate (strict): " + summary_.degeneracies.front();
@@ -2813,7 +2814,7 @@ BundleAdjustmentSummary Adjustment::Run(
 
   // Robust pass, rejection, plain pass.
   bool has_ties = false;
-  for (const Observation &obs : observations_) {
+  for (const Observation& obs : observations_) {
     has_ties |= obs.group == ObservationGroup::TIE_IMAGE;
   }
   if (has_ties && options_.tie_point_loss != LossType::TRIVIAL) {
@@ -2821,14 +2822,11 @@ BundleAdjustmentSummary Adjustment::Run(
     // and a redescending loss started there can settle a point on its
     // blunder (all other rays down-weighted); from the least-squares
     // solution the robust pass only has the blunders to down-weight.
-    if (!SolvePass(false, "initial least squares", true))
-      return summary_;
-    if (!SolvePass(true, "robust", true))
-      return summary_;
+    if (!SolvePass(false, "initial least squares", true)) return summary_;
+    if (!SolvePass(true, "robust", true)) return summary_;
     RejectTieOutliers();
   }
-  if (!SolvePass(false, "least squares"))
-    return summary_;
+  if (!SolvePass(false, "least squares")) return summary_;
 
   // Variance component of the tie points (their sigma re-estimated).
   summary_.tie_sigma_um = summary_.image_sigma_um;
@@ -2855,11 +2853,9 @@ BundleAdjustmentSummary Adjustment::Run(
       const auto t0 = Clock::now();
       analysed = AnalyseNormals(&analysis, options_.compute_point_covariance);
       covariance_time += SecondsSince(t0);
-      if (!analysed)
-        break;
+      if (!analysed) break;
       const int rejected = SnoopingRound(round);
-      if (rejected == 0)
-        break;
+      if (rejected == 0) break;
       summary_.degeneracies = degeneracies;
       summary_.warnings = warnings;
       analysed = false;
@@ -2871,10 +2867,8 @@ BundleAdjustmentSummary Adjustment::Run(
   // The tie sigma again on the cleaned block (snooping removes the tails).
   if (estimate_components) {
     const int passes = summary_.num_passes;
-    if (!EstimateVarianceComponents())
-      return summary_;
-    if (summary_.num_passes != passes)
-      analysed = false;
+    if (!EstimateVarianceComponents()) return summary_;
+    if (summary_.num_passes != passes) analysed = false;
   }
   if (!analysed && want_analysis) {
     analysis = NormalAnalysis();
@@ -2886,8 +2880,8 @@ BundleAdjustmentSummary Adjustment::Run(
   summary_.covariance_time_s = covariance_time;
   const auto finish_start = Clock::now();
   Finish(analysed && options_.compute_covariance ? &analysis : nullptr, result);
-  VLOG(1) << "adjustment: results in " << FormatDouble(SecondsSince(finish_start))
-          << " s";
+  VLOG(1) << "adjustment: results in "
+          << FormatDouble(SecondsSince(finish_start)) << " s";
   summary_.success = last_pass_converged_;
   if (!last_pass_converged_) {
     summary_.message = "the solver did not converge";
@@ -2900,13 +2894,12 @@ BundleAdjustmentSummary Adjustment::Run(
   return summary_;
 }
 
-} // namespace
+}  // namespace
 
 std::string BundleAdjustmentSummary::BriefReport() const {
   std::ostringstream s;
   s << "Bundle adjustment: " << (success ? "success" : "FAILURE");
-  if (!message.empty())
-    s << " (" << message << ")";
+  if (!message.empty()) s << " (" << message << ")";
   s << "\n  images " << num_images << ", tie points " << num_tie_points
     << ", control points " << num_control_points << ", dropped points "
     << num_dropped_points << "\n  observations " << num_residuals
@@ -2929,7 +2922,7 @@ std::string BundleAdjustmentSummary::BriefReport() const {
     << ", solve " << FormatDouble(solve_time_s, 2) << " s, covariance "
     << FormatDouble(covariance_time_s, 2) << " s, total "
     << FormatDouble(total_time_s, 2) << " s\n";
-  for (const ResidualGroupStatistics &g : groups) {
+  for (const ResidualGroupStatistics& g : groups) {
     s << "  residuals " << ObservationGroupName(g.group) << ": "
       << g.num_observations << " obs, " << g.num_rejected << " rejected, RMS";
     for (int i = 0; i < g.rms.size(); ++i)
@@ -2939,7 +2932,7 @@ std::string BundleAdjustmentSummary::BriefReport() const {
   }
   // The image with the largest GNSS residual, and the largest IMU one.
   const ImageGnssImuResiduals *worst_gnss = nullptr, *worst_imu = nullptr;
-  for (const ImageGnssImuResiduals &r : image_residuals) {
+  for (const ImageGnssImuResiduals& r : image_residuals) {
     if (r.gnss_m && (worst_gnss == nullptr ||
                      r.gnss_m->norm() > worst_gnss->gnss_m->norm())) {
       worst_gnss = &r;
@@ -2962,11 +2955,9 @@ std::string BundleAdjustmentSummary::BriefReport() const {
       << FormatDouble(RadToMgon(worst_imu->imu_rad->y()), 1) << " "
       << FormatDouble(RadToMgon(worst_imu->imu_rad->z()), 1) << " mgon\n";
   }
-  for (const std::string &note : notes)
-    s << "  " << note << "\n";
-  for (const CalibrationParameterEstimate &c : calibration) {
-    if (c.sigma <= 0.0)
-      continue;
+  for (const std::string& note : notes) s << "  " << note << "\n";
+  for (const CalibrationParameterEstimate& c : calibration) {
+    if (c.sigma <= 0.0) continue;
     double value = c.value, sigma = c.sigma;
     std::string unit = c.unit;
     if (unit == "rad") {
@@ -2986,16 +2977,15 @@ std::string BundleAdjustmentSummary::BriefReport() const {
   }
   // DESIGN.md section 3: a time offset is nearly indistinguishable from a
   // principal-point shift in flight direction; show their correlation.
-  const auto index_of = [&](const std::string &name) {
+  const auto index_of = [&](const std::string& name) {
     for (size_t i = 0; i < calibration_correlation_names.size(); ++i) {
-      if (calibration_correlation_names[i] == name)
-        return static_cast<int>(i);
+      if (calibration_correlation_names[i] == name) return static_cast<int>(i);
     }
     return -1;
   };
   const int dt = index_of("time_offset");
   if (dt >= 0) {
-    for (const char *pp : {"dx0", "dy0"}) {
+    for (const char* pp : {"dx0", "dy0"}) {
       const int k = index_of(pp);
       if (k >= 0) {
         s << "  correlation time_offset vs " << pp << ": "
@@ -3003,18 +2993,16 @@ std::string BundleAdjustmentSummary::BriefReport() const {
       }
     }
   }
-  for (const std::string &d : degeneracies)
-    s << "  DEGENERACY: " << d << "\n";
-  for (const std::string &w : warnings) {
+  for (const std::string& d : degeneracies) s << "  DEGENERACY: " << d << "\n";
+  for (const std::string& w : warnings) {
     if (std::find(degeneracies.begin(), degeneracies.end(), w) ==
         degeneracies.end()) {
       s << "  warning: " << w << "\n";
     }
   }
   s << "  rejected observations: " << rejected.size() << "\n";
-  for (const RejectedObservation &r : rejected) {
-    if (r.group == ObservationGroup::TIE_IMAGE)
-      continue;
+  for (const RejectedObservation& r : rejected) {
+    if (r.group == ObservationGroup::TIE_IMAGE) continue;
     s << "    " << ObservationGroupName(r.group) << " " << r.image << " "
       << r.point << " component " << r.component
       << ": w = " << FormatDouble(r.normalized_residual, 2)
@@ -3024,21 +3012,20 @@ std::string BundleAdjustmentSummary::BriefReport() const {
   return s.str();
 }
 
-BundleAdjuster::BundleAdjuster(const BundleAdjustmentOptions &options,
-                               const BundleAdjustmentConfig &config)
+BundleAdjuster::BundleAdjuster(const BundleAdjustmentOptions& options,
+                               const BundleAdjustmentConfig& config)
     : options_(options), config_(config) {
   THROW_CHECK(options_.Check());
 }
 
 BundleAdjustmentSummary BundleAdjuster::Solve(
-    const Project &project,
-    const std::vector<ImageMeasurement> &tie_measurements,
-    BundleAdjustmentResult *result,
-    const std::map<ImageId, ExteriorOrientation> &initial_orientations) const {
+    const Project& project,
+    const std::vector<ImageMeasurement>& tie_measurements,
+    BundleAdjustmentResult* result,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations) const {
   std::vector<std::string> notes;
   const BundleAdjustmentConfig config = config_.ResolveAuto(project, &notes);
-  for (const std::string &note : notes)
-    LOG(INFO) << "adjustment: " << note;
+  for (const std::string& note : notes) LOG(INFO) << "adjustment: " << note;
   Adjustment adjustment(options_, config, project);
   BundleAdjustmentSummary summary =
       adjustment.Run(tie_measurements, initial_orientations, result);
@@ -3046,4 +3033,4 @@ BundleAdjustmentSummary BundleAdjuster::Solve(
   return summary;
 }
 
-} // namespace aat
+}  // namespace aat

@@ -48,18 +48,18 @@
 // Units: m, rad, s; image coordinates mm; sigma0 reported dimensionless and in
 // um of image space (scaled by the image sigma).
 
+#include "core/camera.h"
+#include "core/scene.h"
+#include "core/types.h"
+
+#include <Eigen/Core>
+#include <ceres/solver.h>
+
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <ceres/solver.h>
-
-#include "core/camera.h"
-#include "core/scene.h"
-#include "core/types.h"
 
 namespace aat {
 
@@ -82,8 +82,8 @@ struct BundleAdjustmentOptions {
   std::optional<double> image_sigma_mm;
   std::optional<double> gcp_sigma_xy_m;
   std::optional<double> gcp_sigma_z_m;
-  std::optional<Eigen::Vector3d> gnss_sigma_m;  // mapping X, Y, Z
-  std::optional<Eigen::Vector3d> imu_sigma_rad; // roll, pitch, yaw
+  std::optional<Eigen::Vector3d> gnss_sigma_m;   // mapping X, Y, Z
+  std::optional<Eigen::Vector3d> imu_sigma_rad;  // roll, pitch, yaw
   // Use per-observation sigmas of the input (GNSS/IMU rows, GCP rows, image
   // measurements) when present; an override above wins over both.
   bool use_observation_sigmas = true;
@@ -104,7 +104,7 @@ struct BundleAdjustmentOptions {
   // test judges each observation against its group's actual scatter instead
   // of rejecting most of a group whose sigma was too optimistic.
   bool estimate_gnss_imu_sigmas = false;
-  int max_variance_component_iterations = 5; // >= 1
+  int max_variance_component_iterations = 5;  // >= 1
 
   // Baarda's data snooping for GCP, GNSS, IMU (and GCP image) observations.
   bool data_snooping = true;
@@ -159,7 +159,7 @@ struct BundleAdjustmentOptions {
   // of `boresight_search_step_rad`) and keep the one whose tie points
   // intersect best, when the boresight is not fixed.
   bool boresight_yaw_search = true;
-  double boresight_search_step_rad = 0.2617993877991494; // 15 deg
+  double boresight_search_step_rad = 0.2617993877991494;  // 15 deg
   // Rays of an initial tie point must span at least this angle, rad.
   double min_intersection_angle_rad = 0.002;
 
@@ -181,9 +181,9 @@ struct BundleAdjustmentOptions {
 
 // How a parameter group enters the adjustment.
 enum class ParameterMode {
-  FIXED, // held at its a-priori value
-  FREE,  // estimated without prior
-  PRIOR, // estimated, tied to its a-priori value with sigma
+  FIXED,  // held at its a-priori value
+  FREE,   // estimated without prior
+  PRIOR,  // estimated, tied to its a-priori value with sigma
   // Decided by Solve() from the project (the "auto" set): FREE where the
   // block determines the group, else FIXED. See
   // BundleAdjustmentConfig::ResolveAuto.
@@ -202,23 +202,23 @@ struct ParameterGroupConfig {
 
 struct BundleAdjustmentConfig {
   // System calibration groups (SystemCalibration fields).
-  ParameterGroupConfig boresight;   // droll, dpitch, dyaw, rad
-  ParameterGroupConfig gnss_shift;  // block-wide X, Y, Z, m
-  ParameterGroupConfig lever_arm;   // refinement, lever arm frame, m
-  ParameterGroupConfig time_offset; // dt, s
+  ParameterGroupConfig boresight;    // droll, dpitch, dyaw, rad
+  ParameterGroupConfig gnss_shift;   // block-wide X, Y, Z, m
+  ParameterGroupConfig lever_arm;    // refinement, lever arm frame, m
+  ParameterGroupConfig time_offset;  // dt, s
   // Interior orientation of every camera (corrections of the certificate):
-  ParameterGroupConfig camera_constant;       // dc, mm
-  ParameterGroupConfig principal_point;       // dx0, dy0, mm
-  ParameterGroupConfig radial_distortion;     // k1, k2, k3
+  ParameterGroupConfig camera_constant;    // dc, mm
+  ParameterGroupConfig principal_point;    // dx0, dy0, mm
+  ParameterGroupConfig radial_distortion;  // k1, k2, k3
   // With radial_distortion estimated, k1 .. k_n are (n in 1..3); the higher
   // terms stay at their a-priori values.
   int num_radial_terms = 3;
-  ParameterGroupConfig decentring_distortion; // p1, p2
+  ParameterGroupConfig decentring_distortion;  // p1, p2
   // Per-strip shift and drift (seed eq. 5).
-  ParameterGroupConfig strip_gnss_shift;     // m
-  ParameterGroupConfig strip_gnss_drift;     // m/s
-  ParameterGroupConfig strip_attitude_shift; // rad
-  ParameterGroupConfig strip_attitude_drift; // rad/s
+  ParameterGroupConfig strip_gnss_shift;      // m
+  ParameterGroupConfig strip_gnss_drift;      // m/s
+  ParameterGroupConfig strip_attitude_shift;  // rad
+  ParameterGroupConfig strip_attitude_drift;  // rad/s
   // Rolling shutter (cameras with Camera::rolling_shutter_readout_s > 0):
   // each image's angular rate w during the readout, camera frame, rad/s
   // (cost_functors.h RollingShutterReprojectionCostFunctor). Not a
@@ -257,7 +257,7 @@ struct BundleAdjustmentConfig {
   // Parameters named here whose group is not PRIOR are ignored.
   struct CalibrationPrior {
     std::vector<std::string> names;
-    Eigen::MatrixXd covariance; // names.size() square, symmetric
+    Eigen::MatrixXd covariance;  // names.size() square, symmetric
   };
   std::optional<CalibrationPrior> calibration_prior;
 
@@ -265,8 +265,8 @@ struct BundleAdjustmentConfig {
   // "6" (boresight + GNSS shift), "9" ("6" + dc, dx0, dy0), and "auto"
   // (boresight, GNSS shift, dc, dx0, dy0 and radial distortion AUTO, the
   // rest fixed; see ResolveAuto). std::nullopt for any other name.
-  static std::optional<BundleAdjustmentConfig>
-  FromCalibrationSet(const std::string &name);
+  static std::optional<BundleAdjustmentConfig> FromCalibrationSet(
+      const std::string& name);
 
   // This config with every AUTO group decided for `project` (Solve() calls
   // it; `notes`, if given, receives one line per decision). "Control
@@ -292,9 +292,8 @@ struct BundleAdjustmentConfig {
   // The "auto" set thus equals "9" for a certified camera with control
   // points, and is boresight + dx0, dy0 + k1, k2 for a drone folder without
   // control points.
-  BundleAdjustmentConfig ResolveAuto(const Project &project,
-                                     std::vector<std::string> *notes =
-                                         nullptr) const;
+  BundleAdjustmentConfig ResolveAuto(
+      const Project& project, std::vector<std::string>* notes = nullptr) const;
 };
 
 // One estimated (or fixed) calibration parameter, in the order of
@@ -305,45 +304,45 @@ struct CalibrationParameterEstimate {
   // (with "[camera_id]" appended when the project has several cameras),
   // "strip<S>.gnss_shift_x" ... "strip<S>.attitude_drift_yaw".
   std::string name;
-  std::string unit;      // "rad", "m", "s", "mm", "m/s", "rad/s", ""
-  double value = 0.0;    // estimate (interior: correction of certificate)
-  double a_priori = 0.0; // value before the adjustment
-  double sigma = 0.0;    // 0 when not computed
+  std::string unit;       // "rad", "m", "s", "mm", "m/s", "rad/s", ""
+  double value = 0.0;     // estimate (interior: correction of certificate)
+  double a_priori = 0.0;  // value before the adjustment
+  double sigma = 0.0;     // 0 when not computed
 };
 
 enum class ObservationGroup {
-  TIE_IMAGE,     // image coordinates of tie points
-  CONTROL_IMAGE, // image coordinates of control points
-  GCP,           // control point coordinates
-  GNSS,          // GNSS antenna positions
-  IMU,           // roll, pitch, yaw
-  PRIOR,         // a-priori values of calibration parameters
+  TIE_IMAGE,      // image coordinates of tie points
+  CONTROL_IMAGE,  // image coordinates of control points
+  GCP,            // control point coordinates
+  GNSS,           // GNSS antenna positions
+  IMU,            // roll, pitch, yaw
+  PRIOR,          // a-priori values of calibration parameters
 };
-const char *ObservationGroupName(ObservationGroup group);
+const char* ObservationGroupName(ObservationGroup group);
 
 // An observation removed as a blunder.
 struct RejectedObservation {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
-  std::string image; // image name ("" for GCP coordinates)
-  std::string point; // point name or tie point id ("" for GNSS/IMU)
-  int component = 0; // worst component: 0..1 (x', y') or 0..2
+  std::string image;  // image name ("" for GCP coordinates)
+  std::string point;  // point name or tie point id ("" for GNSS/IMU)
+  int component = 0;  // worst component: 0..1 (x', y') or 0..2
   // Normalised residual (Baarda's w, or the standardised residual v/sigma for
   // the robust pass, where no redundancy number is available).
   double normalized_residual = 0.0;
-  double redundancy_number = 0.0; // 0 when not computed
-  std::string stage;              // "robust pass" or "data snooping round N"
+  double redundancy_number = 0.0;  // 0 when not computed
+  std::string stage;               // "robust pass" or "data snooping round N"
 };
 
 // Residuals of one observation group after the final pass.
 struct ResidualGroupStatistics {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
-  int num_observations = 0; // active observations (points, epochs)
+  int num_observations = 0;  // active observations (points, epochs)
   int num_rejected = 0;
   // RMS of each component in `unit` (image: x', y' in um; GCP, GNSS: X, Y, Z
   // in m; IMU: roll, pitch, yaw in mgon).
   Eigen::VectorXd rms;
   std::string unit;
-  double rms_normalized = 0.0; // RMS of the whitened residual components
+  double rms_normalized = 0.0;  // RMS of the whitened residual components
   // A-posteriori sigma0 of the group, sqrt(v'Pv / sum of its redundancy
   // numbers) (1 when its stated sigma fit), and that sum; 0 when the
   // redundancy numbers were not computed.
@@ -357,7 +356,7 @@ struct ResidualGroupStatistics {
 // rejected as a blunder.
 struct ImageGnssImuResiduals {
   ImageId image_id = kInvalidImageId;
-  std::string image; // image name
+  std::string image;  // image name
   StripId strip_id = kInvalidStripId;
   // GNSS antenna position: mapping-frame X, Y, Z, m.
   std::optional<Eigen::Vector3d> gnss_m;
@@ -371,8 +370,8 @@ struct ImageGnssImuResiduals {
 
 struct BundleAdjustmentSummary {
   bool success = false;
-  std::string message;               // reason of a failure
-  std::vector<std::string> warnings; // including the degeneracies
+  std::string message;                // reason of a failure
+  std::vector<std::string> warnings;  // including the degeneracies
   // Degeneracies found: rank deficiency and correlated pairs, e.g.
   // "dc vs gnss_shift_z: rho = 0.99".
   std::vector<std::string> degeneracies;
@@ -380,15 +379,15 @@ struct BundleAdjustmentSummary {
   int num_images = 0;
   int num_tie_points = 0;
   int num_control_points = 0;
-  int num_dropped_points = 0; // tie points without two usable rays
-  int num_residuals = 0;      // scalar observations
-  int num_parameters = 0;     // estimated (tangent) parameters
+  int num_dropped_points = 0;  // tie points without two usable rays
+  int num_residuals = 0;       // scalar observations
+  int num_parameters = 0;      // estimated (tangent) parameters
   int redundancy = 0;
   // Sum of the redundancy numbers of all observations in the final
   // analysis (equals `redundancy`, the trace of the residuals' projector:
   // a check of the precision analysis); 0 when not computed.
   double sum_of_redundancy_numbers = 0.0;
-  double sigma0 = 0.0;         // dimensionless, a posteriori
+  double sigma0 = 0.0;  // dimensionless, a posteriori
   // sigma0 in image space, um: the a-posteriori sigma of a tie image
   // coordinate (the tie group's sigma0 times tie_sigma_um; sigma0 times the
   // image sigma when the ties have no redundancy numbers).
@@ -396,7 +395,7 @@ struct BundleAdjustmentSummary {
   // RMS of the tie-point image residuals in pixels of each image's camera
   // (x and y pooled), after the final pass; 0 without tie points.
   double tie_rms_px = 0.0;
-  double image_sigma_um = 0.0; // the image sigma used
+  double image_sigma_um = 0.0;  // the image sigma used
   // Sigma of the tie-point image observations in the final pass, um: the
   // image sigma, or its variance-component estimate.
   double tie_sigma_um = 0.0;
@@ -404,9 +403,9 @@ struct BundleAdjustmentSummary {
   // Factors on the stated GNSS and IMU sigmas (estimate_gnss_imu_sigmas).
   double gnss_sigma_factor = 1.0;
   double imu_sigma_factor = 1.0;
-  double initial_cost = 0.0;   // Ceres cost of the final pass
+  double initial_cost = 0.0;  // Ceres cost of the final pass
   double final_cost = 0.0;
-  int num_iterations = 0; // all passes
+  int num_iterations = 0;  // all passes
   int num_passes = 0;
   double solve_time_s = 0.0;
   double covariance_time_s = 0.0;
@@ -459,11 +458,11 @@ enum class AdjustedPointKind { TIE, CONTROL, CHECK_AS_TIE };
 
 struct AdjustedPoint {
   AdjustedPointKind kind = AdjustedPointKind::TIE;
-  PointId point_id = kInvalidPointId; // tie point id or ground point id
-  std::string name;                   // ground point name, "" for ties
+  PointId point_id = kInvalidPointId;  // tie point id or ground point id
+  std::string name;                    // ground point name, "" for ties
   Eigen::Vector3d position_in_mapping = Eigen::Vector3d::Zero();
-  std::optional<Eigen::Matrix3d> covariance; // m^2
-  int num_rays = 0;                          // active image observations
+  std::optional<Eigen::Matrix3d> covariance;  // m^2
+  int num_rays = 0;                           // active image observations
 };
 
 // A check point forward-intersected after the adjustment from its image
@@ -477,18 +476,18 @@ struct AdjustedPoint {
 // adjustment's stochastic model is right. The point itself never enters
 // the adjustment.
 struct CheckPointPrediction {
-  PointId point_id = kInvalidPointId; // ground point id
+  PointId point_id = kInvalidPointId;  // ground point id
   std::string name;
   Eigen::Vector3d position_in_mapping = Eigen::Vector3d::Zero();
-  std::optional<Eigen::Matrix3d> covariance; // m^2, when computed
+  std::optional<Eigen::Matrix3d> covariance;  // m^2, when computed
   int num_rays = 0;
 };
 
 // The adjusted block.
 struct BundleAdjustmentResult {
-  SystemCalibration calibration;      // a-priori calibration, updated
-  std::map<CameraId, Camera> cameras; // cameras with adjusted intrinsics
-  std::vector<AdjustedImage> images;  // images that entered, by image id
+  SystemCalibration calibration;       // a-priori calibration, updated
+  std::map<CameraId, Camera> cameras;  // cameras with adjusted intrinsics
+  std::vector<AdjustedImage> images;   // images that entered, by image id
   std::vector<AdjustedPoint> points;
   // Check points measured in at least two images of the block
   // (BundleAdjustmentOptions::predict_check_points), by ground point order.
@@ -496,10 +495,10 @@ struct BundleAdjustmentResult {
 };
 
 class BundleAdjuster {
-public:
+ public:
   // THROW_CHECK(options.Check()).
-  BundleAdjuster(const BundleAdjustmentOptions &options,
-                 const BundleAdjustmentConfig &config);
+  BundleAdjuster(const BundleAdjustmentOptions& options,
+                 const BundleAdjustmentConfig& config);
 
   // Adjusts `project` with the tie-point measurements `tie_measurements`
   // (image coordinates in mm; point ids are tie-point ids, a namespace of
@@ -509,16 +508,16 @@ public:
   // project.calibration. Expected failures (no datum, no convergence,
   // degeneracy with strict) come back in the summary; `result` is filled
   // whenever a solution was computed.
-  BundleAdjustmentSummary
-  Solve(const Project &project,
-        const std::vector<ImageMeasurement> &tie_measurements,
-        BundleAdjustmentResult *result,
-        const std::map<ImageId, ExteriorOrientation> &initial_orientations = {})
+  BundleAdjustmentSummary Solve(
+      const Project& project,
+      const std::vector<ImageMeasurement>& tie_measurements,
+      BundleAdjustmentResult* result,
+      const std::map<ImageId, ExteriorOrientation>& initial_orientations = {})
       const;
 
-private:
+ private:
   BundleAdjustmentOptions options_;
   BundleAdjustmentConfig config_;
 };
 
-} // namespace aat
+}  // namespace aat

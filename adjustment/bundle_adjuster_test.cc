@@ -1,19 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/bundle_adjuster.h"
 
+#include "adjustment/synthetic_block_for_tests.h"
+#include "core/rotation.h"
+
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <map>
 #include <random>
 #include <set>
 #include <string>
-
-#include <iostream>
-
-#include <gtest/gtest.h>
-
-#include "adjustment/synthetic_block_for_tests.h"
-#include "core/rotation.h"
 
 namespace aat {
 namespace {
@@ -25,11 +24,10 @@ using testing::SyntheticFlight;
 
 using testing::TwoHeightOptions;
 
-const CalibrationParameterEstimate &Find(const BundleAdjustmentSummary &summary,
-                                         const std::string &name) {
-  for (const CalibrationParameterEstimate &c : summary.calibration) {
-    if (c.name == name)
-      return c;
+const CalibrationParameterEstimate& Find(const BundleAdjustmentSummary& summary,
+                                         const std::string& name) {
+  for (const CalibrationParameterEstimate& c : summary.calibration) {
+    if (c.name == name) return c;
   }
   ADD_FAILURE() << "no calibration parameter " << name;
   static CalibrationParameterEstimate none;
@@ -37,7 +35,7 @@ const CalibrationParameterEstimate &Find(const BundleAdjustmentSummary &summary,
 }
 
 // Truth of the named calibration parameters of a synthetic block.
-std::map<std::string, double> TruthValues(const SyntheticBlockOptions &o) {
+std::map<std::string, double> TruthValues(const SyntheticBlockOptions& o) {
   return {{"boresight_roll", o.boresight_rpy_rad.x()},
           {"boresight_pitch", o.boresight_rpy_rad.y()},
           {"boresight_yaw", o.boresight_rpy_rad.z()},
@@ -49,9 +47,10 @@ std::map<std::string, double> TruthValues(const SyntheticBlockOptions &o) {
           {"dy0", o.dy0_mm}};
 }
 
-bool HasDegeneracy(const BundleAdjustmentSummary &summary, const std::string &a,
-                   const std::string &b) {
-  for (const std::string &d : summary.degeneracies) {
+bool HasDegeneracy(const BundleAdjustmentSummary& summary,
+                   const std::string& a,
+                   const std::string& b) {
+  for (const std::string& d : summary.degeneracies) {
     if (d.find(a) != std::string::npos && d.find(b) != std::string::npos) {
       return true;
     }
@@ -87,8 +86,8 @@ TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   // sigma0 a posteriori ~ 1 (6 um) for correctly simulated noise.
   EXPECT_NEAR(summary.sigma0, 1.0, 0.1);
   EXPECT_NEAR(summary.sigma0_um, 6.0, 0.6);
-  for (const auto &[name, truth] : TruthValues(block_options)) {
-    const CalibrationParameterEstimate &c = Find(summary, name);
+  for (const auto& [name, truth] : TruthValues(block_options)) {
+    const CalibrationParameterEstimate& c = Find(summary, name);
     ASSERT_GT(c.sigma, 0.0) << name;
     EXPECT_LT(std::abs(c.value - truth), 3.0 * c.sigma)
         << name << ": " << c.value << " vs truth " << truth << " sigma "
@@ -98,9 +97,8 @@ TEST(BundleAdjuster, NominalSetNineTwoFlyingHeights) {
   EXPECT_LT(RadToMgon(Find(summary, "boresight_roll").sigma), 2.0);
   // No clean observation is rejected by more than the expected rate.
   int flagged = 0;
-  for (const RejectedObservation &r : summary.rejected) {
-    if (r.group != ObservationGroup::TIE_IMAGE)
-      ++flagged;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE) ++flagged;
   }
   EXPECT_LE(flagged, 3);
   // The correlation matrix is square over the estimated parameters.
@@ -118,21 +116,19 @@ TEST(BundleAdjuster, CheckPointsNeverEnterTheAdjustment) {
   const SyntheticBlock block = MakeSyntheticBlock(TwoHeightOptions());
   Project without = block.project;
   std::set<PointId> check_ids;
-  for (const GroundPoint &p : without.ground_points) {
-    if (p.role == GroundPointRole::CHECK)
-      check_ids.insert(p.point_id);
+  for (const GroundPoint& p : without.ground_points) {
+    if (p.role == GroundPointRole::CHECK) check_ids.insert(p.point_id);
   }
   ASSERT_FALSE(check_ids.empty());
   std::vector<ImageMeasurement> kept;
-  for (const ImageMeasurement &m : without.measurements) {
-    if (!check_ids.count(m.point_id))
-      kept.push_back(m);
+  for (const ImageMeasurement& m : without.measurements) {
+    if (!check_ids.count(m.point_id)) kept.push_back(m);
   }
   ASSERT_LT(kept.size(), without.measurements.size());
   without.measurements = kept;
-  BundleAdjustmentConfig config = *BundleAdjustmentConfig::FromCalibrationSet("9");
-  auto adjust = [&](const Project &project,
-                    const BundleAdjustmentConfig &c) {
+  BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
+  auto adjust = [&](const Project& project, const BundleAdjustmentConfig& c) {
     BundleAdjustmentResult result;
     const BundleAdjustmentSummary summary =
         BundleAdjuster(TestOptions(), c)
@@ -140,15 +136,16 @@ TEST(BundleAdjuster, CheckPointsNeverEnterTheAdjustment) {
     EXPECT_TRUE(summary.success) << summary.BriefReport();
     return result;
   };
-  auto max_difference = [](const BundleAdjustmentResult &a,
-                           const BundleAdjustmentResult &b) {
+  auto max_difference = [](const BundleAdjustmentResult& a,
+                           const BundleAdjustmentResult& b) {
     EXPECT_EQ(a.images.size(), b.images.size());
     double d = 0.0;
     for (size_t i = 0; i < a.images.size() && i < b.images.size(); ++i) {
-      d = std::max(d, (a.images[i].eo.center_in_mapping -
-                       b.images[i].eo.center_in_mapping)
-                          .cwiseAbs()
-                          .maxCoeff());
+      d = std::max(
+          d,
+          (a.images[i].eo.center_in_mapping - b.images[i].eo.center_in_mapping)
+              .cwiseAbs()
+              .maxCoeff());
     }
     return d;
   };
@@ -220,7 +217,8 @@ TEST(BundleAdjuster, InitialOrientationOfAnImageWithoutGnssImu) {
   BundleAdjustmentResult result;
   const BundleAdjustmentSummary summary =
       BundleAdjuster(TestOptions(), BundleAdjustmentConfig())
-          .Solve(block.project, block.tie_measurements, &result, {{id, initial}});
+          .Solve(
+              block.project, block.tie_measurements, &result, {{id, initial}});
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   // The block carries the uncalibrated boresight and GNSS shift (set "0"),
   // so every image is off the truth by some decimetres: image 3 must end up
@@ -257,18 +255,19 @@ TEST(BundleAdjuster, ImageWithoutImagePointsIsReportedAsNotTiedIn) {
   block_options.num_tie_points = 300;
   SyntheticBlock block = MakeSyntheticBlock(block_options);
   const ImageId id = 4;
-  auto drop = [id](std::vector<ImageMeasurement> *m) {
-    m->erase(std::remove_if(m->begin(), m->end(),
-                            [id](const ImageMeasurement &x) {
-                              return x.image_id == id;
-                            }),
+  auto drop = [id](std::vector<ImageMeasurement>* m) {
+    m->erase(std::remove_if(
+                 m->begin(),
+                 m->end(),
+                 [id](const ImageMeasurement& x) { return x.image_id == id; }),
              m->end());
   };
   drop(&block.tie_measurements);
   drop(&block.project.measurements);
   std::map<ImageId, int> expected;  // measurements per image (no blunders)
-  for (const auto *list : {&block.tie_measurements, &block.project.measurements})
-    for (const ImageMeasurement &m : *list) ++expected[m.image_id];
+  for (const auto* list :
+       {&block.tie_measurements, &block.project.measurements})
+    for (const ImageMeasurement& m : *list) ++expected[m.image_id];
   BundleAdjustmentOptions options = TestOptions();
   options.tie_point_loss = LossType::TRIVIAL;
   options.data_snooping = false;
@@ -279,12 +278,12 @@ TEST(BundleAdjuster, ImageWithoutImagePointsIsReportedAsNotTiedIn) {
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   const std::string name = block.project.images[id - 1].name;
   bool warned = false;
-  for (const std::string &w : summary.warnings)
+  for (const std::string& w : summary.warnings)
     warned |= w.find("1 of ") == 0 && w.find(name) != std::string::npos;
   EXPECT_TRUE(warned) << summary.BriefReport();
   ASSERT_EQ(result.images.size(), block.project.images.size());
   int checked = 0;
-  for (const AdjustedImage &image : result.images) {
+  for (const AdjustedImage& image : result.images) {
     if (image.image_id == id) {
       EXPECT_EQ(image.num_image_points, 0);
       continue;
@@ -308,7 +307,7 @@ TEST(BundleAdjuster, GnssShiftWithoutControlIsRankDeficient) {
           .Solve(block.project, block.tie_measurements, nullptr);
   EXPECT_FALSE(summary.degeneracies.empty());
   bool rank = false;
-  for (const std::string &d : summary.degeneracies) {
+  for (const std::string& d : summary.degeneracies) {
     rank |= d.find("rank deficient") != std::string::npos &&
             d.find("gnss_shift") != std::string::npos;
   }
@@ -330,16 +329,19 @@ TEST(BundleAdjuster, SparseInverseEqualsDenseInverse) {
   const BundleAdjustmentConfig config =
       *BundleAdjustmentConfig::FromCalibrationSet("9");
   BundleAdjustmentResult dense, sparse;
-  const BundleAdjustmentSummary ds = BundleAdjuster(dense_options, config)
-      .Solve(block.project, block.tie_measurements, &dense);
-  const BundleAdjustmentSummary ss = BundleAdjuster(sparse_options, config)
-      .Solve(block.project, block.tie_measurements, &sparse);
+  const BundleAdjustmentSummary ds =
+      BundleAdjuster(dense_options, config)
+          .Solve(block.project, block.tie_measurements, &dense);
+  const BundleAdjustmentSummary ss =
+      BundleAdjuster(sparse_options, config)
+          .Solve(block.project, block.tie_measurements, &sparse);
   ASSERT_TRUE(ds.success) << ds.BriefReport();
   ASSERT_TRUE(ss.success) << ss.BriefReport();
   ASSERT_TRUE(ss.covariance_computed);
   ASSERT_EQ(ds.calibration.size(), ss.calibration.size());
   for (size_t k = 0; k < ds.calibration.size(); ++k) {
-    EXPECT_NEAR(ss.calibration[k].sigma, ds.calibration[k].sigma,
+    EXPECT_NEAR(ss.calibration[k].sigma,
+                ds.calibration[k].sigma,
                 1e-8 * ds.calibration[k].sigma)
         << ds.calibration[k].name;
   }
@@ -376,7 +378,8 @@ TEST(BundleAdjuster, SparseInverseEqualsDenseInverse) {
     EXPECT_EQ(ds.rejected[k].image, ss.rejected[k].image);
     EXPECT_EQ(ds.rejected[k].point, ss.rejected[k].point);
     EXPECT_NEAR(ds.rejected[k].redundancy_number,
-                ss.rejected[k].redundancy_number, 1e-8);
+                ss.rejected[k].redundancy_number,
+                1e-8);
     EXPECT_NEAR(ds.rejected[k].normalized_residual,
                 ss.rejected[k].normalized_residual,
                 1e-6 * std::abs(ds.rejected[k].normalized_residual));
@@ -395,32 +398,36 @@ TEST(BundleAdjuster, VarianceComponentOfTiePoints) {
   block_options.image_sigma_mm = 0.002;
   SyntheticBlock block = MakeSyntheticBlock(block_options);
   block.project.stochastic.image_sigma_mm = 0.006;
-  for (ImageMeasurement &m : block.project.measurements) m.sigma_mm = 0.002;
+  for (ImageMeasurement& m : block.project.measurements) m.sigma_mm = 0.002;
   const BundleAdjustmentConfig config =
       *BundleAdjustmentConfig::FromCalibrationSet("9");
   BundleAdjustmentOptions options = TestOptions();
-  const BundleAdjustmentSummary stated = BundleAdjuster(options, config)
-      .Solve(block.project, block.tie_measurements, nullptr);
+  const BundleAdjustmentSummary stated =
+      BundleAdjuster(options, config)
+          .Solve(block.project, block.tie_measurements, nullptr);
   ASSERT_TRUE(stated.success) << stated.BriefReport();
   EXPECT_NEAR(stated.tie_sigma_um, 6.0, 1e-9);
   EXPECT_NEAR(stated.sigma0, 1.0 / 3.0, 0.05);
   options.estimate_tie_point_sigma = true;
   BundleAdjustmentResult result;
-  const BundleAdjustmentSummary estimated = BundleAdjuster(options, config)
-      .Solve(block.project, block.tie_measurements, &result);
+  const BundleAdjustmentSummary estimated =
+      BundleAdjuster(options, config)
+          .Solve(block.project, block.tie_measurements, &result);
   ASSERT_TRUE(estimated.success) << estimated.BriefReport();
   std::cout << estimated.BriefReport();
   EXPECT_NEAR(estimated.tie_sigma_um, 2.0, 0.1);
   EXPECT_NEAR(estimated.sigma0, 1.0, 0.05);
   EXPECT_GE(estimated.num_variance_component_iterations, 2);
-  EXPECT_NEAR(estimated.sum_of_redundancy_numbers, estimated.redundancy,
+  EXPECT_NEAR(estimated.sum_of_redundancy_numbers,
+              estimated.redundancy,
               1e-6 * estimated.redundancy);
-  EXPECT_NEAR(stated.sum_of_redundancy_numbers, stated.redundancy,
+  EXPECT_NEAR(stated.sum_of_redundancy_numbers,
+              stated.redundancy,
               1e-6 * stated.redundancy);
   double sum_sq = 0.0;
   int count = 0;
-  for (const AdjustedImage &image : result.images) {
-    const ExteriorOrientation &truth = block.truth_eo.at(image.image_id);
+  for (const AdjustedImage& image : result.images) {
+    const ExteriorOrientation& truth = block.truth_eo.at(image.image_id);
     ASSERT_TRUE(image.sigma.has_value());
     const Eigen::Vector3d dx =
         image.eo.center_in_mapping - truth.center_in_mapping;
@@ -436,8 +443,8 @@ TEST(BundleAdjuster, VarianceComponentOfTiePoints) {
 
 TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
   SyntheticBlock block = MakeSyntheticBlock(SetSixOptions(500));
-  Image &bad = block.project.images[9];
-  bad.gnss_imu.position_in_mapping.z() += 2.0; // 20 sigma
+  Image& bad = block.project.images[9];
+  bad.gnss_imu.position_in_mapping.z() += 2.0;  // 20 sigma
   const BundleAdjustmentSummary summary =
       BundleAdjuster(TestOptions(),
                      *BundleAdjustmentConfig::FromCalibrationSet("6"))
@@ -446,7 +453,7 @@ TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   bool found = false;
   int others = 0;
-  for (const RejectedObservation &r : summary.rejected) {
+  for (const RejectedObservation& r : summary.rejected) {
     if (r.group == ObservationGroup::GNSS && r.image == bad.name) {
       found = true;
       EXPECT_EQ(r.component, 2);
@@ -476,10 +483,11 @@ TEST(BundleAdjuster, BoresightOff160GonConverges) {
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   EXPECT_NEAR(summary.sigma0, 1.0, 0.15);
   for (int i = 0; i < 3; ++i) {
-    const CalibrationParameterEstimate &c =
-        Find(summary, std::string("boresight_") + (i == 0   ? "roll"
-                                                   : i == 1 ? "pitch"
-                                                            : "yaw"));
+    const CalibrationParameterEstimate& c =
+        Find(summary,
+             std::string("boresight_") + (i == 0   ? "roll"
+                                          : i == 1 ? "pitch"
+                                                   : "yaw"));
     EXPECT_LT(std::abs(WrapAngle(c.value - block_options.boresight_rpy_rad[i])),
               3.0 * c.sigma)
         << c.name << " " << RadToGon(c.value);
@@ -491,8 +499,8 @@ TEST(BundleAdjuster, TiePointBlundersRejected) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> size(10.0, 100.0), angle(0, 2 * kPi);
   std::set<std::pair<ImageId, PointId>> planted;
-  for (size_t k = 0; k < block.tie_measurements.size(); k += 50) { // 2 %
-    ImageMeasurement &m = block.tie_measurements[k];
+  for (size_t k = 0; k < block.tie_measurements.size(); k += 50) {  // 2 %
+    ImageMeasurement& m = block.tie_measurements[k];
     const double e = size(rng) * 0.006, a = angle(rng);
     m.xy_mm += e * Eigen::Vector2d(std::cos(a), std::sin(a));
     planted.insert({m.image_id, m.point_id});
@@ -503,9 +511,8 @@ TEST(BundleAdjuster, TiePointBlundersRejected) {
           .Solve(block.project, block.tie_measurements, nullptr);
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   int caught = 0, false_alarms = 0, tie_rejections = 0;
-  for (const RejectedObservation &r : summary.rejected) {
-    if (r.group != ObservationGroup::TIE_IMAGE)
-      continue;
+  for (const RejectedObservation& r : summary.rejected) {
+    if (r.group != ObservationGroup::TIE_IMAGE) continue;
     ++tie_rejections;
     const ImageId image = static_cast<ImageId>(
         std::stoul(r.image.substr(4, r.image.find('.') - 4)));
@@ -537,13 +544,14 @@ TEST(BundleAdjuster, RollingShutterRatesRecovered) {
   options.rolling_shutter_readout_s = 0.05;
   options.shutter_rate_sigma_rad_s = 0.02;  // 0.5 mrad at the edge: 13 sigma
   const SyntheticBlock block = MakeSyntheticBlock(options);
-  auto solve = [&](const Project &project, const BundleAdjustmentConfig &c,
-                   BundleAdjustmentResult *result) {
+  auto solve = [&](const Project& project,
+                   const BundleAdjustmentConfig& c,
+                   BundleAdjustmentResult* result) {
     BundleAdjustmentOptions o = TestOptions();
     return BundleAdjuster(o, c).Solve(project, block.tie_measurements, result);
   };
-  auto rejected_share = [](const BundleAdjustmentSummary &summary) {
-    for (const ResidualGroupStatistics &g : summary.groups) {
+  auto rejected_share = [](const BundleAdjustmentSummary& summary) {
+    for (const ResidualGroupStatistics& g : summary.groups) {
       if (g.group == ObservationGroup::TIE_IMAGE) {
         return static_cast<double>(g.num_rejected) /
                (g.num_observations + g.num_rejected);
@@ -551,9 +559,9 @@ TEST(BundleAdjuster, RollingShutterRatesRecovered) {
     }
     return 1.0;
   };
-  auto check_rms = [&](const BundleAdjustmentResult &result) {
+  auto check_rms = [&](const BundleAdjustmentResult& result) {
     double sum = 0.0;
-    for (const CheckPointPrediction &p : result.check_points) {
+    for (const CheckPointPrediction& p : result.check_points) {
       sum += (p.position_in_mapping - block.truth_ground_points.at(p.name))
                  .squaredNorm();
     }
@@ -567,17 +575,16 @@ TEST(BundleAdjuster, RollingShutterRatesRecovered) {
   ASSERT_TRUE(summary.success) << summary.BriefReport();
   EXPECT_NEAR(summary.sigma0, 1.0, 0.1) << summary.BriefReport();
   double error2 = 0.0, truth2 = 0.0;
-  for (const AdjustedImage &image : estimated.images) {
+  for (const AdjustedImage& image : estimated.images) {
     ASSERT_TRUE(image.shutter_rate_rad_s.has_value());
-    const Eigen::Vector3d &truth = block.truth_shutter_rate.at(image.image_id);
+    const Eigen::Vector3d& truth = block.truth_shutter_rate.at(image.image_id);
     error2 += (*image.shutter_rate_rad_s - truth).squaredNorm();
-    const std::string &name = block.project.images.at(image.image_id - 1).name;
+    const std::string& name = block.project.images.at(image.image_id - 1).name;
     ASSERT_TRUE(summary.shutter_rates_rad_s.count(name)) << name;
     EXPECT_EQ(summary.shutter_rates_rad_s.at(name), *image.shutter_rate_rad_s);
     truth2 += truth.squaredNorm();
   }
-  EXPECT_LT(std::sqrt(error2 / truth2), 0.1)
-      << "rate error RMS / truth RMS";
+  EXPECT_LT(std::sqrt(error2 / truth2), 0.1) << "rate error RMS / truth RMS";
   const double check_estimated = check_rms(estimated);
   ASSERT_FALSE(estimated.check_points.empty());
   EXPECT_LT(rejected_share(summary), 0.02);
@@ -691,9 +698,12 @@ TEST(BundleAdjustmentConfig, AutoSetDecidesFromTheProject) {
   project.cameras[1].nominal = false;
   project.images[0].gnss_imu.has_attitude = false;
   c = no_control.ResolveAuto(project);
-  for (const ParameterGroupConfig *g :
-       {&c.boresight, &c.gnss_shift, &c.camera_constant, &c.principal_point,
-        &c.radial_distortion, &c.decentring_distortion}) {
+  for (const ParameterGroupConfig* g : {&c.boresight,
+                                        &c.gnss_shift,
+                                        &c.camera_constant,
+                                        &c.principal_point,
+                                        &c.radial_distortion,
+                                        &c.decentring_distortion}) {
     EXPECT_EQ(g->mode, ParameterMode::FIXED);
   }
   // Explicit modes are kept.
@@ -717,18 +727,17 @@ TEST(BundleAdjuster, PerImageResidualsMatchTheGroups) {
   Eigen::Vector3d gnss_sum = Eigen::Vector3d::Zero();
   int num_gnss = 0;
   for (size_t i = 0; i < summary.image_residuals.size(); ++i) {
-    const ImageGnssImuResiduals &r = summary.image_residuals[i];
+    const ImageGnssImuResiduals& r = summary.image_residuals[i];
     EXPECT_EQ(r.image_id, block.project.images[i].image_id);
     EXPECT_EQ(r.image, block.project.images[i].name);
     EXPECT_EQ(r.strip_id, block.project.images[i].strip_id);
     EXPECT_TRUE(r.imu_rad.has_value());
-    if (!r.gnss_m)
-      continue; // rejected by data snooping
+    if (!r.gnss_m) continue;  // rejected by data snooping
     gnss_sum += r.gnss_m->cwiseAbs2();
     ++num_gnss;
     EXPECT_TRUE(r.gnss_normalized.has_value());
   }
-  for (const ResidualGroupStatistics &g : summary.groups) {
+  for (const ResidualGroupStatistics& g : summary.groups) {
     if (g.group == ObservationGroup::GNSS) {
       ASSERT_EQ(g.num_observations, num_gnss);
       for (int k = 0; k < 3; ++k) {
@@ -746,5 +755,5 @@ TEST(BundleAdjuster, PerImageResidualsMatchTheGroups) {
   }
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

@@ -33,18 +33,18 @@
 // core/camera.h unchanged, so the adjustment's model is exactly the one of
 // core/sensor_orientation.h (DirectGeoreference inverts it).
 
-#include <cmath>
-#include <vector>
+#include "core/camera.h"
+#include "core/rotation.h"
+#include "core/scene.h"
+#include "core/units.h"
 
 #include <Eigen/Core>
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/jet.h>
 #include <ceres/rotation.h>
 
-#include "core/camera.h"
-#include "core/rotation.h"
-#include "core/scene.h"
-#include "core/units.h"
+#include <cmath>
+#include <vector>
 
 namespace aat {
 
@@ -54,12 +54,14 @@ namespace aat {
 // The scalar value of a double or a ceres::Jet (for branch decisions that must
 // not carry derivatives).
 inline double ScalarPart(double x) { return x; }
-template <typename T, int N> double ScalarPart(const ceres::Jet<T, N> &x) {
+template <typename T, int N>
+double ScalarPart(const ceres::Jet<T, N>& x) {
   return x.a;
 }
 
 // Wraps an angle (double or Jet) to (-pi, pi]; the derivative passes through.
-template <typename T> T WrapAngleT(const T &angle) {
+template <typename T>
+T WrapAngleT(const T& angle) {
   const double a = ScalarPart(angle);
   const double wrapped = WrapAngle(a);
   return angle + T(wrapped - a);
@@ -68,7 +70,7 @@ template <typename T> T WrapAngleT(const T &angle) {
 // Rotation matrix of a unit quaternion stored as (x, y, z, w) (Eigen's memory
 // order). The quaternion is normalised first, so any non-zero 4-vector works.
 template <typename T>
-Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T *q_xyzw) {
+Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T* q_xyzw) {
   const T q_wxyz[4] = {q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2]};
   Eigen::Matrix<T, 3, 3, Eigen::RowMajor> r;
   ceres::QuaternionToRotation(q_wxyz, r.data());
@@ -76,16 +78,18 @@ Eigen::Matrix<T, 3, 3> RotationFromEigenQuaternion(const T *q_xyzw) {
 }
 
 // Quaternion (x, y, z, w) of a rotation matrix (for initial values).
-void EigenQuaternionFromRotation(const Eigen::Matrix3d &rotation,
-                                 double *q_xyzw);
-Eigen::Matrix3d RotationFromEigenQuaternion(const double *q_xyzw);
+void EigenQuaternionFromRotation(const Eigen::Matrix3d& rotation,
+                                 double* q_xyzw);
+Eigen::Matrix3d RotationFromEigenQuaternion(const double* q_xyzw);
 
 // The whitened image residual (x'(params) - x'_obs) / sigma of a point given
 // in the camera frame; false for a point behind the camera.
 template <typename T>
-bool WhitenedImageResidual(const T *intrinsics, const T *point_in_camera,
-                           const Eigen::Vector2d &observed_xy_mm,
-                           double inv_sigma, T *residuals) {
+bool WhitenedImageResidual(const T* intrinsics,
+                           const T* point_in_camera,
+                           const Eigen::Vector2d& observed_xy_mm,
+                           double inv_sigma,
+                           T* residuals) {
   T xy[2];
   if (!ProjectWithParams(intrinsics, point_in_camera, xy)) {
     return false;
@@ -104,31 +108,41 @@ bool WhitenedImageResidual(const T *intrinsics, const T *point_in_camera,
 //
 // Returns false (numerical failure) for a point behind the camera.
 struct ReprojectionCostFunctor {
-  ReprojectionCostFunctor(const Eigen::Vector2d &observed_xy_mm,
+  ReprojectionCostFunctor(const Eigen::Vector2d& observed_xy_mm,
                           double sigma_mm)
       : observed_xy_mm_(observed_xy_mm), inv_sigma_(1.0 / sigma_mm) {}
 
   template <typename T>
-  bool operator()(const T *intrinsics, const T *center, const T *rotation,
-                  const T *point, T *residuals) const {
+  bool operator()(const T* intrinsics,
+                  const T* center,
+                  const T* rotation,
+                  const T* point,
+                  T* residuals) const {
     const Eigen::Matrix<T, 3, 3> mapping_from_camera =
         RotationFromEigenQuaternion(rotation);
     const Eigen::Matrix<T, 3, 1> delta(
         point[0] - center[0], point[1] - center[1], point[2] - center[2]);
     const Eigen::Matrix<T, 3, 1> point_in_camera =
         mapping_from_camera.transpose() * delta;
-    return WhitenedImageResidual(intrinsics, point_in_camera.data(),
-                                 observed_xy_mm_, inv_sigma_, residuals);
+    return WhitenedImageResidual(intrinsics,
+                                 point_in_camera.data(),
+                                 observed_xy_mm_,
+                                 inv_sigma_,
+                                 residuals);
   }
 
-  static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_xy_mm,
                                      double sigma_mm) {
-    return new ceres::AutoDiffCostFunction<ReprojectionCostFunctor, 2,
-                                           kNumCameraParams, 3, 4, 3>(
+    return new ceres::AutoDiffCostFunction<ReprojectionCostFunctor,
+                                           2,
+                                           kNumCameraParams,
+                                           3,
+                                           4,
+                                           3>(
         new ReprojectionCostFunctor(observed_xy_mm, sigma_mm));
   }
 
-private:
+ private:
   Eigen::Vector2d observed_xy_mm_;
   double inv_sigma_;
 };
@@ -146,25 +160,33 @@ private:
 //   blocks: intrinsics[8], center[3], rotation[4], point[3], rate[3]
 // With w = 0 and v = 0 it is the frame camera's observation.
 struct RollingShutterReprojectionCostFunctor {
-  RollingShutterReprojectionCostFunctor(const Eigen::Vector2d &observed_xy_mm,
-                                        double sigma_mm, double tau_s,
-                                        const Eigen::Vector3d &velocity)
-      : observed_xy_mm_(observed_xy_mm), inv_sigma_(1.0 / sigma_mm),
-        tau_s_(tau_s), velocity_(velocity) {}
+  RollingShutterReprojectionCostFunctor(const Eigen::Vector2d& observed_xy_mm,
+                                        double sigma_mm,
+                                        double tau_s,
+                                        const Eigen::Vector3d& velocity)
+      : observed_xy_mm_(observed_xy_mm),
+        inv_sigma_(1.0 / sigma_mm),
+        tau_s_(tau_s),
+        velocity_(velocity) {}
 
   // tau of an observation at image coordinates xy_mm (y' up, row 0 first).
-  static double RowTime(const Eigen::Vector2d &xy_mm, double height_mm,
+  static double RowTime(const Eigen::Vector2d& xy_mm,
+                        double height_mm,
                         double readout_s) {
     return -xy_mm.y() / height_mm * readout_s;
   }
 
   template <typename T>
-  bool operator()(const T *intrinsics, const T *center, const T *rotation,
-                  const T *point, const T *rate, T *residuals) const {
+  bool operator()(const T* intrinsics,
+                  const T* center,
+                  const T* rotation,
+                  const T* point,
+                  const T* rate,
+                  T* residuals) const {
     const Eigen::Matrix<T, 3, 3> mapping_from_camera =
         RotationFromEigenQuaternion(rotation);
-    const T angle_axis[3] = {rate[0] * T(tau_s_), rate[1] * T(tau_s_),
-                             rate[2] * T(tau_s_)};
+    const T angle_axis[3] = {
+        rate[0] * T(tau_s_), rate[1] * T(tau_s_), rate[2] * T(tau_s_)};
     Eigen::Matrix<T, 3, 3, Eigen::RowMajor> increment;
     ceres::AngleAxisToRotationMatrix(
         angle_axis, ceres::RowMajorAdapter3x3(increment.data()));
@@ -176,20 +198,29 @@ struct RollingShutterReprojectionCostFunctor {
         point[2] - center[2] - T(velocity_[2] * tau_s_));
     const Eigen::Matrix<T, 3, 1> point_in_camera =
         rotation_at_row.transpose() * delta;
-    return WhitenedImageResidual(intrinsics, point_in_camera.data(),
-                                 observed_xy_mm_, inv_sigma_, residuals);
+    return WhitenedImageResidual(intrinsics,
+                                 point_in_camera.data(),
+                                 observed_xy_mm_,
+                                 inv_sigma_,
+                                 residuals);
   }
 
-  static ceres::CostFunction *Create(const Eigen::Vector2d &observed_xy_mm,
-                                     double sigma_mm, double tau_s,
-                                     const Eigen::Vector3d &velocity) {
+  static ceres::CostFunction* Create(const Eigen::Vector2d& observed_xy_mm,
+                                     double sigma_mm,
+                                     double tau_s,
+                                     const Eigen::Vector3d& velocity) {
     return new ceres::AutoDiffCostFunction<
-        RollingShutterReprojectionCostFunctor, 2, kNumCameraParams, 3, 4, 3,
-        3>(new RollingShutterReprojectionCostFunctor(observed_xy_mm, sigma_mm,
-                                                     tau_s, velocity));
+        RollingShutterReprojectionCostFunctor,
+        2,
+        kNumCameraParams,
+        3,
+        4,
+        3,
+        3>(new RollingShutterReprojectionCostFunctor(
+        observed_xy_mm, sigma_mm, tau_s, velocity));
   }
 
-private:
+ private:
   Eigen::Vector2d observed_xy_mm_;
   double inv_sigma_;
   double tau_s_;
@@ -202,24 +233,25 @@ private:
 //   residual[3] = (X - X_obs) / sigma        per axis of the mapping frame
 //   blocks: point[3]
 struct GcpCostFunctor {
-  GcpCostFunctor(const Eigen::Vector3d &observed_in_mapping,
-                 const Eigen::Vector3d &sigma_m)
+  GcpCostFunctor(const Eigen::Vector3d& observed_in_mapping,
+                 const Eigen::Vector3d& sigma_m)
       : observed_(observed_in_mapping), inv_sigma_(sigma_m.cwiseInverse()) {}
 
-  template <typename T> bool operator()(const T *point, T *residuals) const {
+  template <typename T>
+  bool operator()(const T* point, T* residuals) const {
     for (int i = 0; i < 3; ++i) {
       residuals[i] = (point[i] - T(observed_[i])) * T(inv_sigma_[i]);
     }
     return true;
   }
 
-  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_in_mapping,
-                                     const Eigen::Vector3d &sigma_m) {
+  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_in_mapping,
+                                     const Eigen::Vector3d& sigma_m) {
     return new ceres::AutoDiffCostFunction<GcpCostFunctor, 3, 3>(
         new GcpCostFunctor(observed_in_mapping, sigma_m));
   }
 
-private:
+ private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
 };
@@ -239,21 +271,29 @@ private:
 // and frame, t - t0_s of the exposure (s) and the trajectory velocity v (m/s,
 // mapping frame) used by the time offset.
 struct GnssPositionCostFunctor {
-  GnssPositionCostFunctor(const Eigen::Vector3d &observed_in_mapping,
-                          const Eigen::Vector3d &sigma_m,
-                          const Eigen::Vector3d &lever_offset_m,
+  GnssPositionCostFunctor(const Eigen::Vector3d& observed_in_mapping,
+                          const Eigen::Vector3d& sigma_m,
+                          const Eigen::Vector3d& lever_offset_m,
                           LeverArmFrame lever_frame,
                           double time_since_strip_t0_s,
-                          const Eigen::Vector3d &velocity_m_per_s)
-      : observed_(observed_in_mapping), inv_sigma_(sigma_m.cwiseInverse()),
-        lever_offset_(lever_offset_m), lever_frame_(lever_frame),
-        dt_strip_(time_since_strip_t0_s), velocity_(velocity_m_per_s) {}
+                          const Eigen::Vector3d& velocity_m_per_s)
+      : observed_(observed_in_mapping),
+        inv_sigma_(sigma_m.cwiseInverse()),
+        lever_offset_(lever_offset_m),
+        lever_frame_(lever_frame),
+        dt_strip_(time_since_strip_t0_s),
+        velocity_(velocity_m_per_s) {}
 
   template <typename T>
-  bool operator()(const T *center, const T *rotation, const T *mounting,
-                  const T *lever_arm, const T *gnss_shift, const T *strip_shift,
-                  const T *strip_drift, const T *time_offset,
-                  T *residuals) const {
+  bool operator()(const T* center,
+                  const T* rotation,
+                  const T* mounting,
+                  const T* lever_arm,
+                  const T* gnss_shift,
+                  const T* strip_shift,
+                  const T* strip_drift,
+                  const T* time_offset,
+                  T* residuals) const {
     Eigen::Matrix<T, 3, 1> lever(T(lever_offset_.x()) + lever_arm[0],
                                  T(lever_offset_.y()) + lever_arm[1],
                                  T(lever_offset_.z()) + lever_arm[2]);
@@ -271,20 +311,31 @@ struct GnssPositionCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_in_mapping,
-                                     const Eigen::Vector3d &sigma_m,
-                                     const Eigen::Vector3d &lever_offset_m,
+  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_in_mapping,
+                                     const Eigen::Vector3d& sigma_m,
+                                     const Eigen::Vector3d& lever_offset_m,
                                      LeverArmFrame lever_frame,
                                      double time_since_strip_t0_s,
-                                     const Eigen::Vector3d &velocity_m_per_s) {
-    return new ceres::AutoDiffCostFunction<GnssPositionCostFunctor, 3, 3, 4, 4,
-                                           3, 3, 3, 3, 1>(
-        new GnssPositionCostFunctor(observed_in_mapping, sigma_m,
-                                    lever_offset_m, lever_frame,
-                                    time_since_strip_t0_s, velocity_m_per_s));
+                                     const Eigen::Vector3d& velocity_m_per_s) {
+    return new ceres::AutoDiffCostFunction<GnssPositionCostFunctor,
+                                           3,
+                                           3,
+                                           4,
+                                           4,
+                                           3,
+                                           3,
+                                           3,
+                                           3,
+                                           1>(
+        new GnssPositionCostFunctor(observed_in_mapping,
+                                    sigma_m,
+                                    lever_offset_m,
+                                    lever_frame,
+                                    time_since_strip_t0_s,
+                                    velocity_m_per_s));
   }
 
-private:
+ private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
   Eigen::Vector3d lever_offset_;
@@ -306,17 +357,21 @@ private:
 //
 //   blocks: rotation[4], mounting[4], attitude_shift[3], attitude_drift[3]
 struct ImuAttitudeCostFunctor {
-  ImuAttitudeCostFunctor(const Eigen::Vector3d &observed_rpy_rad,
-                         const Eigen::Vector3d &sigma_rad,
-                         const Eigen::Matrix3d &mapping_from_nav,
+  ImuAttitudeCostFunctor(const Eigen::Vector3d& observed_rpy_rad,
+                         const Eigen::Vector3d& sigma_rad,
+                         const Eigen::Matrix3d& mapping_from_nav,
                          double time_since_strip_t0_s)
-      : observed_(observed_rpy_rad), inv_sigma_(sigma_rad.cwiseInverse()),
+      : observed_(observed_rpy_rad),
+        inv_sigma_(sigma_rad.cwiseInverse()),
         nav_from_mapping_(mapping_from_nav.transpose()),
         dt_strip_(time_since_strip_t0_s) {}
 
   template <typename T>
-  bool operator()(const T *rotation, const T *mounting, const T *attitude_shift,
-                  const T *attitude_drift, T *residuals) const {
+  bool operator()(const T* rotation,
+                  const T* mounting,
+                  const T* attitude_shift,
+                  const T* attitude_drift,
+                  T* residuals) const {
     const Eigen::Matrix<T, 3, 3> nav_from_body =
         nav_from_mapping_.cast<T>() * RotationFromEigenQuaternion(rotation) *
         RotationFromEigenQuaternion(mounting).transpose();
@@ -330,16 +385,19 @@ struct ImuAttitudeCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction *Create(const Eigen::Vector3d &observed_rpy_rad,
-                                     const Eigen::Vector3d &sigma_rad,
-                                     const Eigen::Matrix3d &mapping_from_nav,
+  static ceres::CostFunction* Create(const Eigen::Vector3d& observed_rpy_rad,
+                                     const Eigen::Vector3d& sigma_rad,
+                                     const Eigen::Matrix3d& mapping_from_nav,
                                      double time_since_strip_t0_s) {
-    return new ceres::AutoDiffCostFunction<ImuAttitudeCostFunctor, 3, 4, 4, 3,
-                                           3>(new ImuAttitudeCostFunctor(
-        observed_rpy_rad, sigma_rad, mapping_from_nav, time_since_strip_t0_s));
+    return new ceres::
+        AutoDiffCostFunction<ImuAttitudeCostFunctor, 3, 4, 4, 3, 3>(
+            new ImuAttitudeCostFunctor(observed_rpy_rad,
+                                       sigma_rad,
+                                       mapping_from_nav,
+                                       time_since_strip_t0_s));
   }
 
-private:
+ private:
   Eigen::Vector3d observed_;
   Eigen::Vector3d inv_sigma_;
   Eigen::Matrix3d nav_from_mapping_;
@@ -354,26 +412,28 @@ private:
 //   blocks: x[N]
 //
 // A zero weight leaves that component unconstrained (its residual is 0).
-template <int N> struct ParameterPriorCostFunctor {
-  ParameterPriorCostFunctor(const Eigen::Matrix<double, N, 1> &prior,
-                            const Eigen::Matrix<double, N, 1> &weight)
+template <int N>
+struct ParameterPriorCostFunctor {
+  ParameterPriorCostFunctor(const Eigen::Matrix<double, N, 1>& prior,
+                            const Eigen::Matrix<double, N, 1>& weight)
       : prior_(prior), weight_(weight) {}
 
-  template <typename T> bool operator()(const T *x, T *residuals) const {
+  template <typename T>
+  bool operator()(const T* x, T* residuals) const {
     for (int i = 0; i < N; ++i) {
       residuals[i] = (x[i] - T(prior_[i])) * T(weight_[i]);
     }
     return true;
   }
 
-  static ceres::CostFunction *
-  Create(const Eigen::Matrix<double, N, 1> &prior,
-         const Eigen::Matrix<double, N, 1> &weight) {
+  static ceres::CostFunction* Create(
+      const Eigen::Matrix<double, N, 1>& prior,
+      const Eigen::Matrix<double, N, 1>& weight) {
     return new ceres::AutoDiffCostFunction<ParameterPriorCostFunctor, N, N>(
         new ParameterPriorCostFunctor(prior, weight));
   }
 
-private:
+ private:
   Eigen::Matrix<double, N, 1> prior_;
   Eigen::Matrix<double, N, 1> weight_;
 };
@@ -384,13 +444,15 @@ private:
 //   residual[3] = wrap(boresight - boresight_prior) / sigma
 //   blocks: mounting[4]
 struct BoresightPriorCostFunctor {
-  BoresightPriorCostFunctor(const Eigen::Matrix3d &nominal_body_from_camera,
-                            const Eigen::Vector3d &prior_rpy_rad,
-                            const Eigen::Vector3d &sigma_rad)
-      : nominal_(nominal_body_from_camera), prior_(prior_rpy_rad),
+  BoresightPriorCostFunctor(const Eigen::Matrix3d& nominal_body_from_camera,
+                            const Eigen::Vector3d& prior_rpy_rad,
+                            const Eigen::Vector3d& sigma_rad)
+      : nominal_(nominal_body_from_camera),
+        prior_(prior_rpy_rad),
         inv_sigma_(sigma_rad.cwiseInverse()) {}
 
-  template <typename T> bool operator()(const T *mounting, T *residuals) const {
+  template <typename T>
+  bool operator()(const T* mounting, T* residuals) const {
     const Eigen::Matrix<T, 3, 3> delta =
         RotationFromEigenQuaternion(mounting) * nominal_.transpose().cast<T>();
     const Eigen::Matrix<T, 3, 1> rpy = RollPitchYawFromRotation(delta);
@@ -400,16 +462,16 @@ struct BoresightPriorCostFunctor {
     return true;
   }
 
-  static ceres::CostFunction *
-  Create(const Eigen::Matrix3d &nominal_body_from_camera,
-         const Eigen::Vector3d &prior_rpy_rad,
-         const Eigen::Vector3d &sigma_rad) {
+  static ceres::CostFunction* Create(
+      const Eigen::Matrix3d& nominal_body_from_camera,
+      const Eigen::Vector3d& prior_rpy_rad,
+      const Eigen::Vector3d& sigma_rad) {
     return new ceres::AutoDiffCostFunction<BoresightPriorCostFunctor, 3, 4>(
-        new BoresightPriorCostFunctor(nominal_body_from_camera, prior_rpy_rad,
-                                      sigma_rad));
+        new BoresightPriorCostFunctor(
+            nominal_body_from_camera, prior_rpy_rad, sigma_rad));
   }
 
-private:
+ private:
   Eigen::Matrix3d nominal_;
   Eigen::Vector3d prior_;
   Eigen::Vector3d inv_sigma_;
@@ -424,21 +486,21 @@ private:
 //   blocks: any number, in the order given (ceres::DynamicAutoDiffCostFunction)
 struct CorrelatedPriorFunctor {
   struct Component {
-    int block = 0;      // index into the parameter blocks
-    int index = 0;      // component of the block (or boresight angle)
+    int block = 0;  // index into the parameter blocks
+    int index = 0;  // component of the block (or boresight angle)
     bool boresight = false;
   };
   std::vector<Component> components;
-  Eigen::VectorXd prior;     // f0
-  Eigen::MatrixXd whitening; // W
-  Eigen::Matrix3d nominal = Eigen::Matrix3d::Identity(); // R_c^b0
+  Eigen::VectorXd prior;                                  // f0
+  Eigen::MatrixXd whitening;                              // W
+  Eigen::Matrix3d nominal = Eigen::Matrix3d::Identity();  // R_c^b0
 
   template <typename T>
-  bool operator()(T const *const *parameters, T *residuals) const {
+  bool operator()(T const* const* parameters, T* residuals) const {
     const int n = static_cast<int>(components.size());
     std::vector<T> f(n);
     for (int k = 0; k < n; ++k) {
-      const Component &c = components[k];
+      const Component& c = components[k];
       if (c.boresight) {
         const Eigen::Matrix<T, 3, 3> delta =
             RotationFromEigenQuaternion(parameters[c.block]) *
@@ -451,12 +513,11 @@ struct CorrelatedPriorFunctor {
     }
     for (int i = 0; i < n; ++i) {
       T r = T(0.0);
-      for (int k = 0; k < n; ++k)
-        r += T(whitening(i, k)) * f[k];
+      for (int k = 0; k < n; ++k) r += T(whitening(i, k)) * f[k];
       residuals[i] = r;
     }
     return true;
   }
 };
 
-} // namespace aat
+}  // namespace aat

@@ -1,20 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/cost_functors.h"
 
-#include <random>
-
-#include <limits>
-#include <memory>
-#include <vector>
+#include "adjustment/reprojection_cost_function.h"
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <ceres/numeric_diff_cost_function.h>
 #include <gtest/gtest.h>
 
-#include "adjustment/reprojection_cost_function.h"
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
+#include <limits>
+#include <memory>
+#include <random>
+#include <vector>
 
 namespace aat {
 namespace {
@@ -23,8 +22,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // A camera pose and a point that it sees, with distortion.
 struct Scene {
-  double intrinsics[kNumCameraParams] = {153.0, -0.007, 0.065, 1e-5,
-                                         -2e-7, 1e-9,   3e-6,  -2e-6};
+  double intrinsics[kNumCameraParams] = {
+      153.0, -0.007, 0.065, 1e-5, -2e-7, 1e-9, 3e-6, -2e-6};
   double center[3] = {120.0, -40.0, 800.0};
   double rotation[4];
   double point[3] = {230.0, 30.0, 12.0};
@@ -45,8 +44,8 @@ struct Scene {
 
 // Evaluates `cost` at `blocks`; residuals are filled with NaN first so that a
 // functor that forgets one shows up.
-std::vector<double> Evaluate(const ceres::CostFunction &cost,
-                             const std::vector<double *> &blocks) {
+std::vector<double> Evaluate(const ceres::CostFunction& cost,
+                             const std::vector<double*>& blocks) {
   std::vector<double> residuals(cost.num_residuals(), kNaN);
   EXPECT_TRUE(cost.Evaluate(blocks.data(), residuals.data(), nullptr));
   return residuals;
@@ -54,14 +53,14 @@ std::vector<double> Evaluate(const ceres::CostFunction &cost,
 
 // Compares the autodiff Jacobian of `autodiff` with central numeric
 // differences of `numeric` (same functor) in the ambient parameters.
-void ExpectJacobiansAgree(const ceres::CostFunction &autodiff,
-                          const ceres::CostFunction &numeric,
-                          const std::vector<double *> &blocks,
+void ExpectJacobiansAgree(const ceres::CostFunction& autodiff,
+                          const ceres::CostFunction& numeric,
+                          const std::vector<double*>& blocks,
                           double tolerance) {
   const int m = autodiff.num_residuals();
-  const std::vector<int32_t> &sizes = autodiff.parameter_block_sizes();
+  const std::vector<int32_t>& sizes = autodiff.parameter_block_sizes();
   std::vector<std::vector<double>> ja(sizes.size()), jn(sizes.size());
-  std::vector<double *> pa, pn;
+  std::vector<double*> pa, pn;
   for (size_t b = 0; b < sizes.size(); ++b) {
     ja[b].assign(m * sizes[b], kNaN);
     jn[b].assign(m * sizes[b], kNaN);
@@ -102,11 +101,11 @@ TEST(ReprojectionCostFunctor, WhitenedBySigma) {
 
 TEST(ReprojectionCostFunctor, BehindCameraFails) {
   Scene s;
-  s.point[2] = 1200.0; // above the camera that looks down
+  s.point[2] = 1200.0;  // above the camera that looks down
   std::unique_ptr<ceres::CostFunction> cost(
       ReprojectionCostFunctor::Create(Eigen::Vector2d::Zero(), 0.006));
   double r[2];
-  std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation, s.point};
+  std::vector<double*> blocks = {s.intrinsics, s.center, s.rotation, s.point};
   EXPECT_FALSE(cost->Evaluate(blocks.data(), r, nullptr));
 }
 
@@ -115,11 +114,16 @@ TEST(ReprojectionCostFunctor, JacobianMatchesNumeric) {
   const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.01, 0.02);
   std::unique_ptr<ceres::CostFunction> autodiff(
       ReprojectionCostFunctor::Create(observed, 0.006));
-  ceres::NumericDiffCostFunction<ReprojectionCostFunctor, ceres::RIDDERS, 2,
-                                 kNumCameraParams, 3, 4, 3>
+  ceres::NumericDiffCostFunction<ReprojectionCostFunctor,
+                                 ceres::RIDDERS,
+                                 2,
+                                 kNumCameraParams,
+                                 3,
+                                 4,
+                                 3>
       numeric(new ReprojectionCostFunctor(observed, 0.006));
-  ExpectJacobiansAgree(*autodiff, numeric,
-                       {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
+  ExpectJacobiansAgree(
+      *autodiff, numeric, {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
 }
 
 // The analytic ReprojectionCostFunction against the autodiff functor (the
@@ -132,11 +136,10 @@ TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
   for (int trial = 0; trial < 200; ++trial) {
     Scene s;
     const double scale = 0.5 + 0.5 * (uniform(rng) + 1.0);  // |q| in [0.5, 1.5]
-    s.mapping_from_camera = RotationFromOpk(0.3 * uniform(rng),
-                                            0.3 * uniform(rng),
-                                            3.0 * uniform(rng));
+    s.mapping_from_camera = RotationFromOpk(
+        0.3 * uniform(rng), 0.3 * uniform(rng), 3.0 * uniform(rng));
     EigenQuaternionFromRotation(s.mapping_from_camera, s.rotation);
-    for (double &q : s.rotation) q *= scale;
+    for (double& q : s.rotation) q *= scale;
     for (int i = 0; i < 3; ++i) s.center[i] += 50.0 * uniform(rng);
     for (int i = 0; i < 2; ++i) s.point[i] = s.center[i] + 300.0 * uniform(rng);
     s.point[2] = 20.0 * uniform(rng);
@@ -153,12 +156,11 @@ TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
     std::unique_ptr<ceres::CostFunction> autodiff(
         ReprojectionCostFunctor::Create(observed, sigma));
     const ReprojectionCostFunction analytic(observed, sigma);
-    std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation,
-                                    s.point};
+    std::vector<double*> blocks = {s.intrinsics, s.center, s.rotation, s.point};
     const std::vector<int> sizes = {kNumCameraParams, 3, 4, 3};
     double ra[2], rb[2];
     std::vector<std::vector<double>> ja(4), jb(4);
-    std::vector<double *> pa, pb;
+    std::vector<double*> pa, pb;
     for (int b = 0; b < 4; ++b) {
       ja[b].assign(2 * sizes[b], kNaN);
       jb[b].assign(2 * sizes[b], kNaN);
@@ -170,8 +172,7 @@ TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
     ASSERT_EQ(ok_a, ok_b) << trial;
     if (!ok_a) continue;
     for (int i = 0; i < 2; ++i) {
-      EXPECT_NEAR(rb[i], ra[i], 1e-9 * std::max(1.0, std::abs(ra[i])))
-          << trial;
+      EXPECT_NEAR(rb[i], ra[i], 1e-9 * std::max(1.0, std::abs(ra[i]))) << trial;
     }
     for (int b = 0; b < 4; ++b) {
       double largest = 0.0;
@@ -183,7 +184,7 @@ TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
     }
     // Residuals only, and some blocks without Jacobian.
     double rc[2];
-    std::vector<double *> partial = {nullptr, pb[1], nullptr, nullptr};
+    std::vector<double*> partial = {nullptr, pb[1], nullptr, nullptr};
     ASSERT_TRUE(analytic.Evaluate(blocks.data(), rc, partial.data()));
     EXPECT_EQ(rc[0], rb[0]);
     ASSERT_TRUE(analytic.Evaluate(blocks.data(), rc, nullptr));
@@ -191,12 +192,17 @@ TEST(ReprojectionCostFunction, EqualsAutodiffAndNumeric) {
   }
   Scene s;
   const Eigen::Vector2d observed = s.Observed() + Eigen::Vector2d(0.01, 0.02);
-  ceres::NumericDiffCostFunction<ReprojectionCostFunctor, ceres::RIDDERS, 2,
-                                 kNumCameraParams, 3, 4, 3>
+  ceres::NumericDiffCostFunction<ReprojectionCostFunctor,
+                                 ceres::RIDDERS,
+                                 2,
+                                 kNumCameraParams,
+                                 3,
+                                 4,
+                                 3>
       numeric(new ReprojectionCostFunctor(observed, 0.006));
   const ReprojectionCostFunction analytic(observed, 0.006);
-  ExpectJacobiansAgree(analytic, numeric,
-                       {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
+  ExpectJacobiansAgree(
+      analytic, numeric, {s.intrinsics, s.center, s.rotation, s.point}, 1e-5);
 }
 
 TEST(ReprojectionCostFunction, BehindCameraFailsAndWeightChanges) {
@@ -204,7 +210,7 @@ TEST(ReprojectionCostFunction, BehindCameraFailsAndWeightChanges) {
   const Eigen::Vector2d observed =
       s.Observed() + Eigen::Vector2d(0.012, -0.006);
   ReprojectionCostFunction cost(observed, 0.006);
-  std::vector<double *> blocks = {s.intrinsics, s.center, s.rotation, s.point};
+  std::vector<double*> blocks = {s.intrinsics, s.center, s.rotation, s.point};
   double r[2];
   ASSERT_TRUE(cost.Evaluate(blocks.data(), r, nullptr));
   EXPECT_NEAR(r[0], -2.0, 1e-6);
@@ -230,14 +236,16 @@ TEST(RollingShutterReprojectionCostFunctor, FrameCameraAtTheRowsPose) {
   double rate[3] = {0.0, 0.0, 0.0};
   std::unique_ptr<ceres::CostFunction> frame(
       ReprojectionCostFunctor::Create(observed, 0.006));
-  const double tau = RollingShutterReprojectionCostFunctor::RowTime(
-      observed, 100.0, 0.05);
+  const double tau =
+      RollingShutterReprojectionCostFunctor::RowTime(observed, 100.0, 0.05);
   EXPECT_NEAR(tau, -observed.y() / 100.0 * 0.05, 1e-15);
   std::unique_ptr<ceres::CostFunction> still(
-      RollingShutterReprojectionCostFunctor::Create(observed, 0.006, tau,
-                                                    Eigen::Vector3d::Zero()));
-  const auto rf = Evaluate(*frame, {s.intrinsics, s.center, s.rotation, s.point});
-  const auto rs = Evaluate(*still, {s.intrinsics, s.center, s.rotation, s.point, rate});
+      RollingShutterReprojectionCostFunctor::Create(
+          observed, 0.006, tau, Eigen::Vector3d::Zero()));
+  const auto rf =
+      Evaluate(*frame, {s.intrinsics, s.center, s.rotation, s.point});
+  const auto rs =
+      Evaluate(*still, {s.intrinsics, s.center, s.rotation, s.point, rate});
   EXPECT_NEAR(rs[0], rf[0], 1e-12);
   EXPECT_NEAR(rs[1], rf[1], 1e-12);
 
@@ -252,23 +260,31 @@ TEST(RollingShutterReprojectionCostFunctor, FrameCameraAtTheRowsPose) {
       Eigen::AngleAxisd(angle.norm(), angle.normalized()).toRotationMatrix();
   double q[4];
   EigenQuaternionFromRotation(at_row, q);
-  Eigen::Vector3d center = Eigen::Map<Eigen::Vector3d>(s.center) + velocity * tau;
+  Eigen::Vector3d center =
+      Eigen::Map<Eigen::Vector3d>(s.center) + velocity * tau;
   std::unique_ptr<ceres::CostFunction> moving(
-      RollingShutterReprojectionCostFunctor::Create(observed, 0.006, tau,
-                                                    velocity));
-  const auto rm = Evaluate(*moving, {s.intrinsics, s.center, s.rotation, s.point, rate});
+      RollingShutterReprojectionCostFunctor::Create(
+          observed, 0.006, tau, velocity));
+  const auto rm =
+      Evaluate(*moving, {s.intrinsics, s.center, s.rotation, s.point, rate});
   const auto rr = Evaluate(*frame, {s.intrinsics, center.data(), q, s.point});
   EXPECT_NEAR(rm[0], rr[0], 1e-9);
   EXPECT_NEAR(rm[1], rr[1], 1e-9);
   EXPECT_GT(std::abs(rm[0] - rf[0]) + std::abs(rm[1] - rf[1]), 1.0);
   // Its Jacobian, rate block included, agrees with numeric differences.
-  auto* numeric = new RollingShutterReprojectionCostFunctor(observed, 0.006,
-                                                            tau, velocity);
+  auto* numeric =
+      new RollingShutterReprojectionCostFunctor(observed, 0.006, tau, velocity);
   ceres::NumericDiffCostFunction<RollingShutterReprojectionCostFunctor,
-                                 ceres::CENTRAL, 2, kNumCameraParams, 3, 4, 3,
+                                 ceres::CENTRAL,
+                                 2,
+                                 kNumCameraParams,
+                                 3,
+                                 4,
+                                 3,
                                  3>
       numeric_cost(numeric);
-  ExpectJacobiansAgree(*moving, numeric_cost,
+  ExpectJacobiansAgree(*moving,
+                       numeric_cost,
                        {s.intrinsics, s.center, s.rotation, s.point, rate},
                        1e-5);
 }
@@ -278,8 +294,7 @@ TEST(GcpCostFunctor, ZeroAtTruthAndJacobian) {
   std::unique_ptr<ceres::CostFunction> cost(GcpCostFunctor::Create(
       Eigen::Vector3d(1.0, 2.0, 3.0), Eigen::Vector3d(0.01, 0.01, 0.02)));
   const auto r = Evaluate(*cost, {point});
-  for (double v : r)
-    EXPECT_EQ(v, 0.0);
+  for (double v : r) EXPECT_EQ(v, 0.0);
   point[2] = 3.04;
   EXPECT_NEAR(Evaluate(*cost, {point})[2], 2.0, 1e-9);
   ceres::NumericDiffCostFunction<GcpCostFunctor, ceres::RIDDERS, 3, 3> numeric(
@@ -296,7 +311,7 @@ struct GnssImuScene {
   Eigen::Matrix3d mapping_from_nav =
       RotationZ(3e-4) * RotationX(-1e-4) *
       (Eigen::Matrix3d() << 0, 1, 0, 1, 0, 0, 0, 0, -1).finished();
-  Eigen::Vector3d rpy = Eigen::Vector3d(0.01, -0.02, 3.1414); // yaw near pi
+  Eigen::Vector3d rpy = Eigen::Vector3d(0.01, -0.02, 3.1414);  // yaw near pi
   double center[3] = {500.0, -200.0, 780.0};
   double rotation[4];
   double mounting[4];
@@ -340,22 +355,31 @@ struct GnssImuScene {
     }
     return obs;
   }
-  std::vector<double *> GnssBlocks() {
-    return {center,     rotation,    mounting,    lever_arm,
-            gnss_shift, strip_shift, strip_drift, time_offset};
+  std::vector<double*> GnssBlocks() {
+    return {center,
+            rotation,
+            mounting,
+            lever_arm,
+            gnss_shift,
+            strip_shift,
+            strip_drift,
+            time_offset};
   }
-  std::vector<double *> ImuBlocks() {
+  std::vector<double*> ImuBlocks() {
     return {rotation, mounting, attitude_shift, attitude_drift};
   }
 };
 
 TEST(GnssPositionCostFunctor, ZeroAtTruth) {
   GnssImuScene s;
-  std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
-      s.ObservedPosition(), Eigen::Vector3d::Constant(0.1), s.lever_offset,
-      LeverArmFrame::BODY, s.dt_strip, s.velocity));
-  for (double v : Evaluate(*cost, s.GnssBlocks()))
-    EXPECT_NEAR(v, 0.0, 1e-8);
+  std::unique_ptr<ceres::CostFunction> cost(
+      GnssPositionCostFunctor::Create(s.ObservedPosition(),
+                                      Eigen::Vector3d::Constant(0.1),
+                                      s.lever_offset,
+                                      LeverArmFrame::BODY,
+                                      s.dt_strip,
+                                      s.velocity));
+  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
 }
 
 TEST(GnssPositionCostFunctor, MatchesDirectGeoreferencing) {
@@ -388,9 +412,11 @@ TEST(GnssPositionCostFunctor, MatchesDirectGeoreferencing) {
       DirectGeoreference(project, calibration, image, s.velocity);
   EXPECT_NEAR(
       (eo.center_in_mapping - Eigen::Map<Eigen::Vector3d>(s.center)).norm(),
-      0.0, 1e-8);
+      0.0,
+      1e-8);
   EXPECT_NEAR(
-      RotationAngleBetween(eo.mapping_from_camera, s.mapping_from_camera), 0.0,
+      RotationAngleBetween(eo.mapping_from_camera, s.mapping_from_camera),
+      0.0,
       1e-9);
 }
 
@@ -406,46 +432,68 @@ TEST(GnssPositionCostFunctor, CameraFrameLeverArm) {
                    s.dt_strip * s.strip_drift[i] -
                    s.velocity[i] * s.time_offset[0];
   }
-  std::unique_ptr<ceres::CostFunction> cost(GnssPositionCostFunctor::Create(
-      observed, Eigen::Vector3d::Constant(0.1), lever_in_camera,
-      LeverArmFrame::CAMERA, s.dt_strip, s.velocity));
-  for (double v : Evaluate(*cost, s.GnssBlocks()))
-    EXPECT_NEAR(v, 0.0, 1e-8);
+  std::unique_ptr<ceres::CostFunction> cost(
+      GnssPositionCostFunctor::Create(observed,
+                                      Eigen::Vector3d::Constant(0.1),
+                                      lever_in_camera,
+                                      LeverArmFrame::CAMERA,
+                                      s.dt_strip,
+                                      s.velocity));
+  for (double v : Evaluate(*cost, s.GnssBlocks())) EXPECT_NEAR(v, 0.0, 1e-8);
 }
 
 TEST(GnssPositionCostFunctor, JacobianMatchesNumeric) {
   GnssImuScene s;
   const Eigen::Vector3d observed =
       s.ObservedPosition() + Eigen::Vector3d(0.1, -0.2, 0.3);
-  std::unique_ptr<ceres::CostFunction> autodiff(GnssPositionCostFunctor::Create(
-      observed, Eigen::Vector3d(0.1, 0.1, 0.15), s.lever_offset,
-      LeverArmFrame::BODY, s.dt_strip, s.velocity));
-  ceres::NumericDiffCostFunction<GnssPositionCostFunctor, ceres::RIDDERS, 3, 3,
-                                 4, 4, 3, 3, 3, 3, 1>
-      numeric(new GnssPositionCostFunctor(
-          observed, Eigen::Vector3d(0.1, 0.1, 0.15), s.lever_offset,
-          LeverArmFrame::BODY, s.dt_strip, s.velocity));
+  std::unique_ptr<ceres::CostFunction> autodiff(
+      GnssPositionCostFunctor::Create(observed,
+                                      Eigen::Vector3d(0.1, 0.1, 0.15),
+                                      s.lever_offset,
+                                      LeverArmFrame::BODY,
+                                      s.dt_strip,
+                                      s.velocity));
+  ceres::NumericDiffCostFunction<GnssPositionCostFunctor,
+                                 ceres::RIDDERS,
+                                 3,
+                                 3,
+                                 4,
+                                 4,
+                                 3,
+                                 3,
+                                 3,
+                                 3,
+                                 1>
+      numeric(new GnssPositionCostFunctor(observed,
+                                          Eigen::Vector3d(0.1, 0.1, 0.15),
+                                          s.lever_offset,
+                                          LeverArmFrame::BODY,
+                                          s.dt_strip,
+                                          s.velocity));
   ExpectJacobiansAgree(*autodiff, numeric, s.GnssBlocks(), 1e-5);
 }
 
 TEST(ImuAttitudeCostFunctor, ZeroAtTruthWithYawNearPi) {
   GnssImuScene s;
-  std::unique_ptr<ceres::CostFunction> cost(ImuAttitudeCostFunctor::Create(
-      s.ObservedAttitude(), Eigen::Vector3d(1e-4, 1e-4, 1.4e-4),
-      s.mapping_from_nav, s.dt_strip));
+  std::unique_ptr<ceres::CostFunction> cost(
+      ImuAttitudeCostFunctor::Create(s.ObservedAttitude(),
+                                     Eigen::Vector3d(1e-4, 1e-4, 1.4e-4),
+                                     s.mapping_from_nav,
+                                     s.dt_strip));
   // The observed yaw wraps past pi; the residual must not see 2 pi.
   EXPECT_LT(s.ObservedAttitude().z(), 0.0);
-  for (double v : Evaluate(*cost, s.ImuBlocks()))
-    EXPECT_NEAR(v, 0.0, 1e-6);
+  for (double v : Evaluate(*cost, s.ImuBlocks())) EXPECT_NEAR(v, 0.0, 1e-6);
 }
 
 TEST(ImuAttitudeCostFunctor, WrappedResidual) {
   GnssImuScene s;
   Eigen::Vector3d observed = s.ObservedAttitude();
-  observed.z() = WrapAngle(observed.z() - 2e-4); // predicted - obs = +2e-4
-  std::unique_ptr<ceres::CostFunction> cost(ImuAttitudeCostFunctor::Create(
-      observed, Eigen::Vector3d(1e-4, 1e-4, 1e-4), s.mapping_from_nav,
-      s.dt_strip));
+  observed.z() = WrapAngle(observed.z() - 2e-4);  // predicted - obs = +2e-4
+  std::unique_ptr<ceres::CostFunction> cost(
+      ImuAttitudeCostFunctor::Create(observed,
+                                     Eigen::Vector3d(1e-4, 1e-4, 1e-4),
+                                     s.mapping_from_nav,
+                                     s.dt_strip));
   const auto r = Evaluate(*cost, s.ImuBlocks());
   EXPECT_NEAR(r[2], 2.0, 1e-6);
 }
@@ -457,10 +505,15 @@ TEST(ImuAttitudeCostFunctor, JacobianMatchesNumeric) {
   const Eigen::Vector3d sigma(MgonToRad(5.5), MgonToRad(5.5), MgonToRad(8.9));
   std::unique_ptr<ceres::CostFunction> autodiff(ImuAttitudeCostFunctor::Create(
       observed, sigma, s.mapping_from_nav, s.dt_strip));
-  ceres::NumericDiffCostFunction<ImuAttitudeCostFunctor, ceres::RIDDERS, 3, 4,
-                                 4, 3, 3>
-      numeric(new ImuAttitudeCostFunctor(observed, sigma, s.mapping_from_nav,
-                                         s.dt_strip));
+  ceres::NumericDiffCostFunction<ImuAttitudeCostFunctor,
+                                 ceres::RIDDERS,
+                                 3,
+                                 4,
+                                 4,
+                                 3,
+                                 3>
+      numeric(new ImuAttitudeCostFunctor(
+          observed, sigma, s.mapping_from_nav, s.dt_strip));
   ExpectJacobiansAgree(*autodiff, numeric, s.ImuBlocks(), 1e-4);
 }
 
@@ -469,10 +522,9 @@ TEST(ParameterPriorCostFunctor, ZeroAtPriorAndWeighted) {
   std::unique_ptr<ceres::CostFunction> cost(
       ParameterPriorCostFunctor<3>::Create(Eigen::Vector3d(1.0, 2.0, 3.0),
                                            Eigen::Vector3d(10.0, 0.0, 100.0)));
-  for (double v : Evaluate(*cost, {x}))
-    EXPECT_EQ(v, 0.0);
+  for (double v : Evaluate(*cost, {x})) EXPECT_EQ(v, 0.0);
   x[0] = 1.1;
-  x[1] = 5.0; // zero weight: unconstrained
+  x[1] = 5.0;  // zero weight: unconstrained
   const auto r = Evaluate(*cost, {x});
   EXPECT_NEAR(r[0], 1.0, 1e-12);
   EXPECT_EQ(r[1], 0.0);
@@ -483,11 +535,10 @@ TEST(BoresightPriorCostFunctor, ZeroAtPriorAndJacobian) {
   const Eigen::Vector3d sigma = Eigen::Vector3d::Constant(1e-3);
   std::unique_ptr<ceres::CostFunction> cost(
       BoresightPriorCostFunctor::Create(s.nominal, s.boresight, sigma));
-  for (double v : Evaluate(*cost, {s.mounting}))
-    EXPECT_NEAR(v, 0.0, 1e-8);
-  ceres::NumericDiffCostFunction<BoresightPriorCostFunctor, ceres::RIDDERS, 3,
-                                 4>
-      numeric(new BoresightPriorCostFunctor(s.nominal, s.boresight, sigma));
+  for (double v : Evaluate(*cost, {s.mounting})) EXPECT_NEAR(v, 0.0, 1e-8);
+  ceres::
+      NumericDiffCostFunction<BoresightPriorCostFunctor, ceres::RIDDERS, 3, 4>
+          numeric(new BoresightPriorCostFunctor(s.nominal, s.boresight, sigma));
   ExpectJacobiansAgree(*cost, numeric, {s.mounting}, 1e-4);
 }
 
@@ -501,11 +552,10 @@ TEST(CorrelatedPriorFunctor, MahalanobisDistance) {
   CorrelatedPriorFunctor functor;
   functor.components = {{0, 1, false}, {1, 0, false}};
   functor.prior = Eigen::Vector2d(10.0, -1.0);
-  functor.whitening =
-      Eigen::Matrix2d(sigma.llt().matrixL()).inverse();
+  functor.whitening = Eigen::Matrix2d(sigma.llt().matrixL()).inverse();
   const double a[3] = {0.0, 11.0, 0.0};  // component 1: f = 1
   const double b[1] = {1.0};             // f = 2
-  const double *blocks[2] = {a, b};
+  const double* blocks[2] = {a, b};
   double r[2];
   ASSERT_TRUE(functor(blocks, r));
   // f = (1, 2): f^T Sigma^-1 f = (3 - 8 + 16) / 8 = 11 / 8.
@@ -514,14 +564,14 @@ TEST(CorrelatedPriorFunctor, MahalanobisDistance) {
   // A boresight angle: the mounting R_c^b = R(0, 0.01, 0) R_c^b0.
   const Eigen::Matrix3d nominal = DefaultBodyFromCameraMounting();
   double mounting[4];
-  EigenQuaternionFromRotation(RotationFromRollPitchYaw(0.0, 0.01, 0.0) * nominal,
-                              mounting);
+  EigenQuaternionFromRotation(
+      RotationFromRollPitchYaw(0.0, 0.01, 0.0) * nominal, mounting);
   CorrelatedPriorFunctor angle;
   angle.components = {{0, 1, true}};
   angle.prior = Eigen::VectorXd::Constant(1, 0.004);
   angle.whitening = Eigen::MatrixXd::Constant(1, 1, 1.0 / 0.002);
   angle.nominal = nominal;
-  const double *mounting_blocks[1] = {mounting};
+  const double* mounting_blocks[1] = {mounting};
   double ra[1];
   ASSERT_TRUE(angle(mounting_blocks, ra));
   EXPECT_NEAR(ra[0], (0.01 - 0.004) / 0.002, 1e-9);
@@ -534,5 +584,5 @@ TEST(WrapAngleT, JetKeepsDerivative) {
   EXPECT_EQ(w.v[0], 1.0);
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

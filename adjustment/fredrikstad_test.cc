@@ -3,17 +3,6 @@
 // simulator's `fredrikstad` preset (simulation/presets.h): the projects are
 // simulated with the preset's fixed seed, written with the simulation writer
 // and read back with io's LoadProject, as `aat adjust` would.
-#include <algorithm>
-#include <cmath>
-#include <iostream>
-#include <map>
-#include <memory>
-#include <random>
-#include <set>
-#include <string>
-
-#include <gtest/gtest.h>
-
 #include "adjustment/bundle_adjuster.h"
 #include "core/units.h"
 #include "io/csv.h"
@@ -23,21 +12,31 @@
 #include "simulation/simulation_writer.h"
 #include "tests/test_utils.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+#include <string>
+
 namespace aat {
 namespace {
 
 // The project's tie points (`tie_points` in project.yaml), else
 // tie_measurements.csv beside project.yaml (docs/project-file.md, "Simulated
 // tie points"); tie point "T000123" gets id 123.
-std::vector<ImageMeasurement> ReadTies(const Project &project) {
-  if (!project.tie_measurements.empty())
-    return project.tie_measurements;
+std::vector<ImageMeasurement> ReadTies(const Project& project) {
+  if (!project.tie_measurements.empty()) return project.tie_measurements;
   const CsvTable table =
       CsvTable::Read(project.base_dir + "/tie_measurements.csv",
                      {"image", "point", "col", "row"});
   std::vector<ImageMeasurement> ties;
   for (size_t r = 0; r < table.NumRows(); ++r) {
-    const Image *image = project.FindImage(table.GetString(r, "image"));
+    const Image* image = project.FindImage(table.GetString(r, "image"));
     EXPECT_NE(image, nullptr);
     ImageMeasurement m;
     m.image_id = image->image_id;
@@ -56,15 +55,14 @@ struct Simulated {
   std::map<std::string, std::vector<ImageMeasurement>> ties;
 };
 
-const Simulated &Fredrikstad() {
-  static const Simulated *simulated = [] {
-    auto *s = new Simulated;
+const Simulated& Fredrikstad() {
+  static const Simulated* simulated = [] {
+    auto* s = new Simulated;
     const SimulationPreset preset = FredrikstadPreset();
     s->block = SimulateBlock(preset.options);
     s->dir = std::make_unique<testing::TempDir>();
-    for (const SimulatedProjectSpec &spec : preset.projects) {
-      if (spec.name != "cal_both" && spec.name != "cal5000")
-        continue;
+    for (const SimulatedProjectSpec& spec : preset.projects) {
+      if (spec.name != "cal_both" && spec.name != "cal5000") continue;
       const std::string folder = *s->dir / spec.name;
       WriteSimulatedProject(s->block, spec, folder);
       s->projects[spec.name] = LoadProject(folder + "/project.yaml");
@@ -75,11 +73,10 @@ const Simulated &Fredrikstad() {
   return *simulated;
 }
 
-const CalibrationParameterEstimate *Find(const BundleAdjustmentSummary &summary,
-                                         const std::string &name) {
-  for (const CalibrationParameterEstimate &c : summary.calibration) {
-    if (c.name == name)
-      return &c;
+const CalibrationParameterEstimate* Find(const BundleAdjustmentSummary& summary,
+                                         const std::string& name) {
+  for (const CalibrationParameterEstimate& c : summary.calibration) {
+    if (c.name == name) return &c;
   }
   return nullptr;
 }
@@ -91,8 +88,8 @@ BundleAdjustmentOptions Options() {
 }
 
 TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
-  const Simulated &sim = Fredrikstad();
-  const Project &project = sim.projects.at("cal_both");
+  const Simulated& sim = Fredrikstad();
+  const Project& project = sim.projects.at("cal_both");
   const BundleAdjuster adjuster(
       Options(), *BundleAdjustmentConfig::FromCalibrationSet("9"));
   BundleAdjustmentResult result;
@@ -102,7 +99,7 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
   ASSERT_TRUE(summary.success) << summary.message;
   ASSERT_TRUE(summary.covariance_computed);
 
-  const SystemCalibration &truth = sim.block.true_calibration;
+  const SystemCalibration& truth = sim.block.true_calibration;
   const auto interior = truth.InteriorCorrection(1);
   const std::map<std::string, double> expected = {
       {"boresight_roll", truth.boresight_rpy_rad.x()},
@@ -114,8 +111,8 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
       {"dc", interior[kParamC]},
       {"dx0", interior[kParamX0]},
       {"dy0", interior[kParamY0]}};
-  for (const auto &[name, value] : expected) {
-    const CalibrationParameterEstimate *c = Find(summary, name);
+  for (const auto& [name, value] : expected) {
+    const CalibrationParameterEstimate* c = Find(summary, name);
     ASSERT_NE(c, nullptr) << name;
     ASSERT_GT(c->sigma, 0.0) << name;
     const double error =
@@ -129,7 +126,7 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
   // either direction leaves [0.3, 1.2] (that sigma equal the scatter is shown
   // over many seeds by evaluation/precision_monte_carlo_test and
   // bench/precision_monte_carlo).
-  for (const char *name :
+  for (const char* name :
        {"boresight_roll", "boresight_pitch", "boresight_yaw"}) {
     EXPECT_GE(RadToMgon(Find(summary, name)->sigma), 0.3) << name;
     EXPECT_LE(RadToMgon(Find(summary, name)->sigma), 1.2) << name;
@@ -139,14 +136,14 @@ TEST(Fredrikstad, BothCalibrationFlightsSetNine) {
 }
 
 TEST(Fredrikstad, SingleFlyingHeightDcVersusGnssShiftZNotSeparable) {
-  const Simulated &sim = Fredrikstad();
+  const Simulated& sim = Fredrikstad();
   const BundleAdjuster adjuster(
       Options(), *BundleAdjustmentConfig::FromCalibrationSet("9"));
   const BundleAdjustmentSummary summary = adjuster.Solve(
       sim.projects.at("cal5000"), sim.ties.at("cal5000"), nullptr);
   std::cout << summary.BriefReport();
   bool reported = false;
-  for (const std::string &d : summary.degeneracies) {
+  for (const std::string& d : summary.degeneracies) {
     reported |= d.find("dc") != std::string::npos &&
                 d.find("gnss_shift_z") != std::string::npos;
   }
@@ -154,18 +151,16 @@ TEST(Fredrikstad, SingleFlyingHeightDcVersusGnssShiftZNotSeparable) {
 }
 
 // RMS (3D, m) of the adjusted check points against their true coordinates.
-double CheckPointRms(const Simulated &sim,
-                     const BundleAdjustmentResult &result) {
+double CheckPointRms(const Simulated& sim,
+                     const BundleAdjustmentResult& result) {
   std::map<std::string, Eigen::Vector3d> truth;
-  for (const SimulatedPoint &p : sim.block.points) {
-    if (p.kind == SimulatedPointKind::GROUND)
-      truth[p.name] = p.true_in_mapping;
+  for (const SimulatedPoint& p : sim.block.points) {
+    if (p.kind == SimulatedPointKind::GROUND) truth[p.name] = p.true_in_mapping;
   }
   double sum = 0.0;
   int n = 0;
-  for (const AdjustedPoint &p : result.points) {
-    if (p.kind != AdjustedPointKind::CHECK_AS_TIE)
-      continue;
+  for (const AdjustedPoint& p : result.points) {
+    if (p.kind != AdjustedPointKind::CHECK_AS_TIE) continue;
     sum += (p.position_in_mapping - truth.at(p.name)).squaredNorm();
     ++n;
   }
@@ -174,7 +169,7 @@ double CheckPointRms(const Simulated &sim,
 }
 
 TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
-  const Simulated &sim = Fredrikstad();
+  const Simulated& sim = Fredrikstad();
   Project project = sim.projects.at("cal_both");
   std::vector<ImageMeasurement> ties = sim.ties.at("cal_both");
 
@@ -209,10 +204,10 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
     planted_ties.insert({ties[k].image_id, ties[k].point_id});
     planted_size[{ties[k].image_id, ties[k].point_id}] = e / sigma_mm;
   }
-  GroundPoint &moved_gcp = project.ground_points[8]; // a control point
+  GroundPoint& moved_gcp = project.ground_points[8];  // a control point
   ASSERT_TRUE(control.count(moved_gcp.name));
   moved_gcp.position_in_mapping.x() += 1.0;
-  Image &bad_epoch = project.images[40];
+  Image& bad_epoch = project.images[40];
   bad_epoch.gnss_imu.position_in_mapping.z() += 2.0;
 
   BundleAdjustmentResult result;
@@ -223,43 +218,42 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
 
   std::set<std::pair<ImageId, PointId>> caught;
   std::map<std::string, ImageId> image_ids;
-  for (const Image &image : project.images)
+  for (const Image& image : project.images)
     image_ids[image.name] = image.image_id;
   int ties_caught = 0, tie_false_alarms = 0, clean_flagged = 0;
   bool gcp_caught = false, gnss_caught = false;
-  for (const RejectedObservation &r : summary.rejected) {
+  for (const RejectedObservation& r : summary.rejected) {
     switch (r.group) {
-    case ObservationGroup::TIE_IMAGE: {
-      if (r.point.rfind("tie ", 0) != 0)
-        break; // a check point's ray
-      const PointId id = std::stoull(r.point.substr(4));
-      if (planted_ties.count({image_ids.at(r.image), id})) {
-        ++ties_caught;
-        caught.insert({image_ids.at(r.image), id});
-      } else {
-        ++tie_false_alarms;
+      case ObservationGroup::TIE_IMAGE: {
+        if (r.point.rfind("tie ", 0) != 0) break;  // a check point's ray
+        const PointId id = std::stoull(r.point.substr(4));
+        if (planted_ties.count({image_ids.at(r.image), id})) {
+          ++ties_caught;
+          caught.insert({image_ids.at(r.image), id});
+        } else {
+          ++tie_false_alarms;
+        }
+        break;
       }
-      break;
-    }
-    case ObservationGroup::GCP:
-      if (r.point == moved_gcp.name) {
-        gcp_caught = true;
-      } else {
+      case ObservationGroup::GCP:
+        if (r.point == moved_gcp.name) {
+          gcp_caught = true;
+        } else {
+          ++clean_flagged;
+        }
+        break;
+      case ObservationGroup::GNSS:
+        if (r.image == bad_epoch.name) {
+          gnss_caught = true;
+        } else {
+          ++clean_flagged;
+        }
+        break;
+      case ObservationGroup::IMU:
         ++clean_flagged;
-      }
-      break;
-    case ObservationGroup::GNSS:
-      if (r.image == bad_epoch.name) {
-        gnss_caught = true;
-      } else {
-        ++clean_flagged;
-      }
-      break;
-    case ObservationGroup::IMU:
-      ++clean_flagged;
-      break;
-    default:
-      break;
+        break;
+      default:
+        break;
     }
   }
   const int num_clean =
@@ -269,12 +263,11 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
             << ", clean GCP/GNSS/IMU flagged " << clean_flagged << " of "
             << num_clean << ", ICP RMS clean " << clean_rms << " m\n";
   std::map<PointId, int> rays;
-  for (const ImageMeasurement &m : ties)
-    ++rays[m.point_id];
-  for (const auto &[key, e] : planted_size) {
+  for (const ImageMeasurement& m : ties) ++rays[m.point_id];
+  for (const auto& [key, e] : planted_size) {
     if (!caught.count(key)) {
       int active_rays = -1;
-      for (const AdjustedPoint &p : result.points) {
+      for (const AdjustedPoint& p : result.points) {
         if (p.kind == AdjustedPointKind::TIE && p.point_id == key.second) {
           active_rays = p.num_rays;
         }
@@ -293,5 +286,5 @@ TEST(Fredrikstad, BlundersFlaggedAndCheckPointsUnaffected) {
   EXPECT_LT(std::abs(rms - clean_rms), 0.1 * clean_rms);
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

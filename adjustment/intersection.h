@@ -14,21 +14,21 @@
 //    the intersection, or (A^T A)^-1 with sigma0 = 1 when there is no
 //    redundancy (two rays give redundancy 1, so sigma0 exists for >= 2 rays).
 
-#include <vector>
+#include "core/camera.h"
+#include "core/scene.h"
 
 #include <Eigen/Core>
 
-#include "core/camera.h"
-#include "core/scene.h"
+#include <vector>
 
 namespace aat {
 
 // One image ray: an oriented camera and the measured image coordinates.
 struct IntersectionRay {
-  const Camera *camera = nullptr; // intrinsics (incl. corrections), not owned
+  const Camera* camera = nullptr;  // intrinsics (incl. corrections), not owned
   ExteriorOrientation eo;
   Eigen::Vector2d xy_mm = Eigen::Vector2d::Zero();
-  double sigma_mm = 0.006; // image coordinate sigma, > 0
+  double sigma_mm = 0.006;  // image coordinate sigma, > 0
 };
 
 struct IntersectionOptions {
@@ -51,19 +51,19 @@ struct IntersectionResult {
   // A-posteriori sigma0 of the intersection, dimensionless (1 = as expected
   // from the rays' sigma_mm); 0 without redundancy.
   double sigma0 = 0.0;
-  int redundancy = 0;                        // 2 * rays - 3
-  double max_angle_rad = 0.0;                // largest angle between rays
-  std::vector<Eigen::Vector2d> residuals_mm; // predicted - observed, per ray
+  int redundancy = 0;                         // 2 * rays - 3
+  double max_angle_rad = 0.0;                 // largest angle between rays
+  std::vector<Eigen::Vector2d> residuals_mm;  // predicted - observed, per ray
 };
 
 // Linear least-squares intersection of the rays (no refinement). Returns
 // false when fewer than two rays or the rays are (nearly) parallel.
-bool IntersectRaysLinear(const std::vector<IntersectionRay> &rays,
-                         Eigen::Vector3d *point_in_mapping);
+bool IntersectRaysLinear(const std::vector<IntersectionRay>& rays,
+                         Eigen::Vector3d* point_in_mapping);
 
 // Linear + refined intersection. success is false for fewer than two rays,
 // parallel rays, a point behind a camera, or non-convergence.
-IntersectionResult IntersectRays(const std::vector<IntersectionRay> &rays,
-                                 const IntersectionOptions &options = {});
+IntersectionResult IntersectRays(const std::vector<IntersectionRay>& rays,
+                                 const IntersectionOptions& options = {});
 
-} // namespace aat
+}  // namespace aat

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/intersection.h"
 
-#include <random>
-#include <vector>
+#include "core/rotation.h"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
-#include "core/rotation.h"
+#include <random>
+#include <vector>
 
 namespace aat {
 namespace {
@@ -24,9 +24,11 @@ Camera TestCamera() {
 }
 
 // Rays of `point` from `n` cameras along a line at 765 m, with noise.
-std::vector<IntersectionRay> MakeRays(const Camera &camera,
-                                      const Eigen::Vector3d &point, int n,
-                                      double sigma_mm, std::mt19937 *rng) {
+std::vector<IntersectionRay> MakeRays(const Camera& camera,
+                                      const Eigen::Vector3d& point,
+                                      int n,
+                                      double sigma_mm,
+                                      std::mt19937* rng) {
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<IntersectionRay> rays;
   for (int i = 0; i < n; ++i) {
@@ -54,7 +56,7 @@ TEST(IntersectRays, Nominal) {
   const IntersectionResult result = IntersectRays(rays);
   ASSERT_TRUE(result.success);
   EXPECT_LT((result.point_in_mapping - point).norm(), 1e-6);
-  EXPECT_EQ(result.redundancy, 3); // 2 * 3 rays - 3 unknowns
+  EXPECT_EQ(result.redundancy, 3);  // 2 * 3 rays - 3 unknowns
   EXPECT_EQ(result.residuals_mm.size(), 3u);
   EXPECT_GT(result.max_angle_rad, 0.5);
 }
@@ -68,7 +70,8 @@ TEST(IntersectRays, NoisySigma0AndCovariance) {
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d point(
         std::uniform_real_distribution<double>(-300, 300)(rng),
-        std::uniform_real_distribution<double>(-300, 300)(rng), 10.0);
+        std::uniform_real_distribution<double>(-300, 300)(rng),
+        10.0);
     const auto rays = MakeRays(camera, point, 3, 0.006, &rng);
     const IntersectionResult result = IntersectRays(rays);
     ASSERT_TRUE(result.success);
@@ -80,7 +83,7 @@ TEST(IntersectRays, NoisySigma0AndCovariance) {
     sum_chi2 += e.dot(unscaled.inverse() * e);
   }
   EXPECT_NEAR(sum_sigma0_sq / n, 1.0, 0.15);
-  EXPECT_NEAR(sum_chi2 / n, 3.0, 0.5); // chi-square with 3 dof
+  EXPECT_NEAR(sum_chi2 / n, 3.0, 0.5);  // chi-square with 3 dof
 }
 
 TEST(IntersectRays, TooFewOrParallelRays) {
@@ -103,5 +106,5 @@ TEST(IntersectionOptions, Check) {
   EXPECT_FALSE(options.Check());
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

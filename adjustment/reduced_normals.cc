@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/reduced_normals.h"
 
+#include "core/logging.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include "core/logging.h"
 
 namespace aat {
 
@@ -22,7 +22,8 @@ ReducedNormalMatrix::ReducedNormalMatrix(std::vector<int> block_sizes)
 double* ReducedNormalMatrix::Block(int a, int b) {
   THROW_CHECK_LE(a, b);
   const auto [it, inserted] = index_.try_emplace(Key(a, b), values_.size());
-  if (inserted) values_.resize(values_.size() + block_sizes_[a] * block_sizes_[b], 0.0);
+  if (inserted)
+    values_.resize(values_.size() + block_sizes_[a] * block_sizes_[b], 0.0);
   return values_.data() + it->second;
 }
 
@@ -67,19 +68,20 @@ Eigen::MatrixXd ReducedNormalMatrix::Gather(
       const double* block = FindBlock(a, b);
       THROW_CHECK_MSG(block != nullptr, "block pair outside the pattern");
       const int rows = block_sizes_[a], cols = block_sizes_[b];
-      const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic,
-                                           Eigen::Dynamic, Eigen::RowMajor>>
+      const Eigen::Map<
+          const Eigen::
+              Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
           m(block, rows, cols);
       out.block(local_offset[i], local_offset[j], rows, cols) = m;
       if (i != j)
-        out.block(local_offset[j], local_offset[i], cols, rows) =
-            m.transpose();
+        out.block(local_offset[j], local_offset[i], cols, rows) = m.transpose();
     }
   }
   return out;
 }
 
-void ReducedNormalMatrix::Add(int block_a, int block_b,
+void ReducedNormalMatrix::Add(int block_a,
+                              int block_b,
                               const Eigen::MatrixXd& m) {
   THROW_CHECK(block_a >= 0 && block_a < NumBlocks());
   THROW_CHECK(block_b >= 0 && block_b < NumBlocks());
@@ -87,8 +89,8 @@ void ReducedNormalMatrix::Add(int block_a, int block_b,
   const int a = swap ? block_b : block_a;
   const int b = swap ? block_a : block_b;
   const int rows = block_sizes_[a], cols = block_sizes_[b];
-  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
-                           Eigen::RowMajor>>
+  Eigen::Map<
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
       target(Block(a, b), rows, cols);
   if (swap) {
     THROW_CHECK(m.rows() == cols && m.cols() == rows);
@@ -143,8 +145,9 @@ Eigen::MatrixXd ReducedNormalMatrix::ToDense() const {
     const int a = static_cast<int>(key >> 32);
     const int b = static_cast<int>(key & 0xffffffffu);
     const int rows = block_sizes_[a], cols = block_sizes_[b];
-    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic,
-                                         Eigen::Dynamic, Eigen::RowMajor>>
+    const Eigen::Map<
+        const Eigen::
+            Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
         block(values_.data() + offset, rows, cols);
     s.block(block_offsets_[a], block_offsets_[b], rows, cols) = block;
     if (a != b)
@@ -213,7 +216,8 @@ InverseSubset InverseSubset::FromDense(Eigen::MatrixXd inverse) {
 
 InverseSubset InverseSubset::FromCholeskyFactor(
     const Eigen::SparseMatrix<double>& lower_factor,
-    const std::vector<int>& perm, const Eigen::VectorXd& scale) {
+    const std::vector<int>& perm,
+    const Eigen::VectorXd& scale) {
   const int n = static_cast<int>(lower_factor.cols());
   THROW_CHECK_EQ(static_cast<int>(perm.size()), n);
   THROW_CHECK(scale.size() == 0 || scale.size() == n);
@@ -242,7 +246,9 @@ double InverseSubset::operator()(int a, int b) const {
   return scale_[a] * scale_[b] * z_[it - row_index_.begin()];
 }
 
-Eigen::MatrixXd InverseSubset::Block(int row, int rows, int col,
+Eigen::MatrixXd InverseSubset::Block(int row,
+                                     int rows,
+                                     int col,
                                      int cols) const {
   if (dense_.size() > 0) return dense_.block(row, col, rows, cols);
   Eigen::MatrixXd out(rows, cols);

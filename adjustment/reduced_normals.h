@@ -20,12 +20,12 @@
 // covariances need. Asking for an entry outside the pattern is a broken
 // invariant (THROW_CHECK).
 
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/SparseCore>
 
 namespace aat {
 
@@ -50,7 +50,8 @@ class ReducedNormalMatrix {
 
   // A matrix of the same block pattern holding the entries of `inverse`
   // (every pair of this pattern must be in the inverse's subset).
-  ReducedNormalMatrix InverseOnPattern(const class InverseSubset& inverse) const;
+  ReducedNormalMatrix InverseOnPattern(
+      const class InverseSubset& inverse) const;
   // The dense symmetric matrix over the given blocks (ascending, each pair
   // in the pattern), in their order; THROW_CHECK on a missing pair.
   Eigen::MatrixXd Gather(const std::vector<int>& blocks) const;
@@ -64,7 +65,7 @@ class ReducedNormalMatrix {
     return (static_cast<uint64_t>(static_cast<uint32_t>(a)) << 32) |
            static_cast<uint32_t>(b);
   }
-  double* Block(int a, int b);  // a <= b, created on demand
+  double* Block(int a, int b);                  // a <= b, created on demand
   const double* FindBlock(int a, int b) const;  // a <= b; nullptr if absent
 
   std::vector<int> block_sizes_;
@@ -86,7 +87,8 @@ class InverseSubset {
   // (empty: identity). The entries are those of A^-1 = D (D A D)^-1 D.
   static InverseSubset FromCholeskyFactor(
       const Eigen::SparseMatrix<double>& lower_factor,
-      const std::vector<int>& perm, const Eigen::VectorXd& scale);
+      const std::vector<int>& perm,
+      const Eigen::VectorXd& scale);
 
   int Size() const { return size_; }
   bool IsDense() const { return dense_.size() > 0 || size_ == 0; }

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/reduced_normals.h"
 
-#include <random>
-
 #include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <gtest/gtest.h>
+
+#include <random>
 
 namespace aat {
 namespace {
@@ -14,8 +14,8 @@ namespace {
 // blocks of 6 on a strip-like neighbourhood (each image coupled to the next
 // `band` images and to the image `stride` ahead, as in the next strip) plus
 // `c` dense calibration columns coupled to everything.
-ReducedNormalMatrix RandomReducedMatrix(int n, int band, int stride, int c,
-                                        unsigned seed) {
+ReducedNormalMatrix RandomReducedMatrix(
+    int n, int band, int stride, int c, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal;
   std::vector<int> sizes(n, 6);
@@ -67,8 +67,10 @@ TEST(InverseSubset, TakahashiEntriesEqualTheDenseInverse) {
       a_dense.llt().solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
 
   Eigen::VectorXd d = a_dense.diagonal().cwiseSqrt().cwiseInverse();
-  const Eigen::SparseMatrix<double> scaled = d.asDiagonal() * a * d.asDiagonal();
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+  const Eigen::SparseMatrix<double> scaled =
+      d.asDiagonal() * a * d.asDiagonal();
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
+                       Eigen::Lower,
                        Eigen::AMDOrdering<int>>
       llt(scaled);
   ASSERT_EQ(llt.info(), Eigen::Success);
@@ -85,7 +87,8 @@ TEST(InverseSubset, TakahashiEntriesEqualTheDenseInverse) {
     for (Eigen::SparseMatrix<double>::InnerIterator it(a, k); it; ++it) {
       const double expected = inverse(it.row(), it.col());
       EXPECT_NEAR(q(static_cast<int>(it.row()), static_cast<int>(it.col())),
-                  expected, 1e-10 * std::abs(inverse.diagonal().maxCoeff()));
+                  expected,
+                  1e-10 * std::abs(inverse.diagonal().maxCoeff()));
       ++checked;
     }
   }
@@ -101,11 +104,16 @@ TEST(InverseSubset, TakahashiEntriesEqualTheDenseInverse) {
 TEST(InverseSubset, EntryOutsideThePatternIsABrokenInvariant) {
   // Tridiagonal: L is bidiagonal, (0, 2) is outside its pattern.
   Eigen::SparseMatrix<double> a(3, 3);
-  std::vector<Eigen::Triplet<double>> t = {{0, 0, 4}, {1, 1, 4}, {2, 2, 4},
-                                           {0, 1, 1}, {1, 0, 1}, {1, 2, 1},
+  std::vector<Eigen::Triplet<double>> t = {{0, 0, 4},
+                                           {1, 1, 4},
+                                           {2, 2, 4},
+                                           {0, 1, 1},
+                                           {1, 0, 1},
+                                           {1, 2, 1},
                                            {2, 1, 1}};
   a.setFromTriplets(t.begin(), t.end());
-  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower,
+  Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
+                       Eigen::Lower,
                        Eigen::NaturalOrdering<int>>
       llt(a);
   ASSERT_EQ(llt.info(), Eigen::Success);

@@ -41,8 +41,10 @@ bool ReprojectionCostFunction::Evaluate(double const* const* parameters,
   const double r2 = un * un + vn * vn;
   const double rad = r2 * (k1 + r2 * (k2 + r2 * k3));
   const double uv = un * vn;
-  const double fx = un * (1.0 + rad) + p1 * (r2 + 2.0 * un * un) + 2.0 * p2 * uv;
-  const double fy = vn * (1.0 + rad) + p2 * (r2 + 2.0 * vn * vn) + 2.0 * p1 * uv;
+  const double fx =
+      un * (1.0 + rad) + p1 * (r2 + 2.0 * un * un) + 2.0 * p2 * uv;
+  const double fy =
+      vn * (1.0 + rad) + p2 * (r2 + 2.0 * vn * vn) + 2.0 * p1 * uv;
   const double s = inv_sigma_;
   residuals[0] = (k[kParamX0] + c * fx - observed_xy_mm_.x()) * s;
   residuals[1] = (k[kParamY0] + c * fy - observed_xy_mm_.y()) * s;
@@ -88,8 +90,8 @@ bool ReprojectionCostFunction::Evaluate(double const* const* parameters,
 
   if (jacobians[1] != nullptr || jacobians[3] != nullptr) {
     // dP/dX = R^T, dP/dX0 = -R^T.
-    Eigen::Matrix3d rt = s0 * Eigen::Matrix3d::Identity() +
-                         2.0 * v * v.transpose();
+    Eigen::Matrix3d rt =
+        s0 * Eigen::Matrix3d::Identity() + 2.0 * v * v.transpose();
     const Eigen::Vector3d wv = 2.0 * w * v;
     rt(0, 1) += wv.z();
     rt(0, 2) -= wv.y();

@@ -28,10 +28,10 @@
 // component estimation and down-weights rejected ones without rebuilding the
 // problem.
 
+#include "core/camera.h"
+
 #include <Eigen/Core>
 #include <ceres/sized_cost_function.h>
-
-#include "core/camera.h"
 
 namespace aat {
 

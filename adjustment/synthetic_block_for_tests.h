@@ -12,29 +12,29 @@
 // Gaussian noise of the seed's stochastic model: image 6 um, GNSS 0.1 m,
 // IMU 5.5/5.5/8.9 mgon, GCP 1 cm.
 
-#include <cmath>
-#include <map>
-#include <random>
-#include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
 #include "core/geodesy.h"
 #include "core/rotation.h"
 #include "core/scene.h"
 #include "core/sensor_orientation.h"
 #include "core/units.h"
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <vector>
+
 namespace aat::testing {
 
 struct SyntheticFlight {
-  double image_scale = 5000.0; // flying height above ground = c * scale
+  double image_scale = 5000.0;  // flying height above ground = c * scale
   int num_strips = 3;
   int images_per_strip = 8;
-  bool alternate_directions = true; // every other strip flown back
-  bool cross_strip = false;         // one extra strip along north
-  double overlap = 0.6;             // forward and side
+  bool alternate_directions = true;  // every other strip flown back
+  bool cross_strip = false;          // one extra strip along north
+  double overlap = 0.6;              // forward and side
 };
 
 struct SyntheticBlockOptions {
@@ -105,7 +105,7 @@ inline double SyntheticTerrainHeight(double x, double y, double relief) {
                    0.4 * std::sin((x + y) / 350.0));
 }
 
-inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
+inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions& options) {
   std::mt19937 rng(options.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   const double noise = options.add_noise ? 1.0 : 0.0;
@@ -113,7 +113,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
 
   SyntheticBlock block;
-  Project &project = block.project;
+  Project& project = block.project;
   project.crs = "local";
   project.frame = MappingFrame::Local();
   project.angle_unit = AngleUnit::GON;
@@ -141,7 +141,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
   project.stochastic.gcp_sigma_z_m = options.gcp_sigma_m;
   project.strip_options.from_column = true;
 
-  SystemCalibration &truth = block.truth_calibration;
+  SystemCalibration& truth = block.truth_calibration;
   truth.boresight_rpy_rad = options.boresight_rpy_rad;
   truth.gnss_shift_m = options.gnss_shift_m;
   Eigen::Matrix<double, kNumCameraParams, 1> correction =
@@ -161,7 +161,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
   double time = 0.0;
   StripId strip_id = 0;
   const double speed = 70.0;
-  for (const SyntheticFlight &flight : options.flights) {
+  for (const SyntheticFlight& flight : options.flights) {
     const double height = camera.camera_constant_mm * flight.image_scale * 1e-3;
     const double footprint = format_mm * flight.image_scale * 1e-3;
     const double base = footprint * (1.0 - flight.overlap);
@@ -184,7 +184,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
           const double y =
               -0.5 * spacing * (flight.num_strips - 1) + spacing * s;
           center = Eigen::Vector3d(along, y, 0.0);
-          heading = back ? -kPi / 2 : kPi / 2; // west / east
+          heading = back ? -kPi / 2 : kPi / 2;  // west / east
         } else {
           center = Eigen::Vector3d(0.0, along, 0.0);
           heading = back ? kPi : 0.0;
@@ -221,7 +221,7 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
         block.truth_shutter_rate[image.image_id] = rate;
         const Eigen::Vector3d lever_in_camera = LeverArmInCamera(
             project.lever_arm, Eigen::Vector3d::Zero(), body_from_camera);
-        GnssImuObservation &g = image.gnss_imu;
+        GnssImuObservation& g = image.gnss_imu;
         g.has_position = true;
         g.has_attitude = true;
         g.mapping_from_nav = mapping_from_nav;
@@ -239,37 +239,38 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
         g.roll_pitch_yaw_rad.z() = WrapAngle(g.roll_pitch_yaw_rad.z());
         project.images.push_back(image);
       }
-      time += 120.0; // turn
+      time += 120.0;  // turn
     }
   }
 
   // Object points and their image measurements.
-  auto measure = [&](const Eigen::Vector3d &x, PointId id,
-                     std::vector<ImageMeasurement> *out) {
+  auto measure = [&](const Eigen::Vector3d& x,
+                     PointId id,
+                     std::vector<ImageMeasurement>* out) {
     int rays = 0;
-    for (const Image &image : project.images) {
-      const ExteriorOrientation &eo = block.truth_eo[image.image_id];
+    for (const Image& image : project.images) {
+      const ExteriorOrientation& eo = block.truth_eo[image.image_id];
       Eigen::Vector2d xy;
-      if (!block.truth_camera.Project(eo.CameraFromMapping(x), &xy))
-        continue;
+      if (!block.truth_camera.Project(eo.CameraFromMapping(x), &xy)) continue;
       const double readout = options.rolling_shutter_readout_s;
       for (int k = 0; readout > 0.0 && k < 10; ++k) {
         // The row's pose, then the row again (a fixed point: converges for
         // any motion that moves a point by less than the image per readout).
         const double tau = -xy.y() / block.truth_camera.HeightMm() * readout;
-        const Eigen::Vector3d angle = block.truth_shutter_rate[image.image_id] * tau;
+        const Eigen::Vector3d angle =
+            block.truth_shutter_rate[image.image_id] * tau;
         ExteriorOrientation at_row = eo;
         at_row.center_in_mapping += block.truth_velocity[image.image_id] * tau;
         if (angle.norm() > 0.0) {
           at_row.mapping_from_camera =
               eo.mapping_from_camera *
-              Eigen::AngleAxisd(angle.norm(), angle.normalized()).toRotationMatrix();
+              Eigen::AngleAxisd(angle.norm(), angle.normalized())
+                  .toRotationMatrix();
         }
         if (!block.truth_camera.Project(at_row.CameraFromMapping(x), &xy))
           break;
       }
-      if (!block.truth_camera.IsInsideFormat(xy * 1.02))
-        continue;
+      if (!block.truth_camera.IsInsideFormat(xy * 1.02)) continue;
       ImageMeasurement m;
       m.image_id = image.image_id;
       m.point_id = id;
@@ -289,11 +290,10 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
     const Eigen::Vector3d x = random_ground(0.0);
     std::vector<ImageMeasurement> ms;
     const PointId id = static_cast<PointId>(t + 1);
-    if (measure(x, id, &ms) < 2)
-      continue;
+    if (measure(x, id, &ms) < 2) continue;
     block.truth_tie_points[id] = x;
-    block.tie_measurements.insert(block.tie_measurements.end(), ms.begin(),
-                                  ms.end());
+    block.tie_measurements.insert(
+        block.tie_measurements.end(), ms.begin(), ms.end());
   }
   // GCPs on a ring at the block's border, then ICPs inside.
   const int num_ground = options.num_gcps + options.num_icps;
@@ -321,11 +321,11 @@ inline SyntheticBlock MakeSyntheticBlock(const SyntheticBlockOptions &options) {
     point.position_in_crs = point.position_in_mapping;
     std::vector<ImageMeasurement> ms;
     measure(x, point.point_id, &ms);
-    project.measurements.insert(project.measurements.end(), ms.begin(),
-                                ms.end());
+    project.measurements.insert(
+        project.measurements.end(), ms.begin(), ms.end());
     project.ground_points.push_back(point);
   }
   return block;
 }
 
-} // namespace aat::testing
+}  // namespace aat::testing

@@ -19,8 +19,13 @@
 // --no-snooping: no data snooping. --verbose: the adjuster's pass and
 //   analysis timings on stderr. --out: project folder (default a folder
 //   under /tmp, removed at the end).
-#include <sys/resource.h>
-#include <unistd.h>
+#include "adjustment/bundle_adjuster.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "simulation/block_simulator.h"
+#include "simulation/simulation_writer.h"
+
+#include <glog/logging.h>
 
 #include <chrono>
 #include <cmath>
@@ -30,16 +35,10 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <sys/resource.h>
 #include <thread>
+#include <unistd.h>
 #include <vector>
-
-#include <glog/logging.h>
-
-#include "adjustment/bundle_adjuster.h"
-#include "io/csv.h"
-#include "io/project_io.h"
-#include "simulation/block_simulator.h"
-#include "simulation/simulation_writer.h"
 
 namespace {
 
@@ -76,8 +75,7 @@ double MaxRssMib() {
 // The project's tie points, else tie_measurements.csv beside project.yaml;
 // tie point "T000123" gets id 123 (as adjustment/fredrikstad_test.cc).
 std::vector<aat::ImageMeasurement> ReadTies(const aat::Project& project) {
-  if (!project.tie_measurements.empty())
-    return project.tie_measurements;
+  if (!project.tie_measurements.empty()) return project.tie_measurements;
   const aat::CsvTable table =
       aat::CsvTable::Read(project.base_dir + "/tie_measurements.csv",
                           {"image", "point", "col", "row"});
@@ -220,20 +218,27 @@ int main(int argc, char** argv) {
     const aat::Project project = aat::LoadProject(out_dir + "/project.yaml");
     const std::vector<aat::ImageMeasurement> ties = ReadTies(project);
     const double io_s = SecondsSince(io_start);
-    if (remove_dir)
-      std::filesystem::remove_all(out_dir);
+    if (remove_dir) std::filesystem::remove_all(out_dir);
 
     std::printf(
         "block: %zu images, %d strips, %d tie points, %d ground points, "
         "%zu tie observations, %zu GCP observations\n",
-        project.images.size(), num_strips, block.NumTiePoints(),
-        block.NumGroundPoints(), ties.size(), project.measurements.size());
-    std::printf("simulation %.1f s, write + load %.1f s; memory before "
-                "adjustment: VmRSS %.0f MiB, VmHWM %.0f MiB\n",
-                sim_s, io_s, StatusMib("VmRSS"), StatusMib("VmHWM"));
+        project.images.size(),
+        num_strips,
+        block.NumTiePoints(),
+        block.NumGroundPoints(),
+        ties.size(),
+        project.measurements.size());
+    std::printf(
+        "simulation %.1f s, write + load %.1f s; memory before "
+        "adjustment: VmRSS %.0f MiB, VmHWM %.0f MiB\n",
+        sim_s,
+        io_s,
+        StatusMib("VmRSS"),
+        StatusMib("VmHWM"));
 
-    auto config = aat::BundleAdjustmentConfig::FromCalibrationSet(
-        calibration_set);
+    auto config =
+        aat::BundleAdjustmentConfig::FromCalibrationSet(calibration_set);
     if (!config) {
       std::cerr << "unknown calibration set " << calibration_set << "\n";
       return 2;
@@ -243,8 +248,7 @@ int main(int argc, char** argv) {
     ba_options.compute_covariance = covariance;
     ba_options.max_covariance_parameters = 20000;
     ba_options.data_snooping = snooping;
-    if (trivial_loss)
-      ba_options.tie_point_loss = aat::LossType::TRIVIAL;
+    if (trivial_loss) ba_options.tie_point_loss = aat::LossType::TRIVIAL;
     if (eigen_sparse) {
       ba_options.solver_options.sparse_linear_algebra_library_type =
           ceres::EIGEN_SPARSE;
@@ -255,15 +259,16 @@ int main(int argc, char** argv) {
     }
     if (function_tolerance > 0.0)
       ba_options.solver_options.function_tolerance = function_tolerance;
-    std::printf("calibration set %s, linear solver %s, function tolerance "
-                "%g, loss %s, snooping %s, covariance %s, threads %d\n",
-                calibration_set.c_str(),
-                iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI"
-                                : "SPARSE_SCHUR",
-                ba_options.solver_options.function_tolerance,
-                trivial_loss ? "trivial" : "cauchy (robust pass)",
-                snooping ? "on" : "off", covariance ? "on" : "off",
-                num_threads);
+    std::printf(
+        "calibration set %s, linear solver %s, function tolerance "
+        "%g, loss %s, snooping %s, covariance %s, threads %d\n",
+        calibration_set.c_str(),
+        iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI" : "SPARSE_SCHUR",
+        ba_options.solver_options.function_tolerance,
+        trivial_loss ? "trivial" : "cauchy (robust pass)",
+        snooping ? "on" : "off",
+        covariance ? "on" : "off",
+        num_threads);
     std::fflush(stdout);
 
     const aat::BundleAdjuster adjuster(ba_options, *config);
@@ -274,17 +279,24 @@ int main(int argc, char** argv) {
     const double ba_wall_s = SecondsSince(ba_start);
 
     std::cout << summary.BriefReport() << "\n";
-    std::printf("success: %s %s\n", summary.success ? "yes" : "no",
+    std::printf("success: %s %s\n",
+                summary.success ? "yes" : "no",
                 summary.message.c_str());
     std::printf("parameters %d, residuals %d, redundancy %d\n",
-                summary.num_parameters, summary.num_residuals,
+                summary.num_parameters,
+                summary.num_residuals,
                 summary.redundancy);
-    std::printf("wall time of Solve(): %.1f s (solve %.1f s, covariance "
-                "%.1f s, total %.1f s)\n",
-                ba_wall_s, summary.solve_time_s, summary.covariance_time_s,
-                summary.total_time_s);
+    std::printf(
+        "wall time of Solve(): %.1f s (solve %.1f s, covariance "
+        "%.1f s, total %.1f s)\n",
+        ba_wall_s,
+        summary.solve_time_s,
+        summary.covariance_time_s,
+        summary.total_time_s);
     std::printf("iterations %d, passes %d, sigma0 %.3f (%.2f um)\n",
-                summary.num_iterations, summary.num_passes, summary.sigma0,
+                summary.num_iterations,
+                summary.num_passes,
+                summary.sigma0,
                 summary.sigma0_um);
     std::printf("covariance computed: %s\n",
                 summary.covariance_computed ? "yes" : "no");
@@ -293,7 +305,8 @@ int main(int argc, char** argv) {
     for (const std::string& degeneracy : summary.degeneracies)
       std::printf("degeneracy: %s\n", degeneracy.c_str());
     std::printf("peak memory: ru_maxrss %.0f MiB, VmHWM %.0f MiB\n",
-                MaxRssMib(), StatusMib("VmHWM"));
+                MaxRssMib(),
+                StatusMib("VmHWM"));
     std::printf("load average at end: %s\n", LoadAverage().c_str());
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -23,6 +23,11 @@
 // control points, so (b) first tries without any datum (reported), then adds
 // a GNSS position prior at every initial camera centre with a large sigma
 // (a weak gauge, negligible in the cost).
+#include "adjustment/bundle_adjuster.h"
+#include "core/camera.h"
+#include "core/scene.h"
+#include "core/sensor_orientation.h"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -37,11 +42,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "adjustment/bundle_adjuster.h"
-#include "core/camera.h"
-#include "core/scene.h"
-#include "core/sensor_orientation.h"
 
 namespace {
 
@@ -66,8 +66,7 @@ struct BalProblem {
 
 BalProblem ReadBal(const std::string& path) {
   std::ifstream file(path);
-  if (!file)
-    throw std::runtime_error("cannot open " + path);
+  if (!file) throw std::runtime_error("cannot open " + path);
   BalProblem problem;
   int num_observations = 0;
   file >> problem.num_cameras >> problem.num_points >> num_observations;
@@ -75,13 +74,10 @@ BalProblem ReadBal(const std::string& path) {
   for (BalProblem::Observation& obs : problem.observations)
     file >> obs.camera >> obs.point >> obs.x >> obs.y;
   problem.cameras.resize(9 * problem.num_cameras);
-  for (double& v : problem.cameras)
-    file >> v;
+  for (double& v : problem.cameras) file >> v;
   problem.points.resize(3 * problem.num_points);
-  for (double& v : problem.points)
-    file >> v;
-  if (!file)
-    throw std::runtime_error("truncated BAL file " + path);
+  for (double& v : problem.points) file >> v;
+  if (!file) throw std::runtime_error("truncated BAL file " + path);
   return problem;
 }
 
@@ -107,9 +103,9 @@ struct SnavelyReprojectionCostFunctor {
   }
 
   static ceres::CostFunction* Create(double x, double y) {
-    return new ceres::AutoDiffCostFunction<SnavelyReprojectionCostFunctor,
-                                           2, 9, 3>(
-        new SnavelyReprojectionCostFunctor(x, y));
+    return new ceres::
+        AutoDiffCostFunction<SnavelyReprojectionCostFunctor, 2, 9, 3>(
+            new SnavelyReprojectionCostFunctor(x, y));
   }
 
   double x_, y_;
@@ -144,8 +140,10 @@ BalSolution SolvePlainCeres(const BalProblem& bal,
   ceres::Problem problem;
   for (const BalProblem::Observation& obs : bal.observations) {
     problem.AddResidualBlock(
-        SnavelyReprojectionCostFunctor::Create(obs.x, obs.y), nullptr,
-        &cameras[9 * obs.camera], &points[3 * obs.point]);
+        SnavelyReprojectionCostFunctor::Create(obs.x, obs.y),
+        nullptr,
+        &cameras[9 * obs.camera],
+        &points[3 * obs.point]);
   }
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::SPARSE_SCHUR;
@@ -169,14 +167,16 @@ BalSolution SolvePlainCeres(const BalProblem& bal,
   std::printf("(a) plain Ceres (SPARSE_SCHUR, squared loss): %s\n",
               summary.termination_type == ceres::CONVERGENCE ? "converged"
                                                              : "NOT converged");
-  std::printf("    initial cost %.6e, final cost %.6e (check %.6e), "
-              "RMS %.3f px\n",
-              summary.initial_cost, summary.final_cost,
-              BalCost(bal, cameras, points),
-              std::sqrt(2.0 * summary.final_cost /
-                        (2.0 * bal.observations.size())));
+  std::printf(
+      "    initial cost %.6e, final cost %.6e (check %.6e), "
+      "RMS %.3f px\n",
+      summary.initial_cost,
+      summary.final_cost,
+      BalCost(bal, cameras, points),
+      std::sqrt(2.0 * summary.final_cost / (2.0 * bal.observations.size())));
   std::printf("    iterations %d, time %.2f s (Ceres total %.2f s)\n",
-              static_cast<int>(summary.iterations.size()) - 1, wall_s,
+              static_cast<int>(summary.iterations.size()) - 1,
+              wall_s,
               summary.total_time_in_seconds);
   std::printf("    %s\n", summary.message.c_str());
   return {cameras, points};
@@ -229,9 +229,10 @@ OurBlock MakeOurBlock(const BalProblem& bal) {
     // georeferencing turns back into it (R_n^m = R_c^b = I, no lever arm);
     // use_imu = false keeps it out of the adjustment.
     image.gnss_imu.has_attitude = true;
-    image.gnss_imu.roll_pitch_yaw_rad = aat::RollPitchYawFromCamera(
-        Eigen::Matrix3d::Identity(), eo.mapping_from_camera,
-        Eigen::Matrix3d::Identity());
+    image.gnss_imu.roll_pitch_yaw_rad =
+        aat::RollPitchYawFromCamera(Eigen::Matrix3d::Identity(),
+                                    eo.mapping_from_camera,
+                                    Eigen::Matrix3d::Identity());
     project.images.push_back(image);
     block.initial[image.image_id] = eo;
   }
@@ -246,8 +247,11 @@ OurBlock MakeOurBlock(const BalProblem& bal) {
 }
 
 // (b) Our adjustment engine.
-void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
-               int max_iterations, const BalSolution& plain) {
+void SolveOurs(const BalProblem& bal,
+               int num_threads,
+               double gauge_sigma,
+               int max_iterations,
+               const BalSolution& plain) {
   OurBlock block = MakeOurBlock(bal);
   aat::BundleAdjustmentConfig config =
       *aat::BundleAdjustmentConfig::FromCalibrationSet("0");
@@ -292,11 +296,12 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
           .Solve(block.project, block.ties, &result, block.initial);
   const double wall_s = SecondsSince(start);
   std::printf("(b2) ours, weak position priors (sigma %g): %s%s%s\n",
-              gauge_sigma, summary.success ? "success" : "FAILED",
-              summary.message.empty() ? "" : ": ", summary.message.c_str());
+              gauge_sigma,
+              summary.success ? "success" : "FAILED",
+              summary.message.empty() ? "" : ": ",
+              summary.message.c_str());
   std::cout << summary.BriefReport() << "\n";
-  if (result.images.empty())
-    return;
+  if (result.images.empty()) return;
 
   // Back to BAL parameters; cost of every observation whose point entered.
   std::vector<double> cameras = bal.cameras;
@@ -307,8 +312,7 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
         image.eo.mapping_from_camera.transpose();
     ceres::RotationMatrixToAngleAxis(camera_from_world.data(), &cameras[9 * i]);
     const Eigen::Vector3d t = -camera_from_world * image.eo.center_in_mapping;
-    for (int k = 0; k < 3; ++k)
-      cameras[9 * i + 3 + k] = t[k];
+    for (int k = 0; k < 3; ++k) cameras[9 * i + 3 + k] = t[k];
     const aat::Camera& camera = result.cameras.at(image.image_id);
     cameras[9 * i + 6] = camera.camera_constant_mm;
     cameras[9 * i + 7] = camera.k1;
@@ -324,26 +328,35 @@ void SolveOurs(const BalProblem& bal, int num_threads, double gauge_sigma,
   BalProblem kept = bal;
   kept.observations.clear();
   for (const BalProblem::Observation& obs : bal.observations) {
-    if (entered[obs.point])
-      kept.observations.push_back(obs);
+    if (entered[obs.point]) kept.observations.push_back(obs);
   }
   const double cost = BalCost(kept, cameras, points);
-  std::printf("     BAL cost of the result %.6e over %zu of %zu "
-              "observations (%d of %d points entered), RMS %.3f px per "
-              "coordinate\n",
-              cost, kept.observations.size(), bal.observations.size(),
-              static_cast<int>(result.points.size()), bal.num_points,
-              std::sqrt(cost / kept.observations.size()));
-  std::printf("     (the adjuster re-intersected the points; BAL's initial "
-              "points are not used)\n");
-  std::printf("     plain Ceres (a) over the same %zu observations: BAL cost "
-              "%.6e\n",
-              kept.observations.size(),
-              BalCost(kept, plain.cameras, plain.points));
-  std::printf("     Ceres cost of the final pass %.6e (incl. priors), "
-              "iterations %d, passes %d, time %.2f s (solve %.2f s)\n",
-              summary.final_cost, summary.num_iterations, summary.num_passes,
-              wall_s, summary.solve_time_s);
+  std::printf(
+      "     BAL cost of the result %.6e over %zu of %zu "
+      "observations (%d of %d points entered), RMS %.3f px per "
+      "coordinate\n",
+      cost,
+      kept.observations.size(),
+      bal.observations.size(),
+      static_cast<int>(result.points.size()),
+      bal.num_points,
+      std::sqrt(cost / kept.observations.size()));
+  std::printf(
+      "     (the adjuster re-intersected the points; BAL's initial "
+      "points are not used)\n");
+  std::printf(
+      "     plain Ceres (a) over the same %zu observations: BAL cost "
+      "%.6e\n",
+      kept.observations.size(),
+      BalCost(kept, plain.cameras, plain.points));
+  std::printf(
+      "     Ceres cost of the final pass %.6e (incl. priors), "
+      "iterations %d, passes %d, time %.2f s (solve %.2f s)\n",
+      summary.final_cost,
+      summary.num_iterations,
+      summary.num_passes,
+      wall_s,
+      summary.solve_time_s);
   double max_k3 = 0.0;
   for (const auto& [id, camera] : result.cameras)
     max_k3 = std::max(max_k3, std::abs(camera.k3));
@@ -374,20 +387,25 @@ int main(int argc, char** argv) {
     }
   }
   if (!std::filesystem::exists(path)) {
-    std::printf("BAL file %s not found (shared data absent): nothing to "
-                "benchmark\n",
-                path.c_str());
+    std::printf(
+        "BAL file %s not found (shared data absent): nothing to "
+        "benchmark\n",
+        path.c_str());
     return 0;
   }
   try {
     std::printf("cores (hardware_concurrency): %u, threads %d\n",
-                std::thread::hardware_concurrency(), num_threads);
+                std::thread::hardware_concurrency(),
+                num_threads);
     const BalProblem bal = ReadBal(path);
-    std::printf("%s: %d cameras, %d points, %zu observations; initial "
-                "cost %.6e\n",
-                path.c_str(), bal.num_cameras, bal.num_points,
-                bal.observations.size(),
-                BalCost(bal, bal.cameras, bal.points));
+    std::printf(
+        "%s: %d cameras, %d points, %zu observations; initial "
+        "cost %.6e\n",
+        path.c_str(),
+        bal.num_cameras,
+        bal.num_points,
+        bal.observations.size(),
+        BalCost(bal, bal.cameras, bal.points));
     aat::BundleAdjustmentOptions defaults;
     defaults.solver_options.max_num_iterations = max_iterations;
     const BalSolution plain =

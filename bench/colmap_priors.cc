@@ -24,6 +24,11 @@
 // Prints "key value" lines: camera_model, camera_params (comma-separated),
 // num_pairs (aat's selection), max_pair_distance_m, and with --database
 // images_with_prior.
+#include "core/logging.h"
+#include "io/colmap_model.h"
+#include "io/project_io.h"
+#include "matching/pairs.h"
+
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -36,11 +41,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/logging.h"
-#include "io/colmap_model.h"
-#include "io/project_io.h"
-#include "matching/pairs.h"
-
 namespace aat {
 namespace {
 
@@ -48,11 +48,12 @@ namespace {
 // reference file; returns the number of database rows updated.
 int WritePriors(const Project& project,
                 const std::map<ImageId, ExteriorOrientation>& eos,
-                const std::string& database_path, const std::string& ref_path) {
-
+                const std::string& database_path,
+                const std::string& ref_path) {
   sqlite3* db = nullptr;
-  if (sqlite3_open_v2(database_path.c_str(), &db, SQLITE_OPEN_READWRITE,
-                      nullptr) != SQLITE_OK) {
+  if (sqlite3_open_v2(
+          database_path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) !=
+      SQLITE_OK) {
     sqlite3_close(db);
     throw std::runtime_error(database_path + ": cannot open database");
   }
@@ -60,7 +61,9 @@ int WritePriors(const Project& project,
   if (sqlite3_prepare_v2(db,
                          "UPDATE images SET prior_tx = ?, prior_ty = ?, "
                          "prior_tz = ? WHERE name = ?;",
-                         -1, &statement, nullptr) != SQLITE_OK) {
+                         -1,
+                         &statement,
+                         nullptr) != SQLITE_OK) {
     const std::string message = sqlite3_errmsg(db);
     sqlite3_close(db);
     throw std::runtime_error(database_path + ": " + message);
@@ -90,7 +93,8 @@ int WritePriors(const Project& project,
   return updated;
 }
 
-int Run(const std::string& project_path, const std::string& database_path,
+int Run(const std::string& project_path,
+        const std::string& database_path,
         const std::string& ref_path) {
   const Project project = LoadProject(project_path);
   const std::map<ImageId, ExteriorOrientation> eos =
@@ -111,21 +115,22 @@ int Run(const std::string& project_path, const std::string& database_path,
   // aat run's default terrain height: the mean of the ground points.
   double terrain_height_m = 0.0;
   for (const GroundPoint& p : project.ground_points) {
-    terrain_height_m += p.position_in_mapping.z() / project.ground_points.size();
+    terrain_height_m +=
+        p.position_in_mapping.z() / project.ground_points.size();
   }
   const ConstantTerrainHeight terrain(terrain_height_m);
-  const std::vector<ImagePair> pairs = SelectPairsForProject(
-      project, terrain, PairSelectionOptions(), nullptr);
+  const std::vector<ImagePair> pairs =
+      SelectPairsForProject(project, terrain, PairSelectionOptions(), nullptr);
   double max_distance_m = 0.0;
   for (const ImagePair& pair : pairs) {
     const auto a = eos.find(pair.image_id1), b = eos.find(pair.image_id2);
     if (a == eos.end() || b == eos.end()) continue;
     // spatial_matcher's default ignore_z: the horizontal distance.
-    max_distance_m = std::max(
-        max_distance_m,
-        (a->second.center_in_mapping - b->second.center_in_mapping)
-            .head<2>()
-            .norm());
+    max_distance_m =
+        std::max(max_distance_m,
+                 (a->second.center_in_mapping - b->second.center_in_mapping)
+                     .head<2>()
+                     .norm());
   }
   std::cout << "num_pairs " << pairs.size() << "\n"
             << "max_pair_distance_m " << max_distance_m << std::endl;

@@ -5,21 +5,21 @@
 // units, rotation differences in gon, per image and in total.
 //
 //   aat_compare_with_colmap OURS_MODEL_DIR REFERENCE_MODEL_DIR
-#include <iomanip>
-#include <iostream>
-
 #include "io/colmap_model.h"
 #include "orientation/model_comparison.h"
 
+#include <iomanip>
+#include <iostream>
+
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::cerr << "usage: " << argv[0] << " OURS_MODEL_DIR REFERENCE_MODEL_DIR\n";
+    std::cerr << "usage: " << argv[0]
+              << " OURS_MODEL_DIR REFERENCE_MODEL_DIR\n";
     return 2;
   }
   try {
     const auto ours = aat::PosesByName(aat::ReadColmapTextModel(argv[1]));
-    const auto reference =
-        aat::PosesByName(aat::ReadColmapTextModel(argv[2]));
+    const auto reference = aat::PosesByName(aat::ReadColmapTextModel(argv[2]));
     const aat::ModelComparison c = aat::CompareOrientations(ours, reference);
     std::cout << "ours " << ours.size() << " images, reference "
               << reference.size() << " images\n";

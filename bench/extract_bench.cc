@@ -7,6 +7,8 @@
 //                     [--repeat R] IMAGE...
 //
 // Prints one line per image (read s, extract s, keypoints) and the mean.
+#include "matching/features.h"
+
 #include <chrono>
 #include <cstdlib>
 #include <exception>
@@ -14,8 +16,6 @@
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include "matching/features.h"
 
 int main(int argc, char** argv) {
   aat::FeatureExtractionOptions options;
@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
         sum_extract += extract_s;
         ++n;
         std::cout << path << ": " << image.cols << " x " << image.rows
-                  << ", read " << seconds(t0, t1) << " s, extract "
-                  << extract_s << " s, " << features.size() << " keypoints\n";
+                  << ", read " << seconds(t0, t1) << " s, extract " << extract_s
+                  << " s, " << features.size() << " keypoints\n";
       }
     }
     std::cout << "level " << options.detection_level << ", max features "

@@ -10,14 +10,14 @@
 // Prints the brief report, then one "key value" line per figure (for
 // bench/vs_colmap.sh). The database is opened read-write (matching/
 // database.h adds its aat_ bookkeeping tables, which COLMAP ignores).
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "simulation/truth.h"
+
 #include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
-
-#include "io/project_io.h"
-#include "matching/database.h"
-#include "simulation/truth.h"
 
 int main(int argc, char** argv) {
   if (argc < 3) {

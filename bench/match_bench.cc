@@ -18,6 +18,14 @@
 // the boresight sigma (default 0.15 deg), terrain at the project's mean
 // height +- terrain range (default 200 m). Prints one line per pair and the
 // means.
+#include "core/scene.h"
+#include "core/units.h"
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "matching/matcher.h"
+#include "matching/pairs.h"
+#include "matching/workspace.h"
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -27,14 +35,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include "core/scene.h"
-#include "core/units.h"
-#include "io/project_io.h"
-#include "matching/database.h"
-#include "matching/matcher.h"
-#include "matching/pairs.h"
-#include "matching/workspace.h"
 
 namespace {
 
@@ -48,8 +48,10 @@ struct Timed {
   int putative = 0, inliers = 0;
 };
 
-Timed Run(const aat::MatchableImage& a, const aat::MatchableImage& b,
-          const aat::EpipolarPrior* prior, const aat::MatchingOptions& o) {
+Timed Run(const aat::MatchableImage& a,
+          const aat::MatchableImage& b,
+          const aat::EpipolarPrior* prior,
+          const aat::MatchingOptions& o) {
   Timed t;
   Clock::time_point start = Clock::now();
   aat::PairMatchStats stats;
@@ -96,8 +98,7 @@ int main(int argc, char** argv) {
     const aat::WorkspacePaths paths(positional[1]);
     const aat::Database db(paths.database);
     aat::MatchingOptions options;
-    options.prior_position_sigma_m =
-        project.stochastic.gnss_sigma_m.maxCoeff();
+    options.prior_position_sigma_m = project.stochastic.gnss_sigma_m.maxCoeff();
     const double sa = project.stochastic.imu_sigma_rad.maxCoeff();
     const double sb = aat::DegToRad(boresight_sigma_deg);
     options.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
@@ -115,9 +116,11 @@ int main(int argc, char** argv) {
       const Clock::time_point start = Clock::now();
       auto features = db.ReadFeatures(id);
       if (!features) throw std::runtime_error("image without features");
-      aat::MatchableImage m = aat::PrepareForMatching(
-          id, project.CameraOf(project.images[id - 1]), std::move(*features),
-          options);
+      aat::MatchableImage m =
+          aat::PrepareForMatching(id,
+                                  project.CameraOf(project.images[id - 1]),
+                                  std::move(*features),
+                                  options);
       prepare_s += Since(start);
       return cache.emplace(id, std::move(m)).first->second;
     };
@@ -140,11 +143,18 @@ int main(int argc, char** argv) {
       const aat::ExteriorOrientation& eo1 = eos.at(id1);
       const aat::ExteriorOrientation& eo2 = eos.at(id2);
       const double distance = std::max(
-          1.0, 0.5 * (eo1.center_in_mapping.z() + eo2.center_in_mapping.z()) -
-                   terrain_m);
-      const aat::EpipolarPrior prior = aat::PredictEpipolarGeometry(
-          m1.camera, eo1, m2.camera, eo2, distance,
-          terrain_m - terrain_range_m, terrain_m + terrain_range_m, options);
+          1.0,
+          0.5 * (eo1.center_in_mapping.z() + eo2.center_in_mapping.z()) -
+              terrain_m);
+      const aat::EpipolarPrior prior =
+          aat::PredictEpipolarGeometry(m1.camera,
+                                       eo1,
+                                       m2.camera,
+                                       eo2,
+                                       distance,
+                                       terrain_m - terrain_range_m,
+                                       terrain_m + terrain_range_m,
+                                       options);
       const bool applies =
           aat::PriorGuidanceApplies(prior, m1.camera, m2.camera, options);
       const Timed guided = Run(m1, m2, &prior, options);

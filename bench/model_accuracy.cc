@@ -26,17 +26,17 @@
 // MODEL_DIR holds cameras.txt, images.txt, points3D.txt (convert a binary
 // model with `colmap model_converter --output_type TXT`). Prints a brief
 // report, then "key value" lines (for bench/vs_colmap.sh).
-#include <cmath>
-#include <exception>
-#include <iostream>
-#include <map>
-#include <string>
-
 #include "core/logging.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "io/colmap_model.h"
 #include "io/project_io.h"
 #include "simulation/truth.h"
+
+#include <cmath>
+#include <exception>
+#include <iostream>
+#include <map>
+#include <string>
 
 namespace aat {
 namespace {
@@ -144,24 +144,22 @@ int Run(const std::string& project_path, const std::string& model_dir) {
     // not depend on the principal point), rescaled, and back.
     const Camera& nominal = project.CameraOf(image);
     Eigen::Vector2d colmap_px = ColmapPixelFromImage(nominal, m.xy_mm);
-    colmap_px.y() = camera->second->cy_px +
-                    (colmap_px.y() - camera->second->cy_px) *
-                        camera->second->row_scale;
+    colmap_px.y() =
+        camera->second->cy_px +
+        (colmap_px.y() - camera->second->cy_px) * camera->second->row_scale;
     m.xy_mm = nominal.ImageFromPixel(colmap_px - Eigen::Vector2d(0.5, 0.5));
   }
   const CheckPointAccuracy icp =
       EvaluateCheckPoints(true_project, block, EvaluationOptions());
-  const double icp_rms_xy_m =
-      std::sqrt(0.5 * (icp.rms_m.x() * icp.rms_m.x() +
-                       icp.rms_m.y() * icp.rms_m.y()));
+  const double icp_rms_xy_m = std::sqrt(
+      0.5 * (icp.rms_m.x() * icp.rms_m.x() + icp.rms_m.y() * icp.rms_m.y()));
 
   std::cout << "model " << model_dir << ": " << block.eos.size() << " of "
             << project.images.size() << " images registered, "
             << model.points.size() << " points, mean track length "
-            << mean_track_length << ", reprojection RMS "
-            << reprojection_rms_px << " px; ICPs " << icp.num_points
-            << " (failed " << icp.num_failed << "), RMS X/Y/Z "
-            << icp.rms_m.transpose() << " m\n";
+            << mean_track_length << ", reprojection RMS " << reprojection_rms_px
+            << " px; ICPs " << icp.num_points << " (failed " << icp.num_failed
+            << "), RMS X/Y/Z " << icp.rms_m.transpose() << " m\n";
   if (num_cameras_mismatched > 0) {
     std::cout << "warning: " << num_cameras_mismatched
               << " images have a second camera of the same project camera; "

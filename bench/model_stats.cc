@@ -3,11 +3,11 @@
 // TiePointStatistics), the same for aat's export (OUT/colmap) and COLMAP's
 // own model, e.g. the reference of scripts/colmap_reference.sh:
 //   aat_model_stats OUT/colmap REFERENCE/model_txt
-#include <cstdio>
-#include <exception>
-
 #include "io/colmap_model.h"
 #include "orientation/model_comparison.h"
+
+#include <cstdio>
+#include <exception>
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -21,8 +21,10 @@ int main(int argc, char** argv) {
       std::printf("%s: %s\n", argv[i], s.BriefReport().c_str());
       for (size_t k = 1; k < s.points_by_visible.size(); ++k) {
         if (s.points_by_visible[k] == 0) continue;
-        std::printf("  visible in %zu: %d points, mean track length %.2f\n", k,
-                    s.points_by_visible[k], s.track_length_by_visible[k]);
+        std::printf("  visible in %zu: %d points, mean track length %.2f\n",
+                    k,
+                    s.points_by_visible[k],
+                    s.track_length_by_visible[k]);
       }
     }
   } catch (const std::exception& e) {

@@ -8,11 +8,12 @@
 //
 //   aat_prepare_texture ../shared/data/autzen_ortho_lidar/autzen.jpg
 //       simulation/data/autzen_reduced.jpg 1 85 3200      (one line)
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <vector>
 
 int main(int argc, char** argv) {

@@ -8,21 +8,22 @@
 // --gsd: ground sampling distance at the nadir, m (default 0.15).
 // --sift: also count OpenCV SIFT keypoints per megapixel of each render.
 // --out: write the renders as PNG into DIR.
-#include <cstdio>
-#include <cstdlib>
-#include <ctime>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-#include <sstream>
-#include <string>
-#include <thread>
-#include <vector>
-
 #include "core/rotation.h"
 #include "simulation/renderer.h"
 #include "simulation/terrain.h"
 #include "simulation/texture.h"
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
 
 namespace {
 

@@ -6,11 +6,12 @@
 // --scale: resize factor (INTER_AREA) applied before detection (default 1).
 // Detection: cv::SIFT::create() with OpenCV's defaults (no keypoint limit,
 // contrast threshold 0.04, edge threshold 10), on the grey image.
-#include <cstdio>
-#include <cstdlib>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 

@@ -4,8 +4,8 @@
 namespace aat {
 
 const char* CameraParamName(int index) {
-  static const char* kNames[kNumCameraParams] = {"c",  "x0", "y0", "k1",
-                                                 "k2", "k3", "p1", "p2"};
+  static const char* kNames[kNumCameraParams] = {
+      "c", "x0", "y0", "k1", "k2", "k3", "p1", "p2"};
   return (index >= 0 && index < kNumCameraParams) ? kNames[index] : "?";
 }
 
@@ -27,8 +27,9 @@ void Camera::SetParams(const Eigen::Matrix<double, kNumCameraParams, 1>& p) {
 }
 
 Eigen::Vector2d Camera::ImageFromPixel(const Eigen::Vector2d& col_row) const {
-  return Eigen::Vector2d((col_row.x() - 0.5 * (width_px - 1)) * pixel_pitch_mm,
-                         (0.5 * (height_px - 1) - col_row.y()) * pixel_pitch_mm);
+  return Eigen::Vector2d(
+      (col_row.x() - 0.5 * (width_px - 1)) * pixel_pitch_mm,
+      (0.5 * (height_px - 1) - col_row.y()) * pixel_pitch_mm);
 }
 
 Eigen::Vector2d Camera::PixelFromImage(const Eigen::Vector2d& xy_mm) const {
@@ -39,7 +40,8 @@ Eigen::Vector2d Camera::PixelFromImage(const Eigen::Vector2d& xy_mm) const {
 bool Camera::Project(const Eigen::Vector3d& point_in_camera,
                      Eigen::Vector2d* xy_mm) const {
   const Eigen::Matrix<double, kNumCameraParams, 1> params = Params();
-  return ProjectWithParams(params.data(), point_in_camera.data(), xy_mm->data());
+  return ProjectWithParams(
+      params.data(), point_in_camera.data(), xy_mm->data());
 }
 
 Eigen::Vector3d Camera::RayFromImage(const Eigen::Vector2d& xy_mm) const {
@@ -55,7 +57,8 @@ Eigen::Vector3d Camera::RayFromImage(const Eigen::Vector2d& xy_mm) const {
     ideal = next;
     if (change < 1e-12) break;
   }
-  return Eigen::Vector3d(ideal.x(), ideal.y(), -camera_constant_mm).normalized();
+  return Eigen::Vector3d(ideal.x(), ideal.y(), -camera_constant_mm)
+      .normalized();
 }
 
 bool Camera::IsInsideFormat(const Eigen::Vector2d& xy_mm) const {

@@ -20,12 +20,12 @@
 // terms map as p1_opencv = -p2, p2_opencv = p1 (OpenCV's y axis points down
 // and its p1/p2 roles are swapped), so the export is exact (io/colmap_model).
 
-#include <cmath>
-#include <string>
+#include "core/types.h"
 
 #include <Eigen/Core>
 
-#include "core/types.h"
+#include <cmath>
+#include <string>
 
 namespace aat {
 
@@ -49,13 +49,13 @@ const char* CameraParamName(int index);
 struct Camera {
   CameraId camera_id = kInvalidCameraId;
   std::string name;
-  double camera_constant_mm = 0.0;               // c > 0
+  double camera_constant_mm = 0.0;                               // c > 0
   Eigen::Vector2d principal_point_mm = Eigen::Vector2d::Zero();  // (x0, y0)
-  double pixel_pitch_mm = 0.0;                   // p > 0, square pixels
-  int width_px = 0;                              // W
-  int height_px = 0;                             // H
-  double k1 = 0.0, k2 = 0.0, k3 = 0.0;           // radial
-  double p1 = 0.0, p2 = 0.0;                     // decentring
+  double pixel_pitch_mm = 0.0;          // p > 0, square pixels
+  int width_px = 0;                     // W
+  int height_px = 0;                    // H
+  double k1 = 0.0, k2 = 0.0, k3 = 0.0;  // radial
+  double p1 = 0.0, p2 = 0.0;            // decentring
   // A-priori standard deviation of each parameter from the certificate, in
   // the parameter's unit (CameraParam order); 0 means "not given".
   Eigen::Matrix<double, kNumCameraParams, 1> sigma =

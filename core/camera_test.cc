@@ -19,12 +19,15 @@ Camera SmallCamera() {
 TEST(Camera, PixelToImageByHand) {
   const Camera camera = SmallCamera();
   // Centre of the top-left pixel: x' = (0 - 1) * 0.01, y' = (2 - 0) * 0.01.
-  EXPECT_TRUE(camera.ImageFromPixel({0, 0}).isApprox(Eigen::Vector2d(-0.01, 0.02)));
+  EXPECT_TRUE(
+      camera.ImageFromPixel({0, 0}).isApprox(Eigen::Vector2d(-0.01, 0.02)));
   // The image centre (col 1, row 2) is the origin.
   EXPECT_TRUE(camera.ImageFromPixel({1, 2}).isZero(1e-15));
   // Bottom-right pixel centre (2, 4): (+0.01, -0.02).
-  EXPECT_TRUE(camera.ImageFromPixel({2, 4}).isApprox(Eigen::Vector2d(0.01, -0.02)));
-  EXPECT_TRUE(camera.PixelFromImage({0.01, -0.02}).isApprox(Eigen::Vector2d(2, 4)));
+  EXPECT_TRUE(
+      camera.ImageFromPixel({2, 4}).isApprox(Eigen::Vector2d(0.01, -0.02)));
+  EXPECT_TRUE(
+      camera.PixelFromImage({0.01, -0.02}).isApprox(Eigen::Vector2d(2, 4)));
 }
 
 TEST(Camera, CollinearityByHand) {
@@ -57,7 +60,8 @@ TEST(Camera, DistortionByHand) {
   EXPECT_NEAR(xy.y(), 20.0 - 0.12, 1e-12);
   // The ray back through the distorted point is the original direction.
   const Eigen::Vector3d ray = camera.RayFromImage(xy);
-  EXPECT_TRUE(ray.isApprox(Eigen::Vector3d(1.0, 2.0, -10.0).normalized(), 1e-12));
+  EXPECT_TRUE(
+      ray.isApprox(Eigen::Vector3d(1.0, 2.0, -10.0).normalized(), 1e-12));
 }
 
 TEST(Camera, ParamsRoundTrip) {

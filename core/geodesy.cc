@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/geodesy.h"
 
-#include <cmath>
+#include "core/logging.h"
+#include "core/units.h"
 
 #include <GeographicLib/Geocentric.hpp>
 #include <proj.h>
 #include <proj_experimental.h>
 
-#include "core/logging.h"
-#include "core/units.h"
+#include <cmath>
 
 namespace aat {
 
@@ -31,8 +31,8 @@ CrsTransformer::CrsTransformer(const std::string& crs)
     throw std::invalid_argument("unknown CRS '" + crs + "'");
   }
   const PJ_TYPE type = proj_get_type(source);
-  is_geographic_ = type == PJ_TYPE_GEOGRAPHIC_2D_CRS ||
-                   type == PJ_TYPE_GEOGRAPHIC_3D_CRS;
+  is_geographic_ =
+      type == PJ_TYPE_GEOGRAPHIC_2D_CRS || type == PJ_TYPE_GEOGRAPHIC_3D_CRS;
   // Heights in our files are ellipsoidal: a 2D CRS becomes 3D with its
   // ellipsoidal height, so the vertical coordinate is carried through.
   if (type == PJ_TYPE_GEOGRAPHIC_2D_CRS || type == PJ_TYPE_PROJECTED_CRS) {
@@ -43,8 +43,8 @@ CrsTransformer::CrsTransformer(const std::string& crs)
     }
   }
   PJ* target = proj_create(impl_->ctx, "EPSG:4979");
-  PJ* op = proj_create_crs_to_crs_from_pj(impl_->ctx, source, target, nullptr,
-                                          nullptr);
+  PJ* op = proj_create_crs_to_crs_from_pj(
+      impl_->ctx, source, target, nullptr, nullptr);
   proj_destroy(source);
   proj_destroy(target);
   if (op == nullptr) {
@@ -82,25 +82,33 @@ Eigen::Vector3d CrsTransformer::CrsFromGeodetic(
 
 Eigen::Vector3d EcefFromGeodetic(const Eigen::Vector3d& lat_lon_h) {
   Eigen::Vector3d ecef;
-  GeographicLib::Geocentric::WGS84().Forward(lat_lon_h.x(), lat_lon_h.y(),
-                                             lat_lon_h.z(), ecef.x(), ecef.y(),
+  GeographicLib::Geocentric::WGS84().Forward(lat_lon_h.x(),
+                                             lat_lon_h.y(),
+                                             lat_lon_h.z(),
+                                             ecef.x(),
+                                             ecef.y(),
                                              ecef.z());
   return ecef;
 }
 
 Eigen::Vector3d GeodeticFromEcef(const Eigen::Vector3d& ecef) {
   Eigen::Vector3d lat_lon_h;
-  GeographicLib::Geocentric::WGS84().Reverse(ecef.x(), ecef.y(), ecef.z(),
-                                             lat_lon_h.x(), lat_lon_h.y(),
+  GeographicLib::Geocentric::WGS84().Reverse(ecef.x(),
+                                             ecef.y(),
+                                             ecef.z(),
+                                             lat_lon_h.x(),
+                                             lat_lon_h.y(),
                                              lat_lon_h.z());
   return lat_lon_h;
 }
 
 Eigen::Matrix3d EnuFromEcefRotation(double lat_deg, double lon_deg) {
-  const double sp = std::sin(DegToRad(lat_deg)), cp = std::cos(DegToRad(lat_deg));
-  const double sl = std::sin(DegToRad(lon_deg)), cl = std::cos(DegToRad(lon_deg));
+  const double sp = std::sin(DegToRad(lat_deg)),
+               cp = std::cos(DegToRad(lat_deg));
+  const double sl = std::sin(DegToRad(lon_deg)),
+               cl = std::cos(DegToRad(lon_deg));
   Eigen::Matrix3d r;
-  r << -sl, cl, 0.0,          //
+  r << -sl, cl, 0.0,           //
       -sp * cl, -sp * sl, cp,  //
       cp * cl, cp * sl, sp;
   return r;
@@ -126,8 +134,8 @@ MappingFrame::MappingFrame(const std::string& crs,
     : crs_(crs),
       origin_(origin_lat_lon_h),
       origin_ecef_(EcefFromGeodetic(origin_lat_lon_h)),
-      enu_from_ecef_(EnuFromEcefRotation(origin_lat_lon_h.x(),
-                                         origin_lat_lon_h.y())),
+      enu_from_ecef_(
+          EnuFromEcefRotation(origin_lat_lon_h.x(), origin_lat_lon_h.y())),
       transformer_(std::make_shared<CrsTransformer>(crs)) {}
 
 std::shared_ptr<MappingFrame> MappingFrame::Local() {
@@ -154,7 +162,8 @@ Eigen::Vector3d MappingFrame::MappingFromGeodetic(
 Eigen::Vector3d MappingFrame::GeodeticFromMapping(
     const Eigen::Vector3d& in_mapping) const {
   THROW_CHECK_MSG(!is_local(), "a local mapping frame has no geodetic datum");
-  return GeodeticFromEcef(origin_ecef_ + enu_from_ecef_.transpose() * in_mapping);
+  return GeodeticFromEcef(origin_ecef_ +
+                          enu_from_ecef_.transpose() * in_mapping);
 }
 
 Eigen::Vector3d MappingFrame::GeodeticFromCrs(
@@ -190,8 +199,8 @@ Eigen::Matrix3d MappingFrame::MappingFromNav(
 Eigen::Matrix3d MappingFrame::MappingFromNavAt(
     const Eigen::Vector3d& in_mapping) const {
   if (is_local() && has_tangent_origin_) {
-    const Eigen::Vector3d lat_lon_h =
-        GeodeticFromEcef(origin_ecef_ + enu_from_ecef_.transpose() * in_mapping);
+    const Eigen::Vector3d lat_lon_h = GeodeticFromEcef(
+        origin_ecef_ + enu_from_ecef_.transpose() * in_mapping);
     return enu_from_ecef_ * EcefFromNedRotation(lat_lon_h.x(), lat_lon_h.y());
   }
   if (is_local()) return EnuFromNedAxes();

@@ -11,10 +11,10 @@
 // promoted to 3D, its third coordinate being the ellipsoidal height.
 // Geodetic triples are (latitude_deg, longitude_deg, height_m) on WGS84.
 
+#include <Eigen/Core>
+
 #include <memory>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace aat {
 

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/geodesy.h"
 
-#include <cmath>
+#include "core/rotation.h"
+#include "core/units.h"
 
 #include <Eigen/Geometry>
 #include <GeographicLib/Geodesic.hpp>
@@ -9,8 +10,7 @@
 #include <GeographicLib/UTMUPS.hpp>
 #include <gtest/gtest.h>
 
-#include "core/rotation.h"
-#include "core/units.h"
+#include <cmath>
 
 namespace aat {
 namespace {
@@ -23,7 +23,8 @@ const double kE2 = kF * (2 - kF);
 TEST(Geodesy, EcefClosedForms) {
   // On the equator at the prime meridian: (a, 0, 0); at the north pole:
   // (0, 0, b) with b = a (1 - f); at (0, 90E, h): (0, a + h, 0).
-  EXPECT_TRUE(EcefFromGeodetic({0, 0, 0}).isApprox(Eigen::Vector3d(kA, 0, 0), 1e-15));
+  EXPECT_TRUE(
+      EcefFromGeodetic({0, 0, 0}).isApprox(Eigen::Vector3d(kA, 0, 0), 1e-15));
   const Eigen::Vector3d pole = EcefFromGeodetic({90, 0, 0});
   EXPECT_NEAR(pole.x(), 0, 1e-6);
   EXPECT_NEAR(pole.z(), kA * (1 - kF), 1e-6);
@@ -45,7 +46,8 @@ TEST(Geodesy, UtmAgainstGeographicLib) {
   // PROJ's transverse Mercator (used by CrsTransformer) against
   // GeographicLib's UTMUPS, a second independent implementation.
   CrsTransformer utm32("EPSG:32632");
-  for (const auto& [lat, lon] : {std::pair{59.2, 10.95}, {47.5, 7.6}, {10.0, 6.1}}) {
+  for (const auto& [lat, lon] :
+       {std::pair{59.2, 10.95}, {47.5, 7.6}, {10.0, 6.1}}) {
     int zone;
     bool northp;
     double x, y;
@@ -53,7 +55,8 @@ TEST(Geodesy, UtmAgainstGeographicLib) {
     const Eigen::Vector3d geodetic = utm32.GeodeticFromCrs({x, y, 123.4});
     EXPECT_NEAR(geodetic.x(), lat, 1e-10);
     EXPECT_NEAR(geodetic.y(), lon, 1e-10);
-    EXPECT_NEAR(geodetic.z(), 123.4, 1e-9);  // ellipsoidal height passes through
+    EXPECT_NEAR(
+        geodetic.z(), 123.4, 1e-9);  // ellipsoidal height passes through
     const Eigen::Vector3d crs = utm32.CrsFromGeodetic({lat, lon, 5.0});
     EXPECT_NEAR(crs.x(), x, 1e-6);
     EXPECT_NEAR(crs.y(), y, 1e-6);
@@ -87,8 +90,8 @@ TEST(Geodesy, PointDueNorthAtSameHeight) {
   double s;
   GeographicLib::Geodesic::WGS84().Inverse(lat0, lon0, lat1, lon0, s);
   const double mid = DegToRad(0.5 * (lat0 + lat1));
-  const double m = kA * (1 - kE2) /
-                   std::pow(1 - kE2 * std::sin(mid) * std::sin(mid), 1.5);
+  const double m =
+      kA * (1 - kE2) / std::pow(1 - kE2 * std::sin(mid) * std::sin(mid), 1.5);
   EXPECT_NEAR(p.x(), 0.0, 1e-9);
   EXPECT_NEAR(p.y(), s - s * s * s / (24 * m * m), 2e-3);
   EXPECT_NEAR(p.z(), -s * s / (2 * m), 2e-3);
@@ -117,7 +120,8 @@ TEST(Geodesy, MeridianConvergenceBetweenExposures) {
   // by the meridian convergence gamma ~ dlambda * sin(phi).
   const double lat = 59.2, lon0 = 10.95;
   MappingFrame frame("EPSG:4979", {lat, lon0, 0.0});
-  const double n = kA / std::sqrt(1 - kE2 * std::pow(std::sin(DegToRad(lat)), 2));
+  const double n =
+      kA / std::sqrt(1 - kE2 * std::pow(std::sin(DegToRad(lat)), 2));
   const double dlambda = 5000.0 / (n * std::cos(DegToRad(lat)));  // rad
   const Eigen::Matrix3d r0 = frame.MappingFromNav({lat, lon0, 0.0});
   const Eigen::Matrix3d r1 =
@@ -128,7 +132,8 @@ TEST(Geodesy, MeridianConvergenceBetweenExposures) {
   const double heading_of_north = std::atan2(north1.x(), north1.y());
   const double gamma = dlambda * std::sin(DegToRad(lat));
   EXPECT_GT(gamma, 1e-3);  // about 84 mgon: far above the IMU noise
-  EXPECT_NEAR(heading_of_north, -gamma, 1e-3 * gamma);  // east: north leans west
+  EXPECT_NEAR(
+      heading_of_north, -gamma, 1e-3 * gamma);  // east: north leans west
   // The two navigation frames differ by a rotation of exactly dlambda about
   // the earth's axis: its vertical component is the convergence above, its
   // horizontal component (dlambda cos(phi)) the tilt from earth curvature.
@@ -161,7 +166,8 @@ TEST(Geodesy, LocalTangentPlaneRotatesNavPerPosition) {
                   .isApprox(EnuFromNedAxes(), 1e-12));
   const Eigen::Matrix3d r = frame->MappingFromNavAt(p);
   const double expected = 10000.0 / 6378137.0;
-  EXPECT_NEAR(RotationAngleBetween(r, EnuFromNedAxes()), expected, 1e-3 * expected);
+  EXPECT_NEAR(
+      RotationAngleBetween(r, EnuFromNedAxes()), expected, 1e-3 * expected);
   // About north (mapping Y): the rotation axis of R (R_0)^T.
   const Eigen::AngleAxisd aa(Eigen::Matrix3d(r * EnuFromNedAxes().transpose()));
   EXPECT_NEAR(std::abs(aa.axis().y()), 1.0, 1e-6);

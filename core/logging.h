@@ -9,11 +9,11 @@
 //    and makes Check() return false.
 //  - Expected failures are reported in results, never thrown.
 
+#include <glog/logging.h>
+
 #include <sstream>
 #include <stdexcept>
 #include <string>
-
-#include <glog/logging.h>
 
 namespace aat {
 
@@ -44,14 +44,14 @@ namespace internal {
 
 }  // namespace aat
 
-#define THROW_CHECK_MSG(cond, msg)                                       \
-  do {                                                                   \
-    if (!(cond)) {                                                       \
-      std::ostringstream aat_check_stream_;                              \
-      aat_check_stream_ << "Check failed: " #cond " " << msg;            \
-      ::aat::internal::ThrowCheckFailure(                                \
-          __FILE__, __LINE__, aat_check_stream_.str());                  \
-    }                                                                    \
+#define THROW_CHECK_MSG(cond, msg)                            \
+  do {                                                        \
+    if (!(cond)) {                                            \
+      std::ostringstream aat_check_stream_;                   \
+      aat_check_stream_ << "Check failed: " #cond " " << msg; \
+      ::aat::internal::ThrowCheckFailure(                     \
+          __FILE__, __LINE__, aat_check_stream_.str());       \
+    }                                                         \
   } while (false)
 
 #define THROW_CHECK(cond) THROW_CHECK_MSG(cond, "")
@@ -65,12 +65,12 @@ namespace internal {
 #define THROW_CHECK_GE(a, b) THROW_CHECK_OP(a, >=, b)
 
 // For Options::Check(): logs and returns false from the enclosing function.
-#define CHECK_OPTION(cond)                                           \
-  do {                                                               \
-    if (!(cond)) {                                                   \
-      LOG(ERROR) << "Invalid option: " #cond;                        \
-      return false;                                                  \
-    }                                                                \
+#define CHECK_OPTION(cond)                    \
+  do {                                        \
+    if (!(cond)) {                            \
+      LOG(ERROR) << "Invalid option: " #cond; \
+      return false;                           \
+    }                                         \
   } while (false)
 #define CHECK_OPTION_GT(a, b) CHECK_OPTION((a) > (b))
 #define CHECK_OPTION_GE(a, b) CHECK_OPTION((a) >= (b))

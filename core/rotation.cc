@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/rotation.h"
 
-#include <algorithm>
-
 #include <Eigen/Geometry>
+
+#include <algorithm>
 
 namespace aat {
 
@@ -24,7 +24,8 @@ Eigen::Matrix3d DefaultBodyFromCameraMounting() {
 
 Eigen::Matrix3d BodyFromCamera(const Eigen::Matrix3d& nominal_body_from_camera,
                                const Eigen::Vector3d& boresight_rpy_rad) {
-  return RotationFromRollPitchYaw(boresight_rpy_rad.x(), boresight_rpy_rad.y(),
+  return RotationFromRollPitchYaw(boresight_rpy_rad.x(),
+                                  boresight_rpy_rad.y(),
                                   boresight_rpy_rad.z()) *
          nominal_body_from_camera;
 }
@@ -37,7 +38,8 @@ Eigen::Vector3d BoresightFromMounting(
   return RollPitchYawFromRotation<double>(delta);
 }
 
-double RotationAngleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+double RotationAngleBetween(const Eigen::Matrix3d& a,
+                            const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle();
 }
 

@@ -17,9 +17,9 @@
 // The functions are templated so that Ceres autodiff cost functors can use
 // them unchanged.
 
-#include <cmath>
-
 #include <Eigen/Core>
+
+#include <cmath>
 
 namespace aat {
 
@@ -86,8 +86,8 @@ Eigen::Matrix<T, 3, 1> RollPitchYawFromRotation(
   T s = -r(2, 0);
   if (s > T(1)) s = T(1);
   if (s < T(-1)) s = T(-1);
-  return Eigen::Matrix<T, 3, 1>(atan2(r(2, 1), r(2, 2)), asin(s),
-                                atan2(r(1, 0), r(0, 0)));
+  return Eigen::Matrix<T, 3, 1>(
+      atan2(r(2, 1), r(2, 2)), asin(s), atan2(r(1, 0), r(0, 0)));
 }
 
 // Nominal camera mounting R_c^b0 (body_from_camera) of DESIGN.md: image y'

@@ -30,9 +30,9 @@ const GroundPoint* Project::FindGroundPoint(const std::string& name) const {
 
 const Camera& Project::CameraOf(const Image& image) const {
   const auto it = cameras.find(image.camera_id);
-  THROW_CHECK_MSG(it != cameras.end(),
-                  "image " << image.name << " has unknown camera "
-                           << image.camera_id);
+  THROW_CHECK_MSG(
+      it != cameras.end(),
+      "image " << image.name << " has unknown camera " << image.camera_id);
   return it->second;
 }
 
@@ -48,7 +48,8 @@ std::optional<double> KnownTerrainHeight(const Project& project) {
   int count = 0;
   for (const Image& image : project.images) {
     if (!image.gnss_imu.has_position || !image.height_above_takeoff_m) continue;
-    sum += image.gnss_imu.position_in_mapping.z() - *image.height_above_takeoff_m;
+    sum +=
+        image.gnss_imu.position_in_mapping.z() - *image.height_above_takeoff_m;
     ++count;
   }
   if (count == 0) return std::nullopt;

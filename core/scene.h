@@ -5,19 +5,19 @@
 // All positions are in the mapping frame `m` (DESIGN.md section 2) unless a
 // name says otherwise; all angles in radians.
 
+#include "core/camera.h"
+#include "core/geodesy.h"
+#include "core/types.h"
+#include "core/units.h"
+
+#include <Eigen/Core>
+
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
-
-#include <Eigen/Core>
-
-#include "core/camera.h"
-#include "core/geodesy.h"
-#include "core/types.h"
-#include "core/units.h"
 
 namespace aat {
 
@@ -54,7 +54,7 @@ struct Image {
   ImageId image_id = kInvalidImageId;
   std::string name;  // File name (no folder), unique in the project.
   CameraId camera_id = kInvalidCameraId;
-  double time_s = 0.0;              // Exposure time (GNSS time scale), s.
+  double time_s = 0.0;  // Exposure time (GNSS time scale), s.
   StripId strip_id = kInvalidStripId;
   GnssImuObservation gnss_imu;
   // Height above the take-off point (DJI XMP RelativeAltitude, barometric),
@@ -94,8 +94,8 @@ struct LeverArm {
 
 // Stochastic model; defaults are the seed's table 3 (DESIGN.md section 3).
 struct StochasticModel {
-  double image_sigma_mm = 0.006;        // 6 um
-  double gcp_sigma_xy_m = 0.01;         // used when a GCP row has no sigma
+  double image_sigma_mm = 0.006;  // 6 um
+  double gcp_sigma_xy_m = 0.01;   // used when a GCP row has no sigma
   double gcp_sigma_z_m = 0.01;
   Eigen::Vector3d gnss_sigma_m = Eigen::Vector3d(0.1, 0.1, 0.1);
   // roll, pitch 5.5 mgon; yaw 8.9 mgon.
@@ -150,14 +150,14 @@ struct SystemCalibration {
 
 // Everything a project file describes, resolved into the mapping frame.
 struct Project {
-  std::string path;          // project.yaml as given
-  std::string base_dir;      // folder of project.yaml; relative paths start here
+  std::string path;      // project.yaml as given
+  std::string base_dir;  // folder of project.yaml; relative paths start here
   std::string crs = "local";
   AngleUnit angle_unit = AngleUnit::DEG;
   std::shared_ptr<MappingFrame> frame;
-  std::string images_dir;    // resolved, may be empty
+  std::string images_dir;  // resolved, may be empty
   std::string gnss_imu_path, ground_points_path, measurements_path,
-      gcp_list_path;         // resolved, empty when absent
+      gcp_list_path;            // resolved, empty when absent
   std::string tie_points_path;  // external tie points (`tie_points` key)
   std::map<CameraId, Camera> cameras;
   Eigen::Matrix3d nominal_body_from_camera = Eigen::Matrix3d::Identity();

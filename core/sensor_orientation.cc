@@ -1,24 +1,25 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/sensor_orientation.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include "core/logging.h"
 #include "core/rotation.h"
+
+#include <algorithm>
+#include <cmath>
 
 namespace aat {
 
 Eigen::Matrix3d MappingFromCamera(const Eigen::Matrix3d& mapping_from_nav,
                                   const Eigen::Vector3d& rpy,
                                   const Eigen::Matrix3d& body_from_camera) {
-  return mapping_from_nav * RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
-         body_from_camera;
+  return mapping_from_nav *
+         RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) * body_from_camera;
 }
 
-Eigen::Vector3d RollPitchYawFromCamera(const Eigen::Matrix3d& mapping_from_nav,
-                                       const Eigen::Matrix3d& mapping_from_camera,
-                                       const Eigen::Matrix3d& body_from_camera) {
+Eigen::Vector3d RollPitchYawFromCamera(
+    const Eigen::Matrix3d& mapping_from_nav,
+    const Eigen::Matrix3d& mapping_from_camera,
+    const Eigen::Matrix3d& body_from_camera) {
   const Eigen::Matrix3d nav_from_body = mapping_from_nav.transpose() *
                                         mapping_from_camera *
                                         body_from_camera.transpose();
@@ -40,8 +41,9 @@ std::map<ImageId, Eigen::Vector3d> EstimateVelocities(const Project& project) {
   }
   std::map<ImageId, Eigen::Vector3d> velocities;
   for (auto& [strip, images] : by_strip) {
-    std::sort(images.begin(), images.end(),
-              [](const Image* a, const Image* b) { return a->time_s < b->time_s; });
+    std::sort(images.begin(), images.end(), [](const Image* a, const Image* b) {
+      return a->time_s < b->time_s;
+    });
     for (size_t i = 0; i < images.size(); ++i) {
       const Image* prev = images[i > 0 ? i - 1 : i];
       const Image* next = images[i + 1 < images.size() ? i + 1 : i];
@@ -85,13 +87,15 @@ Eigen::Vector3d AttitudeOffset(const SystemCalibration& calibration,
          (image.time_s - it->second.t0_s) * it->second.attitude_drift_rad_per_s;
 }
 
-ExteriorOrientation DirectGeoreference(const Project& project,
-                                       const SystemCalibration& calibration,
-                                       const Image& image,
-                                       const Eigen::Vector3d& velocity_m_per_s) {
+ExteriorOrientation DirectGeoreference(
+    const Project& project,
+    const SystemCalibration& calibration,
+    const Image& image,
+    const Eigen::Vector3d& velocity_m_per_s) {
   THROW_CHECK_MSG(image.gnss_imu.has_position && image.gnss_imu.has_attitude,
                   "image " << image.name << " lacks GNSS position or attitude");
-  const Eigen::Matrix3d body_from_camera = BodyFromCameraOf(project, calibration);
+  const Eigen::Matrix3d body_from_camera =
+      BodyFromCameraOf(project, calibration);
   const Eigen::Vector3d rpy =
       image.gnss_imu.roll_pitch_yaw_rad - AttitudeOffset(calibration, image);
   ExteriorOrientation eo;
@@ -108,9 +112,10 @@ ExteriorOrientation DirectGeoreference(const Project& project,
 void AssignStrips(const StripOptions& options, std::vector<Image>* images) {
   std::vector<Image*> order;
   for (Image& image : *images) order.push_back(&image);
-  std::stable_sort(order.begin(), order.end(), [](const Image* a, const Image* b) {
-    return a->time_s < b->time_s;
-  });
+  std::stable_sort(
+      order.begin(), order.end(), [](const Image* a, const Image* b) {
+        return a->time_s < b->time_s;
+      });
   StripId strip = 0;
   double strip_heading = 0.0;
   const Image* previous = nullptr;

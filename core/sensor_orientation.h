@@ -14,12 +14,12 @@
 // GNSS position interpolated at the recorded time t lags it by v dt.
 //   rpy_obs = T[R_m^n R_c^m (R_c^b)^-1] + shift_s + (t - t0_s) drift_s
 
-#include <map>
-#include <vector>
+#include "core/scene.h"
 
 #include <Eigen/Core>
 
-#include "core/scene.h"
+#include <map>
+#include <vector>
 
 namespace aat {
 
@@ -29,9 +29,10 @@ Eigen::Matrix3d MappingFromCamera(const Eigen::Matrix3d& mapping_from_nav,
                                   const Eigen::Matrix3d& body_from_camera);
 
 // IMU (roll, pitch, yaw) that a camera attitude implies: T[R_m^n R_c^m R_b^c].
-Eigen::Vector3d RollPitchYawFromCamera(const Eigen::Matrix3d& mapping_from_nav,
-                                       const Eigen::Matrix3d& mapping_from_camera,
-                                       const Eigen::Matrix3d& body_from_camera);
+Eigen::Vector3d RollPitchYawFromCamera(
+    const Eigen::Matrix3d& mapping_from_nav,
+    const Eigen::Matrix3d& mapping_from_camera,
+    const Eigen::Matrix3d& body_from_camera);
 
 // Lever arm d_c in the camera frame (a body-frame lever arm is rotated with
 // R_c^b), including the calibration's refinement.
@@ -59,11 +60,11 @@ Eigen::Vector3d AttitudeOffset(const SystemCalibration& calibration,
 
 // Direct georeferencing of one image: its EO from GNSS/IMU and the
 // calibration. Requires has_position and has_attitude (THROW_CHECK).
-ExteriorOrientation DirectGeoreference(const Project& project,
-                                       const SystemCalibration& calibration,
-                                       const Image& image,
-                                       const Eigen::Vector3d& velocity_m_per_s =
-                                           Eigen::Vector3d::Zero());
+ExteriorOrientation DirectGeoreference(
+    const Project& project,
+    const SystemCalibration& calibration,
+    const Image& image,
+    const Eigen::Vector3d& velocity_m_per_s = Eigen::Vector3d::Zero());
 
 // Assigns strips to images from heading changes and time gaps (when the
 // GNSS/IMU file had no strip column). Images are ordered by time; a new strip

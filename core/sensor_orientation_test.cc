@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/sensor_orientation.h"
 
-#include <gtest/gtest.h>
-
 #include "core/rotation.h"
+
+#include <gtest/gtest.h>
 
 namespace aat {
 namespace {
@@ -38,7 +38,8 @@ TEST(SensorOrientation, RollIsPhiPitchIsOmegaYawIsMinusKappa) {
   EXPECT_NEAR(opk.x(), 0, kTol);
   EXPECT_NEAR(opk.y(), 0, kTol);
   EXPECT_NEAR(RadToGon(opk.z()), -100.0, 1e-12);
-  EXPECT_TRUE((r * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d::UnitX(), kTol));
+  EXPECT_TRUE(
+      (r * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d::UnitX(), kTol));
 }
 
 TEST(SensorOrientation, AttitudeRoundTripThroughTheChain) {
@@ -71,7 +72,8 @@ TEST(SensorOrientation, DirectGeoreferenceWithLeverArmAndShift) {
   const ExteriorOrientation eo =
       DirectGeoreference(project, calibration, image);
   EXPECT_TRUE(eo.mapping_from_camera.isApprox(RotationY(r), kTol));
-  const Eigen::Vector3d expected(1000 - 0.1 - 1.5 * std::sin(r), 2000 + 0.2,
+  const Eigen::Vector3d expected(1000 - 0.1 - 1.5 * std::sin(r),
+                                 2000 + 0.2,
                                  800 - 0.3 - 1.5 * std::cos(r));
   EXPECT_TRUE(eo.center_in_mapping.isApprox(expected, 1e-14));
 }

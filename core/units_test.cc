@@ -29,8 +29,8 @@ TEST(Units, ParseAngleUnit) {
 TEST(Units, WrapAngle) {
   EXPECT_NEAR(WrapAngle(3 * kPi / 2), -kPi / 2, 1e-15);
   EXPECT_NEAR(WrapAngle(-3 * kPi / 2), kPi / 2, 1e-15);
-  EXPECT_DOUBLE_EQ(WrapAngle(kPi), kPi);    // pi stays, (-pi, pi]
-  EXPECT_DOUBLE_EQ(WrapAngle(-kPi), kPi);   // -pi maps to pi
+  EXPECT_DOUBLE_EQ(WrapAngle(kPi), kPi);   // pi stays, (-pi, pi]
+  EXPECT_DOUBLE_EQ(WrapAngle(-kPi), kPi);  // -pi maps to pi
   EXPECT_NEAR(WrapAngle(0.1 + 4 * kPi), 0.1, 1e-12);
 }
 

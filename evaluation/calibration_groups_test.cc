@@ -8,14 +8,6 @@
 // degeneracy may be reported for a configuration that determines them.
 // The sigma themselves are checked over many seeds by
 // bench/precision_monte_carlo.cc (variant drift).
-#include <cmath>
-#include <filesystem>
-#include <iostream>
-#include <map>
-#include <string>
-
-#include <gtest/gtest.h>
-
 #include "adjustment/bundle_adjuster.h"
 #include "core/units.h"
 #include "evaluation/precision_against_truth.h"
@@ -25,6 +17,14 @@
 #include "simulation/simulation_writer.h"
 #include "simulation/truth.h"
 #include "tests/test_utils.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <string>
 
 namespace aat {
 namespace {
@@ -64,7 +64,9 @@ void Check(const Case& c, uint64_t seed) {
       BundleAdjuster(options, c.config).Solve(project, ties, &result);
   ASSERT_TRUE(summary.success) << c.name << ": " << summary.BriefReport();
   EXPECT_TRUE(summary.degeneracies.empty())
-      << c.name << ": " << (summary.degeneracies.empty() ? "" : summary.degeneracies.front()) << " (" << summary.degeneracies.size() << ")";
+      << c.name << ": "
+      << (summary.degeneracies.empty() ? "" : summary.degeneracies.front())
+      << " (" << summary.degeneracies.size() << ")";
   std::map<std::string, int> estimated;
   int worst_count = 0;
   double worst = 0.0;
@@ -82,9 +84,8 @@ void Check(const Case& c, uint64_t seed) {
     for (const std::string& g : c.groups) {
       if (p.name.find(g) != std::string::npos) ++estimated[g];
     }
-    EXPECT_LE(std::abs(z), 3.0)
-        << c.name << ": " << p.name << " = " << p.value << ", truth " << value
-        << ", sigma " << p.sigma;
+    EXPECT_LE(std::abs(z), 3.0) << c.name << ": " << p.name << " = " << p.value
+                                << ", truth " << value << ", sigma " << p.sigma;
     ++worst_count;
     worst = std::max(worst, std::abs(z));
   }

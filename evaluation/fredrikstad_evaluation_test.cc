@@ -3,6 +3,15 @@
 // show") on the simulator's `fredrikstad` preset with its fixed seed: the
 // calibrations come from adjusting the calibration flights, the evaluation
 // runs on the test block; the truth is the simulator's.
+#include "adjustment/bundle_adjuster.h"
+#include "evaluation/sensor_orientation_evaluation.h"
+#include "io/project_io.h"
+#include "simulation/presets.h"
+#include "simulation/simulation_writer.h"
+#include "tests/test_utils.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -10,15 +19,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-
-#include "adjustment/bundle_adjuster.h"
-#include "evaluation/sensor_orientation_evaluation.h"
-#include "io/project_io.h"
-#include "simulation/presets.h"
-#include "simulation/simulation_writer.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -96,10 +96,12 @@ TEST(FredrikstadEvaluation, DsoIsBetterWithNineThanSixParameters) {
   const Project block_six = TestBlock(six.calibration);
   const Project block_nine = TestBlock(nine.calibration);
   const CheckPointAccuracy dso6 = EvaluateCheckPoints(
-      block_six, DirectSensorOrientation(block_six, block_six.calibration),
+      block_six,
+      DirectSensorOrientation(block_six, block_six.calibration),
       options);
   const CheckPointAccuracy dso9 = EvaluateCheckPoints(
-      block_nine, DirectSensorOrientation(block_nine, block_nine.calibration),
+      block_nine,
+      DirectSensorOrientation(block_nine, block_nine.calibration),
       options);
   std::cout << "DSO at " << dso6.num_points << " ICPs, RMS X Y Z [m]: set 6 "
             << dso6.rms_m.transpose() << "; set 9 " << dso9.rms_m.transpose()
@@ -132,8 +134,8 @@ TEST(FredrikstadEvaluation, HeldCalibrationEntersWithItsCovariance) {
     return EvaluateAdjustedCheckPoints(block, result, options);
   };
   BundleAdjustmentConfig with_covariance;
-  HoldCalibrationWithCovariance(nine.names, nine.sigma, nine.correlation,
-                                &with_covariance);
+  HoldCalibrationWithCovariance(
+      nine.names, nine.sigma, nine.correlation, &with_covariance);
   ASSERT_TRUE(with_covariance.calibration_prior.has_value());
   BundleAdjustmentConfig sigma_only;
   TieCalibrationToPrior(nine.sigma_of, &sigma_only);
@@ -163,16 +165,17 @@ class FredrikstadIso : public ::testing::Test {
     const EvaluationOptions options;
     const OrientedBlock dso =
         DirectSensorOrientation(*project_, project_->calibration);
-    dso_icp_ = new CheckPointAccuracy(EvaluateCheckPoints(*project_, dso, options));
-    dso_models_ = new StereoModelsReport(
-        EvaluateStereoModels(*project_, dso, project_->tie_measurements, options));
+    dso_icp_ =
+        new CheckPointAccuracy(EvaluateCheckPoints(*project_, dso, options));
+    dso_models_ = new StereoModelsReport(EvaluateStereoModels(
+        *project_, dso, project_->tie_measurements, options));
 
     // The seed's ISO (table 8): no GCPs; the calibration held with its
     // covariance (sigma and correlations); the check points never enter,
     // they are intersected with the adjusted orientation as for DSO.
     BundleAdjustmentConfig config;  // set "0": nothing free, then held
-    HoldCalibrationWithCovariance(nine.names, nine.sigma, nine.correlation,
-                                  &config);
+    HoldCalibrationWithCovariance(
+        nine.names, nine.sigma, nine.correlation, &config);
     config.control_points = std::set<std::string>();
     BundleAdjuster adjuster(BundleAdjustmentOptions(), config);
     BundleAdjustmentResult result;
@@ -234,8 +237,10 @@ TEST_F(FredrikstadIso, EmpiricalOverPredictedRmsAtIcps) {
   ASSERT_GT(iso_icp_->num_points, 0);
   for (int axis = 0; axis < 3; ++axis) {
     ASSERT_GT(iso_icp_->predicted_rms_m[axis], 0.0);
-    const double ratio = iso_icp_->rms_m[axis] / iso_icp_->predicted_rms_m[axis];
-    std::cout << "axis " << axis << ": empirical / predicted = " << ratio << "\n";
+    const double ratio =
+        iso_icp_->rms_m[axis] / iso_icp_->predicted_rms_m[axis];
+    std::cout << "axis " << axis << ": empirical / predicted = " << ratio
+              << "\n";
     EXPECT_GE(ratio, 0.8) << axis;
     EXPECT_LE(ratio, 1.25) << axis;
   }

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/plausibility.h"
 
+#include "core/logging.h"
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -8,10 +12,6 @@
 #include <set>
 #include <sstream>
 #include <utility>
-
-#include "core/logging.h"
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
 
 namespace aat {
 namespace {
@@ -103,9 +103,12 @@ bool PlausibilityOptions::Check() const {
   CHECK_OPTION_GT(min_group_sigma0, 0.0);
   CHECK_OPTION_GE(min_group_redundancy, 1.0);
   CHECK_OPTION_GT(max_rotation_vs_prior_rad, 0.0);
-  for (double share :
-       {max_rejected_share_tie, max_rejected_share_gnss, max_rejected_share_imu,
-        max_rejected_share_control, max_dropped_share, max_two_ray_share}) {
+  for (double share : {max_rejected_share_tie,
+                       max_rejected_share_gnss,
+                       max_rejected_share_imu,
+                       max_rejected_share_control,
+                       max_dropped_share,
+                       max_two_ray_share}) {
     CHECK_OPTION_GT(share, 0.0);
     CHECK_OPTION_LE(share, 1.0);
   }
@@ -128,7 +131,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
   std::vector<PlausibilityWarning> warnings;
   if (result.images.empty()) return warnings;
   const AngleUnit unit = project.angle_unit;
-  auto add = [&](const std::string& code, PlausibilitySeverity severity,
+  auto add = [&](const std::string& code,
+                 PlausibilitySeverity severity,
                  const std::string& message,
                  std::vector<std::string> items = {}) {
     PlausibilityWarning w;
@@ -169,7 +173,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       ObservationMisfit m;
       m.image = image.name;
       m.v = eo.center_in_mapping + eo.mapping_from_camera * lever_in_camera +
-            GnssOffset(calibration, image,
+            GnssOffset(calibration,
+                       image,
                        vel != velocities.end() ? vel->second
                                                : Eigen::Vector3d::Zero()) -
             g.position_in_mapping;
@@ -183,8 +188,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       ObservationMisfit m;
       m.image = image.name;
       const Eigen::Vector3d rpy =
-          RollPitchYawFromCamera(g.mapping_from_nav, eo.mapping_from_camera,
-                                 body_from_camera) +
+          RollPitchYawFromCamera(
+              g.mapping_from_nav, eo.mapping_from_camera, body_from_camera) +
           AttitudeOffset(calibration, image);
       for (int i = 0; i < 3; ++i)
         m.v[i] = WrapAngle(rpy[i] - g.roll_pitch_yaw_rad[i]);
@@ -196,7 +201,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
     }
   }
   auto residual_check = [&](const std::vector<ObservationMisfit>& misfits,
-                            bool angles, const std::string& code,
+                            bool angles,
+                            const std::string& code,
                             const std::string& what) {
     std::vector<std::pair<double, const ObservationMisfit*>> bad;
     for (const ObservationMisfit& m : misfits) {
@@ -217,7 +223,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
           (angles ? Angle(m->v[c], unit) : Short(m->v[c]) + " m") + " (" +
           Short(worst) + " sigma" + (m->rejected ? ", rejected" : "") + ")");
     }
-    add(code, PlausibilitySeverity::WARNING,
+    add(code,
+        PlausibilitySeverity::WARNING,
         what + " of " + std::to_string(bad.size()) + " of " +
             std::to_string(misfits.size()) +
             " images disagree with the adjusted block by more than " +
@@ -251,14 +258,16 @@ std::vector<PlausibilityWarning> CheckPlausibility(
     }
     if (!bad.empty()) {
       std::stable_sort(
-          bad.begin(), bad.end(),
-          [](const auto& a, const auto& b) { return a.first > b.first; });
+          bad.begin(), bad.end(), [](const auto& a, const auto& b) {
+            return a.first > b.first;
+          });
       std::vector<std::string> items, entries;
       for (const auto& [angle, name] : bad) {
         items.push_back(name);
         entries.push_back(name + " " + Angle(angle, unit));
       }
-      add("rotation_vs_prior", PlausibilitySeverity::WARNING,
+      add("rotation_vs_prior",
+          PlausibilitySeverity::WARNING,
           "adjusted attitudes of " + std::to_string(bad.size()) + " of " +
               std::to_string(compared) +
               " images differ from the GNSS/IMU prior by more than " +
@@ -276,7 +285,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
        {std::pair{summary.gnss_sigma_factor, "gnss"},
         std::pair{summary.imu_sigma_factor, "imu"}}) {
     if (factor > options.max_group_sigma0 || factor < options.min_group_sigma0)
-      add("sigma0_group", PlausibilitySeverity::NOTE,
+      add("sigma0_group",
+          PlausibilitySeverity::NOTE,
           std::string("the ") + name + " sigma was re-estimated as " +
               Short(factor) + " x the stated one (variance component): " +
               "the stated sigma is " +
@@ -294,12 +304,14 @@ std::vector<PlausibilityWarning> CheckPlausibility(
                              Short(g.sigma0) + " (redundancy " +
                              Short(g.redundancy) + ")";
     if (g.sigma0 > options.max_group_sigma0) {
-      add("sigma0_group", PlausibilitySeverity::WARNING,
+      add("sigma0_group",
+          PlausibilitySeverity::WARNING,
           head + ", above " + Short(options.max_group_sigma0) +
               ": its observations are worse than their stated sigma and "
               "over-weighted");
     } else if (g.sigma0 < options.min_group_sigma0) {
-      add("sigma0_group", PlausibilitySeverity::NOTE,
+      add("sigma0_group",
+          PlausibilitySeverity::NOTE,
           head + ", below " + Short(options.min_group_sigma0) +
               ": its stated sigma is too pessimistic (under-weighted, "
               "predicted precision too pessimistic)");
@@ -346,7 +358,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       }
       detail = ": " + NameList(items, options.max_named_items);
     }
-    add("rejected_share", PlausibilitySeverity::WARNING,
+    add("rejected_share",
+        PlausibilitySeverity::WARNING,
         std::to_string(g.num_rejected) + " of " + std::to_string(total) + " " +
             what + " (" + Percent(share) + ", limit " + Percent(limit) +
             ") were rejected as blunders" + detail,
@@ -360,7 +373,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
         total > 0 ? static_cast<double>(summary.num_dropped_points) / total
                   : 0.0;
     if (share > options.max_dropped_share) {
-      add("dropped_points", PlausibilitySeverity::WARNING,
+      add("dropped_points",
+          PlausibilitySeverity::WARNING,
           std::to_string(summary.num_dropped_points) + " of " +
               std::to_string(total) + " tie points (" + Percent(share) +
               ", limit " + Percent(options.max_dropped_share) +
@@ -379,7 +393,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
     if (num_ties >= std::max(1, options.min_tie_points)) {
       const double share = static_cast<double>(num_two_ray) / num_ties;
       if (share > options.max_two_ray_share) {
-        add("two_ray_points", PlausibilitySeverity::WARNING,
+        add("two_ray_points",
+            PlausibilitySeverity::WARNING,
             std::to_string(num_two_ray) + " of " + std::to_string(num_ties) +
                 " tie points (" + Percent(share) + ", limit " +
                 Percent(options.max_two_ray_share) +
@@ -416,11 +431,13 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       const int col = std::clamp(
           static_cast<int>(
               std::floor((m.xy_mm.x() / camera.WidthMm() + 0.5) * 3)),
-          0, 2);
+          0,
+          2);
       const int row = std::clamp(
           static_cast<int>(
               std::floor((0.5 - m.xy_mm.y() / camera.HeightMm()) * 3)),
-          0, 2);
+          0,
+          2);
       cells[m.image_id] |= 1 << (3 * row + col);
     };
     for (const ImageMeasurement& m : tie_measurements) {
@@ -456,7 +473,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       entries.push_back(entry + ")");
     }
     if (!items.empty()) {
-      add("weak_image", PlausibilitySeverity::WARNING,
+      add("weak_image",
+          PlausibilitySeverity::WARNING,
           std::to_string(items.size()) + " of " +
               std::to_string(result.images.size()) +
               " images are weakly tied into the block (fewer than " +
@@ -491,7 +509,8 @@ std::vector<PlausibilityWarning> CheckPlausibility(
       }
     }
     if (!items.empty()) {
-      add("single_ray_points", PlausibilitySeverity::WARNING,
+      add("single_ray_points",
+          PlausibilitySeverity::WARNING,
           std::to_string(items.size()) +
               (items.size() == 1 ? " ground point is" : " ground points are") +
               " measured in one image only (a control "

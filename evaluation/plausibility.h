@@ -42,15 +42,15 @@
 // re-estimated).
 // --strict (StrictPlausibilityFailure) fails on warnings, not on notes.
 
-#include <map>
-#include <optional>
-#include <string>
-#include <vector>
-
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
 #include "core/types.h"
 #include "core/units.h"
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace aat {
 

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/plausibility.h"
 
+#include "adjustment/synthetic_block_for_tests.h"
+#include "core/sensor_orientation.h"
+#include "core/units.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,10 +15,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include "adjustment/synthetic_block_for_tests.h"
-#include "core/sensor_orientation.h"
-#include "core/units.h"
 
 namespace aat {
 namespace {
@@ -59,8 +59,8 @@ Solved Solve(SyntheticBlock block, bool data_snooping = true) {
   s.summary =
       BundleAdjuster(options, *BundleAdjustmentConfig::FromCalibrationSet("9"))
           .Solve(s.block.project, s.block.tie_measurements, &s.result);
-  s.warnings = CheckPlausibility(s.block.project, s.block.tie_measurements,
-                                 s.summary, s.result, s.priors);
+  s.warnings = CheckPlausibility(
+      s.block.project, s.block.tie_measurements, s.summary, s.result, s.priors);
   for (const PlausibilityWarning& w : s.warnings) {
     std::cout << PlausibilitySeverityName(w.severity) << ": " << w.code << ": "
               << w.message << "\n";
@@ -349,9 +349,10 @@ TEST(Plausibility, ReEstimatedGnssImuSigmasAreNotes) {
 
 TEST(Plausibility, EmptyResultGivesNoWarnings) {
   const Project project;
-  EXPECT_TRUE(CheckPlausibility(project, {}, BundleAdjustmentSummary(),
-                                BundleAdjustmentResult(), {})
-                  .empty());
+  EXPECT_TRUE(
+      CheckPlausibility(
+          project, {}, BundleAdjustmentSummary(), BundleAdjustmentResult(), {})
+          .empty());
 }
 
 TEST(PlausibilityOptions, Check) {

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/precision_against_truth.h"
 
-#include <cmath>
-#include <cstdlib>
-
 #include "core/camera.h"
 #include "core/rotation.h"
 #include "core/units.h"
+
+#include <cmath>
+#include <cstdlib>
 
 namespace aat {
 namespace {
@@ -20,7 +20,8 @@ bool IsAngle(const std::string& name) {
 }
 
 // Strip id and the rest of "strip<S>.<rest>"; false for other names.
-bool ParseStripName(const std::string& name, StripId* strip,
+bool ParseStripName(const std::string& name,
+                    StripId* strip,
                     std::string* rest) {
   if (name.rfind("strip", 0) != 0) return false;
   const size_t dot = name.find('.');
@@ -34,7 +35,8 @@ bool ParseStripName(const std::string& name, StripId* strip,
 }
 
 // Index of `name` among prefix + {x,y,z} or prefix + {roll,pitch,yaw}.
-int ComponentOf(const std::string& name, const std::string& prefix,
+int ComponentOf(const std::string& name,
+                const std::string& prefix,
                 const char* const axes[3]) {
   for (int i = 0; i < 3; ++i) {
     if (name == prefix + axes[i]) return i;
@@ -46,10 +48,10 @@ int ComponentOf(const std::string& name, const std::string& prefix,
 
 void NormalisedErrors::Append(const NormalisedErrors& other) {
   for (int i = 0; i < 3; ++i) {
-    position[i].insert(position[i].end(), other.position[i].begin(),
-                       other.position[i].end());
-    angle[i].insert(angle[i].end(), other.angle[i].begin(),
-                    other.angle[i].end());
+    position[i].insert(
+        position[i].end(), other.position[i].begin(), other.position[i].end());
+    angle[i].insert(
+        angle[i].end(), other.angle[i].begin(), other.angle[i].end());
   }
   for (const auto& [name, z] : other.calibration) {
     std::vector<double>& mine = calibration[name];
@@ -58,7 +60,8 @@ void NormalisedErrors::Append(const NormalisedErrors& other) {
 }
 
 bool TrueCalibrationValue(const SystemCalibration& truth,
-                          const std::string& name, double* value) {
+                          const std::string& name,
+                          double* value) {
   int i = -1;
   if ((i = ComponentOf(name, "boresight_", kRpy)) >= 0) {
     *value = truth.boresight_rpy_rad[i];

@@ -12,14 +12,14 @@
 // every calibration parameter by name, so that an error in one kind of sigma
 // (say the angles, by a factor 2) is not averaged away by the others.
 
-#include <map>
-#include <string>
-#include <vector>
+#include "adjustment/bundle_adjuster.h"
+#include "core/scene.h"
 
 #include <Eigen/Core>
 
-#include "adjustment/bundle_adjuster.h"
-#include "core/scene.h"
+#include <map>
+#include <string>
+#include <vector>
 
 namespace aat {
 
@@ -49,7 +49,8 @@ NormalisedErrors NormalisedErrorsAgainstTruth(
 // The true value of a calibration parameter named as in the summary, or
 // false when the name has no counterpart in `truth`.
 bool TrueCalibrationValue(const SystemCalibration& truth,
-                          const std::string& name, double* value);
+                          const std::string& name,
+                          double* value);
 
 struct NormalisedErrorStatistics {
   int count = 0;

@@ -8,17 +8,17 @@
 // true scatter give RMS near 2 (or 0.5) and fail; the bounds leave room for
 // the sampling error of a few seeds. bench/precision_monte_carlo.cc runs the
 // same check on 30+ seeds of the Fredrikstad block.
+#include "adjustment/bundle_adjuster.h"
+#include "adjustment/synthetic_block_for_tests.h"
+#include "evaluation/precision_against_truth.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <iostream>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-
-#include "adjustment/bundle_adjuster.h"
-#include "adjustment/synthetic_block_for_tests.h"
-#include "evaluation/precision_against_truth.h"
 
 namespace aat {
 namespace {
@@ -76,9 +76,8 @@ class PrecisionMonteCarlo : public ::testing::Test {
       ASSERT_FALSE(result.check_points.empty());
       for (const CheckPointPrediction& check : result.check_points) {
         ASSERT_TRUE(check.covariance.has_value()) << check.name;
-        const Eigen::Vector3d error =
-            check.position_in_mapping -
-            block.truth_ground_points.at(check.name);
+        const Eigen::Vector3d error = check.position_in_mapping -
+                                      block.truth_ground_points.at(check.name);
         for (int i = 0; i < 3; ++i) {
           check_z_[i].push_back(error[i] /
                                 std::sqrt((*check.covariance)(i, i)));
@@ -89,7 +88,8 @@ class PrecisionMonteCarlo : public ::testing::Test {
   static void TearDownTestSuite() { delete pooled_; }
 
   static void ExpectRmsWithin(const std::string& what,
-                              const std::vector<double>& z, double low,
+                              const std::vector<double>& z,
+                              double low,
                               double high) {
     const NormalisedErrorStatistics s = StatisticsOf(z);
     std::cout << what << ": n " << s.count << ", mean " << s.mean << ", RMS "
@@ -125,37 +125,36 @@ std::vector<double> PrecisionMonteCarlo::check_z_[3];
 TEST_F(PrecisionMonteCarlo, EoPositionSigmaMatchTheScatter) {
   const char* const axes[3] = {"X0", "Y0", "Z0"};
   for (int i = 0; i < 3; ++i) {
-    ExpectRmsWithin(std::string("EO ") + axes[i], pooled_->position[i], 0.75,
-                    1.3);
+    ExpectRmsWithin(
+        std::string("EO ") + axes[i], pooled_->position[i], 0.75, 1.3);
   }
 }
 
 TEST_F(PrecisionMonteCarlo, EoAngleSigmaMatchTheScatter) {
   const char* const axes[3] = {"omega", "phi", "kappa"};
   for (int i = 0; i < 3; ++i) {
-    ExpectRmsWithin(std::string("EO ") + axes[i], pooled_->angle[i], 0.75,
-                    1.3);
+    ExpectRmsWithin(std::string("EO ") + axes[i], pooled_->angle[i], 0.75, 1.3);
   }
 }
 
 // Calibration: 16 seeds per parameter, pooled per group (48 values).
 TEST_F(PrecisionMonteCarlo, BoresightSigmaMatchTheScatter) {
-  ExpectRmsWithin("boresight",
-                  Calibration({"boresight_roll", "boresight_pitch",
-                               "boresight_yaw"}),
-                  0.6, 1.5);
+  ExpectRmsWithin(
+      "boresight",
+      Calibration({"boresight_roll", "boresight_pitch", "boresight_yaw"}),
+      0.6,
+      1.5);
 }
 
 TEST_F(PrecisionMonteCarlo, GnssShiftSigmaMatchTheScatter) {
   ExpectRmsWithin("GNSS shift",
-                  Calibration({"gnss_shift_x", "gnss_shift_y",
-                               "gnss_shift_z"}),
-                  0.6, 1.5);
+                  Calibration({"gnss_shift_x", "gnss_shift_y", "gnss_shift_z"}),
+                  0.6,
+                  1.5);
 }
 
 TEST_F(PrecisionMonteCarlo, InteriorSigmaMatchTheScatter) {
-  ExpectRmsWithin("dc, dx0, dy0", Calibration({"dc", "dx0", "dy0"}), 0.6,
-                  1.5);
+  ExpectRmsWithin("dc, dx0, dy0", Calibration({"dc", "dx0", "dy0"}), 0.6, 1.5);
 }
 
 // Check points (8 per seed, never observations; ISO without control): the predicted covariance of
@@ -165,8 +164,8 @@ TEST_F(PrecisionMonteCarlo, InteriorSigmaMatchTheScatter) {
 TEST_F(PrecisionMonteCarlo, CheckPointPredictionMatchesTheScatter) {
   const char* const axes[3] = {"X", "Y", "Z"};
   for (int i = 0; i < 3; ++i) {
-    ExpectRmsWithin(std::string("check points ") + axes[i], check_z_[i], 0.65,
-                    1.45);
+    ExpectRmsWithin(
+        std::string("check points ") + axes[i], check_z_[i], 0.65, 1.45);
   }
 }
 

@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/sensor_orientation_evaluation.h"
 
+#include "core/logging.h"
+#include "core/sensor_orientation.h"
+#include "evaluation/y_parallax.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <unordered_map>
-
-#include "core/logging.h"
-#include "core/sensor_orientation.h"
-#include "evaluation/y_parallax.h"
 
 namespace aat {
 
@@ -65,7 +65,9 @@ OrientedBlock DirectSensorOrientation(const Project& project,
     if (!image.gnss_imu.has_position || !image.gnss_imu.has_attitude) continue;
     const auto v = velocities.find(image.image_id);
     block.eos[image.image_id] = DirectGeoreference(
-        project, calibration, image,
+        project,
+        calibration,
+        image,
         v == velocities.end() ? Eigen::Vector3d::Zero() : v->second);
   }
   return block;
@@ -136,8 +138,8 @@ CheckPointAccuracy EvaluateCheckPoints(const Project& project,
       ray.camera = &block.cameras.at(image.camera_id);
       ray.eo = eo->second;
       ray.xy_mm = m->xy_mm;
-      ray.sigma_mm = m->sigma_mm > 0 ? m->sigma_mm
-                                     : project.stochastic.image_sigma_mm;
+      ray.sigma_mm =
+          m->sigma_mm > 0 ? m->sigma_mm : project.stochastic.image_sigma_mm;
       rays.push_back(ray);
     }
     if (rays.empty()) continue;  // not measured at all: not evaluated
@@ -145,12 +147,15 @@ CheckPointAccuracy EvaluateCheckPoints(const Project& project,
       ++accuracy.num_failed;
       continue;
     }
-    AddIntersection(*point, IntersectRays(rays, options.intersection),
-                    static_cast<int>(rays.size()), -1, &accuracy,
+    AddIntersection(*point,
+                    IntersectRays(rays, options.intersection),
+                    static_cast<int>(rays.size()),
+                    -1,
+                    &accuracy,
                     &weighted_square_sum);
   }
-  FinishSigma0(weighted_square_sum, project.stochastic.image_sigma_mm,
-               &accuracy);
+  FinishSigma0(
+      weighted_square_sum, project.stochastic.image_sigma_mm, &accuracy);
   return accuracy;
 }
 
@@ -178,7 +183,8 @@ StereoModelsReport EvaluateStereoModels(
 
   std::map<StripId, std::vector<const Image*>> strips;
   for (const Image& image : project.images) {
-    if (block.eos.count(image.image_id)) strips[image.strip_id].push_back(&image);
+    if (block.eos.count(image.image_id))
+      strips[image.strip_id].push_back(&image);
   }
   StereoModelsReport report;
   report.thresholds_um = options.y_parallax_thresholds_um;
@@ -214,8 +220,9 @@ StereoModelsReport EvaluateStereoModels(
       model.num_tie_points = static_cast<int>(xy_left.size());
       if (model.num_tie_points >= options.min_model_tie_points) {
         model.rms_y_parallax_um =
-            1e3 * RmsYParallax(cam_left, eo_left, xy_left, cam_right, eo_right,
-                               xy_right);
+            1e3 *
+            RmsYParallax(
+                cam_left, eo_left, xy_left, cam_right, eo_right, xy_right);
         parallax_sum += *model.rms_y_parallax_um;
         ++report.num_models_with_parallax;
         for (size_t t = 0; t < report.thresholds_um.size(); ++t) {
@@ -240,8 +247,11 @@ StereoModelsReport EvaluateStereoModels(
         rays[1].eo = eo_right;
         rays[1].xy_mm = other->second;
         rays[1].sigma_mm = ground_sigma[right.image_id][point_id];
-        AddIntersection(*cp->second, IntersectRays(rays, options.intersection),
-                        2, model_index, &report.check_points,
+        AddIntersection(*cp->second,
+                        IntersectRays(rays, options.intersection),
+                        2,
+                        model_index,
+                        &report.check_points,
                         &weighted_square_sum);
         ++model.num_check_points;
       }
@@ -254,7 +264,8 @@ StereoModelsReport EvaluateStereoModels(
       share /= report.num_models_with_parallax;
     }
   }
-  FinishSigma0(weighted_square_sum, project.stochastic.image_sigma_mm,
+  FinishSigma0(weighted_square_sum,
+               project.stochastic.image_sigma_mm,
                &report.check_points);
   return report;
 }
@@ -269,7 +280,8 @@ OrientedBlock BlockOf(const BundleAdjustmentResult& result) {
 }
 
 CheckPointAccuracy EvaluateAdjustedCheckPoints(
-    const Project& project, const BundleAdjustmentResult& result,
+    const Project& project,
+    const BundleAdjustmentResult& result,
     const EvaluationOptions& options) {
   CheckPointAccuracy accuracy =
       EvaluateCheckPoints(project, BlockOf(result), options);
@@ -300,7 +312,8 @@ void TieCalibrationToPrior(const std::map<std::string, double>& sigma_of,
     group->mode = ParameterMode::PRIOR;
     group->sigma = sigma;
   };
-  tie({"boresight_roll", "boresight_pitch", "boresight_yaw"}, &config->boresight);
+  tie({"boresight_roll", "boresight_pitch", "boresight_yaw"},
+      &config->boresight);
   tie({"gnss_shift_x", "gnss_shift_y", "gnss_shift_z"}, &config->gnss_shift);
   tie({"dc"}, &config->camera_constant);
   tie({"dx0", "dy0"}, &config->principal_point);
@@ -327,8 +340,8 @@ void HoldCalibrationWithCovariance(const std::vector<std::string>& names,
   for (int a = 0; a < n; ++a) {
     prior.names.push_back(names[kept[a]]);
     for (int b = 0; b < n; ++b) {
-      prior.covariance(a, b) = sigma[kept[a]] * sigma[kept[b]] *
-                               correlation(kept[a], kept[b]);
+      prior.covariance(a, b) =
+          sigma[kept[a]] * sigma[kept[b]] * correlation(kept[a], kept[b]);
     }
   }
   if (n > 0) config->calibration_prior = prior;

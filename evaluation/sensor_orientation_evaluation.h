@@ -13,16 +13,16 @@
 // adjustment/bundle_adjuster.h; its ICP accuracy comes from the adjusted
 // check points (pipeline's `aat evaluate` joins the two).
 
+#include "adjustment/bundle_adjuster.h"
+#include "adjustment/intersection.h"
+#include "core/scene.h"
+
+#include <Eigen/Core>
+
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-
-#include "adjustment/bundle_adjuster.h"
-#include "adjustment/intersection.h"
-#include "core/scene.h"
 
 namespace aat {
 
@@ -79,8 +79,8 @@ struct OrientedBlock {
 };
 
 // The cameras of `project` with `calibration`'s interior corrections.
-std::map<CameraId, Camera> CalibratedCameras(const Project& project,
-                                             const SystemCalibration& calibration);
+std::map<CameraId, Camera> CalibratedCameras(
+    const Project& project, const SystemCalibration& calibration);
 
 // Direct sensor orientation: EO of every image with GNSS position and
 // attitude from DirectGeoreference under `calibration` (time offset with
@@ -102,7 +102,8 @@ CheckPointAccuracy EvaluateCheckPoints(const Project& project,
 // intersection's own noise plus the covariance of the EO and interior
 // parameters of its rays; zero where none was computed).
 CheckPointAccuracy EvaluateAdjustedCheckPoints(
-    const Project& project, const BundleAdjustmentResult& result,
+    const Project& project,
+    const BundleAdjustmentResult& result,
     const EvaluationOptions& options);
 
 // The oriented block of an adjustment's result.

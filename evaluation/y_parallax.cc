@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/y_parallax.h"
 
-#include <cmath>
+#include "core/logging.h"
 
 #include <Eigen/Geometry>
 
-#include "core/logging.h"
+#include <cmath>
 
 namespace aat {
 
@@ -62,8 +62,13 @@ double RmsYParallax(const Camera& left_camera,
   const Eigen::Matrix3d normal = NormalCaseRotation(left, right);
   double sum = 0.0;
   for (size_t i = 0; i < xy_left_mm.size(); ++i) {
-    const double py = YParallax(left_camera, left, xy_left_mm[i], right_camera,
-                                right, xy_right_mm[i], normal);
+    const double py = YParallax(left_camera,
+                                left,
+                                xy_left_mm[i],
+                                right_camera,
+                                right,
+                                xy_right_mm[i],
+                                normal);
     sum += py * py;
   }
   return std::sqrt(sum / xy_left_mm.size());

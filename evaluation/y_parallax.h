@@ -14,12 +14,12 @@
 // y^n_1 = y^n_2; the y-parallax is p_y = y^n_1 - y^n_2, in image millimetres
 // at the scale of c.
 
-#include <vector>
+#include "core/camera.h"
+#include "core/scene.h"
 
 #include <Eigen/Core>
 
-#include "core/camera.h"
-#include "core/scene.h"
+#include <vector>
 
 namespace aat {
 

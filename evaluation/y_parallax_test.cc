@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "evaluation/y_parallax.h"
 
-#include <cmath>
+#include "core/rotation.h"
 
 #include <gtest/gtest.h>
 
-#include "core/rotation.h"
+#include <cmath>
 
 namespace aat {
 namespace {
@@ -42,21 +42,28 @@ TEST(YParallax, RotationErrorAboutTheBase) {
     const Eigen::Vector3d ground(180.0, ground_y, 0.0);
     Eigen::Vector2d xy_left, xy_right;
     ASSERT_TRUE(camera.Project(left.CameraFromMapping(ground), &xy_left));
-    ASSERT_TRUE(camera.Project(right_true.CameraFromMapping(ground), &xy_right));
+    ASSERT_TRUE(
+        camera.Project(right_true.CameraFromMapping(ground), &xy_right));
     const double theta = std::atan2(ground_y, height);
     const double expected =
         camera.camera_constant_mm * (std::tan(theta) - std::tan(theta - delta));
-    const double py = YParallax(camera, left, xy_left, camera, right_used,
-                                xy_right, normal);
+    const double py =
+        YParallax(camera, left, xy_left, camera, right_used, xy_right, normal);
     EXPECT_NEAR(py, expected, 1e-12);
     // Directly below (Y = 0): c tan(delta) = 15.3 um.
     if (ground_y == 0.0) {
       EXPECT_NEAR(py * 1e3, 15.3, 1e-3);
     }
     // The correct orientation has no y-parallax.
-    EXPECT_NEAR(YParallax(camera, left, xy_left, camera, right_true, xy_right,
+    EXPECT_NEAR(YParallax(camera,
+                          left,
+                          xy_left,
+                          camera,
+                          right_true,
+                          xy_right,
                           NormalCaseRotation(left, right_true)),
-                0.0, 1e-12);
+                0.0,
+                1e-12);
   }
 }
 

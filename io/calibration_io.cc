@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Calibration YAML reader/writer (docs/project-file.md, "Calibration YAML").
-#include <cmath>
-#include <set>
-
 #include "core/logging.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "io/yaml_utils.h"
+
+#include <cmath>
+#include <set>
 
 namespace aat {
 

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Calibration YAML writer/reader (calibration_io.cc).
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "core/logging.h"
 #include "io/project_io.h"
 #include "tests/test_utils.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 namespace aat {
 namespace {

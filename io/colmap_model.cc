@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/colmap_model.h"
 
+#include "core/logging.h"
+#include "io/project_io.h"
+
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <locale>
 #include <sstream>
-
-#include <Eigen/Geometry>
-
-#include "core/logging.h"
-#include "io/project_io.h"
 
 namespace aat {
 
@@ -20,8 +20,10 @@ ColmapCamera ToColmapCamera(const Camera& camera) {
   out.width = camera.width_px;
   out.height = camera.height_px;
   const double f = camera.camera_constant_mm / camera.pixel_pitch_mm;
-  const Eigen::Vector2d c = ColmapPixelFromImage(camera, camera.principal_point_mm);
-  out.params = {f, f, c.x(), c.y(), camera.k1, camera.k2, -camera.p2, camera.p1};
+  const Eigen::Vector2d c =
+      ColmapPixelFromImage(camera, camera.principal_point_mm);
+  out.params = {
+      f, f, c.x(), c.y(), camera.k1, camera.k2, -camera.p2, camera.p1};
   if (camera.k3 != 0.0) {
     out.model = "FULL_OPENCV";
     out.params.insert(out.params.end(), {camera.k3, 0.0, 0.0, 0.0});
@@ -83,7 +85,8 @@ void WriteColmapTextModel(const std::string& dir,
       const Camera& camera = cameras.at(image.camera_id);
       auto& list = points2d[m.image_id];
       tracks[i].emplace_back(m.image_id, list.size());
-      list.emplace_back(ColmapPixelFromImage(camera, m.xy_mm), points[i].point_id);
+      list.emplace_back(ColmapPixelFromImage(camera, m.xy_mm),
+                        points[i].point_id);
     }
   }
 
@@ -97,14 +100,15 @@ void WriteColmapTextModel(const std::string& dir,
     Eigen::Vector4d q;
     Eigen::Vector3d t;
     ToColmapPose(eo, &q, &t);
-    imgs << id << " " << q[0] << " " << q[1] << " " << q[2] << " " << q[3] << " "
-         << t.x() << " " << t.y() << " " << t.z() << " " << image.camera_id << " "
-         << image.name << "\n";
+    imgs << id << " " << q[0] << " " << q[1] << " " << q[2] << " " << q[3]
+         << " " << t.x() << " " << t.y() << " " << t.z() << " "
+         << image.camera_id << " " << image.name << "\n";
     const auto list = points2d.find(id);
     bool first = true;
     if (list != points2d.end()) {
       for (const auto& [xy, point_id] : list->second) {
-        imgs << (first ? "" : " ") << xy.x() << " " << xy.y() << " " << point_id;
+        imgs << (first ? "" : " ") << xy.x() << " " << xy.y() << " "
+             << point_id;
         first = false;
       }
     }
@@ -136,7 +140,8 @@ namespace {
 
 // The data lines of a COLMAP text file (comments and empty lines skipped),
 // each with its 1-based line number.
-std::vector<std::pair<int, std::string>> ReadDataLines(const std::string& path) {
+std::vector<std::pair<int, std::string>> ReadDataLines(
+    const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::vector<std::pair<int, std::string>> lines;
@@ -257,9 +262,9 @@ Camera FromColmapCamera(const ColmapCamera& c, double pixel_pitch_mm) {
   camera.pixel_pitch_mm = pixel_pitch_mm;
   const std::vector<double>& p = c.params;
   auto need = [&](size_t n) {
-    THROW_CHECK_MSG(p.size() == n, "COLMAP camera " << c.model << " has "
-                                                    << p.size()
-                                                    << " parameters");
+    THROW_CHECK_MSG(
+        p.size() == n,
+        "COLMAP camera " << c.model << " has " << p.size() << " parameters");
   };
   double f = 0.0, cx = 0.0, cy = 0.0;
   if (c.model == "SIMPLE_PINHOLE" || c.model == "SIMPLE_RADIAL" ||

@@ -18,14 +18,14 @@
 //    terms p1_cv = -p2, p2_cv = p1 (core/camera.h).
 // World coordinates are the mapping frame `m` (metric, ENU).
 
+#include "core/scene.h"
+
+#include <Eigen/Core>
+
 #include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-
-#include "core/scene.h"
 
 namespace aat {
 

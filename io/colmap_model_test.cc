@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/colmap_model.h"
 
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include "core/rotation.h"
+#include "tests/test_utils.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "core/rotation.h"
-#include "tests/test_utils.h"
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace aat {
 namespace {
@@ -48,7 +48,8 @@ Block MakeBlock() {
     block.project.images.push_back(image);
     ExteriorOrientation eo;
     eo.center_in_mapping = Eigen::Vector3d(100.0 * i, 5.0, 300.0);
-    eo.mapping_from_camera = RotationFromOpk(0.02 * i - 0.01, 0.03, 0.5 + 0.1 * i);
+    eo.mapping_from_camera =
+        RotationFromOpk(0.02 * i - 0.01, 0.03, 0.5 + 0.1 * i);
     block.eos[image.image_id] = eo;
   }
   PointId id = 7;
@@ -61,7 +62,8 @@ Block MakeBlock() {
       point.position_in_mapping = Eigen::Vector3d(x, y, 2.0 + 0.01 * x);
       for (const auto& [image_id, eo] : block.eos) {
         Eigen::Vector2d xy;
-        if (camera.Project(eo.CameraFromMapping(point.position_in_mapping), &xy) &&
+        if (camera.Project(eo.CameraFromMapping(point.position_in_mapping),
+                           &xy) &&
             camera.IsInsideFormat(xy)) {
           ImageMeasurement m;
           m.image_id = image_id;
@@ -84,10 +86,11 @@ TEST(ColmapModel, OpenCvProjectionMatchesOurs) {
   const Camera& camera = block.cameras.at(1);
   const ColmapCamera c = ToColmapCamera(camera);
   ASSERT_EQ(c.model, "FULL_OPENCV");
-  cv::Matx33d k(c.params[0], 0, c.params[2], 0, c.params[1], c.params[3], 0, 0, 1);
+  cv::Matx33d k(
+      c.params[0], 0, c.params[2], 0, c.params[1], c.params[3], 0, 0, 1);
   // OpenCV order: k1, k2, p1, p2, k3.
-  std::vector<double> dist = {c.params[4], c.params[5], c.params[6], c.params[7],
-                              c.params[8]};
+  std::vector<double> dist = {
+      c.params[4], c.params[5], c.params[6], c.params[7], c.params[8]};
   int checked = 0;
   for (const auto& [id, eo] : block.eos) {
     Eigen::Vector4d q;
@@ -106,7 +109,8 @@ TEST(ColmapModel, OpenCvProjectionMatchesOurs) {
       std::vector<cv::Point2d> projected;
       cv::projectPoints(object, rvec, tvec, k, dist, projected);
       Eigen::Vector2d xy;
-      ASSERT_TRUE(camera.Project(eo.CameraFromMapping(p.position_in_mapping), &xy));
+      ASSERT_TRUE(
+          camera.Project(eo.CameraFromMapping(p.position_in_mapping), &xy));
       const Eigen::Vector2d ours = ColmapPixelFromImage(camera, xy);
       EXPECT_NEAR(projected[0].x, ours.x(), 1e-7);
       EXPECT_NEAR(projected[0].y, ours.y(), 1e-7);
@@ -145,16 +149,16 @@ TEST(ColmapModel, ReadBackGivesTheBlock) {
   const Block block = MakeBlock();
   testing::TempDir dir;
   const std::string model_dir = dir / "model";
-  WriteColmapTextModel(model_dir, block.project, block.cameras, block.eos,
-                       block.points);
+  WriteColmapTextModel(
+      model_dir, block.project, block.cameras, block.eos, block.points);
   const ColmapTextModel model = ReadColmapTextModel(model_dir);
   ASSERT_EQ(model.cameras.size(), 1u);
   const Camera& camera = block.cameras.at(1);
   const Camera back =
       FromColmapCamera(model.cameras.at(1), camera.pixel_pitch_mm);
   EXPECT_NEAR(back.camera_constant_mm, camera.camera_constant_mm, 1e-12);
-  EXPECT_NEAR((back.principal_point_mm - camera.principal_point_mm).norm(),
-              0.0, 1e-12);
+  EXPECT_NEAR(
+      (back.principal_point_mm - camera.principal_point_mm).norm(), 0.0, 1e-12);
   EXPECT_EQ(back.k1, camera.k1);
   EXPECT_EQ(back.k2, camera.k2);
   EXPECT_EQ(back.k3, camera.k3);
@@ -162,11 +166,10 @@ TEST(ColmapModel, ReadBackGivesTheBlock) {
   EXPECT_EQ(back.p2, camera.p2);
   ASSERT_EQ(model.images.size(), 2u);
   for (const auto& [id, image] : model.images) {
-    const ExteriorOrientation eo =
-        FromColmapPose(image.qvec_wxyz, image.tvec);
-    EXPECT_LT((eo.center_in_mapping - block.eos.at(id).center_in_mapping)
-                  .norm(),
-              1e-9);
+    const ExteriorOrientation eo = FromColmapPose(image.qvec_wxyz, image.tvec);
+    EXPECT_LT(
+        (eo.center_in_mapping - block.eos.at(id).center_in_mapping).norm(),
+        1e-9);
     EXPECT_TRUE(eo.mapping_from_camera.isApprox(
         block.eos.at(id).mapping_from_camera, 1e-12));
     EXPECT_EQ(image.name, block.project.images.at(id - 1).name);
@@ -182,10 +185,10 @@ TEST(ColmapModel, ReadBackGivesTheBlock) {
     const auto& [image_id, index] = q.track[0];
     const Eigen::Vector2d colmap_px =
         model.images.at(image_id).points2d_px.at(index);
-    EXPECT_LT((colmap_px - ColmapPixelFromImage(
-                               camera, p.observations[0].xy_mm))
-                  .norm(),
-              1e-9);
+    EXPECT_LT(
+        (colmap_px - ColmapPixelFromImage(camera, p.observations[0].xy_mm))
+            .norm(),
+        1e-9);
   }
 }
 
@@ -196,11 +199,11 @@ TEST(ColmapModel, ColmapReadsWhatWeWrite) {
   const Block block = MakeBlock();
   testing::TempDir dir;
   const std::string model = dir / "model";
-  WriteColmapTextModel(model, block.project, block.cameras, block.eos,
-                       block.points);
+  WriteColmapTextModel(
+      model, block.project, block.cameras, block.eos, block.points);
   std::string output;
-  ASSERT_EQ(testing::RunCommand("colmap model_analyzer --path " + model, &output),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand("colmap model_analyzer --path " + model, &output), 0)
       << output;
   // 6 points, each in both images: 12 observations.
   int observations = 0;
@@ -215,12 +218,13 @@ TEST(ColmapModel, ColmapReadsWhatWeWrite) {
   const std::string bin = dir / "bin", txt = dir / "txt";
   std::filesystem::create_directories(bin);
   std::filesystem::create_directories(txt);
-  ASSERT_EQ(testing::RunCommand("colmap model_converter --input_path " + model +
-                                    " --output_path " + bin +
-                                    " --output_type BIN && colmap model_converter"
-                                    " --input_path " + bin + " --output_path " +
-                                    txt + " --output_type TXT",
-                                &output),
+  ASSERT_EQ(testing::RunCommand(
+                "colmap model_converter --input_path " + model +
+                    " --output_path " + bin +
+                    " --output_type BIN && colmap model_converter"
+                    " --input_path " +
+                    bin + " --output_path " + txt + " --output_type TXT",
+                &output),
             0)
       << output;
   std::ifstream images(txt + "/images.txt");

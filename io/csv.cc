@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/csv.h"
 
+#include "core/logging.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -9,8 +11,6 @@
 #include <locale>
 #include <set>
 #include <sstream>
-
-#include "core/logging.h"
 
 namespace aat {
 

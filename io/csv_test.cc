@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/csv.h"
 
+#include "core/logging.h"
+#include "tests/test_utils.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <clocale>
 #include <limits>
-
-#include "core/logging.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {

@@ -1,21 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/exif_reader.h"
 
+#include "core/logging.h"
+#include "core/rotation.h"
+#include "core/units.h"
+#include "io/csv.h"
+
+#include <exiv2/exiv2.hpp>
 #include <glog/logging.h>
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <exiv2/exiv2.hpp>
 #include <map>
 #include <mutex>
 #include <utility>
 #include <vector>
-
-#include "core/logging.h"
-#include "core/rotation.h"
-#include "core/units.h"
-#include "io/csv.h"
 
 namespace aat {
 
@@ -121,8 +121,8 @@ bool ParseXmpNumber(const std::string& text, double* value) {
 class XmpIndex {
  public:
   XmpIndex(const std::string& path,
-                const Exiv2::XmpData& xmp,
-                const std::string& packet)
+           const Exiv2::XmpData& xmp,
+           const std::string& packet)
       : path_(path), packet_(packet) {
     for (const Exiv2::Xmpdatum& datum : xmp) {
       std::string ns;
@@ -159,8 +159,7 @@ class XmpIndex {
     if (!text) return std::nullopt;
     double value = 0.0;
     if (!ParseXmpNumber(*text, &value)) {
-      ThrowInputError(
-          path_, 0, key, "'" + *text + "' is not a finite number");
+      ThrowInputError(path_, 0, key, "'" + *text + "' is not a finite number");
     }
     return value;
   }
@@ -309,8 +308,8 @@ void ReadXmp(const std::string& path,
     }
     const auto xy = xmp.Number(ns, "GPSXYAccuracy");
     const auto z = xmp.Number(ns, "GPSZAccuracy");
-    for (const auto& [value, name] :
-         {std::make_pair(xy, "GPSXYAccuracy"), std::make_pair(z, "GPSZAccuracy")}) {
+    for (const auto& [value, name] : {std::make_pair(xy, "GPSXYAccuracy"),
+                                      std::make_pair(z, "GPSZAccuracy")}) {
       if (value && !(*value > 0.0)) {
         std::string key;
         xmp.Text(ns, name, &key);
@@ -320,11 +319,8 @@ void ReadXmp(const std::string& path,
     if (xy && !metadata->gnss_sigma_xy_m) metadata->gnss_sigma_xy_m = xy;
     if (z && !metadata->gnss_sigma_z_m) metadata->gnss_sigma_z_m = z;
   }
-  metadata->sensefly_roll_pitch_heading_deg = xmp.Triple(kSenseflyNs,
-                                                         "RollAngle",
-                                                         "PitchAngle",
-                                                         "Heading",
-                                                         "senseFly angles");
+  metadata->sensefly_roll_pitch_heading_deg = xmp.Triple(
+      kSenseflyNs, "RollAngle", "PitchAngle", "Heading", "senseFly angles");
   metadata->sensefly_height_m = xmp.Number(kSenseflyNs, "Height");
   metadata->sensefly_altitude_wgs84_m =
       xmp.Number(kSenseflyNs, "AltitudeWGS84");
@@ -378,11 +374,11 @@ void ReadXmp(const std::string& path,
         semicolon == std::string::npos ? *text : text->substr(semicolon + 1);
     std::vector<double> v;
     if (!XmpIndex::SplitNumbers(numbers, ',', &v) || v.size() != 9) {
-      ThrowInputError(path,
-                      0,
-                      key,
-                      "'" + *text +
-                          "' is not 'date;fx,fy,cx,cy,k1,k2,p1,p2,k3'");
+      ThrowInputError(
+          path,
+          0,
+          key,
+          "'" + *text + "' is not 'date;fx,fy,cx,cy,k1,k2,p1,p2,k3'");
     }
     bool all_zero = true;
     for (double x : v) all_zero &= x == 0.0;
@@ -578,10 +574,8 @@ ImageMetadata ReadImageMetadata(const std::string& path) {
     if (metadata.gps_img_direction_deg) {
       if (!(*metadata.gps_img_direction_deg >= 0.0 &&
             *metadata.gps_img_direction_deg <= 360.0)) {
-        ThrowInputError(path,
-                        0,
-                        "Exif.GPSInfo.GPSImgDirection",
-                        "outside [0, 360] deg");
+        ThrowInputError(
+            path, 0, "Exif.GPSInfo.GPSImgDirection", "outside [0, 360] deg");
       }
       const std::string ref =
           ExifString(exif, "Exif.GPSInfo.GPSImgDirectionRef");
@@ -856,8 +850,8 @@ std::optional<Camera> CameraFromMetadata(const ImageMetadata& metadata) {
   std::string why_not;
   const CalibrationChoice choice = ChooseCalibration(metadata, p, &why_not);
   if (!why_not.empty()) {
-    LOG(WARNING) << metadata.path << ": factory calibration not used: "
-                 << why_not;
+    LOG(WARNING) << metadata.path
+                 << ": factory calibration not used: " << why_not;
   }
   const double w = camera.WidthMm(), h = camera.HeightMm();
   if (choice == CalibrationChoice::PIX4D) {

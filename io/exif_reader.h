@@ -38,21 +38,22 @@
 // of the calibration absorbs); attitudes are autopilot/gimbal values at
 // 0.1-1 deg quality, not photogrammetric omega, phi, kappa.
 
+#include "core/camera.h"
+
 #include <Eigen/Core>
+
 #include <optional>
 #include <string>
-
-#include "core/camera.h"
 
 namespace aat {
 
 // Where an image's attitude was read from.
 enum class AttitudeSource {
   NONE,
-  DJI_GIMBAL,         // drone-dji:GimbalRoll/Pitch/YawDegree
-  DJI_FLIGHT,         // drone-dji:FlightRoll/Pitch/YawDegree
-  PIX4D_CAMERA,       // Camera:Roll/Pitch/Yaw, http://pix4d.com/camera/1.0/
-  SENSEFLY_CAMERA,    // Camera:Roll/Pitch/Yaw, http://ns.sensefly.com/Camera/1.0/
+  DJI_GIMBAL,       // drone-dji:GimbalRoll/Pitch/YawDegree
+  DJI_FLIGHT,       // drone-dji:FlightRoll/Pitch/YawDegree
+  PIX4D_CAMERA,     // Camera:Roll/Pitch/Yaw, http://pix4d.com/camera/1.0/
+  SENSEFLY_CAMERA,  // Camera:Roll/Pitch/Yaw, http://ns.sensefly.com/Camera/1.0/
   SENSEFLY_PLATFORM,  // sensefly:RollAngle/PitchAngle/Heading
 };
 

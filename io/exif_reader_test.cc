@@ -4,27 +4,27 @@
 // absent), and LoadProject on an image folder without a GNSS/IMU file.
 #include "io/exif_reader.h"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <exiv2/exiv2.hpp>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <iterator>
-#include <map>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <utility>
-#include <vector>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/units.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "tests/test_utils.h"
+
+#include <exiv2/exiv2.hpp>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <utility>
+#include <vector>
 
 namespace aat {
 namespace {
@@ -428,11 +428,12 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
 
   // Pure heading 90 deg, nadir: image top (y') east, x' (body right wing)
   // south, z' up.
-  const Eigen::Matrix3d heading90 = FromColumns(
-      Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0),
-      Eigen::Vector3d(0, 0, -1));
+  const Eigen::Matrix3d heading90 = FromColumns(Eigen::Vector3d(-1, 0, 0),
+                                                Eigen::Vector3d(0, 1, 0),
+                                                Eigen::Vector3d(0, 0, -1));
   MetadataAttitude a = AttitudeOfXmp(
-      path, pix4d,
+      path,
+      pix4d,
       {{"Camera:Roll", "0"}, {"Camera:Pitch", "0"}, {"Camera:Yaw", "90"}});
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - heading90).norm(),
             1e-15);
@@ -444,7 +445,8 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
                                              Eigen::Vector3d(1, 0, 0),
                                              Eigen::Vector3d(0, s10, -c10));
   a = AttitudeOfXmp(
-      path, pix4d,
+      path,
+      pix4d,
       {{"Camera:Roll", "10"}, {"Camera:Pitch", "0"}, {"Camera:Yaw", "0"}});
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - roll10).norm(),
             1e-15);
@@ -459,7 +461,8 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
                   Eigen::Vector3d(c30 * c5, s30 * c5, -s5),
                   Eigen::Vector3d(-c30 * s5, -s30 * s5, -c5));
   a = AttitudeOfXmp(
-      path, pix4d,
+      path,
+      pix4d,
       {{"Camera:Roll", "0"}, {"Camera:Pitch", "5"}, {"Camera:Yaw", "30"}});
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - crab30).norm(),
             1e-15);
@@ -471,27 +474,31 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
                   Eigen::Vector3d(1, 0, 0),
                   Eigen::Vector3d(0, -s10, -c10));
   a = AttitudeOfXmp(
-      path, {{"Camera", kSenseflyCameraNs}},
+      path,
+      {{"Camera", kSenseflyCameraNs}},
       {{"Camera:Roll", "10"}, {"Camera:Pitch", "0"}, {"Camera:Yaw", "0"}});
   EXPECT_EQ(a.source, AttitudeSource::SENSEFLY_CAMERA);
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - roll_minus10).norm(),
             1e-15);
   // A Pix4D record again, then one written by a senseFly camera (by make).
   a = AttitudeOfXmp(
-      path, pix4d,
+      path,
+      pix4d,
       {{"Camera:Roll", "10"}, {"Camera:Pitch", "0"}, {"Camera:Yaw", "0"}});
   EXPECT_EQ(a.source, AttitudeSource::PIX4D_CAMERA);
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - roll10).norm(),
             1e-15);
   a = AttitudeOfXmp(
-      path, pix4d,
+      path,
+      pix4d,
       {{"Camera:Roll", "10"}, {"Camera:Pitch", "0"}, {"Camera:Yaw", "0"}},
       "senseFly");
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - roll_minus10).norm(),
             1e-15);
 
   // senseFly platform angles: aviation angles of the airframe.
-  a = AttitudeOfXmp(path, {{"sensefly", kSenseflyNs}},
+  a = AttitudeOfXmp(path,
+                    {{"sensefly", kSenseflyNs}},
                     {{"sensefly:RollAngle", "0"},
                      {"sensefly:PitchAngle", "0"},
                      {"sensefly:Heading", "90"}});
@@ -504,7 +511,8 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
   // z' = -gimbal x = up: the heading-90 rotation. Its aerial angles are
   // (0, 0, 90 deg), away from the gimbal lock; the vendor angles are the
   // gimbal's.
-  a = AttitudeOfXmp(path, {{"drone-dji", kDjiNs}},
+  a = AttitudeOfXmp(path,
+                    {{"drone-dji", kDjiNs}},
                     {{"drone-dji:GimbalRollDegree", "+0.00"},
                      {"drone-dji:GimbalPitchDegree", "-90.00"},
                      {"drone-dji:GimbalYawDegree", "+90.00"}},
@@ -512,19 +520,20 @@ TEST(AttitudeFromMetadata, HandDerivedRotations) {
   EXPECT_EQ(a.source, AttitudeSource::DJI_GIMBAL);
   EXPECT_LT((NavFromCamera(a.aerial_roll_pitch_yaw_rad) - heading90).norm(),
             1e-15);
-  EXPECT_LT((a.aerial_roll_pitch_yaw_rad -
-             Eigen::Vector3d(0.0, 0.0, DegToRad(90.0)))
-                .norm(),
-            1e-15);
+  EXPECT_LT(
+      (a.aerial_roll_pitch_yaw_rad - Eigen::Vector3d(0.0, 0.0, DegToRad(90.0)))
+          .norm(),
+      1e-15);
   const Eigen::Vector3d& g = a.vendor_roll_pitch_yaw_rad;
-  EXPECT_LT((RotationFromRollPitchYaw(g.x(), g.y(), g.z()) *
-                 DjiGimbalFromCamera() -
-             heading90)
-                .norm(),
-            1e-15);
+  EXPECT_LT(
+      (RotationFromRollPitchYaw(g.x(), g.y(), g.z()) * DjiGimbalFromCamera() -
+       heading90)
+          .norm(),
+      1e-15);
   // A DJI gimbal 10 deg forward of nadir (pitch -80) heading north: the view
   // axis -z' = (sin10, 0, cos10) (north of nadir), y' = (c, 0, -s), x' east.
-  a = AttitudeOfXmp(path, {{"drone-dji", kDjiNs}},
+  a = AttitudeOfXmp(path,
+                    {{"drone-dji", kDjiNs}},
                     {{"drone-dji:GimbalRollDegree", "0"},
                      {"drone-dji:GimbalPitchDegree", "-80"},
                      {"drone-dji:GimbalYawDegree", "0"}},
@@ -569,18 +578,17 @@ TEST(ReadImageMetadata, HeadingOnlyGpsImgDirection) {
 TEST(ReadImageMetadata, DjiDewarpData) {
   testing::TempDir dir;
   const std::string path = dir / "a.jpg";
-  WriteJpeg(
-      path,
-      {{"Exif.Image.Make", "DJI"},
-       {"Exif.Photo.PixelXDimension", "5472"},
-       {"Exif.Photo.PixelYDimension", "3648"},
-       {"Exif.Photo.FocalLength", "88/10"},
-       {"Exif.Photo.FocalPlaneXResolution", "5472/13"},
-       {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
-      XmpPacket({{"drone-dji", kDjiNs}},
-                {{"drone-dji:DewarpData",
-                  "2018-09-04;3678.87,3671.84,10.69,-27.61,-0.268652,"
-                  "0.114663,0.0000152459,-0.000266688,-0.0356468"}}));
+  WriteJpeg(path,
+            {{"Exif.Image.Make", "DJI"},
+             {"Exif.Photo.PixelXDimension", "5472"},
+             {"Exif.Photo.PixelYDimension", "3648"},
+             {"Exif.Photo.FocalLength", "88/10"},
+             {"Exif.Photo.FocalPlaneXResolution", "5472/13"},
+             {"Exif.Photo.FocalPlaneResolutionUnit", "4"}},
+            XmpPacket({{"drone-dji", kDjiNs}},
+                      {{"drone-dji:DewarpData",
+                        "2018-09-04;3678.87,3671.84,10.69,-27.61,-0.268652,"
+                        "0.114663,0.0000152459,-0.000266688,-0.0356468"}}));
   const ImageMetadata m = ReadImageMetadata(path);
   ASSERT_TRUE(m.dji_dewarp.has_value());
   EXPECT_EQ(m.dji_dewarp->focal_length_px, Eigen::Vector2d(3678.87, 3671.84));
@@ -596,7 +604,7 @@ TEST(ReadImageMetadata, DjiDewarpData) {
   EXPECT_EQ(camera->k1, -0.268652);
   EXPECT_EQ(camera->k2, 0.114663);
   EXPECT_EQ(camera->k3, -0.0356468);
-  EXPECT_EQ(camera->p1, -0.000266688);  // p2 of OpenCV
+  EXPECT_EQ(camera->p1, -0.000266688);   // p2 of OpenCV
   EXPECT_EQ(camera->p2, -0.0000152459);  // -p1 of OpenCV
   EXPECT_TRUE(camera->nominal);
 }
@@ -779,9 +787,13 @@ TEST(ReadImageMetadata, MalformedTags) {
       {pix4d,
        {{"Camera:PerspectiveDistortion", "0.1,0.2,0.3,0.4"}},
        "Xmp.Camera.PerspectiveDistortion"},
-      {pix4d, {{"Camera:PrincipalPoint", "3.0;2.2"}}, "Xmp.Camera.PrincipalPoint"},
+      {pix4d,
+       {{"Camera:PrincipalPoint", "3.0;2.2"}},
+       "Xmp.Camera.PrincipalPoint"},
       {pix4d, {{"Camera:LineReadoutTime", "-1"}}, "Xmp.Camera.LineReadoutTime"},
-      {pix4d, {{"Camera:LineReadoutTime", "fast"}}, "Xmp.Camera.LineReadoutTime"},
+      {pix4d,
+       {{"Camera:LineReadoutTime", "fast"}},
+       "Xmp.Camera.LineReadoutTime"},
       {pix4d,
        {{"Camera:PerspectiveFocalLength", "0"}},
        "Xmp.Camera.PerspectiveFocalLength"},
@@ -882,17 +894,18 @@ TEST(LoadProjectFromExif, SyntheticFolder) {
   EXPECT_NE(project.images[0].strip_id, project.images[1].strip_id);
   // Nadir gimbal at yaw 45: the camera looks down, image y' points NE; the
   // same rotation as the raw gimbal angles with the dji_gimbal mounting.
-  const Eigen::Matrix3d r = project.images[2].gnss_imu.mapping_from_nav *
-                            RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
-                            project.nominal_body_from_camera;
+  const Eigen::Matrix3d r =
+      project.images[2].gnss_imu.mapping_from_nav *
+      RotationFromRollPitchYaw(rpy.x(), rpy.y(), rpy.z()) *
+      project.nominal_body_from_camera;
   Eigen::Matrix3d dji_gimbal;
   dji_gimbal << 0, 0, -1, 1, 0, 0, 0, -1, 0;
-  EXPECT_LT((r - project.images[2].gnss_imu.mapping_from_nav *
-                     RotationFromRollPitchYaw(
-                         0.0, DegToRad(-89.9), DegToRad(45.0)) *
-                     dji_gimbal)
-                .norm(),
-            1e-12);
+  EXPECT_LT(
+      (r - project.images[2].gnss_imu.mapping_from_nav *
+               RotationFromRollPitchYaw(0.0, DegToRad(-89.9), DegToRad(45.0)) *
+               dji_gimbal)
+          .norm(),
+      1e-12);
   EXPECT_GT(r(2, 2), 0.99);  // z' nearly up, i.e. looking down
   EXPECT_NEAR(r(0, 1), std::sin(kPi / 4), 0.01);  // y' east component
   EXPECT_NEAR(r(1, 1), std::cos(kPi / 4), 0.01);  // y' north component
@@ -1010,16 +1023,21 @@ TEST(ReadImageMetadata, GarfieldSequoia) {
   std::map<std::string, Eigen::Vector2d> lat_lon;  // by frame number
   for (size_t row = 0; row < table.NumRows(); ++row) {
     const std::string file = table.GetString(row, "file");
-    lat_lon[file.substr(18, 4)] =
-        Eigen::Vector2d(table.GetDouble(row, "lat"), table.GetDouble(row, "lon"));
+    lat_lon[file.substr(18, 4)] = Eigen::Vector2d(table.GetDouble(row, "lat"),
+                                                  table.GetDouble(row, "lon"));
   }
   // The README's four lines, first and last frame of each.
   const std::map<std::string, std::pair<std::string, std::string>> line_of = {
-      {"0090", {"0090", "0092"}}, {"0091", {"0090", "0092"}},
-      {"0092", {"0090", "0092"}}, {"0011", {"0011", "0013"}},
-      {"0012", {"0011", "0013"}}, {"0013", {"0011", "0013"}},
-      {"0123", {"0123", "0124"}}, {"0124", {"0123", "0124"}},
-      {"0125", {"0125", "0126"}}, {"0126", {"0125", "0126"}}};
+      {"0090", {"0090", "0092"}},
+      {"0091", {"0090", "0092"}},
+      {"0092", {"0090", "0092"}},
+      {"0011", {"0011", "0013"}},
+      {"0012", {"0011", "0013"}},
+      {"0013", {"0011", "0013"}},
+      {"0123", {"0123", "0124"}},
+      {"0124", {"0123", "0124"}},
+      {"0125", {"0125", "0126"}},
+      {"0126", {"0125", "0126"}}};
   for (size_t row = 0; row < table.NumRows(); ++row) {
     const std::string file = table.GetString(row, "file");
     SCOPED_TRACE(file);
@@ -1049,8 +1067,8 @@ TEST(ReadImageMetadata, GarfieldSequoia) {
     // Ground track of the line (flat earth over 150 m: north, east).
     const auto& [first, last] = line_of.at(file.substr(18, 4));
     const Eigen::Vector2d d = lat_lon.at(last) - lat_lon.at(first);
-    const double track_deg = RadToDeg(std::atan2(
-        d.y() * std::cos(DegToRad(lat_lon.at(first).x())), d.x()));
+    const double track_deg = RadToDeg(
+        std::atan2(d.y() * std::cos(DegToRad(lat_lon.at(first).x())), d.x()));
     const double top_deg = RadToDeg(std::atan2(r(1, 1), r(0, 1)));
     double crab_deg = top_deg - track_deg;
     crab_deg -= 360.0 * std::round(crab_deg / 360.0);

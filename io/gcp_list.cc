@@ -1,17 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/gcp_list.h"
 
-#include <fstream>
-
 #include "core/logging.h"
 #include "io/csv.h"
 
+#include <fstream>
+
 namespace aat {
 
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 std::optional<std::string> CrsFromGcpListHeader(const std::string& header) {
   const std::string text = TrimmedText(header);

@@ -12,6 +12,7 @@
 // DESIGN.md. Lines starting with `#` and empty lines are skipped.
 
 #include <Eigen/Core>
+
 #include <optional>
 #include <string>
 #include <vector>

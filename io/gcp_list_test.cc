@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/gcp_list.h"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "core/logging.h"
 #include "tests/test_utils.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 namespace aat {
 namespace {

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/geo_file.h"
 
+#include "core/logging.h"
+#include "core/units.h"
+#include "io/csv.h"
+#include "io/gcp_list.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -8,15 +13,9 @@
 #include <limits>
 #include <map>
 
-#include "core/logging.h"
-#include "core/units.h"
-#include "io/csv.h"
-#include "io/gcp_list.h"
-
 namespace aat {
 
 namespace {
-
 
 std::string Lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) {

@@ -37,6 +37,7 @@
 // both or neither.
 
 #include <Eigen/Core>
+
 #include <optional>
 #include <string>
 #include <vector>

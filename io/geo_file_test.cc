@@ -4,16 +4,6 @@
 // ../shared/data/garfield_sequoia (skipped when absent).
 #include "io/geo_file.h"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <exiv2/exiv2.hpp>
-#include <filesystem>
-#include <map>
-#include <opencv2/imgcodecs.hpp>
-#include <random>
-
 #include "core/geodesy.h"
 #include "core/logging.h"
 #include "core/rotation.h"
@@ -22,6 +12,16 @@
 #include "io/exif_reader.h"
 #include "io/project_io.h"
 #include "tests/test_utils.h"
+
+#include <exiv2/exiv2.hpp>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <random>
 
 namespace aat {
 namespace {

@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/json_writer.h"
 
+#include "core/logging.h"
+
 #include <cmath>
 #include <cstdio>
 #include <locale>
 #include <sstream>
-
-#include "core/logging.h"
 
 namespace aat {
 
@@ -32,7 +32,8 @@ JsonWriter& JsonWriter::BeginObject() {
 }
 
 JsonWriter& JsonWriter::EndObject() {
-  THROW_CHECK(!scopes_.empty() && scopes_.back() == Scope::OBJECT && !after_key_);
+  THROW_CHECK(!scopes_.empty() && scopes_.back() == Scope::OBJECT &&
+              !after_key_);
   scopes_.pop_back();
   first_.pop_back();
   *out_ << "}";
@@ -56,7 +57,8 @@ JsonWriter& JsonWriter::EndArray() {
 }
 
 JsonWriter& JsonWriter::Key(const std::string& key) {
-  THROW_CHECK(!scopes_.empty() && scopes_.back() == Scope::OBJECT && !after_key_);
+  THROW_CHECK(!scopes_.empty() && scopes_.back() == Scope::OBJECT &&
+              !after_key_);
   if (!first_.back()) *out_ << ",";
   first_.back() = false;
   *out_ << "\n" << Quote(key) << ":";

@@ -7,11 +7,11 @@
 // Commas are inserted automatically; misuse (a value without a key inside an
 // object, unbalanced End*) throws via THROW_CHECK.
 
+#include <Eigen/Core>
+
 #include <ostream>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace aat {
 

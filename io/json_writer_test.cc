@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/json_writer.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <limits>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 namespace aat {
 namespace {

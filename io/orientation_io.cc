@@ -1,21 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Orientation table reader/writer and atomic file writes
 // (docs/project-file.md, "Orientation table").
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <map>
-#include <stdexcept>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "io/csv.h"
 #include "io/project_io.h"
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace aat {
 

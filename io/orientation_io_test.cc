@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Orientation table writer/reader and WriteFileAtomically (orientation_io.cc).
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <filesystem>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "tests/test_utils.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
 
 namespace aat {
 namespace {

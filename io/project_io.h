@@ -7,12 +7,13 @@
 // field in docs/project-file.md. Text is read and written in the classic
 // locale. Every reader error is an InputError naming file, line and field.
 
+#include "core/scene.h"
+
 #include <Eigen/Core>
+
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "core/scene.h"
 
 namespace aat {
 

@@ -1,16 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // LoadProject: project.yaml and the files it names (docs/project-file.md).
-#include <Eigen/Geometry>
-#include <Eigen/LU>
-#include <glog/logging.h>
-
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
-#include <map>
-#include <memory>
-#include <set>
-
 #include "core/geodesy.h"
 #include "core/logging.h"
 #include "core/rotation.h"
@@ -21,6 +10,17 @@
 #include "io/geo_file.h"
 #include "io/project_io.h"
 #include "io/yaml_utils.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
 
 namespace aat {
 
@@ -92,11 +92,12 @@ class ProjectLoader {
     ApplyCheckPoints();
     SetUpFrame();
     if (!project_.measurements_path.empty()) {
-      ReadMeasurements(project_.measurements_path, false, &project_.measurements);
+      ReadMeasurements(
+          project_.measurements_path, false, &project_.measurements);
     }
     if (!project_.tie_points_path.empty()) {
-      ReadMeasurements(project_.tie_points_path, true,
-                       &project_.tie_measurements);
+      ReadMeasurements(
+          project_.tie_points_path, true, &project_.tie_measurements);
     }
     if (!calibration_path_.empty()) {
       project_.calibration = ReadCalibrationYaml(calibration_path_, project_);
@@ -299,7 +300,8 @@ class ProjectLoader {
     if (const YAML::Node r = node["rolling_shutter_readout_ms"];
         r.IsDefined()) {
       camera.rolling_shutter_readout_s =
-          1e-3 * yaml_.NonNegativeDouble(r, field + ".rolling_shutter_readout_ms");
+          1e-3 *
+          yaml_.NonNegativeDouble(r, field + ".rolling_shutter_readout_ms");
     }
     if (const YAML::Node d = node["distortion"]; d.IsDefined()) {
       const std::string f = field + ".distortion";
@@ -942,10 +944,10 @@ class ProjectLoader {
     }
     // Once per folder: which tags each value came from.
     const int n = static_cast<int>(files.size());
-    std::string positions =
-        geo ? "geo file in " + std::to_string(num_geo_positions) + " of " +
-                  std::to_string(n)
-            : "";
+    std::string positions = geo ? "geo file in " +
+                                      std::to_string(num_geo_positions) +
+                                      " of " + std::to_string(n)
+                                : "";
     for (const auto& [source, count] : position_sources) {
       if (!positions.empty()) positions += ", ";
       positions += std::string(PositionSourceName(source)) + " in " +
@@ -954,8 +956,8 @@ class ProjectLoader {
     std::string calibrations;
     for (const auto& [source, count] : calibration_sources) {
       if (!calibrations.empty()) calibrations += ", ";
-      calibrations += source + " in " + std::to_string(count) + " of " +
-                      std::to_string(n);
+      calibrations +=
+          source + " in " + std::to_string(count) + " of " + std::to_string(n);
     }
     if (geo) {
       std::string unknown;
@@ -1006,9 +1008,8 @@ class ProjectLoader {
               << "; GNSS sigma: Camera:GPSXY/ZAccuracy in " << num_gnss_sigma
               << " of " << n
               << "; heading-only EXIF GPSImgDirection (not used) in "
-              << num_heading_only << " of " << n
-              << "; camera: " << (cameras_from_exif ? calibrations
-                                                    : "from the project");
+              << num_heading_only << " of " << n << "; camera: "
+              << (cameras_from_exif ? calibrations : "from the project");
     // Consumer-grade defaults where the project gives no stochastic model.
     if (!gnss_sigma_given_) {
       project_.stochastic.gnss_sigma_m = Eigen::Vector3d(
@@ -1254,7 +1255,8 @@ class ProjectLoader {
       PointId point_id = kInvalidPointId;
       if (tie_points) {
         if (point_name.empty()) csv.Fail(row, "point", "empty tie point name");
-        point_id = tie_ids.emplace(point_name, tie_ids.size() + 1).first->second;
+        point_id =
+            tie_ids.emplace(point_name, tie_ids.size() + 1).first->second;
       } else {
         const GroundPoint* point = project_.FindGroundPoint(point_name);
         if (point == nullptr) {

@@ -1,21 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // LoadProject (io/project_reader.cc): a hand-made project checked against
 // hand-derived numbers and GeographicLib, and one test per kind of bad input.
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
-#include <GeographicLib/Geocentric.hpp>
-#include <GeographicLib/LocalCartesian.hpp>
-#include <GeographicLib/UTMUPS.hpp>
-#include <cmath>
-#include <functional>
-#include <map>
-#include <string>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "io/project_io.h"
 #include "tests/test_utils.h"
+
+#include <GeographicLib/Geocentric.hpp>
+#include <GeographicLib/LocalCartesian.hpp>
+#include <GeographicLib/UTMUPS.hpp>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <string>
 
 namespace aat {
 namespace {
@@ -345,11 +345,14 @@ TEST(LoadProjectErrors, BadCameraValues) {
   // A negative readout time; absent, the camera has a global shutter.
   ProjectFiles files4;
   EXPECT_EQ(files4["project.yaml"].find("rolling_shutter"), std::string::npos);
-  files4["project.yaml"].replace(files4["project.yaml"].find("    pixel_pitch_mm"),
-                                 0, "    rolling_shutter_readout_ms: -2\n");
-  EXPECT_THAT(ExpectInputError(files4, "project.yaml", 12,
-                               "cameras[0].rolling_shutter_readout_ms"),
-              HasSubstr(">= 0"));
+  files4["project.yaml"].replace(
+      files4["project.yaml"].find("    pixel_pitch_mm"),
+      0,
+      "    rolling_shutter_readout_ms: -2\n");
+  EXPECT_THAT(
+      ExpectInputError(
+          files4, "project.yaml", 12, "cameras[0].rolling_shutter_readout_ms"),
+      HasSubstr(">= 0"));
 }
 
 TEST(LoadProjectErrors, ImproperMounting) {

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/yaml_utils.h"
 
-#include <algorithm>
-#include <fstream>
-
 #include "core/logging.h"
 #include "io/csv.h"
+
+#include <algorithm>
+#include <fstream>
 
 namespace aat {
 

@@ -7,9 +7,9 @@
 // classic locale with io/csv.h's number parser, so ".nan" and ".inf" are
 // rejected like NaN in CSV files.
 
+#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include <Eigen/Core>
 #include <initializer_list>
 #include <string>
 

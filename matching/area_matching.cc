@@ -1,8 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/area_matching.h"
 
+#include "core/logging.h"
+#include "core/timer.h"
+#include "matching/parallel.h"
+#include "matching/track_footprint.h"
+
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,14 +20,6 @@
 #include <set>
 #include <sstream>
 #include <tuple>
-
-#include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
-
-#include "core/logging.h"
-#include "core/timer.h"
-#include "matching/parallel.h"
-#include "matching/track_footprint.h"
 
 namespace aat {
 namespace {
@@ -45,7 +45,8 @@ struct Search {
 // every 2^level px, where the feature's scale is about 2 samples.
 int LevelOf(const Keypoint& kp) {
   if (!(kp.scale_px > 4.0f)) return 0;
-  return std::min(3, static_cast<int>(std::floor(std::log2(kp.scale_px / 2.0f))));
+  return std::min(3,
+                  static_cast<int>(std::floor(std::log2(kp.scale_px / 2.0f))));
 }
 
 enum class Outcome {
@@ -56,7 +57,8 @@ enum class Outcome {
   kNotConverged,
 };
 
-bool InsideWithMargin(const Eigen::Vector2d& pixel, const Camera& camera,
+bool InsideWithMargin(const Eigen::Vector2d& pixel,
+                      const Camera& camera,
                       double margin) {
   return pixel.x() >= margin && pixel.y() >= margin &&
          pixel.x() <= camera.width_px - 1.0 - margin &&
@@ -104,13 +106,17 @@ std::optional<Eigen::Matrix2d> LocalAffine(const TriangulationInput& reference,
 // The template of a keypoint: (2r+1)^2 grey values around it, every
 // 2^level px; pyramid[l] is the image reduced l times by cv::pyrDown, whose
 // pixel i lies at 2i of the level above.
-cv::Mat CutTemplate(const std::vector<cv::Mat>& pyramid, const Keypoint& kp,
+cv::Mat CutTemplate(const std::vector<cv::Mat>& pyramid,
+                    const Keypoint& kp,
                     int radius) {
   const int level = LevelOf(kp);
   const float f = 1.0f / static_cast<float>(1 << level);
   cv::Mat patch;
-  cv::getRectSubPix(pyramid[level], cv::Size(2 * radius + 1, 2 * radius + 1),
-                    cv::Point2f(kp.x_px * f, kp.y_px * f), patch, CV_32F);
+  cv::getRectSubPix(pyramid[level],
+                    cv::Size(2 * radius + 1, 2 * radius + 1),
+                    cv::Point2f(kp.x_px * f, kp.y_px * f),
+                    patch,
+                    CV_32F);
   return patch;
 }
 
@@ -118,9 +124,12 @@ cv::Mat CutTemplate(const std::vector<cv::Mat>& pyramid, const Keypoint& kp,
 // shrinks the target (it sees the point larger), the target is low-passed
 // before it is resampled into the template's frame; where it enlarges it,
 // the template is: both then carry the detail of the coarser one.
-Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
-                 const Search& s, const AreaMatchingOptions& options,
-                 Eigen::Vector2d* pixel, double* correlation) {
+Outcome MatchOne(const cv::Mat& target,
+                 const cv::Mat& full_patch,
+                 const Search& s,
+                 const AreaMatchingOptions& options,
+                 Eigen::Vector2d* pixel,
+                 double* correlation) {
   cv::Scalar mean, stddev;
   cv::meanStdDev(full_patch, mean, stddev);
   if (stddev[0] < options.min_template_std) return Outcome::kTextureless;
@@ -133,14 +142,16 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   const cv::Rect crop =
       cv::Rect(static_cast<int>(std::floor(s.predicted.x())) - half,
                static_cast<int>(std::floor(s.predicted.y())) - half,
-               2 * half + 2, 2 * half + 2) &
+               2 * half + 2,
+               2 * half + 2) &
       cv::Rect(0, 0, target.cols, target.rows);
   const Eigen::Vector2d corner(crop.x, crop.y);
   cv::Mat input;
   target(crop).convertTo(input, CV_32F);
   // Anti-aliasing: sigma 0.5 sqrt(s^2 - 1) px of the finer image.
   if (sv(0) > 1.05) {
-    cv::GaussianBlur(input, input, cv::Size(), 0.5 * std::sqrt(sv(0) * sv(0) - 1.0));
+    cv::GaussianBlur(
+        input, input, cv::Size(), 0.5 * std::sqrt(sv(0) * sv(0) - 1.0));
   }
   // A new buffer for the blurred template: `full_patch` is shared by the
   // searches of every target (a Mat copy would share it, and the blur would
@@ -148,8 +159,8 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   cv::Mat patch;
   if (sv(1) < 1.0 / 1.05) {
     const double s_inv = 1.0 / sv(1);
-    cv::GaussianBlur(full_patch, patch, cv::Size(),
-                     0.5 * std::sqrt(s_inv * s_inv - 1.0));
+    cv::GaussianBlur(
+        full_patch, patch, cv::Size(), 0.5 * std::sqrt(s_inv * s_inv - 1.0));
   } else {
     patch = full_patch;
   }
@@ -158,11 +169,19 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   const int size = 2 * (r + reach) + 1;
   const Eigen::Vector2d origin =
       s.predicted - s.affine * Eigen::Vector2d::Constant(r + reach) - corner;
-  const cv::Matx23d to_input(s.affine(0, 0), s.affine(0, 1), origin.x(),
-                             s.affine(1, 0), s.affine(1, 1), origin.y());
+  const cv::Matx23d to_input(s.affine(0, 0),
+                             s.affine(0, 1),
+                             origin.x(),
+                             s.affine(1, 0),
+                             s.affine(1, 1),
+                             origin.y());
   cv::Mat window;
-  cv::warpAffine(input, window, to_input, cv::Size(size, size),
-                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  cv::warpAffine(input,
+                 window,
+                 to_input,
+                 cv::Size(size, size),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
   cv::Mat ncc;
   cv::matchTemplate(window, patch, ncc, cv::TM_CCOEFF_NORMED);
   double best = -1.0;
@@ -207,15 +226,24 @@ Outcome MatchOne(const cv::Mat& target, const cv::Mat& full_patch,
   // Template pixel (u, v) -> crop pixel: coarse + A ((u, v) - r) - corner.
   const Eigen::Vector2d t0 =
       coarse - s.affine * Eigen::Vector2d::Constant(r) - corner;
-  cv::Mat warp = (cv::Mat_<float>(2, 3) << s.affine(0, 0), s.affine(0, 1),
-                  t0.x(), s.affine(1, 0), s.affine(1, 1), t0.y());
+  cv::Mat warp = (cv::Mat_<float>(2, 3) << s.affine(0, 0),
+                  s.affine(0, 1),
+                  t0.x(),
+                  s.affine(1, 0),
+                  s.affine(1, 1),
+                  t0.y());
   double rho = 0.0;
   try {
     rho = cv::findTransformECC(
-        patch, input, warp, cv::MOTION_AFFINE,
+        patch,
+        input,
+        warp,
+        cv::MOTION_AFFINE,
         cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS,
-                         options.max_iterations, 1e-4),
-        cv::noArray(), 1);
+                         options.max_iterations,
+                         1e-4),
+        cv::noArray(),
+        1);
   } catch (const cv::Exception&) {
     return Outcome::kNotConverged;  // the correlation diverged
   }
@@ -331,20 +359,24 @@ Searches PlanSearches(const std::vector<PointState>& points,
       for (size_t k = 0; k < observations[t].size(); ++k) {
         const Observation& o = observations[t][k];
         const TriangulationInput& ref = images.at(o.image_id);
-        if (!InsideWithMargin(o.keypoint.Pixel(), *ref.camera,
+        if (!InsideWithMargin(o.keypoint.Pixel(),
+                              *ref.camera,
                               (1 << LevelOf(o.keypoint)) * (r + 2.0))) {
           continue;
         }
-        const auto a = LocalAffine(ref, input, x, o.keypoint.Pixel(),
-                                   static_cast<double>(r));
+        const auto a = LocalAffine(
+            ref, input, x, o.keypoint.Pixel(), static_cast<double>(r));
         if (!a) continue;
         const Eigen::Vector2d v =
             Eigen::JacobiSVD<Eigen::Matrix2d>(*a).singularValues();
         candidates.push_back(
             {std::max(std::abs(std::log(v(0))), std::abs(std::log(v(1)))),
-             static_cast<int>(k), *a, v});
+             static_cast<int>(k),
+             *a,
+             v});
       }
-      std::sort(candidates.begin(), candidates.end(),
+      std::sort(candidates.begin(),
+                candidates.end(),
                 [](const Candidate& a, const Candidate& b) {
                   return a.distortion < b.distortion;
                 });
@@ -357,12 +389,12 @@ Searches PlanSearches(const std::vector<PointState>& points,
         const double reach = std::ceil(
             radius /
             (step * std::max(c.sv(1), 1.0 / options.max_affine_scale)));
-        if (!InsideWithMargin(*predicted, *input.camera,
-                              step *
-                                      std::min(c.sv(0),
-                                               options.max_affine_scale) *
-                                      (r + reach) +
-                                  4.0)) {
+        if (!InsideWithMargin(
+                *predicted,
+                *input.camera,
+                step * std::min(c.sv(0), options.max_affine_scale) *
+                        (r + reach) +
+                    4.0)) {
           continue;
         }
         if (!counted) {
@@ -376,8 +408,8 @@ Searches PlanSearches(const std::vector<PointState>& points,
         }
         const float scale =
             kp.scale_px * static_cast<float>(std::sqrt(c.sv(0) * c.sv(1)));
-        own.push_back({t, c.k, *predicted, step * c.affine, radius, scale,
-                       !first});
+        own.push_back(
+            {t, c.k, *predicted, step * c.affine, radius, scale, !first});
         if (!first) break;
         first = false;
       }
@@ -433,7 +465,8 @@ std::string AreaMatchingReport::BriefReport() const {
 std::vector<AreaMatch> MatchTracksByArea(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const ImageSource& load, const AreaMatchingOptions& options,
+    const ImageSource& load,
+    const AreaMatchingOptions& options,
     AreaMatchingReport* report) {
   THROW_CHECK(options.Check());
   const auto start = Clock::now();
@@ -471,8 +504,8 @@ std::vector<AreaMatch> MatchTracksByArea(
   int64_t total_bytes = 0;
   for (const auto& [image_id, input] : images) {
     if (input.camera == nullptr) continue;
-    total_bytes += static_cast<int64_t>(input.camera->width_px) *
-                   input.camera->height_px;
+    total_bytes +=
+        static_cast<int64_t>(input.camera->width_px) * input.camera->height_px;
   }
   const bool cache = total_bytes <= options.max_cached_image_bytes;
   std::map<ImageId, cv::Mat> cached;
@@ -510,9 +543,8 @@ std::vector<AreaMatch> MatchTracksByArea(
   std::vector<char> active(points.size(), 1);
   for (int round = 0; round < options.max_rounds; ++round) {
     ++report->num_rounds;
-    const Searches searches = PlanSearches(states, observations, active,
-                                           images, track_points, options,
-                                           report);
+    const Searches searches = PlanSearches(
+        states, observations, active, images, track_points, options, report);
     // The templates the searches use, cut image by image.
     std::map<ImageId, std::vector<std::pair<int, int>>> wanted;
     std::map<std::pair<int, int>, cv::Mat> patches;
@@ -529,36 +561,36 @@ std::vector<AreaMatch> MatchTracksByArea(
       list.erase(std::unique(list.begin(), list.end()), list.end());
       references.push_back(image_id);
     }
-    ParallelFor(
-        static_cast<int64_t>(references.size()), options.num_threads,
-        [&](int64_t i) {
-          const ImageId image_id = references[i];
-          const cv::Mat image = read(image_id);
-          if (image.empty()) return;
-          const auto& list = wanted.at(image_id);
-          int levels = 0;
-          for (const auto& [t, k] : list) {
-            levels = std::max(levels, LevelOf(observations[t][k].keypoint));
-          }
-          std::vector<cv::Mat> pyramid = {image};
-          for (int l = 0; l < levels; ++l) {
-            cv::Mat down;
-            cv::pyrDown(pyramid.back(), down);
-            pyramid.push_back(down);
-          }
-          for (const auto& [t, k] : list) {
-            // Distinct map entries, created above: no lock needed.
-            patches.at({t, k}) =
-                CutTemplate(pyramid, observations[t][k].keypoint, r);
-          }
-        });
+    ParallelFor(static_cast<int64_t>(references.size()),
+                options.num_threads,
+                [&](int64_t i) {
+                  const ImageId image_id = references[i];
+                  const cv::Mat image = read(image_id);
+                  if (image.empty()) return;
+                  const auto& list = wanted.at(image_id);
+                  int levels = 0;
+                  for (const auto& [t, k] : list) {
+                    levels =
+                        std::max(levels, LevelOf(observations[t][k].keypoint));
+                  }
+                  std::vector<cv::Mat> pyramid = {image};
+                  for (int l = 0; l < levels; ++l) {
+                    cv::Mat down;
+                    cv::pyrDown(pyramid.back(), down);
+                    pyramid.push_back(down);
+                  }
+                  for (const auto& [t, k] : list) {
+                    // Distinct map entries, created above: no lock needed.
+                    patches.at({t, k}) =
+                        CutTemplate(pyramid, observations[t][k].keypoint, r);
+                  }
+                });
 
     const size_t num_targets = searches.targets.size();
     std::vector<std::vector<AreaMatch>> found(num_targets);
     std::vector<std::array<int, 5>> outcomes(num_targets, {0, 0, 0, 0, 0});
     ParallelFor(
-        static_cast<int64_t>(num_targets), options.num_threads,
-        [&](int64_t i) {
+        static_cast<int64_t>(num_targets), options.num_threads, [&](int64_t i) {
           const ImageId image_id = searches.targets[i];
           const cv::Mat image = read(image_id);
           if (image.empty()) return;
@@ -580,7 +612,10 @@ std::vector<AreaMatch> MatchTracksByArea(
             if (!retried) ++outcomes[i][static_cast<int>(outcome)];
             if (outcome != Outcome::kFound) continue;
             previous_found = true;
-            found[i].push_back({s.point, image_id, pixel, rho,
+            found[i].push_back({s.point,
+                                image_id,
+                                pixel,
+                                rho,
                                 observations[s.point][s.reference].image_id,
                                 s.scale_px});
           }
@@ -601,7 +636,8 @@ std::vector<AreaMatch> MatchTracksByArea(
       }
     }
     for (size_t t = 0; t < points.size(); ++t) {
-      if (active[t]) states[t] = Reintersect(states[t], observations[t], images);
+      if (active[t])
+        states[t] = Reintersect(states[t], observations[t], images);
     }
     // Rounds stop when they find little (below 2 % of all found so far).
     if (added == 0 ||
@@ -610,7 +646,8 @@ std::vector<AreaMatch> MatchTracksByArea(
     }
   }
 
-  std::sort(matches.begin(), matches.end(),
+  std::sort(matches.begin(),
+            matches.end(),
             [](const AreaMatch& a, const AreaMatch& b) {
               return std::tie(a.point, a.image_id) <
                      std::tie(b.point, b.image_id);

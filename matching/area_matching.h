@@ -52,16 +52,16 @@
 // twice per round (templates, then searches); templates are cut only for the
 // (point, reference) pairs some search uses.
 
+#include "matching/feature_types.h"
+#include "matching/tracks.h"
+
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
+
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
-
-#include "matching/feature_types.h"
-#include "matching/tracks.h"
 
 namespace aat {
 
@@ -94,17 +94,17 @@ struct AreaMatchingOptions {
 };
 
 struct AreaMatchingReport {
-  int num_points = 0;            // points given
-  int num_rounds = 0;            // rounds run
-  int num_searches = 0;          // (point, image) projections, all rounds
-  int num_textureless = 0;       // template below min_template_std
-  int num_distorted = 0;         // affine scale beyond max_affine_scale
-  int num_low_correlation = 0;   // coarse or refined correlation too low
-  int num_ambiguous = 0;         // second peak within min_peak_margin
-  int num_not_converged = 0;     // refinement failed or left the radius
-  int num_unreadable_images = 0; // images that could not be read or sized
-  int num_added = 0;             // observations found
-  int num_extended_points = 0;   // points with at least one new observation
+  int num_points = 0;             // points given
+  int num_rounds = 0;             // rounds run
+  int num_searches = 0;           // (point, image) projections, all rounds
+  int num_textureless = 0;        // template below min_template_std
+  int num_distorted = 0;          // affine scale beyond max_affine_scale
+  int num_low_correlation = 0;    // coarse or refined correlation too low
+  int num_ambiguous = 0;          // second peak within min_peak_margin
+  int num_not_converged = 0;      // refinement failed or left the radius
+  int num_unreadable_images = 0;  // images that could not be read or sized
+  int num_added = 0;              // observations found
+  int num_extended_points = 0;    // points with at least one new observation
   double mean_length_before = 0.0;
   double mean_length_after = 0.0;
   double seconds = 0.0;
@@ -115,7 +115,7 @@ struct AreaMatch {
   int point = -1;  // index into the points given
   ImageId image_id = kInvalidImageId;
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // col, row
-  double correlation = 0.0;                        // refined
+  double correlation = 0.0;                         // refined
   ImageId reference_image_id = kInvalidImageId;
   float scale_px = 0.0f;  // the reference keypoint's SIFT scale, in this image
 };
@@ -130,7 +130,8 @@ using ImageSource = std::function<cv::Mat(ImageId)>;
 std::vector<AreaMatch> MatchTracksByArea(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const ImageSource& load, const AreaMatchingOptions& options,
+    const ImageSource& load,
+    const AreaMatchingOptions& options,
     AreaMatchingReport* report = nullptr);
 
 // The tracks of `points` with `matches` added; each match becomes a new

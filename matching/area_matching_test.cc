@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/area_matching.h"
 
+#include "matching/synthetic_views.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 #include <vector>
-
-#include "matching/synthetic_views.h"
 
 namespace aat {
 namespace {
@@ -77,9 +77,10 @@ struct AreaFixture {
     std::map<ImageId, TriangulationInput> inputs;
     for (int v : which) {
       const auto eo = eo_of.find(v);
-      inputs[v + 1] = TriangulationInput{
-          &views[v].camera, eo == eo_of.end() ? views[v].eo : eo->second,
-          &keypoints[v]};
+      inputs[v + 1] =
+          TriangulationInput{&views[v].camera,
+                             eo == eo_of.end() ? views[v].eo : eo->second,
+                             &keypoints[v]};
     }
     return inputs;
   }
@@ -97,14 +98,15 @@ struct Accuracy {
   double max_px = 0.0;
 };
 
-Accuracy AccuracyIn(const AreaFixture& f, const std::vector<AreaMatch>& matches,
+Accuracy AccuracyIn(const AreaFixture& f,
+                    const std::vector<AreaMatch>& matches,
                     int view) {
   Accuracy a;
   const SyntheticView& target = f.views[view];
   for (const TriangulatedTrack& p : f.points) {
     Eigen::Vector2d xy_mm;
-    if (!target.camera.Project(target.eo.CameraFromMapping(p.position_in_mapping),
-                               &xy_mm)) {
+    if (!target.camera.Project(
+            target.eo.CameraFromMapping(p.position_in_mapping), &xy_mm)) {
       continue;
     }
     const Eigen::Vector2d pixel = target.camera.PixelFromImage(xy_mm);
@@ -140,9 +142,12 @@ TEST(MatchTracksByArea, FindsTheMissingRaysToATenthOfAPixel) {
   AreaMatchingOptions options;
   options.num_threads = 2;
   AreaMatchingReport report;
-  const std::vector<AreaMatch> matches = MatchTracksByArea(
-      f.points, f.Inputs({0, 1, 2, 3}, {{2, off}}), f.Source(), options,
-      &report);
+  const std::vector<AreaMatch> matches =
+      MatchTracksByArea(f.points,
+                        f.Inputs({0, 1, 2, 3}, {{2, off}}),
+                        f.Source(),
+                        options,
+                        &report);
   for (int view : {2, 3}) {
     const Accuracy a = AccuracyIn(f, matches, view);
     SCOPED_TRACE("view " + std::to_string(view) + ": " +
@@ -181,8 +186,9 @@ TEST(MatchTracksByArea, ASearchDoesNotChangeTheTemplatesOfAnother) {
   inputs[3] = {&f.views[3].camera, f.views[3].eo, &f.keypoints[3]};
   inputs[4] = {&f.views[2].camera, f.views[2].eo, &f.keypoints[2]};
   const ImageSource source = [&f](ImageId id) {
-    return id == 3 ? f.views[3].image
-                   : id == 4 ? f.views[2].image : f.views[id - 1].image;
+    return id == 3   ? f.views[3].image
+           : id == 4 ? f.views[2].image
+                     : f.views[id - 1].image;
   };
   AreaMatchingOptions options;
   options.num_threads = 1;
@@ -212,8 +218,8 @@ TEST(MatchTracksByArea, TriesTheSecondReferenceWhereTheFirstFails) {
   AreaFixture f;
   // View 1 sees another ground (an occlusion, a change): its patches find
   // nothing, and the searches it would serve must fall back to view 0.
-  f.views[1].image = f.other_scene.Render(f.views[1].camera, f.views[1].eo,
-                                          1.0, 6).image;
+  f.views[1].image =
+      f.other_scene.Render(f.views[1].camera, f.views[1].eo, 1.0, 6).image;
   AreaMatchingOptions options;
   options.max_rounds = 1;
   AreaMatchingReport report;
@@ -241,8 +247,11 @@ TEST(MatchTracksByArea, MatchesCoarseFeaturesOnTheirPyramidLevel) {
   }
   AreaMatchingReport report;
   const std::vector<AreaMatch> matches =
-      MatchTracksByArea(f.points, f.Inputs({0, 1, 2, 3}), f.Source(),
-                        AreaMatchingOptions(), &report);
+      MatchTracksByArea(f.points,
+                        f.Inputs({0, 1, 2, 3}),
+                        f.Source(),
+                        AreaMatchingOptions(),
+                        &report);
   for (int view : {2, 3}) {
     const Accuracy a = AccuracyIn(f, matches, view);
     SCOPED_TRACE("view " + std::to_string(view) + ": " +
@@ -280,15 +289,19 @@ TEST(MatchTracksByArea, SkipsFlatPatchesAndUnreadableImages) {
   f.views[0].image.setTo(100);
   f.views[1].image.setTo(100);
   AreaMatchingReport report;
-  EXPECT_TRUE(MatchTracksByArea(f.points, f.Inputs({0, 1, 2}), f.Source(),
-                                AreaMatchingOptions(), &report)
+  EXPECT_TRUE(MatchTracksByArea(f.points,
+                                f.Inputs({0, 1, 2}),
+                                f.Source(),
+                                AreaMatchingOptions(),
+                                &report)
                   .empty());
   EXPECT_EQ(report.num_textureless, report.num_searches);
   EXPECT_GT(report.num_searches, 150);
   const ImageSource none = [](ImageId) { return cv::Mat(); };
-  EXPECT_TRUE(MatchTracksByArea(f.points, f.Inputs({0, 1, 2}), none,
-                                AreaMatchingOptions(), &report)
-                  .empty());
+  EXPECT_TRUE(
+      MatchTracksByArea(
+          f.points, f.Inputs({0, 1, 2}), none, AreaMatchingOptions(), &report)
+          .empty());
   // The target and the references its searches use (view 0, maybe view 1).
   EXPECT_GE(report.num_unreadable_images, 2);
   EXPECT_LE(report.num_unreadable_images, 3);

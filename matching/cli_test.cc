@@ -3,19 +3,19 @@
 // synthetic project (three rendered views of a textured plane, exact
 // GNSS/IMU), including the skip of unchanged work on a second run and a
 // corrupt image that is reported and left out.
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <filesystem>
-#include <opencv2/imgcodecs.hpp>
-#include <sstream>
-
 #include "core/geodesy.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "core/units.h"
 #include "matching/synthetic_views.h"
 #include "tests/test_utils.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
 
 namespace aat {
 namespace {
@@ -40,7 +40,8 @@ TEST(TiePointCommands, EndToEnd) {
     const std::string name = "img" + std::to_string(i + 1) + ".png";
     cv::imwrite(dir / ("images/" + name), view.image);
     const Eigen::Vector3d rpy =
-        RollPitchYawFromCamera(EnuFromNedAxes(), eo.mapping_from_camera,
+        RollPitchYawFromCamera(EnuFromNedAxes(),
+                               eo.mapping_from_camera,
                                DefaultBodyFromCameraMounting());
     gnss << name << "," << i << "," << eo.center_in_mapping.x() << ","
          << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z() << ","

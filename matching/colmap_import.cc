@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/colmap_import.h"
 
+#include "core/logging.h"
+#include "matching/database.h"
+
 #include <filesystem>
 #include <map>
 #include <sstream>
 #include <utility>
 #include <vector>
-
-#include "core/logging.h"
-#include "matching/database.h"
 
 namespace aat {
 namespace {
@@ -80,11 +80,12 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
       ++report.num_unknown_images;
       continue;
     }
-    const auto [it, inserted] =
-        colmap_name_of.emplace(image->image_id, name);
+    const auto [it, inserted] = colmap_name_of.emplace(image->image_id, name);
     if (!inserted) {
       throw InputError(FormatInputError(
-          path, 0, "images.name",
+          path,
+          0,
+          "images.name",
           "images '" + it->second + "' and '" + name +
               "' are both the project's image " + image->name));
     }
@@ -100,8 +101,8 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
       what << "image '" << name << "': camera size " << f->width_px << " x "
            << f->height_px << " px, the project's camera " << camera.camera_id
            << " has " << camera.width_px << " x " << camera.height_px << " px";
-      throw InputError(FormatInputError(path, 0, "cameras.width/height",
-                                        what.str()));
+      throw InputError(
+          FormatInputError(path, 0, "cameras.width/height", what.str()));
     }
     project_id_of[colmap_id] = image->image_id;
     report.num_keypoints += static_cast<int64_t>(f->keypoints.size());
@@ -126,7 +127,8 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
       ++report.num_pairs_unknown_image;
       continue;
     }
-    std::optional<TwoViewGeometry> geometry = colmap.ReadTwoViewGeometry(c1, c2);
+    std::optional<TwoViewGeometry> geometry =
+        colmap.ReadTwoViewGeometry(c1, c2);
     if (!geometry || !IsVerified(geometry->config) ||
         geometry->inlier_matches.empty()) {
       ++report.num_pairs_not_verified;
@@ -148,15 +150,18 @@ ColmapImportReport ImportColmapMatches(const Database& colmap,
     ImportedPair pair{p1->second, p2->second, std::move(*geometry), {}};
     pair.stats.num_features1 = static_cast<int>(n1);
     pair.stats.num_features2 = static_cast<int>(n2);
-    pair.stats.num_putative = static_cast<int>(colmap.ReadMatches(c1, c2).size());
-    pair.stats.num_inliers = static_cast<int>(pair.geometry.inlier_matches.size());
+    pair.stats.num_putative =
+        static_cast<int>(colmap.ReadMatches(c1, c2).size());
+    pair.stats.num_inliers =
+        static_cast<int>(pair.geometry.inlier_matches.size());
     report.num_matches += pair.stats.num_inliers;
     pairs.push_back(std::move(pair));
   }
   report.num_pairs = static_cast<int>(pairs.size());
 
   Database::Transaction transaction(workspace);
-  for (const auto& [id, camera] : project.cameras) workspace->WriteCamera(camera);
+  for (const auto& [id, camera] : project.cameras)
+    workspace->WriteCamera(camera);
   for (const Image& image : project.images) {
     workspace->WriteImage(image.image_id, image.name, image.camera_id);
   }

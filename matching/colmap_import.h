@@ -28,10 +28,10 @@
 // WATERMARK pairs are skipped. The tracks stage then checks every track
 // against the project's prior orientation, as for aat's own matches.
 
+#include "core/scene.h"
+
 #include <cstdint>
 #include <string>
-
-#include "core/scene.h"
 
 namespace aat {
 
@@ -39,14 +39,14 @@ class Database;
 
 struct ColmapImportReport {
   int num_database_images = 0;
-  int num_images = 0;                // database images found in the project
-  int num_unknown_images = 0;        // database images not in the project
+  int num_images = 0;          // database images found in the project
+  int num_unknown_images = 0;  // database images not in the project
   int num_project_images_missing = 0;
-  int64_t num_keypoints = 0;         // of the imported images
-  int num_pairs = 0;                 // imported verified pairs
-  int num_pairs_unknown_image = 0;   // skipped: an image not in the project
-  int num_pairs_not_verified = 0;    // skipped: degenerate/undefined/watermark
-  int64_t num_matches = 0;           // imported verified matches
+  int64_t num_keypoints = 0;        // of the imported images
+  int num_pairs = 0;                // imported verified pairs
+  int num_pairs_unknown_image = 0;  // skipped: an image not in the project
+  int num_pairs_not_verified = 0;   // skipped: degenerate/undefined/watermark
+  int64_t num_matches = 0;          // imported verified matches
   std::string BriefReport() const;
 };
 

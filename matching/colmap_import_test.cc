@@ -7,15 +7,15 @@
 // and the COLMAP database is never written.
 #include "matching/colmap_import.h"
 
+#include "core/logging.h"
+#include "matching/database.h"
+#include "tests/test_utils.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-
-#include "core/logging.h"
-#include "matching/database.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -88,8 +88,7 @@ void WriteColmapDatabase(const std::string& path,
       2, 3, Geometry(TwoViewConfig::UNCALIBRATED, {{5, 3}, {2, 0}}));
   // c-b degenerate, b-x with an unknown image.
   db.WriteTwoViewGeometry(1, 3, Geometry(TwoViewConfig::DEGENERATE, {}));
-  db.WriteTwoViewGeometry(3, 4,
-                          Geometry(TwoViewConfig::CALIBRATED, {{0, 1}}));
+  db.WriteTwoViewGeometry(3, 4, Geometry(TwoViewConfig::CALIBRATED, {{0, 1}}));
 }
 
 std::string FileBytes(const std::string& path) {
@@ -186,8 +185,7 @@ TEST(ColmapImport, MatchBeyondTheKeypointsIsAnError) {
     FAIL() << "no error";
   } catch (const InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("two_view_geometries.data"), std::string::npos)
-        << what;
+    EXPECT_NE(what.find("two_view_geometries.data"), std::string::npos) << what;
     EXPECT_NE(what.find("'sub/a.tif' - 'b.tif'"), std::string::npos) << what;
   }
 }
@@ -212,15 +210,11 @@ TEST(ColmapImport, ReadOnlyOpenRejectsWhatIsNotAColmapDatabase) {
   testing::WriteTextFile(dir / "text.db", "not a database\n");
   EXPECT_THROW(Database(dir / "text.db", Database::OpenMode::kReadOnly),
                std::runtime_error);
-  {
-    Database db(dir / "colmap.db");
-  }
+  { Database db(dir / "colmap.db"); }
   // A database without COLMAP's tables (an aat file with them dropped would
   // do; an empty SQLite file is simplest).
   std::filesystem::remove(dir / "colmap.db");
-  {
-    std::ofstream(dir / "empty.db");
-  }
+  { std::ofstream(dir / "empty.db"); }
   try {
     Database db(dir / "empty.db", Database::OpenMode::kReadOnly);
     FAIL() << "no error";

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/database.h"
 
-#include <sqlite3.h>
+#include "core/logging.h"
 
 #include <Eigen/Geometry>
+#include <sqlite3.h>
+
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
-
-#include "core/logging.h"
 
 namespace aat {
 namespace {
@@ -39,8 +39,11 @@ class Statement {
     return *this;
   }
   Statement& BindBlob(int index, const void* data, size_t size) {
-    Check(sqlite3_bind_blob(stmt_, index, size == 0 ? "" : data,
-                            static_cast<int>(size), SQLITE_TRANSIENT));
+    Check(sqlite3_bind_blob(stmt_,
+                            index,
+                            size == 0 ? "" : data,
+                            static_cast<int>(size),
+                            SQLITE_TRANSIENT));
     return *this;
   }
   // True while rows come.
@@ -136,11 +139,23 @@ std::vector<double> ColmapParamsFromCamera(const Camera& camera) {
   const double f = camera.camera_constant_mm / p;
   const double cx = 0.5 * camera.width_px + camera.principal_point_mm.x() / p;
   const double cy = 0.5 * camera.height_px - camera.principal_point_mm.y() / p;
-  return {f,          f,         cx,        cy,  camera.k1, camera.k2,
-          -camera.p2, camera.p1, camera.k3, 0.0, 0.0,       0.0};
+  return {f,
+          f,
+          cx,
+          cy,
+          camera.k1,
+          camera.k2,
+          -camera.p2,
+          camera.p1,
+          camera.k3,
+          0.0,
+          0.0,
+          0.0};
 }
 
-Camera CameraFromColmapParams(int model_id, int width_px, int height_px,
+Camera CameraFromColmapParams(int model_id,
+                              int width_px,
+                              int height_px,
                               const std::vector<double>& params,
                               double pixel_pitch_mm) {
   THROW_CHECK_GT(pixel_pitch_mm, 0.0);
@@ -197,8 +212,11 @@ Database::Database(const std::string& path, OpenMode mode) : path_(path) {
   if (mode == OpenMode::kReadOnly) {
     std::string missing;
     try {
-      for (const char* table : {"cameras", "images", "keypoints",
-                                "descriptors", "matches",
+      for (const char* table : {"cameras",
+                                "images",
+                                "keypoints",
+                                "descriptors",
+                                "matches",
                                 "two_view_geometries"}) {
         Statement s(db_,
                     "SELECT 1 FROM sqlite_master WHERE type = 'table' AND "
@@ -346,13 +364,17 @@ void Database::Transaction::Commit() {
 }
 
 void Database::WriteCamera(const Camera& camera) {
-  WriteColmapCamera(camera.camera_id, kColmapFullOpenCvModelId,
-                    camera.width_px, camera.height_px,
+  WriteColmapCamera(camera.camera_id,
+                    kColmapFullOpenCvModelId,
+                    camera.width_px,
+                    camera.height_px,
                     ColmapParamsFromCamera(camera));
 }
 
-void Database::WriteColmapCamera(CameraId camera_id, int model_id,
-                                 int width_px, int height_px,
+void Database::WriteColmapCamera(CameraId camera_id,
+                                 int model_id,
+                                 int width_px,
+                                 int height_px,
                                  const std::vector<double>& params) {
   THROW_CHECK_LT(static_cast<uint64_t>(camera_id), kMaxNumImages);
   Statement s(db_,
@@ -367,7 +389,8 @@ void Database::WriteColmapCamera(CameraId camera_id, int model_id,
   s.Step();
 }
 
-void Database::WriteImage(ImageId image_id, const std::string& name,
+void Database::WriteImage(ImageId image_id,
+                          const std::string& name,
                           CameraId camera_id) {
   THROW_CHECK_LT(static_cast<uint64_t>(image_id), kMaxNumImages);
   // An UPSERT keeps the keypoints (INSERT OR REPLACE would delete the row
@@ -388,8 +411,8 @@ int Database::NumImages() const {
 }
 
 std::vector<std::pair<ImageId, std::string>> Database::ReadImages() const {
-  Statement s(db_, "SELECT image_id, name FROM images ORDER BY image_id;",
-              path_);
+  Statement s(
+      db_, "SELECT image_id, name FROM images ORDER BY image_id;", path_);
   std::vector<std::pair<ImageId, std::string>> out;
   while (s.Step()) out.emplace_back(static_cast<ImageId>(s.Int(0)), s.Text(1));
   return out;
@@ -454,8 +477,8 @@ void Database::WriteFeatures(ImageId image_id, const FeatureSet& features) {
 }
 
 std::vector<Keypoint> Database::ReadKeypoints(ImageId image_id) const {
-  Statement s(db_, "SELECT rows, cols, data FROM keypoints WHERE image_id = ?;",
-              path_);
+  Statement s(
+      db_, "SELECT rows, cols, data FROM keypoints WHERE image_id = ?;", path_);
   s.Bind(1, image_id);
   std::vector<Keypoint> out;
   if (!s.Step()) return out;
@@ -522,7 +545,8 @@ std::optional<FeatureSet> Database::ReadFeatures(ImageId image_id) const {
   return features;
 }
 
-void Database::WriteMatches(ImageId image_id1, ImageId image_id2,
+void Database::WriteMatches(ImageId image_id1,
+                            ImageId image_id2,
                             const std::vector<FeatureMatch>& matches) {
   const bool swap = image_id1 > image_id2;
   const std::vector<uint32_t> blob = MatchesBlob(matches, swap);
@@ -544,7 +568,8 @@ std::vector<FeatureMatch> Database::ReadMatches(ImageId image_id1,
   return MatchesFromBlob(s.Blob<uint32_t>(0), image_id1 > image_id2);
 }
 
-void Database::WriteTwoViewGeometry(ImageId image_id1, ImageId image_id2,
+void Database::WriteTwoViewGeometry(ImageId image_id1,
+                                    ImageId image_id2,
                                     const TwoViewGeometry& geometry) {
   const bool swap = image_id1 > image_id2;
   TwoViewGeometry g = geometry;
@@ -615,8 +640,8 @@ std::optional<TwoViewGeometry> Database::ReadTwoViewGeometry(
 
 std::vector<std::pair<ImageId, ImageId>> Database::ReadTwoViewGeometryPairs()
     const {
-  Statement s(db_, "SELECT pair_id FROM two_view_geometries ORDER BY pair_id;",
-              path_);
+  Statement s(
+      db_, "SELECT pair_id FROM two_view_geometries ORDER BY pair_id;", path_);
   std::vector<std::pair<ImageId, ImageId>> out;
   while (s.Step()) out.push_back(ImagePairFromPairId(s.Int(0)));
   return out;
@@ -634,7 +659,8 @@ void Database::DeletePair(ImageId image_id1, ImageId image_id2) {
   }
 }
 
-void Database::WriteMatchStats(ImageId image_id1, ImageId image_id2,
+void Database::WriteMatchStats(ImageId image_id1,
+                               ImageId image_id2,
                                const PairMatchStats& st) {
   Statement s(db_,
               "INSERT OR REPLACE INTO aat_match_stats VALUES(?, ?, ?, ?, ?, "
@@ -684,7 +710,8 @@ std::string Database::ReadStageHash(const std::string& stage,
   return s.Step() ? s.Text(0) : "";
 }
 
-void Database::WriteStageHash(const std::string& stage, uint64_t item,
+void Database::WriteStageHash(const std::string& stage,
+                              uint64_t item,
                               const std::string& hash) {
   Statement s(db_,
               "INSERT OR REPLACE INTO aat_stage_hashes(stage, item, hash) "

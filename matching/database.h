@@ -36,15 +36,16 @@
 // or the new state of an item, never a half-written one; SQLite's journal
 // makes the commit atomic.
 
+#include "core/camera.h"
+#include "matching/feature_types.h"
+
 #include <Eigen/Core>
+
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include "core/camera.h"
-#include "matching/feature_types.h"
 
 struct sqlite3;
 
@@ -61,7 +62,9 @@ constexpr int kColmapFullOpenCvModelId = 6;
 std::vector<double> ColmapParamsFromCamera(const Camera& camera);
 // Back to an aat camera (camera constant needs the pixel pitch, which COLMAP
 // does not know: `pixel_pitch_mm` > 0). Supports models 0, 1, 4, 6.
-Camera CameraFromColmapParams(int model_id, int width_px, int height_px,
+Camera CameraFromColmapParams(int model_id,
+                              int width_px,
+                              int height_px,
                               const std::vector<double>& params,
                               double pixel_pitch_mm);
 
@@ -116,9 +119,13 @@ class Database {
   void WriteCamera(const Camera& camera);
   // A camera row as COLMAP's parameters of `model_id` (for a model other
   // than the FULL_OPENCV that WriteCamera writes).
-  void WriteColmapCamera(CameraId camera_id, int model_id, int width_px,
-                         int height_px, const std::vector<double>& params);
-  void WriteImage(ImageId image_id, const std::string& name,
+  void WriteColmapCamera(CameraId camera_id,
+                         int model_id,
+                         int width_px,
+                         int height_px,
+                         const std::vector<double>& params);
+  void WriteImage(ImageId image_id,
+                  const std::string& name,
                   CameraId camera_id);
   int NumImages() const;
   std::vector<std::pair<ImageId, std::string>> ReadImages() const;
@@ -140,12 +147,14 @@ class Database {
   int NumKeypoints(ImageId image_id) const;
 
   // Raw (putative) matches of a pair.
-  void WriteMatches(ImageId image_id1, ImageId image_id2,
+  void WriteMatches(ImageId image_id1,
+                    ImageId image_id2,
                     const std::vector<FeatureMatch>& matches);
   std::vector<FeatureMatch> ReadMatches(ImageId image_id1,
                                         ImageId image_id2) const;
   // Verified geometry (inlier matches in `geometry.inlier_matches`).
-  void WriteTwoViewGeometry(ImageId image_id1, ImageId image_id2,
+  void WriteTwoViewGeometry(ImageId image_id1,
+                            ImageId image_id2,
                             const TwoViewGeometry& geometry);
   std::optional<TwoViewGeometry> ReadTwoViewGeometry(ImageId image_id1,
                                                      ImageId image_id2) const;
@@ -153,14 +162,16 @@ class Database {
   std::vector<std::pair<ImageId, ImageId>> ReadTwoViewGeometryPairs() const;
   void DeletePair(ImageId image_id1, ImageId image_id2);
 
-  void WriteMatchStats(ImageId image_id1, ImageId image_id2,
+  void WriteMatchStats(ImageId image_id1,
+                       ImageId image_id2,
                        const PairMatchStats& stats);
   std::optional<PairMatchStats> ReadMatchStats(ImageId image_id1,
                                                ImageId image_id2) const;
 
   // Stage bookkeeping: "" when absent.
   std::string ReadStageHash(const std::string& stage, uint64_t item) const;
-  void WriteStageHash(const std::string& stage, uint64_t item,
+  void WriteStageHash(const std::string& stage,
+                      uint64_t item,
                       const std::string& hash);
 
  private:

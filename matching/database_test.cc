@@ -1,22 +1,22 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/database.h"
 
-#include <gtest/gtest.h>
-#include <sqlite3.h>
-
-#include <Eigen/Geometry>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <iomanip>
-#include <opencv2/calib3d.hpp>
-#include <sstream>
-
 #include "core/logging.h"
 #include "matching/features.h"
 #include "matching/matcher.h"
 #include "matching/synthetic_views.h"
 #include "tests/test_utils.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
 
 namespace aat {
 namespace {
@@ -75,10 +75,11 @@ TEST(Database, RoundTrip) {
   for (int i = 0; i < 5; ++i) {
     EXPECT_FLOAT_EQ(features->keypoints[i].x_px, expected.keypoints[i].x_px);
     EXPECT_FLOAT_EQ(features->keypoints[i].y_px, expected.keypoints[i].y_px);
-    EXPECT_NEAR(features->keypoints[i].scale_px, expected.keypoints[i].scale_px,
-                1e-5);
+    EXPECT_NEAR(
+        features->keypoints[i].scale_px, expected.keypoints[i].scale_px, 1e-5);
     EXPECT_NEAR(features->keypoints[i].orientation_rad,
-                expected.keypoints[i].orientation_rad, 1e-5);
+                expected.keypoints[i].orientation_rad,
+                1e-5);
   }
   EXPECT_EQ(cv::norm(features->descriptors, expected.descriptors, cv::NORM_L1),
             0.0);
@@ -98,8 +99,11 @@ TEST(Database, RoundTrip) {
   ASSERT_EQ(sqlite3_open((dir / "database.db").c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* stmt = nullptr;
   sqlite3_prepare_v2(
-      raw, "SELECT rows, cols, data FROM keypoints WHERE image_id = 1", -1,
-      &stmt, nullptr);
+      raw,
+      "SELECT rows, cols, data FROM keypoints WHERE image_id = 1",
+      -1,
+      &stmt,
+      nullptr);
   ASSERT_EQ(sqlite3_step(stmt), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(stmt, 0), 5);
   EXPECT_EQ(sqlite3_column_int(stmt, 1), 6);
@@ -146,14 +150,14 @@ TEST(ColmapCamera, MatchesOpenCvProjection) {
   const cv::Mat k =
       (cv::Mat_<double>(3, 3) << p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1);
   const cv::Mat dist = (cv::Mat_<double>(1, 5) << p[4], p[5], p[6], p[7], p[8]);
-  for (const Eigen::Vector3d& cv_point :
-       {Eigen::Vector3d(0.1, -0.2, 1.0), Eigen::Vector3d(-0.4, 0.3, 1.0),
-        Eigen::Vector3d(0.45, 0.33, 1.0)}) {
+  for (const Eigen::Vector3d& cv_point : {Eigen::Vector3d(0.1, -0.2, 1.0),
+                                          Eigen::Vector3d(-0.4, 0.3, 1.0),
+                                          Eigen::Vector3d(0.45, 0.33, 1.0)}) {
     std::vector<cv::Point3d> object = {
         {cv_point.x(), cv_point.y(), cv_point.z()}};
     std::vector<cv::Point2d> image;
-    cv::projectPoints(object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, dist,
-                      image);
+    cv::projectPoints(
+        object, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, dist, image);
     // Photogrammetric camera frame: diag(1, -1, -1).
     Eigen::Vector2d xy_mm;
     ASSERT_TRUE(camera.Project(
@@ -162,9 +166,11 @@ TEST(ColmapCamera, MatchesOpenCvProjection) {
     EXPECT_NEAR(ours.x() + 0.5, image[0].x, 1e-6);
     EXPECT_NEAR(ours.y() + 0.5, image[0].y, 1e-6);
   }
-  const Camera back =
-      CameraFromColmapParams(kColmapFullOpenCvModelId, camera.width_px,
-                             camera.height_px, p, camera.pixel_pitch_mm);
+  const Camera back = CameraFromColmapParams(kColmapFullOpenCvModelId,
+                                             camera.width_px,
+                                             camera.height_px,
+                                             p,
+                                             camera.pixel_pitch_mm);
   EXPECT_LT((back.Params() - camera.Params()).norm(), 1e-12);
 }
 
@@ -182,10 +188,12 @@ TEST(Database, ColmapTriangulatesOurMatches) {
   testing::SyntheticPlaneScene scene;
   const Camera camera = testing::SyntheticPlaneScene::MakeCamera();
   std::vector<testing::SyntheticView> views = {
-      scene.Render(camera, testing::SyntheticPlaneScene::MakeEo({0, 0, 500}, 1,
-                                                                -0.5, 2)),
-      scene.Render(camera, testing::SyntheticPlaneScene::MakeEo({200, 5, 505},
-                                                                -1.5, 1, -3))};
+      scene.Render(
+          camera,
+          testing::SyntheticPlaneScene::MakeEo({0, 0, 500}, 1, -0.5, 2)),
+      scene.Render(
+          camera,
+          testing::SyntheticPlaneScene::MakeEo({200, 5, 505}, -1.5, 1, -3))};
   FeatureExtractionOptions extraction;
   extraction.max_num_features = 2000;
   MatchingOptions matching;
@@ -194,8 +202,8 @@ TEST(Database, ColmapTriangulatesOurMatches) {
     Database db(dir / "database.db");
     db.WriteCamera(camera);
     for (int i = 0; i < 2; ++i) {
-      db.WriteImage(i + 1, "image" + std::to_string(i + 1) + ".png",
-                    camera.camera_id);
+      db.WriteImage(
+          i + 1, "image" + std::to_string(i + 1) + ".png", camera.camera_id);
       features.push_back(ExtractFeatures(views[i].image, extraction));
       db.WriteFeatures(i + 1, features.back());
     }
@@ -274,8 +282,8 @@ TEST(Database, ColmapTriangulatesOurMatches) {
   }
   LOG(WARNING) << "COLMAP triangulated " << n << " points from our database";
   ASSERT_GT(n, 300);
-  std::nth_element(errors.begin(), errors.begin() + errors.size() / 2,
-                   errors.end());
+  std::nth_element(
+      errors.begin(), errors.begin() + errors.size() / 2, errors.end());
   const double median = errors[errors.size() / 2];
   LOG(WARNING) << "median distance to truth " << median << " m";
   // GSD 0.42 m; keypoint noise ~0.1 px -> a few cm; a half-pixel error would

@@ -19,18 +19,18 @@
 
 namespace aat {
 
-void DescriptorDots(const float* a, int m, const float* b, int n, int dim,
-                    float* dots);
+void DescriptorDots(
+    const float* a, int m, const float* b, int n, int dim, float* dots);
 
 // True when DescriptorDots runs the AVX2 + FMA kernel.
 bool DescriptorDotsUseAvx2();
 
 namespace internal {
-void DescriptorDotsBaseline(const float* a, int m, const float* b, int n,
-                            int dim, float* dots);
+void DescriptorDotsBaseline(
+    const float* a, int m, const float* b, int n, int dim, float* dots);
 // Only where the build has it (AAT_HAVE_AVX2_DOTS) and the CPU runs it.
-void DescriptorDotsAvx2(const float* a, int m, const float* b, int n, int dim,
-                        float* dots);
+void DescriptorDotsAvx2(
+    const float* a, int m, const float* b, int n, int dim, float* dots);
 }  // namespace internal
 
 }  // namespace aat

@@ -21,8 +21,11 @@ std::vector<float> RandomDescriptors(int n, int dim, std::mt19937* rng) {
   return d;
 }
 
-std::vector<float> IntegerDots(const std::vector<float>& a, int m,
-                               const std::vector<float>& b, int n, int dim) {
+std::vector<float> IntegerDots(const std::vector<float>& a,
+                               int m,
+                               const std::vector<float>& b,
+                               int n,
+                               int dim) {
   std::vector<float> out(static_cast<size_t>(m) * n);
   for (int i = 0; i < m; ++i) {
     for (int j = 0; j < n; ++j) {
@@ -41,8 +44,8 @@ TEST(DescriptorDots, ExactOnBothKernels) {
   std::printf("[ kernel  ] AVX2 + FMA %s\n",
               DescriptorDotsUseAvx2() ? "in use" : "not available");
   std::mt19937 rng(7);
-  for (const auto& [m, n] : {std::pair{1, 1}, std::pair{37, 513},
-                             std::pair{130, 61}}) {
+  for (const auto& [m, n] :
+       {std::pair{1, 1}, std::pair{37, 513}, std::pair{130, 61}}) {
     const int dim = 128;
     const std::vector<float> a = RandomDescriptors(m, dim, &rng);
     const std::vector<float> b = RandomDescriptors(n, dim, &rng);
@@ -51,8 +54,8 @@ TEST(DescriptorDots, ExactOnBothKernels) {
     DescriptorDots(a.data(), m, b.data(), n, dim, dots.data());
     EXPECT_EQ(dots, expected) << m << " x " << n;
     std::fill(dots.begin(), dots.end(), -1.0f);
-    internal::DescriptorDotsBaseline(a.data(), m, b.data(), n, dim,
-                                     dots.data());
+    internal::DescriptorDotsBaseline(
+        a.data(), m, b.data(), n, dim, dots.data());
     EXPECT_EQ(dots, expected) << m << " x " << n;
     if (DescriptorDotsUseAvx2()) {
       std::fill(dots.begin(), dots.end(), -1.0f);

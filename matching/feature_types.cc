@@ -30,7 +30,9 @@ InputHasher& InputHasher::Add(int64_t value) {
 
 std::string InputHasher::Hex() const {
   char buffer[17];
-  std::snprintf(buffer, sizeof(buffer), "%016llx",
+  std::snprintf(buffer,
+                sizeof(buffer),
+                "%016llx",
                 static_cast<unsigned long long>(hash_));
   return buffer;
 }

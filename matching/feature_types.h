@@ -9,13 +9,14 @@
 // and core/camera.h. Only matching/database.cc converts to COLMAP's (0.5, 0.5)
 // convention, on write and read.
 
+#include "core/types.h"
+
 #include <Eigen/Core>
-#include <cstdint>
 #include <opencv2/core.hpp>
+
+#include <cstdint>
 #include <string>
 #include <vector>
-
-#include "core/types.h"
 
 namespace aat {
 

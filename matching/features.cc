@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/features.h"
 
+#include "core/logging.h"
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
 #include <numeric>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
-#include "core/logging.h"
 
 namespace aat {
 namespace {
@@ -60,8 +61,11 @@ std::vector<double> GaussianKernel(double sigma_px) {
 // two separable Gaussians applied directly to the image (horizontal pass on
 // the rows the vertical pass needs, for the window's columns only): about
 // 20 times fewer operations than blurring the whole support patch.
-bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
-                 float* x, float* y) {
+bool RefineOnDog(const cv::Mat& image,
+                 double sigma_px,
+                 int num_octave_layers,
+                 float* x,
+                 float* y) {
   constexpr int kWindow = 5;
   constexpr int kSize = 2 * kWindow + 1;
   const double k = std::pow(2.0, 1.0 / num_octave_layers);
@@ -95,8 +99,10 @@ bool RefineOnDog(const cv::Mat& image, double sigma_px, int num_octave_layers,
   for (int i = 0; i < kSize; ++i) {
     for (int j = 0; j < kSize; ++j) {
       double s1 = 0.0, s2 = 0.0;
-      for (int t = -r2; t <= r2; ++t) s2 += g2[t + r2] * h2[(i + r2 + t) * kSize + j];
-      for (int t = -r1; t <= r1; ++t) s1 += g1[t + r1] * h1[(i + r2 + t) * kSize + j];
+      for (int t = -r2; t <= r2; ++t)
+        s2 += g2[t + r2] * h2[(i + r2 + t) * kSize + j];
+      for (int t = -r1; t <= r1; ++t)
+        s1 += g1[t + r1] * h1[(i + r2 + t) * kSize + j];
       dog[i][j] = s2 - s1;
     }
   }
@@ -147,8 +153,12 @@ bool FeatureExtractionOptions::Check() const {
   return true;
 }
 
-int GridCellOf(double x_px, double y_px, int width_px, int height_px,
-               int grid_cols, int grid_rows) {
+int GridCellOf(double x_px,
+               double y_px,
+               int width_px,
+               int height_px,
+               int grid_cols,
+               int grid_rows) {
   // Cell boundaries at the pixel edges: pixel centres span [-0.5, W - 0.5).
   int col = static_cast<int>(std::floor((x_px + 0.5) * grid_cols / width_px));
   int row = static_cast<int>(std::floor((y_px + 0.5) * grid_rows / height_px));
@@ -158,13 +168,19 @@ int GridCellOf(double x_px, double y_px, int width_px, int height_px,
 }
 
 std::vector<int> SelectKeypointsOnGrid(
-    const std::vector<Keypoint>& keypoints, int width_px, int height_px,
+    const std::vector<Keypoint>& keypoints,
+    int width_px,
+    int height_px,
     const FeatureExtractionOptions& options) {
   const int num_cells = options.grid_cols * options.grid_rows;
   std::vector<std::vector<int>> cells(num_cells);
   for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
-    cells[GridCellOf(keypoints[i].x_px, keypoints[i].y_px, width_px, height_px,
-                     options.grid_cols, options.grid_rows)]
+    cells[GridCellOf(keypoints[i].x_px,
+                     keypoints[i].y_px,
+                     width_px,
+                     height_px,
+                     options.grid_cols,
+                     options.grid_rows)]
         .push_back(i);
   }
   // Water-filling: repeatedly give every unsaturated cell an equal share of
@@ -226,7 +242,8 @@ cv::Mat ConvertSiftDescriptors(const cv::Mat& float_descriptors,
   return out;
 }
 
-int DetectionLevelFor(int width_px, int height_px,
+int DetectionLevelFor(int width_px,
+                      int height_px,
                       const FeatureExtractionOptions& options) {
   int level = options.detection_level;
   const int size = std::max(width_px, height_px);
@@ -243,9 +260,11 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   THROW_CHECK(options.Check());
   const cv::Mat grey = ToGrey8(image);
   const int detection_level = DetectionLevelFor(grey.cols, grey.rows, options);
-  cv::Ptr<cv::SIFT> sift =
-      cv::SIFT::create(0, options.num_octave_layers, options.contrast_threshold,
-                       options.edge_threshold, options.sigma);
+  cv::Ptr<cv::SIFT> sift = cv::SIFT::create(0,
+                                            options.num_octave_layers,
+                                            options.contrast_threshold,
+                                            options.edge_threshold,
+                                            options.sigma);
 
   cv::Mat detection_image = grey;
   for (int level = 0; level < detection_level; ++level) {
@@ -261,8 +280,8 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   // full-resolution image would cost 4^L times that.
   std::vector<cv::KeyPoint> cv_keypoints;
   cv::Mat all_descriptors;
-  sift->detectAndCompute(detection_image, cv::noArray(), cv_keypoints,
-                         all_descriptors);
+  sift->detectAndCompute(
+      detection_image, cv::noArray(), cv_keypoints, all_descriptors);
   THROW_CHECK_EQ(static_cast<size_t>(all_descriptors.rows),
                  cv_keypoints.size());
 
@@ -303,8 +322,8 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   features.width_px = grey.cols;
   features.height_px = grey.rows;
   features.keypoints.reserve(selected.size());
-  cv::Mat float_descriptors(static_cast<int>(selected.size()),
-                            all_descriptors.cols, CV_32FC1);
+  cv::Mat float_descriptors(
+      static_cast<int>(selected.size()), all_descriptors.cols, CV_32FC1);
   for (size_t row = 0; row < selected.size(); ++row) {
     features.keypoints.push_back(keypoints[selected[row]]);
     all_descriptors.row(candidates[selected[row]])
@@ -312,17 +331,19 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
   }
   if (detection_level > 0 && options.refine_at_full_resolution) {
     // Each keypoint blurs its own patch: independent, so OpenCV's pool.
-    cv::parallel_for_(
-        cv::Range(0, static_cast<int>(features.keypoints.size())),
-        [&](const cv::Range& range) {
-          for (int i = range.start; i < range.end; ++i) {
-            Keypoint& kp = features.keypoints[i];
-            if (kp.scale_px <= options.max_refinement_scale_px) {
-              RefineOnDog(grey, kp.scale_px, options.num_octave_layers,
-                          &kp.x_px, &kp.y_px);
-            }
-          }
-        });
+    cv::parallel_for_(cv::Range(0, static_cast<int>(features.keypoints.size())),
+                      [&](const cv::Range& range) {
+                        for (int i = range.start; i < range.end; ++i) {
+                          Keypoint& kp = features.keypoints[i];
+                          if (kp.scale_px <= options.max_refinement_scale_px) {
+                            RefineOnDog(grey,
+                                        kp.scale_px,
+                                        options.num_octave_layers,
+                                        &kp.x_px,
+                                        &kp.y_px);
+                          }
+                        }
+                      });
   }
   features.descriptors =
       selected.empty()
@@ -346,8 +367,8 @@ cv::Mat ReadImageForExtraction(const std::string& path) {
   }
   // The stored sensor grid, never an EXIF-rotated copy: keypoints and image
   // measurements refer to the grid the camera describes.
-  cv::Mat image = cv::imdecode(
-      bytes, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
+  cv::Mat image =
+      cv::imdecode(bytes, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
   if (image.empty()) ThrowInputError(path, 0, "", "cannot decode image");
   return image;
 }

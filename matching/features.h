@@ -36,10 +36,11 @@
 // (verified by features_test on synthetic blobs); the extractor removes this
 // quarter pixel, since it would otherwise act as a principal-point shift.
 
-#include <opencv2/core.hpp>
-#include <string>
-
 #include "matching/feature_types.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
 
 namespace aat {
 
@@ -81,7 +82,8 @@ struct FeatureExtractionOptions {
 // The pyramid level ExtractFeatures detects on for an image of the given
 // size: options.detection_level, raised while max_detection_size_px > 0 and
 // ceil(max(W, H) / 2^L) exceeds it, at most 3.
-int DetectionLevelFor(int width_px, int height_px,
+int DetectionLevelFor(int width_px,
+                      int height_px,
                       const FeatureExtractionOptions& options);
 
 // Features of one image (CV_8UC1, CV_8UC3 or CV_16UC1; colour is converted
@@ -95,13 +97,18 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
 cv::Mat ReadImageForExtraction(const std::string& path);
 
 // Which grid cell a pixel falls in, row-major: cell = row_idx * cols + col_idx.
-int GridCellOf(double x_px, double y_px, int width_px, int height_px,
-               int grid_cols, int grid_rows);
+int GridCellOf(double x_px,
+               double y_px,
+               int width_px,
+               int height_px,
+               int grid_cols,
+               int grid_rows);
 
 // The selection rule above on its own: indices of the keypoints kept (sorted
 // ascending). Exposed for tests.
 std::vector<int> SelectKeypointsOnGrid(const std::vector<Keypoint>& keypoints,
-                                       int width_px, int height_px,
+                                       int width_px,
+                                       int height_px,
                                        const FeatureExtractionOptions& options);
 
 // uint8 descriptor rows from OpenCV's float SIFT rows: RootSIFT (L1

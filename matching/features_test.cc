@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/features.h"
 
-#include <gtest/gtest.h>
-
-#include <cmath>
-#include <fstream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include "core/logging.h"
 #include "matching/synthetic_views.h"
 #include "tests/test_utils.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <fstream>
 
 namespace aat {
 namespace {
@@ -78,14 +78,15 @@ TEST(SelectKeypointsOnGrid, WaterFilling) {
   ASSERT_EQ(selected.size(), 90u);
   std::vector<int> per_cell(9, 0);
   for (int index : selected) {
-    ++per_cell[GridCellOf(keypoints[index].x_px, keypoints[index].y_px, 300,
-                          300, 3, 3)];
+    ++per_cell[GridCellOf(
+        keypoints[index].x_px, keypoints[index].y_px, 300, 300, 3, 3)];
   }
   EXPECT_EQ(per_cell, (std::vector<int>{5, 11, 11, 11, 11, 11, 10, 10, 10}));
   // Cell 1 keeps responses 89..99 (its 11 strongest).
   for (int index : selected) {
-    if (GridCellOf(keypoints[index].x_px, keypoints[index].y_px, 300, 300, 3,
-                   3) == 1) {
+    if (GridCellOf(
+            keypoints[index].x_px, keypoints[index].y_px, 300, 300, 3, 3) ==
+        1) {
       EXPECT_GE(keypoints[index].response, 89.0f);
     }
   }
@@ -180,9 +181,10 @@ TEST(ExtractFeatures, EveryRegionKeepsItsShare) {
   // Strong texture everywhere except the right third, which gets a faint
   // copy: without the grid the cap would go to the strong two thirds.
   testing::SyntheticPlaneScene scene;
-  const testing::SyntheticView view = scene.Render(
-      testing::SyntheticPlaneScene::MakeCamera(),
-      testing::SyntheticPlaneScene::MakeEo({0, 0, 500}, 0, 0, 0), 0.5);
+  const testing::SyntheticView view =
+      scene.Render(testing::SyntheticPlaneScene::MakeCamera(),
+                   testing::SyntheticPlaneScene::MakeEo({0, 0, 500}, 0, 0, 0),
+                   0.5);
   cv::Mat image = view.image.clone();
   cv::Mat right = image(cv::Rect(800, 0, 400, 900));
   right.convertTo(right, CV_8U, 0.25, 96);

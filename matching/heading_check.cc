@@ -1,15 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/heading_check.h"
 
+#include "core/logging.h"
+#include "core/rotation.h"
+#include "core/units.h"
+
 #include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
-
-#include "core/logging.h"
-#include "core/rotation.h"
-#include "core/units.h"
 
 namespace aat {
 
@@ -95,9 +96,11 @@ HeadingCheckReport CheckPriorHeadings(
   // One image's error: its prior rotation applied to the base direction of
   // the relative orientation (camera frame, CV axes) versus the base of the
   // prior centres, both on the horizontal plane.
-  auto add = [&](ImageId id, const ExteriorOrientation& eo,
+  auto add = [&](ImageId id,
+                 const ExteriorOrientation& eo,
                  const Eigen::Vector3d& base_in_cv,
-                 const Eigen::Vector3d& base_in_mapping, int num_inliers) {
+                 const Eigen::Vector3d& base_in_mapping,
+                 int num_inliers) {
     const Eigen::Vector3d b = base_in_cv.normalized();
     if (std::abs(b.z()) > std::sin(max_elevation)) return;
     const Eigen::Vector3d seen = eo.mapping_from_camera * kFlip * b;
@@ -118,10 +121,13 @@ HeadingCheckReport CheckPriorHeadings(
     if (base.head<2>().norm() < options.min_baseline_m) continue;
     // P2 = R P1 + t: camera 2's centre in camera 1's frame is -R^T t,
     // camera 1's centre in camera 2's frame is t.
-    const Eigen::Quaterniond q(pair.qvec[0], pair.qvec[1], pair.qvec[2],
-                               pair.qvec[3]);
+    const Eigen::Quaterniond q(
+        pair.qvec[0], pair.qvec[1], pair.qvec[2], pair.qvec[3]);
     const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
-    add(pair.image_id1, e1->second, -(r.transpose() * pair.tvec), base,
+    add(pair.image_id1,
+        e1->second,
+        -(r.transpose() * pair.tvec),
+        base,
         pair.num_inliers);
     add(pair.image_id2, e2->second, pair.tvec, -base, pair.num_inliers);
   }

@@ -26,12 +26,12 @@
 // of tens of metres) only matters below the limit. Fine heading errors are
 // left to the adjustment.
 
+#include "core/scene.h"
+#include "matching/feature_types.h"
+
 #include <map>
 #include <string>
 #include <vector>
-
-#include "core/scene.h"
-#include "matching/feature_types.h"
 
 namespace aat {
 
@@ -94,7 +94,8 @@ struct HeadingCheckReport {
 // Checks every image of `prior_eos` that appears in `pairs`.
 HeadingCheckReport CheckPriorHeadings(
     const std::map<ImageId, ExteriorOrientation>& prior_eos,
-    const std::vector<VerifiedPair>& pairs, const HeadingCheckOptions& options);
+    const std::vector<VerifiedPair>& pairs,
+    const HeadingCheckOptions& options);
 
 // R_c^m rotated by `angle_rad` about the mapping-frame vertical (the
 // projection centre stays).

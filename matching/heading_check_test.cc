@@ -1,36 +1,39 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/heading_check.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
-#include <cmath>
-
 #include "core/geodesy.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "core/units.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace aat {
 namespace {
 
 // A nadir camera at `center` whose image y' points along `heading_deg`
 // (clockwise from north), tilted by a little roll and pitch.
-ExteriorOrientation NadirEo(const Eigen::Vector3d& center, double heading_deg,
+ExteriorOrientation NadirEo(const Eigen::Vector3d& center,
+                            double heading_deg,
                             double tilt_deg = 0.0) {
   ExteriorOrientation eo;
   eo.center_in_mapping = center;
-  eo.mapping_from_camera =
-      MappingFromCamera(EnuFromNedAxes(),
-                        Eigen::Vector3d(DegToRad(tilt_deg), DegToRad(-tilt_deg),
-                                        DegToRad(heading_deg)),
-                        DefaultBodyFromCameraMounting());
+  eo.mapping_from_camera = MappingFromCamera(
+      EnuFromNedAxes(),
+      Eigen::Vector3d(
+          DegToRad(tilt_deg), DegToRad(-tilt_deg), DegToRad(heading_deg)),
+      DefaultBodyFromCameraMounting());
   return eo;
 }
 
 // The relative orientation two true EOs give: P2 = R P1 + t in the CV
 // camera frames, t of unit length.
-VerifiedPair TruePair(ImageId id1, const ExteriorOrientation& eo1, ImageId id2,
+VerifiedPair TruePair(ImageId id1,
+                      const ExteriorOrientation& eo1,
+                      ImageId id2,
                       const ExteriorOrientation& eo2) {
   const Eigen::Matrix3d flip = Eigen::Vector3d(1, -1, -1).asDiagonal();
   const Eigen::Matrix3d cv1 = flip * eo1.mapping_from_camera.transpose();

@@ -1,20 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/matcher.h"
 
+#include "core/logging.h"
+#include "core/timer.h"
 #include "matching/descriptor_dots.h"
 #include "matching/point_grid.h"
 
 #include <Eigen/Geometry>
+#include <flann/flann.hpp>
+#include <opencv2/calib3d.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <flann/flann.hpp>
 #include <limits>
-#include <opencv2/calib3d.hpp>
 #include <sstream>
-
-#include "core/logging.h"
-#include "core/timer.h"
 
 namespace aat {
 namespace {
@@ -29,7 +29,8 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 }
 
 // Distance of point q from the segment [a, b] (2D).
-double DistanceToSegment(const Eigen::Vector2d& q, const Eigen::Vector2d& a,
+double DistanceToSegment(const Eigen::Vector2d& q,
+                         const Eigen::Vector2d& a,
                          const Eigen::Vector2d& b) {
   const Eigen::Vector2d ab = b - a;
   const double length2 = ab.squaredNorm();
@@ -119,7 +120,8 @@ float SquaredDescriptorDistance(const uint8_t* a, const uint8_t* b) {
 // The spatial search of MatchOneWay (see MatchingOptions::spatial_guided_search).
 std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
                                     const MatchableImage& b,
-                                    const EpipolarPrior& prior, bool forward,
+                                    const EpipolarPrior& prior,
+                                    bool forward,
                                     const MatchingOptions& options,
                                     int* num_no_candidate,
                                     int* num_ratio_rejected) {
@@ -149,26 +151,27 @@ std::vector<int> MatchOneWaySpatial(const MatchableImage& a,
     int first = -1, wide_first = -1;
     float d1 = std::numeric_limits<float>::infinity();
     float w1 = d1, w2 = d1;
-    grid.ForEachInBox(
-        s0.cwiseMin(s1) - Eigen::Vector2d::Constant(wide),
-        s0.cwiseMax(s1) + Eigen::Vector2d::Constant(wide), [&](int j) {
-          const double distance = DistanceToSegment(b.normalized[j], s0, s1);
-          if (distance > wide) return;
-          const float d = SquaredDescriptorDistance(
-              query, b.features.descriptors.ptr<uint8_t>(j));
-          if (d < w1) {
-            w2 = w1;
-            w1 = d;
-            wide_first = j;
-          } else if (d < w2) {
-            w2 = d;
-          }
-          if (distance > band) return;
-          if (d < d1) {
-            d1 = d;
-            first = j;
-          }
-        });
+    grid.ForEachInBox(s0.cwiseMin(s1) - Eigen::Vector2d::Constant(wide),
+                      s0.cwiseMax(s1) + Eigen::Vector2d::Constant(wide),
+                      [&](int j) {
+                        const double distance =
+                            DistanceToSegment(b.normalized[j], s0, s1);
+                        if (distance > wide) return;
+                        const float d = SquaredDescriptorDistance(
+                            query, b.features.descriptors.ptr<uint8_t>(j));
+                        if (d < w1) {
+                          w2 = w1;
+                          w1 = d;
+                          wide_first = j;
+                        } else if (d < w2) {
+                          w2 = d;
+                        }
+                        if (distance > band) return;
+                        if (d < d1) {
+                          d1 = d;
+                          first = j;
+                        }
+                      });
     if (first < 0 || d1 > max_d2) {
       ++*num_no_candidate;
       continue;
@@ -218,7 +221,8 @@ constexpr int kExhaustiveBlockRows = 512;
 // The exhaustive search (see the header): every distance, the k best per
 // row and per column.
 ExhaustiveCandidates ExhaustiveSearch(const MatchableImage& a,
-                                      const MatchableImage& b, int k) {
+                                      const MatchableImage& b,
+                                      int k) {
   const int na = static_cast<int>(a.descriptors_float.rows());
   const int nb = static_cast<int>(b.descriptors_float.rows());
   ExhaustiveCandidates c;
@@ -235,9 +239,12 @@ ExhaustiveCandidates ExhaustiveSearch(const MatchableImage& a,
   const float* norms_b = b.squared_norms.data();
   for (int r0 = 0; r0 < na; r0 += kExhaustiveBlockRows) {
     const int m = std::min(kExhaustiveBlockRows, na - r0);
-    DescriptorDots(a.descriptors_float.row(r0).data(), m,
-                   b.descriptors_float.data(), nb,
-                   static_cast<int>(a.descriptors_float.cols()), dots.data());
+    DescriptorDots(a.descriptors_float.row(r0).data(),
+                   m,
+                   b.descriptors_float.data(),
+                   nb,
+                   static_cast<int>(a.descriptors_float.cols()),
+                   dots.data());
     for (int r = 0; r < m; ++r) {
       const int i = r0 + r;
       const float* dot = dots.row(r).data();
@@ -250,8 +257,8 @@ ExhaustiveCandidates ExhaustiveSearch(const MatchableImage& a,
         InsertCandidate(d, j, k, row_d, row_j);
         float* col_d = &c.col_distance[static_cast<size_t>(j) * k];
         if (d < col_d[k - 1]) {
-          InsertCandidate(d, i, k, col_d,
-                          &c.col_index[static_cast<size_t>(j) * k]);
+          InsertCandidate(
+              d, i, k, col_d, &c.col_index[static_cast<size_t>(j) * k]);
         }
       }
     }
@@ -265,8 +272,13 @@ ExhaustiveCandidates ExhaustiveSearch(const MatchableImage& a,
 // full) the k-th distance, a lower bound of it; a single candidate in all
 // the other image cannot be rejected by the ratio.
 template <typename Allowed>
-int SelectCandidate(const int* index, const float* dist, int k, float max_d2,
-                    float ratio2, Allowed&& allowed, bool* ratio_rejected) {
+int SelectCandidate(const int* index,
+                    const float* dist,
+                    int k,
+                    float max_d2,
+                    float ratio2,
+                    Allowed&& allowed,
+                    bool* ratio_rejected) {
   *ratio_rejected = false;
   int first = -1;
   float d1 = 0.0f, d2 = std::numeric_limits<float>::infinity();
@@ -311,8 +323,12 @@ std::vector<FeatureMatch> SelectMutual(const ExhaustiveCandidates& c,
     bool ratio_rejected = false;
     const int j = SelectCandidate(
         &c.row_index[static_cast<size_t>(i) * k],
-        &c.row_distance[static_cast<size_t>(i) * k], k, max_d2, ratio2,
-        [&](int jj) { return allowed(i, jj); }, &ratio_rejected);
+        &c.row_distance[static_cast<size_t>(i) * k],
+        k,
+        max_d2,
+        ratio2,
+        [&](int jj) { return allowed(i, jj); },
+        &ratio_rejected);
     if (j < 0) {
       ++(ratio_rejected ? stats->num_ratio_rejected : stats->num_no_candidate);
       continue;
@@ -320,8 +336,12 @@ std::vector<FeatureMatch> SelectMutual(const ExhaustiveCandidates& c,
     if (options.mutual_check) {
       const int back = SelectCandidate(
           &c.col_index[static_cast<size_t>(j) * k],
-          &c.col_distance[static_cast<size_t>(j) * k], k, max_d2, ratio2,
-          [&](int ii) { return allowed(ii, j); }, &ratio_rejected);
+          &c.col_distance[static_cast<size_t>(j) * k],
+          k,
+          max_d2,
+          ratio2,
+          [&](int ii) { return allowed(ii, j); },
+          &ratio_rejected);
       if (back != i) {
         ++stats->num_mutual_rejected;
         continue;
@@ -334,8 +354,10 @@ std::vector<FeatureMatch> SelectMutual(const ExhaustiveCandidates& c,
 }
 
 // Sampson distance of a correspondence under E, in px of `focal_px`.
-double SampsonDistancePx(const Eigen::Matrix3d& e, const Eigen::Vector2d& n1,
-                         const Eigen::Vector2d& n2, double focal_px) {
+double SampsonDistancePx(const Eigen::Matrix3d& e,
+                         const Eigen::Vector2d& n1,
+                         const Eigen::Vector2d& n2,
+                         double focal_px) {
   const Eigen::Vector3d x1(n1.x(), n1.y(), 1.0), x2(n2.x(), n2.y(), 1.0);
   const Eigen::Vector3d ex1 = e * x1;
   const Eigen::Vector3d etx2 = e.transpose() * x2;
@@ -345,14 +367,17 @@ double SampsonDistancePx(const Eigen::Matrix3d& e, const Eigen::Vector2d& n1,
 }
 
 // Best match in b of every keypoint of a (-1: none), with filter counts.
-std::vector<int> MatchOneWay(const MatchableImage& a, const MatchableImage& b,
-                             const EpipolarPrior* prior, bool forward,
+std::vector<int> MatchOneWay(const MatchableImage& a,
+                             const MatchableImage& b,
+                             const EpipolarPrior* prior,
+                             bool forward,
                              const MatchingOptions& options,
-                             int* num_no_candidate, int* num_ratio_rejected) {
+                             int* num_no_candidate,
+                             int* num_ratio_rejected) {
   if (prior != nullptr && options.spatial_guided_search &&
       prior->HasHeightRange()) {
-    return MatchOneWaySpatial(a, b, *prior, forward, options,
-                              num_no_candidate, num_ratio_rejected);
+    return MatchOneWaySpatial(
+        a, b, *prior, forward, options, num_no_candidate, num_ratio_rejected);
   }
   const int n = static_cast<int>(a.features.size());
   std::vector<int> best(n, -1);
@@ -361,8 +386,8 @@ std::vector<int> MatchOneWay(const MatchableImage& a, const MatchableImage& b,
       std::min(prior ? options.num_guided_neighbours : 2, b.index->size());
   std::vector<int> indices;
   std::vector<float> distances;
-  b.index->Search(a.features.descriptors, k, options.num_checks, &indices,
-                  &distances);
+  b.index->Search(
+      a.features.descriptors, k, options.num_checks, &indices, &distances);
   std::unique_ptr<GuidanceGeometry> guidance;
   if (prior) {
     guidance = std::make_unique<GuidanceGeometry>(*prior, forward, b.FocalPx());
@@ -432,7 +457,8 @@ bool MatchingOptions::Check() const {
   return true;
 }
 
-double PriorBandPx(double focal_px, double object_distance_m,
+double PriorBandPx(double focal_px,
+                   double object_distance_m,
                    const MatchingOptions& options) {
   THROW_CHECK_GT(object_distance_m, 0.0);
   const double sa = options.prior_attitude_sigma_rad;
@@ -441,12 +467,15 @@ double PriorBandPx(double focal_px, double object_distance_m,
          options.min_band_px;
 }
 
-bool PriorGuidanceApplies(const EpipolarPrior& prior, const Camera& camera1,
+bool PriorGuidanceApplies(const EpipolarPrior& prior,
+                          const Camera& camera1,
                           const Camera& camera2,
                           const MatchingOptions& options) {
   if (!options.use_prior_guidance) return false;
-  const int shorter = std::min({camera1.width_px, camera1.height_px,
-                                camera2.width_px, camera2.height_px});
+  const int shorter = std::min({camera1.width_px,
+                                camera1.height_px,
+                                camera2.width_px,
+                                camera2.height_px});
   return prior.band_px <= options.max_guided_band_share * shorter;
 }
 
@@ -475,7 +504,8 @@ EpipolarPrior PredictEpipolarGeometry(const Camera& camera1,
                                       const Camera& camera2,
                                       const ExteriorOrientation& eo2,
                                       double object_distance_m,
-                                      double min_height_m, double max_height_m,
+                                      double min_height_m,
+                                      double max_height_m,
                                       const MatchingOptions& options) {
   THROW_CHECK_GT(object_distance_m, 0.0);
   EpipolarPrior prior;
@@ -510,8 +540,8 @@ FeatureIndex::FeatureIndex(const cv::Mat& descriptors, int num_trees)
   impl_->data.resize(static_cast<size_t>(size_) * 128);
   for (int r = 0; r < size_; ++r) {
     const uint8_t* row = descriptors.ptr<uint8_t>(r);
-    std::copy(row, row + 128,
-              impl_->data.begin() + static_cast<size_t>(r) * 128);
+    std::copy(
+        row, row + 128, impl_->data.begin() + static_cast<size_t>(r) * 128);
   }
   flann::Matrix<float> data(impl_->data.data(), size_, 128);
   if (num_trees == 0) {
@@ -526,7 +556,9 @@ FeatureIndex::FeatureIndex(const cv::Mat& descriptors, int num_trees)
 
 FeatureIndex::~FeatureIndex() = default;
 
-void FeatureIndex::Search(const cv::Mat& queries, int k, int num_checks,
+void FeatureIndex::Search(const cv::Mat& queries,
+                          int k,
+                          int num_checks,
                           std::vector<int>* indices,
                           std::vector<float>* squared_distances) const {
   const int n = queries.rows;
@@ -540,8 +572,8 @@ void FeatureIndex::Search(const cv::Mat& queries, int k, int num_checks,
   std::vector<float> query_data(static_cast<size_t>(n) * 128);
   for (int r = 0; r < n; ++r) {
     const uint8_t* row = queries.ptr<uint8_t>(r);
-    std::copy(row, row + 128,
-              query_data.begin() + static_cast<size_t>(r) * 128);
+    std::copy(
+        row, row + 128, query_data.begin() + static_cast<size_t>(r) * 128);
   }
   flann::Matrix<float> query(query_data.data(), n, 128);
   flann::Matrix<int> out_indices(indices->data(), n, k);
@@ -551,7 +583,8 @@ void FeatureIndex::Search(const cv::Mat& queries, int k, int num_checks,
   impl_->index->knnSearch(query, out_indices, out_distances, k, params);
 }
 
-MatchableImage PrepareForMatching(ImageId image_id, const Camera& camera,
+MatchableImage PrepareForMatching(ImageId image_id,
+                                  const Camera& camera,
                                   FeatureSet features,
                                   const MatchingOptions& options) {
   THROW_CHECK(options.Check());
@@ -563,10 +596,9 @@ MatchableImage PrepareForMatching(ImageId image_id, const Camera& camera,
   for (const Keypoint& kp : image.features.keypoints) {
     image.normalized.push_back(NormalizedFromPixel(camera, kp.Pixel()));
   }
-  image.index = std::make_shared<FeatureIndex>(image.features.descriptors,
-                                               options.randomized_trees
-                                                   ? options.num_trees
-                                                   : 0);
+  image.index = std::make_shared<FeatureIndex>(
+      image.features.descriptors,
+      options.randomized_trees ? options.num_trees : 0);
   const cv::Mat& d = image.features.descriptors;
   image.descriptors_float.resize(d.rows, d.empty() ? 128 : d.cols);
   image.squared_norms.resize(d.rows);
@@ -597,8 +629,11 @@ std::vector<FeatureMatch> MatchDescriptors(const MatchableImage& image1,
     stats->num_no_candidate = stats->num_ratio_rejected = 0;
     stats->num_mutual_rejected = 0;
     // Two candidates per keypoint: the exact best two, Lowe's test.
-    return SelectMutual(ExhaustiveSearch(image1, image2, 2), options,
-                        [](int, int) { return true; }, stats);
+    return SelectMutual(
+        ExhaustiveSearch(image1, image2, 2),
+        options,
+        [](int, int) { return true; },
+        stats);
   }
   int no_candidate = 0, ratio_rejected = 0;
   const std::vector<int> forward = MatchOneWay(
@@ -608,8 +643,8 @@ std::vector<FeatureMatch> MatchDescriptors(const MatchableImage& image1,
   std::vector<int> backward;
   if (options.mutual_check) {
     int unused1 = 0, unused2 = 0;
-    backward = MatchOneWay(image2, image1, guidance, false, options, &unused1,
-                           &unused2);
+    backward = MatchOneWay(
+        image2, image1, guidance, false, options, &unused1, &unused2);
   }
   std::vector<FeatureMatch> matches;
   int mutual_rejected = 0;
@@ -653,9 +688,14 @@ TwoViewGeometry VerifyMatches(const MatchableImage& image1,
   cv::Mat mask;
   cv::Mat e_cv;
   try {
-    e_cv = cv::findEssentialMat(
-        points1, points2, k, cv::USAC_MAGSAC, options.ransac_confidence,
-        options.max_epipolar_error_px, options.ransac_max_iterations, mask);
+    e_cv = cv::findEssentialMat(points1,
+                                points2,
+                                k,
+                                cv::USAC_MAGSAC,
+                                options.ransac_confidence,
+                                options.max_epipolar_error_px,
+                                options.ransac_max_iterations,
+                                mask);
   } catch (const cv::Exception& e) {
     LOG(WARNING) << "essential matrix estimation failed for images "
                  << image1.image_id << ", " << image2.image_id << ": "
@@ -674,9 +714,11 @@ TwoViewGeometry VerifyMatches(const MatchableImage& image1,
   std::vector<cv::Point2d> in1, in2;
   for (size_t i = 0; i < matches.size(); ++i) {
     const Eigen::Vector3d x1(image1.normalized[matches[i].index1].x(),
-                             image1.normalized[matches[i].index1].y(), 1.0);
+                             image1.normalized[matches[i].index1].y(),
+                             1.0);
     const Eigen::Vector3d x2(image2.normalized[matches[i].index2].x(),
-                             image2.normalized[matches[i].index2].y(), 1.0);
+                             image2.normalized[matches[i].index2].y(),
+                             1.0);
     const Eigen::Vector3d ex1 = e * x1;
     const Eigen::Vector3d etx2 = e.transpose() * x2;
     const double num = x2.dot(ex1);
@@ -705,8 +747,8 @@ TwoViewGeometry VerifyMatches(const MatchableImage& image1,
   }
   const Eigen::Quaterniond q(r);
   geometry.qvec = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  geometry.tvec = Eigen::Vector3d(t_cv.at<double>(0), t_cv.at<double>(1),
-                                  t_cv.at<double>(2));
+  geometry.tvec = Eigen::Vector3d(
+      t_cv.at<double>(0), t_cv.at<double>(1), t_cv.at<double>(2));
   // F in COLMAP pixels (distortion ignored): F = K2^-T E K1^-1.
   auto colmap_k = [](const Camera& camera) {
     const std::vector<double> p = ColmapParamsFromCamera(camera);
@@ -746,8 +788,7 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
     result.exhaustive = true;
     Clock::time_point t = Clock::now();
     const int k = std::max(2, options.num_guided_neighbours);
-    const ExhaustiveCandidates candidates =
-        ExhaustiveSearch(image1, image2, k);
+    const ExhaustiveCandidates candidates = ExhaustiveSearch(image1, image2, k);
     PairMatchStats stats;
     stats.num_features1 = static_cast<int>(image1.features.size());
     stats.num_features2 = static_cast<int>(image2.features.size());
@@ -768,15 +809,15 @@ PairMatchResult MatchImagePair(const MatchableImage& image1,
       const Eigen::Matrix3d e = result.geometry.essential;
       const double focal = 0.5 * (image1.FocalPx() + image2.FocalPx());
       std::vector<FeatureMatch> guided = SelectMutual(
-          candidates, options,
+          candidates,
+          options,
           [&](int i, int j) {
-            return SampsonDistancePx(e, image1.normalized[i],
-                                     image2.normalized[j], focal) <=
+            return SampsonDistancePx(
+                       e, image1.normalized[i], image2.normalized[j], focal) <=
                    options.max_epipolar_error_px;
           },
           &stats);
-      TwoViewGeometry geometry =
-          VerifyMatches(image1, image2, guided, options);
+      TwoViewGeometry geometry = VerifyMatches(image1, image2, guided, options);
       if (geometry.inlier_matches.size() >
           result.geometry.inlier_matches.size()) {
         result.putative = std::move(guided);

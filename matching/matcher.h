@@ -54,16 +54,17 @@
 //    again by the exhaustive search of step 2; a pair whose prior band is too
 //    wide to guide (PriorGuidanceApplies) goes to it directly.
 
-#include <Eigen/Core>
-#include <memory>
-#include <string>
-#include <vector>
-
 #include "core/camera.h"
 #include "core/scene.h"
 #include "core/units.h"
 #include "matching/database.h"
 #include "matching/feature_types.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace aat {
 
@@ -161,14 +162,16 @@ struct EpipolarPrior {
 // + min_band_px, with sa, sx the prior attitude and position sigmas (the
 // prior errors of two images). It also bounds the reprojection error of a
 // tie point triangulated from prior EOs.
-double PriorBandPx(double focal_px, double object_distance_m,
+double PriorBandPx(double focal_px,
+                   double object_distance_m,
                    const MatchingOptions& options);
 
 // Whether a guided search can work for the pair: band_px at most
 // max_guided_band_share of the shorter side of both cameras' images (and
 // use_prior_guidance set). Depends on the cameras, the EOs' heights and the
 // sigmas only, so it is known before any feature is read.
-bool PriorGuidanceApplies(const EpipolarPrior& prior, const Camera& camera1,
+bool PriorGuidanceApplies(const EpipolarPrior& prior,
+                          const Camera& camera1,
                           const Camera& camera2,
                           const MatchingOptions& options);
 
@@ -179,7 +182,8 @@ EpipolarPrior PredictEpipolarGeometry(const Camera& camera1,
                                       const Camera& camera2,
                                       const ExteriorOrientation& eo2,
                                       double object_distance_m,
-                                      double min_height_m, double max_height_m,
+                                      double min_height_m,
+                                      double max_height_m,
                                       const MatchingOptions& options);
 
 // Computer-vision camera frame of an EO: Pcv = CvCameraFromMapping(eo) (X -
@@ -203,7 +207,9 @@ class FeatureIndex {
   // k nearest neighbours of each row of `queries` (CV_8UC1 x 128):
   // indices (-1 when fewer than k) and squared L2 distances, row-major k per
   // query.
-  void Search(const cv::Mat& queries, int k, int num_checks,
+  void Search(const cv::Mat& queries,
+              int k,
+              int num_checks,
               std::vector<int>* indices,
               std::vector<float>* squared_distances) const;
   int size() const { return size_; }
@@ -231,7 +237,8 @@ struct MatchableImage {
   }
 };
 
-MatchableImage PrepareForMatching(ImageId image_id, const Camera& camera,
+MatchableImage PrepareForMatching(ImageId image_id,
+                                  const Camera& camera,
                                   FeatureSet features,
                                   const MatchingOptions& options);
 

@@ -1,19 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/matcher.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
-#include <chrono>
-#include <cmath>
-#include <limits>
-#include <vector>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/units.h"
 #include "matching/features.h"
 #include "matching/synthetic_views.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
 
 namespace aat {
 namespace {
@@ -30,8 +30,10 @@ struct Accuracy {
 
 // For each match: the true position in image 2 of keypoint 1 (ray onto the
 // plane, projected) against keypoint 2.
-Accuracy MeasureAccuracy(const SyntheticView& a, const SyntheticView& b,
-                         const FeatureSet& fa, const FeatureSet& fb,
+Accuracy MeasureAccuracy(const SyntheticView& a,
+                         const SyntheticView& b,
+                         const FeatureSet& fa,
+                         const FeatureSet& fb,
                          const std::vector<FeatureMatch>& matches) {
   Accuracy acc;
   double sum_in = 0.0, sum_all = 0.0;
@@ -63,12 +65,16 @@ class MatcherTest : public ::testing::Test {
     const Camera camera = SyntheticPlaneScene::MakeCamera();
     // 500 m above the plane (GSD 0.42 m), 200 m base along X: 60 % overlap;
     // a few degrees of tilt and kappa make the mapping non-affine.
-    view1_ = new SyntheticView(scene_->Render(
-        camera, SyntheticPlaneScene::MakeEo({0, 0, 500}, 1.0, -0.5, 2.0), 1.0,
-        1));
+    view1_ = new SyntheticView(
+        scene_->Render(camera,
+                       SyntheticPlaneScene::MakeEo({0, 0, 500}, 1.0, -0.5, 2.0),
+                       1.0,
+                       1));
     view2_ = new SyntheticView(scene_->Render(
-        camera, SyntheticPlaneScene::MakeEo({200, 5, 505}, -1.5, 1.0, -3.0),
-        1.0, 2));
+        camera,
+        SyntheticPlaneScene::MakeEo({200, 5, 505}, -1.5, 1.0, -3.0),
+        1.0,
+        2));
   }
   static void TearDownTestSuite() {
     delete view1_;
@@ -110,9 +116,10 @@ TEST(MatchingOptions, Check) {
 
 TEST(NormalizedFromPixel, RoundTrip) {
   const Camera camera = SyntheticPlaneScene::MakeCamera();
-  for (const Eigen::Vector2d& pixel :
-       {Eigen::Vector2d(0, 0), Eigen::Vector2d(600, 450),
-        Eigen::Vector2d(1199, 899), Eigen::Vector2d(17.3, 811.9)}) {
+  for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(0, 0),
+                                       Eigen::Vector2d(600, 450),
+                                       Eigen::Vector2d(1199, 899),
+                                       Eigen::Vector2d(17.3, 811.9)}) {
     const Eigen::Vector2d n = NormalizedFromPixel(camera, pixel);
     EXPECT_LT((PixelFromNormalized(camera, n) - pixel).norm(), 1e-6);
   }
@@ -143,7 +150,8 @@ TEST(PredictEpipolarGeometry, TrueCorrespondencesSatisfyPriorE) {
   // Band: 3 sigma of f sqrt(2 (sa^2 + (sX/D)^2)) + 3 px.
   const double sa = MgonToRad(10.0), sx = 0.1 / 500.0;
   EXPECT_NEAR(prior.band_px,
-              3.0 * 1200.0 * std::sqrt(2.0 * (sa * sa + sx * sx)) + 3.0, 1e-9);
+              3.0 * 1200.0 * std::sqrt(2.0 * (sa * sa + sx * sx)) + 3.0,
+              1e-9);
 }
 
 TEST_F(MatcherTest, GuidedMatchesAreAccurateAgainstTruth) {
@@ -238,9 +246,14 @@ TEST_F(MatcherTest, WrongPriorFindsNothingInsideTheBand) {
   ExteriorOrientation eo2 = view2_->eo;
   eo2.mapping_from_camera =
       RotationFromOpk(0.035, 0.0, 0.0) * eo2.mapping_from_camera;
-  const EpipolarPrior prior =
-      PredictEpipolarGeometry(view1_->camera, view1_->eo, view2_->camera, eo2,
-                              500.0, -20.0, 20.0, options);
+  const EpipolarPrior prior = PredictEpipolarGeometry(view1_->camera,
+                                                      view1_->eo,
+                                                      view2_->camera,
+                                                      eo2,
+                                                      500.0,
+                                                      -20.0,
+                                                      20.0,
+                                                      options);
   // The guided search alone (MatchImagePair falls back to the exhaustive
   // search, see WrongHeadingFallsBackToExhaustiveSearch).
   const TwoViewGeometry result = VerifyMatches(
@@ -260,7 +273,9 @@ TEST(PriorGuidanceApplies, BandAgainstTheShorterImageSide) {
   MatchingOptions options;  // 10 mgon, 0.1 m: band 4.3 px
   EXPECT_TRUE(PriorGuidanceApplies(
       PredictEpipolarGeometry(camera, eo1, camera, eo2, 500, -20, 20, options),
-      camera, camera, options));
+      camera,
+      camera,
+      options));
   // Consumer-grade attitude, 3 deg: band 3 * 1200 * sqrt(2) * 0.05236 + 3 =
   // 269.6 px.
   options.prior_attitude_sigma_rad = DegToRad(3.0);
@@ -384,9 +399,14 @@ TEST_F(MatcherTest, WrongHeadingFallsBackToExhaustiveSearch) {
   eo2.mapping_from_camera =
       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
       eo2.mapping_from_camera;
-  const EpipolarPrior prior =
-      PredictEpipolarGeometry(view1_->camera, view1_->eo, view2_->camera, eo2,
-                              500.0, -20.0, 20.0, options);
+  const EpipolarPrior prior = PredictEpipolarGeometry(view1_->camera,
+                                                      view1_->eo,
+                                                      view2_->camera,
+                                                      eo2,
+                                                      500.0,
+                                                      -20.0,
+                                                      20.0,
+                                                      options);
   ASSERT_TRUE(PriorGuidanceApplies(prior, m1.camera, m2.camera, options));
   const PairMatchResult result = MatchImagePair(m1, m2, &prior, options);
   ASSERT_TRUE(result.success) << result.BriefReport();

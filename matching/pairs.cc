@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/pairs.h"
 
+#include "core/logging.h"
+#include "core/sensor_orientation.h"
+
 #include <gdal_priv.h>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
-
-#include "core/logging.h"
-#include "core/sensor_orientation.h"
 
 namespace aat {
 namespace {
@@ -69,8 +69,17 @@ DemTerrainHeight::DemTerrainHeight(const std::string& path,
   height_ = dataset->GetRasterYSize();
   GDALRasterBand* band = dataset->GetRasterBand(1);
   values_.resize(static_cast<size_t>(width_) * height_);
-  if (band->RasterIO(GF_Read, 0, 0, width_, height_, values_.data(), width_,
-                     height_, GDT_Float32, 0, 0) != CE_None) {
+  if (band->RasterIO(GF_Read,
+                     0,
+                     0,
+                     width_,
+                     height_,
+                     values_.data(),
+                     width_,
+                     height_,
+                     GDT_Float32,
+                     0,
+                     0) != CE_None) {
     ThrowInputError(path, 0, "", "cannot read DEM raster");
   }
   int has_nodata = 0;
@@ -232,7 +241,8 @@ std::string PairSelectionReport::BriefReport() const {
 
 std::vector<ImagePair> SelectPairs(
     const std::vector<ImageFootprint>& footprints,
-    const PairSelectionOptions& options, PairSelectionReport* report) {
+    const PairSelectionOptions& options,
+    PairSelectionReport* report) {
   THROW_CHECK(options.Check());
   PairSelectionReport local;
   if (report == nullptr) report = &local;
@@ -285,11 +295,11 @@ std::vector<ImagePair> SelectPairs(
       }
     }
   }
-  std::sort(pairs.begin(), pairs.end(),
-            [](const ImagePair& x, const ImagePair& y) {
-              return std::make_pair(x.image_id1, x.image_id2) <
-                     std::make_pair(y.image_id1, y.image_id2);
-            });
+  std::sort(
+      pairs.begin(), pairs.end(), [](const ImagePair& x, const ImagePair& y) {
+        return std::make_pair(x.image_id1, x.image_id2) <
+               std::make_pair(y.image_id1, y.image_id2);
+      });
   report->num_pairs = static_cast<int64_t>(pairs.size());
   return pairs;
 }
@@ -302,15 +312,19 @@ std::map<ImageId, ExteriorOrientation> PriorExteriorOrientations(
     if (!image.gnss_imu.has_position || !image.gnss_imu.has_attitude) continue;
     const auto v = velocities.find(image.image_id);
     eos[image.image_id] = DirectGeoreference(
-        project, project.calibration, image,
+        project,
+        project.calibration,
+        image,
         v == velocities.end() ? Eigen::Vector3d::Zero() : v->second);
   }
   return eos;
 }
 
 std::vector<ImagePair> SelectPairsForProject(
-    const Project& project, const TerrainHeight& terrain,
-    const PairSelectionOptions& options, PairSelectionReport* report) {
+    const Project& project,
+    const TerrainHeight& terrain,
+    const PairSelectionOptions& options,
+    PairSelectionReport* report) {
   THROW_CHECK(options.Check());
   const auto eos = PriorExteriorOrientations(project);
   std::vector<ImageFootprint> footprints;
@@ -318,7 +332,9 @@ std::vector<ImagePair> SelectPairsForProject(
     ImageFootprint footprint;
     const auto eo = eos.find(image.image_id);
     if (eo != eos.end()) {
-      footprint = ComputeFootprint(project.CameraOf(image), eo->second, terrain,
+      footprint = ComputeFootprint(project.CameraOf(image),
+                                   eo->second,
+                                   terrain,
                                    options.footprint_samples_per_edge);
     }
     footprint.image_id = image.image_id;

@@ -21,14 +21,15 @@
 // Images without a prior (no GNSS position or no attitude) are paired with
 // every other image (exhaustive), with a warning in the report.
 
+#include "core/scene.h"
+#include "matching/feature_types.h"
+
 #include <Eigen/Core>
+
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include "core/scene.h"
-#include "matching/feature_types.h"
 
 namespace aat {
 
@@ -119,7 +120,8 @@ struct PairSelectionReport {
 // image_id2), image_id1 < image_id2.
 std::vector<ImagePair> SelectPairs(
     const std::vector<ImageFootprint>& footprints,
-    const PairSelectionOptions& options, PairSelectionReport* report = nullptr);
+    const PairSelectionOptions& options,
+    PairSelectionReport* report = nullptr);
 
 // Prior EO (DirectGeoreference with the project's calibration and the
 // trajectory velocity) of every image that has a GNSS position and attitude.
@@ -129,7 +131,9 @@ std::map<ImageId, ExteriorOrientation> PriorExteriorOrientations(
 // The whole step for a project: footprints from DirectGeoreference with the
 // project's calibration, then SelectPairs.
 std::vector<ImagePair> SelectPairsForProject(
-    const Project& project, const TerrainHeight& terrain,
-    const PairSelectionOptions& options, PairSelectionReport* report);
+    const Project& project,
+    const TerrainHeight& terrain,
+    const PairSelectionOptions& options,
+    PairSelectionReport* report);
 
 }  // namespace aat

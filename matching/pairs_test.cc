@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/pairs.h"
 
+#include "core/logging.h"
+#include "tests/test_utils.h"
+
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
 #include <set>
-
-#include "core/logging.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -23,7 +23,10 @@ Camera SquareCamera() {
   return camera;
 }
 
-ImageFootprint NadirFootprint(ImageId id, StripId strip, double x, double y,
+ImageFootprint NadirFootprint(ImageId id,
+                              StripId strip,
+                              double x,
+                              double y,
                               const TerrainHeight& terrain) {
   ExteriorOrientation eo;  // identity attitude: looking straight down
   eo.center_in_mapping = Eigen::Vector3d(x, y, 1000.0);
@@ -149,8 +152,8 @@ TEST(DemTerrainHeight, GeoTiffPlane) {
     }
   }
   ASSERT_EQ(
-      ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 21, 21, values.data(), 21,
-                                     21, GDT_Float32, 0, 0),
+      ds->GetRasterBand(1)->RasterIO(
+          GF_Write, 0, 0, 21, 21, values.data(), 21, 21, GDT_Float32, 0, 0),
       CE_None);
   GDALClose(ds);
   const DemTerrainHeight dem(path, nullptr);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+
 #include <algorithm>
 #include <vector>
 
@@ -43,7 +44,8 @@ class PointGrid {
   // Calls fn(index) for every point in the cells that overlap [lo, hi]
   // (a superset of the points inside it).
   template <typename Fn>
-  void ForEachInBox(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi,
+  void ForEachInBox(const Eigen::Vector2d& lo,
+                    const Eigen::Vector2d& hi,
                     Fn&& fn) const {
     if (indices_.empty() || hi.x() < lo_.x() || hi.y() < lo_.y() ||
         lo.x() > hi_.x() || lo.y() > hi_.y()) {

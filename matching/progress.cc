@@ -10,8 +10,11 @@
 
 namespace aat {
 
-ProgressBar::ProgressBar(std::string label, int64_t total, std::string unit,
-                         std::ostream* out, double min_interval_s)
+ProgressBar::ProgressBar(std::string label,
+                         int64_t total,
+                         std::string unit,
+                         std::ostream* out,
+                         double min_interval_s)
     : label_(std::move(label)),
       total_(std::max<int64_t>(total, 0)),
       unit_(std::move(unit)),
@@ -61,12 +64,16 @@ std::string ProgressBar::FormatDuration(double seconds) {
   const int64_t s = static_cast<int64_t>(std::llround(std::max(seconds, 0.0)));
   char buffer[32];
   if (s >= 3600) {
-    std::snprintf(buffer, sizeof(buffer), "%lld:%02lld:%02lld",
+    std::snprintf(buffer,
+                  sizeof(buffer),
+                  "%lld:%02lld:%02lld",
                   static_cast<long long>(s / 3600),
                   static_cast<long long>((s / 60) % 60),
                   static_cast<long long>(s % 60));
   } else {
-    std::snprintf(buffer, sizeof(buffer), "%lld:%02lld",
+    std::snprintf(buffer,
+                  sizeof(buffer),
+                  "%lld:%02lld",
                   static_cast<long long>(s / 60),
                   static_cast<long long>(s % 60));
   }
@@ -74,8 +81,10 @@ std::string ProgressBar::FormatDuration(double seconds) {
 }
 
 std::string ProgressBar::FormatLine(const std::string& label,
-                                    const std::string& unit, int64_t done,
-                                    int64_t total, double elapsed_s,
+                                    const std::string& unit,
+                                    int64_t done,
+                                    int64_t total,
+                                    double elapsed_s,
                                     int bar_width) {
   const double fraction =
       total > 0 ? std::min(1.0, static_cast<double>(done) / total) : 1.0;

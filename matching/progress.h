@@ -26,8 +26,11 @@ class ProgressBar {
  public:
   // `total` >= 0 items; `unit` names an item in the rate ("img", "pair").
   // `out` may be nullptr (silent; the counters still work).
-  ProgressBar(std::string label, int64_t total, std::string unit = "it",
-              std::ostream* out = nullptr, double min_interval_s = 0.5);
+  ProgressBar(std::string label,
+              int64_t total,
+              std::string unit = "it",
+              std::ostream* out = nullptr,
+              double min_interval_s = 0.5);
   ~ProgressBar();
 
   // Counts `n` finished items; redraws if the interval has passed.
@@ -44,8 +47,10 @@ class ProgressBar {
   // ETA = (total - done) / rate, shown as m:ss (h:mm:ss beyond an hour);
   // "--" while the rate is unknown (nothing done yet).
   static std::string FormatLine(const std::string& label,
-                                const std::string& unit, int64_t done,
-                                int64_t total, double elapsed_s,
+                                const std::string& unit,
+                                int64_t done,
+                                int64_t total,
+                                double elapsed_s,
                                 int bar_width = 20);
   // Seconds as m:ss or h:mm:ss.
   static std::string FormatDuration(double seconds);

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/progress.h"
 
+#include "matching/parallel.h"
+
 #include <gtest/gtest.h>
 
 #include <sstream>
-
-#include "matching/parallel.h"
 
 namespace aat {
 namespace {
@@ -34,7 +34,8 @@ TEST(ProgressBar, CountsFromThreads) {
 }
 
 TEST(ParallelFor, RethrowsFirstError) {
-  EXPECT_THROW(ParallelFor(10, 2,
+  EXPECT_THROW(ParallelFor(10,
+                           2,
                            [](int64_t i) {
                              if (i == 3) throw std::runtime_error("boom");
                            }),

@@ -14,8 +14,15 @@
 //   - pairs: every pair whose true footprints overlap by more than the
 //     selection threshold is in pairs.txt, and pairs.txt holds no more than
 //     twice their number.
-#include <gtest/gtest.h>
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "matching/pairs.h"
+#include "matching/workspace.h"
+#include "simulation/terrain.h"
+#include "simulation/truth.h"
+#include "tests/test_utils.h"
 
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
 #include <array>
@@ -29,14 +36,6 @@
 #include <utility>
 #include <vector>
 
-#include "io/project_io.h"
-#include "matching/database.h"
-#include "matching/pairs.h"
-#include "matching/workspace.h"
-#include "simulation/terrain.h"
-#include "simulation/truth.h"
-#include "tests/test_utils.h"
-
 namespace aat {
 namespace {
 
@@ -46,25 +45,24 @@ using testing::TempDir;
 
 // The true DEM as the pair selection's terrain.
 class TrueTerrainHeight : public TerrainHeight {
-public:
-  explicit TrueTerrainHeight(const Terrain &terrain) : terrain_(terrain) {}
+ public:
+  explicit TrueTerrainHeight(const Terrain& terrain) : terrain_(terrain) {}
   double HeightAt(double x_m, double y_m) const override {
     return terrain_.HeightAt(x_m, y_m);
   }
   double MeanHeight() const override { return terrain_.MeanHeight(); }
 
-private:
-  const Terrain &terrain_;
+ private:
+  const Terrain& terrain_;
 };
 
-std::vector<std::vector<std::string>> ReadCsvRows(const std::string &path) {
+std::vector<std::vector<std::string>> ReadCsvRows(const std::string& path) {
   std::ifstream stream(path);
   std::vector<std::vector<std::string>> rows;
   std::string line;
   bool header = true;
   while (std::getline(stream, line)) {
-    if (line.empty() || line[0] == '#')
-      continue;
+    if (line.empty() || line[0] == '#') continue;
     if (header) {
       header = false;
       continue;
@@ -72,8 +70,7 @@ std::vector<std::vector<std::string>> ReadCsvRows(const std::string &path) {
     std::vector<std::string> fields;
     std::stringstream fields_stream(line);
     std::string field;
-    while (std::getline(fields_stream, field, ','))
-      fields.push_back(field);
+    while (std::getline(fields_stream, field, ',')) fields.push_back(field);
     rows.push_back(fields);
   }
   return rows;
@@ -94,7 +91,7 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   // the boresight misalignment (0.1 gon) widens the prior band. 4000
   // features per image (default 8000) keep the test near 2 minutes.
   const std::string common = project_path + " --workspace " + ws;
-  for (const std::string &stage :
+  for (const std::string& stage :
        {std::string("extract ") + common + " --max-features 4000",
         std::string("pairs ") + common + " --terrain-height 115",
         std::string("match ") + common +
@@ -109,10 +106,9 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   const Project project = LoadProject(project_path);
   const SimulationTruth truth = LoadSimulationTruth(project);
   ASSERT_EQ(truth.eos.size(), 18u);
-  const Camera &camera = truth.cameras.at(1);
+  const Camera& camera = truth.cameras.at(1);
   std::map<std::string, ImageId> id_of;
-  for (const Image &image : project.images)
-    id_of[image.name] = image.image_id;
+  for (const Image& image : project.images) id_of[image.name] = image.image_id;
   auto name_of = [&](ImageId id) { return project.images.at(id - 1).name; };
 
   // Accuracy of the verified matches (simulation/truth.h).
@@ -128,17 +124,16 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   // Pairs: every truly overlapping pair is selected, at most twice as many.
   // Keyed by name below, as pairs.txt and tiepoints_image.csv are.
   std::map<std::string, ExteriorOrientation> true_eo;
-  for (const auto &[id, eo] : truth.eos)
-    true_eo[name_of(id)] = eo;
+  for (const auto& [id, eo] : truth.eos) true_eo[name_of(id)] = eo;
   const TrueTerrainHeight true_height(truth.terrain);
   const PairSelectionOptions pair_options;
   std::map<std::string, ImageFootprint> footprints;
-  for (const auto &[name, eo] : true_eo) {
+  for (const auto& [name, eo] : true_eo) {
     footprints[name] = ComputeFootprint(camera, eo, true_height, 16);
     ASSERT_TRUE(footprints[name].valid) << name;
   }
   std::set<std::pair<std::string, std::string>> selected;
-  for (const auto &[a, b] : ReadPairsFile(paths.pairs)) {
+  for (const auto& [a, b] : ReadPairsFile(paths.pairs)) {
     selected.insert(std::minmax(a, b));
   }
   int true_pairs = 0;
@@ -147,8 +142,7 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
       const double share = ConvexOverlapArea(i->second.polygon_in_mapping,
                                              j->second.polygon_in_mapping) /
                            std::min(i->second.area_m2, j->second.area_m2);
-      if (share <= pair_options.min_overlap_share)
-        continue;
+      if (share <= pair_options.min_overlap_share) continue;
       ++true_pairs;
       EXPECT_EQ(selected.count(std::minmax(i->first, j->first)), 1u)
           << i->first << " " << j->first << " overlap " << share;
@@ -160,9 +154,8 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
 
   // Coverage: tie points per 3 x 3 region against the true overlap.
   std::map<std::string, std::array<int, 9>> ties;
-  for (const auto &[name, eo] : true_eo)
-    ties[name].fill(0);
-  for (const auto &row : ReadCsvRows(paths.tiepoints_image)) {
+  for (const auto& [name, eo] : true_eo) ties[name].fill(0);
+  for (const auto& row : ReadCsvRows(paths.tiepoints_image)) {
     const double col = std::stod(row[2]);
     const double r = std::stod(row[3]);
     const int cell =
@@ -172,7 +165,7 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
   }
   int images_with_8 = 0;
   std::string summary;
-  for (const auto &[name, eo] : true_eo) {
+  for (const auto& [name, eo] : true_eo) {
     int covered = 0, overlapped = 0;
     for (int cell = 0; cell < 9; ++cell) {
       // Share of a 6 x 6 sample of the region that another image sees.
@@ -182,17 +175,17 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
           const Eigen::Vector2d pixel(
               ((cell % 3) + (b + 0.5) / 6.0) * camera.width_px / 3.0,
               ((cell / 3) + (a + 0.5) / 6.0) * camera.height_px / 3.0);
-          for (const auto &[other, other_eo] : true_eo) {
+          for (const auto& [other, other_eo] : true_eo) {
             if (other != name &&
-                TruePixelInImage(project, truth, id_of.at(name),
-                                 id_of.at(other), pixel)) {
+                TruePixelInImage(
+                    project, truth, id_of.at(name), id_of.at(other), pixel)) {
               ++seen;
               break;
             }
           }
         }
       }
-      const bool is_overlapped = seen >= 18; // half of the region
+      const bool is_overlapped = seen >= 18;  // half of the region
       overlapped += is_overlapped;
       covered += ties.at(name)[cell] > 0;
       if (is_overlapped) {
@@ -209,5 +202,5 @@ TEST(RenderedSmallMatching, AccurateCompleteAndPairsAsTheTruth) {
             << std::endl;
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

@@ -9,15 +9,16 @@
 // included) onto the plane and sampling the texture bilinearly, plus
 // Gaussian noise.
 
-#include <Eigen/Core>
-#include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
-#include <optional>
-
 #include "core/camera.h"
 #include "core/rotation.h"
 #include "core/scene.h"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <optional>
 
 namespace aat::testing {
 
@@ -31,8 +32,10 @@ class SyntheticPlaneScene {
  public:
   // Texture of `texels` x `texels` at `texel_m` with its top-left texel
   // centre at (x0, y0) (rows run southwards).
-  explicit SyntheticPlaneScene(uint64_t seed = 7, int texels = 2800,
-                               double texel_m = 0.3, double x0_m = -320.0,
+  explicit SyntheticPlaneScene(uint64_t seed = 7,
+                               int texels = 2800,
+                               double texel_m = 0.3,
+                               double x0_m = -320.0,
                                double y0_m = 420.0)
       : texel_m_(texel_m), x0_m_(x0_m), y0_m_(y0_m) {
     cv::RNG rng(seed);
@@ -44,7 +47,11 @@ class SyntheticPlaneScene {
       cv::Mat lattice(n, n, CV_32F);
       rng.fill(lattice, cv::RNG::UNIFORM, -1.0, 1.0);
       cv::Mat up;
-      cv::resize(lattice, up, cv::Size(n * spacing, n * spacing), 0, 0,
+      cv::resize(lattice,
+                 up,
+                 cv::Size(n * spacing, n * spacing),
+                 0,
+                 0,
                  cv::INTER_CUBIC);
       texture_ += amplitude * up(cv::Rect(0, 0, texels, texels));
       amplitude *= 0.75;
@@ -69,7 +76,8 @@ class SyntheticPlaneScene {
   }
 
   static ExteriorOrientation MakeEo(const Eigen::Vector3d& center,
-                                    double omega_deg, double phi_deg,
+                                    double omega_deg,
+                                    double phi_deg,
                                     double kappa_deg) {
     const double d = 3.14159265358979323846 / 180.0;
     ExteriorOrientation eo;
@@ -81,7 +89,8 @@ class SyntheticPlaneScene {
 
   // The ground point (Z = 0) of a pixel; nullopt when the ray misses.
   static std::optional<Eigen::Vector3d> GroundOfPixel(
-      const Camera& camera, const ExteriorOrientation& eo,
+      const Camera& camera,
+      const ExteriorOrientation& eo,
       const Eigen::Vector2d& col_row) {
     const Eigen::Vector3d d =
         eo.mapping_from_camera *
@@ -93,7 +102,8 @@ class SyntheticPlaneScene {
 
   // True pixel in view b of pixel `col_row` of view a.
   static std::optional<Eigen::Vector2d> TransferPixel(
-      const SyntheticView& a, const SyntheticView& b,
+      const SyntheticView& a,
+      const SyntheticView& b,
       const Eigen::Vector2d& col_row) {
     const auto ground = GroundOfPixel(a.camera, a.eo, col_row);
     if (!ground) return std::nullopt;
@@ -104,7 +114,8 @@ class SyntheticPlaneScene {
     return b.camera.PixelFromImage(xy_mm);
   }
 
-  SyntheticView Render(const Camera& camera, const ExteriorOrientation& eo,
+  SyntheticView Render(const Camera& camera,
+                       const ExteriorOrientation& eo,
                        double noise_sigma = 1.0,
                        uint64_t noise_seed = 1) const {
     cv::Mat map_x(camera.height_px, camera.width_px, CV_32F);
@@ -123,8 +134,13 @@ class SyntheticPlaneScene {
       }
     }
     cv::Mat rendered;
-    cv::remap(texture_, rendered, map_x, map_y, cv::INTER_LINEAR,
-              cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::remap(texture_,
+              rendered,
+              map_x,
+              map_y,
+              cv::INTER_LINEAR,
+              cv::BORDER_CONSTANT,
+              cv::Scalar(0));
     cv::Mat noise(rendered.size(), CV_32F);
     cv::RNG rng(noise_seed);
     rng.fill(noise, cv::RNG::NORMAL, 0.0, noise_sigma);

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/tiepoint_quality.h"
 
+#include "matching/features.h"
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <locale>
 #include <sstream>
-
-#include "matching/features.h"
 
 namespace aat {
 namespace {
@@ -55,8 +55,10 @@ int ImageTiePointStats::NumCoveredRegions() const {
 TiePointQuality ComputeTiePointQuality(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const std::map<ImageId, std::string>& names, const FilterFunnel& funnel,
-    int grid_cols, int grid_rows) {
+    const std::map<ImageId, std::string>& names,
+    const FilterFunnel& funnel,
+    int grid_cols,
+    int grid_rows) {
   TiePointQuality q;
   q.grid_cols = grid_cols;
   q.grid_rows = grid_rows;
@@ -84,9 +86,12 @@ TiePointQuality ComputeTiePointQuality(
       ImageTiePointStats& s = q.images[e.image_id];
       ++s.num_points;
       const Keypoint& kp = (*it->second.keypoints)[e.point2d_index];
-      s.points_per_region[GridCellOf(
-          kp.x_px, kp.y_px, it->second.camera->width_px,
-          it->second.camera->height_px, grid_cols, grid_rows)]++;
+      s.points_per_region[GridCellOf(kp.x_px,
+                                     kp.y_px,
+                                     it->second.camera->width_px,
+                                     it->second.camera->height_px,
+                                     grid_cols,
+                                     grid_rows)]++;
     }
     angles.push_back(p.max_intersection_angle_deg);
     size_t bin = 0;
@@ -100,8 +105,8 @@ TiePointQuality ComputeTiePointQuality(
     q.rms_by_rays_px[rays] = std::sqrt(s / num_obs[rays]);
   }
   if (!angles.empty()) {
-    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2,
-                     angles.end());
+    std::nth_element(
+        angles.begin(), angles.begin() + angles.size() / 2, angles.end());
     q.median_angle_deg = angles[angles.size() / 2];
   }
   return q;

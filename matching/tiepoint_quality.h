@@ -13,12 +13,12 @@
 //     epipolar geometry, geometric verification, track conflicts, reprojection
 //     error, intersection angle).
 
+#include "matching/database.h"
+#include "matching/tracks.h"
+
 #include <map>
 #include <string>
 #include <vector>
-
-#include "matching/database.h"
-#include "matching/tracks.h"
 
 namespace aat {
 
@@ -66,7 +66,9 @@ struct TiePointQuality {
 TiePointQuality ComputeTiePointQuality(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const std::map<ImageId, std::string>& names, const FilterFunnel& funnel,
-    int grid_cols = 3, int grid_rows = 3);
+    const std::map<ImageId, std::string>& names,
+    const FilterFunnel& funnel,
+    int grid_cols = 3,
+    int grid_rows = 3);
 
 }  // namespace aat

@@ -1,19 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/track_completion.h"
 
+#include "core/logging.h"
+#include "matching/point_grid.h"
+#include "matching/track_footprint.h"
+#include "matching/union_find.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <sstream>
 #include <unordered_map>
-
-#include "core/logging.h"
-#include "matching/point_grid.h"
-#include "matching/track_footprint.h"
-#include "matching/union_find.h"
 
 namespace aat {
 namespace {
@@ -57,7 +58,8 @@ std::string TrackCompletionReport::BriefReport() const {
 std::vector<FeatureTrack> CompleteTracks(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const DescriptorSource& descriptors, const TrackCompletionOptions& options,
+    const DescriptorSource& descriptors,
+    const TrackCompletionOptions& options,
     TrackCompletionReport* report) {
   THROW_CHECK(options.Check());
   TrackCompletionReport local;
@@ -113,8 +115,7 @@ std::vector<FeatureTrack> CompleteTracks(
         input.camera == nullptr) {
       continue;
     }
-    const std::vector<int> candidates =
-        track_points.SeenBy(input);
+    const std::vector<int> candidates = track_points.SeenBy(input);
     const std::vector<Keypoint>& keypoints = *input.keypoints;
     const cv::Mat d = descriptors(image_id);
     if (d.rows != static_cast<int>(keypoints.size())) continue;
@@ -141,9 +142,10 @@ std::vector<FeatureTrack> CompleteTracks(
       }
       ++report->num_searches;
       const Eigen::Vector2d pixel = camera.PixelFromImage(xy_mm);
-      const double radius = std::clamp(
-          options.residual_factor * points[t].RmsErrorPx(),
-          options.min_search_radius_px, options.max_search_radius_px);
+      const double radius =
+          std::clamp(options.residual_factor * points[t].RmsErrorPx(),
+                     options.min_search_radius_px,
+                     options.max_search_radius_px);
       float best = std::numeric_limits<float>::infinity();
       float second = best;
       int best_k = -1;
@@ -203,8 +205,8 @@ std::vector<FeatureTrack> CompleteTracks(
   std::map<int, FeatureTrack> merged;
   for (int t = 0; t < n; ++t) {
     std::vector<TrackElement>& into = merged[sets.Find(t)].elements;
-    into.insert(into.end(), tracks[t].elements.begin(),
-                tracks[t].elements.end());
+    into.insert(
+        into.end(), tracks[t].elements.begin(), tracks[t].elements.end());
   }
   std::vector<FeatureTrack> out;
   std::vector<size_t> lengths_after;

@@ -36,14 +36,14 @@
 // (TriangulateTracks), whose reprojection test removes what does not fit,
 // and the adjustment's data snooping removes what the test does not see.
 
+#include "matching/area_matching.h"
+#include "matching/feature_types.h"
+#include "matching/tracks.h"
+
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
-
-#include "matching/area_matching.h"
-#include "matching/feature_types.h"
-#include "matching/tracks.h"
 
 namespace aat {
 
@@ -93,7 +93,8 @@ using DescriptorSource = std::function<cv::Mat(ImageId)>;
 std::vector<FeatureTrack> CompleteTracks(
     const std::vector<TriangulatedTrack>& points,
     const std::map<ImageId, TriangulationInput>& images,
-    const DescriptorSource& descriptors, const TrackCompletionOptions& options,
+    const DescriptorSource& descriptors,
+    const TrackCompletionOptions& options,
     TrackCompletionReport* report = nullptr);
 
 }  // namespace aat

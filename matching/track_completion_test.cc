@@ -4,15 +4,15 @@
 // observation the completion adds can be checked to be the same point.
 #include "matching/track_completion.h"
 
+#include "core/camera.h"
+#include "core/scene.h"
+
 #include <gtest/gtest.h>
 
 #include <map>
 #include <random>
 #include <set>
 #include <vector>
-
-#include "core/camera.h"
-#include "core/scene.h"
 
 namespace aat {
 namespace {
@@ -78,8 +78,10 @@ struct CompletionFixture {
     EXPECT_TRUE(camera.Project(eos[i].CameraFromMapping(x), &xy_mm));
     return camera.PixelFromImage(xy_mm);
   }
-  uint32_t AddKeypoint(int i, const Eigen::Vector2d& pixel,
-                       const std::array<uint8_t, 128>& descriptor, int point) {
+  uint32_t AddKeypoint(int i,
+                       const Eigen::Vector2d& pixel,
+                       const std::array<uint8_t, 128>& descriptor,
+                       int point) {
     Keypoint kp;
     kp.x_px = static_cast<float>(pixel.x());
     kp.y_px = static_cast<float>(pixel.y());
@@ -93,8 +95,8 @@ struct CompletionFixture {
   // Detected: the projection plus a fifth of a pixel of noise.
   uint32_t Detect(int i, int p) {
     std::normal_distribution<double> n(0.0, 0.2);
-    return AddKeypoint(i, Pixel(i, points[p]) + Eigen::Vector2d(n(rng), n(rng)),
-                       Seen(p), p);
+    return AddKeypoint(
+        i, Pixel(i, points[p]) + Eigen::Vector2d(n(rng), n(rng)), Seen(p), p);
   }
   cv::Mat Descriptors(ImageId id) const {
     const auto& rows = descriptor_rows[id - 1];
@@ -149,8 +151,8 @@ TEST(CompleteTracks, AddsTheMissingObservationsAndMergesSplitTracks) {
     for (int p = 0; p < kPoints; ++p) f.Detect(i, p);
     std::uniform_real_distribution<double> u(0.0, 1999.0);
     for (int k = 0; k < 400; ++k) {
-      f.AddKeypoint(i, Eigen::Vector2d(u(f.rng), u(f.rng)),
-                    f.RandomDescriptor(), -1);
+      f.AddKeypoint(
+          i, Eigen::Vector2d(u(f.rng), u(f.rng)), f.RandomDescriptor(), -1);
     }
   }
   // Points 0..29: tracks in images 0, 1 only. Points 30..59: split into a
@@ -167,7 +169,10 @@ TEST(CompleteTracks, AddsTheMissingObservationsAndMergesSplitTracks) {
   ASSERT_EQ(points.size(), tracks.size());
   TrackCompletionReport report;
   const std::vector<FeatureTrack> completed = CompleteTracks(
-      points, inputs, [&f](ImageId id) { return f.Descriptors(id); }, On(),
+      points,
+      inputs,
+      [&f](ImageId id) { return f.Descriptors(id); },
+      On(),
       &report);
   ExpectEveryTrackIsOnePoint(f, completed);
   // One four-ray track per point: 60 added observations (30 points x 2
@@ -194,8 +199,8 @@ TEST(CompleteTracks, RefusesDissimilarAmbiguousAndFarCandidates) {
         f.Detect(2, p);
         break;
       case 1:  // not detected, a dissimilar keypoint 1.5 px away
-        f.AddKeypoint(2, at + Eigen::Vector2d(1.5, 0.0), f.RandomDescriptor(),
-                      -1);
+        f.AddKeypoint(
+            2, at + Eigen::Vector2d(1.5, 0.0), f.RandomDescriptor(), -1);
         break;
       case 2:  // repetitive texture: two look-alikes within the radius
         f.AddKeypoint(2, at + Eigen::Vector2d(-1.5, 0.5), f.Seen(p), -1);
@@ -213,7 +218,10 @@ TEST(CompleteTracks, RefusesDissimilarAmbiguousAndFarCandidates) {
   ASSERT_EQ(points.size(), tracks.size());
   TrackCompletionReport report;
   const auto completed = CompleteTracks(
-      points, inputs, [&f](ImageId id) { return f.Descriptors(id); }, On(),
+      points,
+      inputs,
+      [&f](ImageId id) { return f.Descriptors(id); },
+      On(),
       &report);
   ExpectEveryTrackIsOnePoint(f, completed);
   EXPECT_EQ(report.num_added, kPoints / 4);

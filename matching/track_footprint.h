@@ -8,15 +8,16 @@
 // only the points inside its footprint, so their cost grows with the number
 // of images times the points each sees, not with images times tracks.
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-#include <algorithm>
-#include <limits>
-#include <vector>
-
 #include "core/camera.h"
 #include "matching/point_grid.h"
 #include "matching/tracks.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <limits>
+#include <vector>
 
 namespace aat {
 
@@ -60,9 +61,10 @@ class TrackPoints {
     const Eigen::Vector3d& c = input.eo.center_in_mapping;
     Eigen::AlignedBox2d box;
     const double w = camera.width_px - 1.0, h = camera.height_px - 1.0;
-    for (const Eigen::Vector2d& corner :
-         {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
-          Eigen::Vector2d(w, h)}) {
+    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0),
+                                          Eigen::Vector2d(w, 0),
+                                          Eigen::Vector2d(0, h),
+                                          Eigen::Vector2d(w, h)}) {
       const Eigen::Vector3d d = RayInMapping(input, corner);
       for (double z : {z_min_, z_max_}) {
         const double lambda = (z - c.z()) / d.z();

@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/tracks.h"
 
+#include "core/logging.h"
+#include "core/units.h"
+#include "matching/union_find.h"
+
 #include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
-
-#include "core/logging.h"
-#include "core/units.h"
-#include "matching/union_find.h"
 
 namespace aat {
 
@@ -65,7 +66,8 @@ std::vector<FeatureTrack> BuildTracks(const std::vector<PairMatches>& pairs,
   // Fixed order of the links (see header).
   std::vector<const PairMatches*> ordered;
   for (const PairMatches& p : pairs) ordered.push_back(&p);
-  std::stable_sort(ordered.begin(), ordered.end(),
+  std::stable_sort(ordered.begin(),
+                   ordered.end(),
                    [](const PairMatches* a, const PairMatches* b) {
                      const auto ka = std::minmax(a->image_id1, a->image_id2);
                      const auto kb = std::minmax(b->image_id1, b->image_id2);
@@ -99,7 +101,10 @@ std::vector<FeatureTrack> BuildTracks(const std::vector<PairMatches>& pairs,
         std::vector<ImageId>& ib = images_of[b];
         std::vector<ImageId> merged;
         merged.reserve(ia.size() + ib.size());
-        std::merge(ia.begin(), ia.end(), ib.begin(), ib.end(),
+        std::merge(ia.begin(),
+                   ia.end(),
+                   ib.begin(),
+                   ib.end(),
                    std::back_inserter(merged));
         if (std::adjacent_find(merged.begin(), merged.end()) != merged.end()) {
           ++report->num_refused_links;
@@ -136,7 +141,8 @@ std::vector<FeatureTrack> BuildTracks(const std::vector<PairMatches>& pairs,
     }
     tracks.push_back(std::move(track));
   }
-  std::sort(tracks.begin(), tracks.end(),
+  std::sort(tracks.begin(),
+            tracks.end(),
             [](const FeatureTrack& a, const FeatureTrack& b) {
               return a.elements.front() < b.elements.front();
             });
@@ -184,7 +190,8 @@ std::optional<Eigen::Vector2d> PixelInImage(const TriangulationInput& input,
 std::vector<TriangulatedTrack> TriangulateTracks(
     const std::vector<FeatureTrack>& tracks,
     const std::map<ImageId, TriangulationInput>& images,
-    const TriangulationOptions& options, TriangulationReport* report) {
+    const TriangulationOptions& options,
+    TriangulationReport* report) {
   THROW_CHECK(options.Check());
   TriangulationReport local;
   if (report == nullptr) report = &local;

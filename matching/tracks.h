@@ -26,15 +26,16 @@
 // rejected if its largest angle stays below min_intersection_angle_deg or a
 // point lies behind a camera.
 
+#include "core/camera.h"
+#include "core/scene.h"
+#include "matching/feature_types.h"
+
 #include <Eigen/Core>
+
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "core/camera.h"
-#include "core/scene.h"
-#include "matching/feature_types.h"
 
 namespace aat {
 
@@ -141,6 +142,7 @@ bool IntersectRays(const std::vector<Eigen::Vector3d>& centers,
 std::vector<TriangulatedTrack> TriangulateTracks(
     const std::vector<FeatureTrack>& tracks,
     const std::map<ImageId, TriangulationInput>& images,
-    const TriangulationOptions& options, TriangulationReport* report = nullptr);
+    const TriangulationOptions& options,
+    TriangulationReport* report = nullptr);
 
 }  // namespace aat

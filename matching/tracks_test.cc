@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/tracks.h"
 
+#include "core/rotation.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "core/rotation.h"
 
 namespace aat {
 namespace {
@@ -102,7 +102,8 @@ struct TriangulationFixture {
   }
   // Adds the projection of X (plus an offset in px) to image i; returns
   // its index.
-  uint32_t Observe(int i, const Eigen::Vector3d& x,
+  uint32_t Observe(int i,
+                   const Eigen::Vector3d& x,
                    const Eigen::Vector2d& offset_px = Eigen::Vector2d::Zero()) {
     Eigen::Vector2d xy_mm;
     EXPECT_TRUE(camera.Project(eos[i].CameraFromMapping(x), &xy_mm));
@@ -179,7 +180,8 @@ TEST(IntersectRays, ParallelRaysFail) {
   Eigen::Vector3d x;
   EXPECT_FALSE(
       IntersectRays({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)},
-                    {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 1)}, &x));
+                    {Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(0, 0, 1)},
+                    &x));
 }
 
 }  // namespace

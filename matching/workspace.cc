@@ -1,24 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/workspace.h"
 
-#include <unistd.h>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iomanip>
-#include <locale>
-#include <sstream>
-#include <stdexcept>
-
-#include <opencv2/core.hpp>
-
-#include <algorithm>
-#include <cstdlib>
-#include <memory>
-#include <mutex>
-#include <optional>
-
 #include "core/logging.h"
 #include "matching/area_matching.h"
 #include "matching/database.h"
@@ -26,6 +8,22 @@
 #include "matching/parallel.h"
 #include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <locale>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
 
 namespace aat {
 
@@ -158,8 +156,7 @@ std::string BuildTiePoints(const Project& project,
       tracks, inputs, triangulation_options, &funnel.triangulation);
   std::string completion_line;
   const double triangulated_share =
-      tracks.empty() ? 1.0
-                     : static_cast<double>(points.size()) / tracks.size();
+      tracks.empty() ? 1.0 : static_cast<double>(points.size()) / tracks.size();
   if (completion_options.enabled &&
       triangulated_share < completion_options.min_triangulated_share) {
     std::ostringstream line;
@@ -172,24 +169,27 @@ std::string BuildTiePoints(const Project& project,
   } else if (completion_options.enabled) {
     TrackCompletionReport completion;
     const std::vector<FeatureTrack> completed = CompleteTracks(
-        points, inputs,
+        points,
+        inputs,
         [&database](ImageId id) {
           const auto features = database.ReadFeatures(id);
           return features ? features->descriptors : cv::Mat();
         },
-        completion_options, &completion);
+        completion_options,
+        &completion);
     // The funnel reports the first triangulation's rejections and the
     // second's result.
     TriangulationReport second;
-    points = TriangulateTracks(completed, inputs, triangulation_options,
-                               &second);
+    points =
+        TriangulateTracks(completed, inputs, triangulation_options, &second);
     funnel.triangulation.num_triangulated = second.num_triangulated;
     completion_line = "tracks: " + completion.BriefReport() + "; " +
                       TriangulatedAgain(second);
     if (completion_options.area.enabled) {
       AreaMatchingReport area;
       const std::vector<AreaMatch> matches = MatchTracksByArea(
-          points, inputs,
+          points,
+          inputs,
           [&](ImageId id) {
             try {
               return ReadImageForExtraction(project.images_dir + "/" +
@@ -198,10 +198,13 @@ std::string BuildTiePoints(const Project& project,
               return cv::Mat();  // counted as unreadable
             }
           },
-          completion_options.area, &area);
+          completion_options.area,
+          &area);
       TriangulationReport third;
       points = TriangulateTracks(AddAreaMatches(points, matches, &keypoints),
-                                 inputs, triangulation_options, &third);
+                                 inputs,
+                                 triangulation_options,
+                                 &third);
       funnel.triangulation.num_triangulated = third.num_triangulated;
       completion_line +=
           "tracks: " + area.BriefReport() + "; " + TriangulatedAgain(third);
@@ -234,7 +237,7 @@ std::vector<PairMatches> ReadVerifiedMatches(const Database& database) {
 }
 
 std::string FeatureExtractionHash(const std::string& path,
-                           const FeatureExtractionOptions& o) {
+                                  const FeatureExtractionOptions& o) {
   InputHasher h;
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
@@ -259,12 +262,12 @@ std::string FeatureExtractionHash(const std::string& path,
 }
 
 std::string PairMatchingHash(const std::string& features1,
-                         const std::string& features2,
-                         const ExteriorOrientation* eo1,
-                         const ExteriorOrientation* eo2,
-                         double terrain_height_m,
-                         double terrain_range_m,
-                         const MatchingOptions& o) {
+                             const std::string& features2,
+                             const ExteriorOrientation* eo1,
+                             const ExteriorOrientation* eo2,
+                             double terrain_height_m,
+                             double terrain_range_m,
+                             const MatchingOptions& o) {
   InputHasher h;
   // Version of the search algorithms: results of an older aat are redone.
   h.Add(std::string("match-v2"));
@@ -297,8 +300,8 @@ std::string PairMatchingHash(const std::string& features1,
 std::string MatchStageReport::BriefReport() const {
   std::ostringstream s;
   s << num_pairs << " pairs: " << num_verified << " verified, " << num_failed
-    << " failed verification, " << num_skipped << " unchanged, "
-    << num_missing << " without features; "
+    << " failed verification, " << num_skipped << " unchanged, " << num_missing
+    << " without features; "
     << (num_verified > 0 ? num_inliers / num_verified : 0)
     << " inliers/verified pair, "
     << (NumMatched() > 0 ? match_seconds / NumMatched() : 0.0) << " s/pair";
@@ -376,10 +379,14 @@ MatchStageReport MatchWorkspacePairs(
               1.0,
               0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
                   terrain_height_m);
-          prior = PredictEpipolarGeometry(
-              camera1, *eo1, camera2, *eo2, distance,
-              terrain_height_m - terrain_range_m,
-              terrain_height_m + terrain_range_m, options);
+          prior = PredictEpipolarGeometry(camera1,
+                                          *eo1,
+                                          camera2,
+                                          *eo2,
+                                          distance,
+                                          terrain_height_m - terrain_range_m,
+                                          terrain_height_m + terrain_range_m,
+                                          options);
           if (!PriorGuidanceApplies(*prior, camera1, camera2, options)) {
             prior.reset();
           }
@@ -387,11 +394,13 @@ MatchStageReport MatchWorkspacePairs(
         std::string hash;
         {
           std::lock_guard<std::mutex> lock(mutex);
-          hash = PairMatchingHash(
-              db->ReadStageHash("extract", id1),
-              db->ReadStageHash("extract", id2), prior ? eo1 : nullptr,
-              prior ? eo2 : nullptr, terrain_height_m, terrain_range_m,
-              options);
+          hash = PairMatchingHash(db->ReadStageHash("extract", id1),
+                                  db->ReadStageHash("extract", id2),
+                                  prior ? eo1 : nullptr,
+                                  prior ? eo2 : nullptr,
+                                  terrain_height_m,
+                                  terrain_range_m,
+                                  options);
           if (!force &&
               db->ReadStageHash("match", Database::PairId(id1, id2)) == hash) {
             ++report.num_skipped;
@@ -424,8 +433,7 @@ MatchStageReport MatchWorkspacePairs(
         report.num_inliers += result.stats.num_inliers;
         report.match_seconds += result.stats.seconds;
         VLOG(1) << project.images[id1 - 1].name << " - "
-                << project.images[id2 - 1].name << ": "
-                << result.BriefReport();
+                << project.images[id2 - 1].name << ": " << result.BriefReport();
         bar.Increment();
       });
   bar.Finish();

@@ -17,17 +17,17 @@
 // Every text file is written to a temporary name in the same folder and
 // renamed, so a killed stage never leaves a half-written file behind.
 
-#include <cstdint>
-#include <iosfwd>
-#include <string>
-#include <utility>
-#include <vector>
-
 #include "core/scene.h"
 #include "matching/features.h"
 #include "matching/matcher.h"
 #include "matching/track_completion.h"
 #include "matching/tracks.h"
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace aat {
 
@@ -110,9 +110,9 @@ std::string PairMatchingHash(const std::string& features1,
 struct MatchStageReport {
   int num_pairs = 0;
   int num_verified = 0;
-  int num_failed = 0;    // failed verification
-  int num_skipped = 0;   // unchanged
-  int num_missing = 0;   // an image without features
+  int num_failed = 0;   // failed verification
+  int num_skipped = 0;  // unchanged
+  int num_missing = 0;  // an image without features
   int64_t num_inliers = 0;
   double match_seconds = 0.0;  // summed over matched pairs
   int NumMatched() const { return num_verified + num_failed; }

@@ -5,18 +5,18 @@
 // uncertain to guide) keeps them whatever its EOs.
 #include "matching/workspace.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
-#include <cmath>
-#include <map>
-#include <sstream>
-
 #include "core/units.h"
 #include "matching/database.h"
 #include "matching/heading_check.h"
 #include "matching/synthetic_views.h"
 #include "tests/test_utils.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <sstream>
 
 namespace aat {
 namespace {
@@ -36,11 +36,12 @@ class WorkspaceMatchTest : public ::testing::Test {
     views_ = new std::vector<SyntheticView>;
     features_ = new std::vector<FeatureSet>;
     for (int i = 0; i < 3; ++i) {
-      views_->push_back(scene.Render(
-          camera,
-          SyntheticPlaneScene::MakeEo({150.0 * i, 3.0 * i, 500.0}, 0.5 * i,
-                                      -0.5, 1.0 - i),
-          1.0, i + 1));
+      views_->push_back(
+          scene.Render(camera,
+                       SyntheticPlaneScene::MakeEo(
+                           {150.0 * i, 3.0 * i, 500.0}, 0.5 * i, -0.5, 1.0 - i),
+                       1.0,
+                       i + 1));
       features_->push_back(ExtractFeatures(views_->back().image, extraction));
     }
   }
@@ -68,15 +69,16 @@ class WorkspaceMatchTest : public ::testing::Test {
       db_->WriteFeatures(i + 1, (*features_)[i]);
       db_->WriteStageHash("extract", i + 1, "features " + std::to_string(i));
     }
-    WritePairsFile(paths_->pairs,
-                   {{"a.png", "b.png"}, {"a.png", "c.png"}, {"b.png", "c.png"}});
+    WritePairsFile(
+        paths_->pairs,
+        {{"a.png", "b.png"}, {"a.png", "c.png"}, {"b.png", "c.png"}});
   }
 
   MatchStageReport Match(const std::map<ImageId, ExteriorOrientation>& eos,
                          const MatchingOptions& options) {
     std::ostringstream log;
-    return MatchWorkspacePairs(project_, *paths_, eos, options, 0.0, 20.0,
-                               false, db_.get(), log);
+    return MatchWorkspacePairs(
+        project_, *paths_, eos, options, 0.0, 20.0, false, db_.get(), log);
   }
 
   // Verified matches of every pair.
@@ -90,7 +92,8 @@ class WorkspaceMatchTest : public ::testing::Test {
 
   // Share of the verified matches of a pair within 2 px of the true
   // correspondence (the first keypoint's ray onto the plane, projected).
-  double ShareCorrect(ImageId id1, ImageId id2,
+  double ShareCorrect(ImageId id1,
+                      ImageId id2,
                       const TwoViewGeometry& geometry) const {
     const SyntheticView& a = (*views_)[id1 - 1];
     const SyntheticView& b = (*views_)[id2 - 1];
@@ -98,9 +101,10 @@ class WorkspaceMatchTest : public ::testing::Test {
     for (const FeatureMatch& m : geometry.inlier_matches) {
       const auto truth = SyntheticPlaneScene::TransferPixel(
           a, b, (*features_)[id1 - 1].keypoints[m.index1].Pixel());
-      correct += truth && ((*features_)[id2 - 1].keypoints[m.index2].Pixel() -
-                           *truth)
-                                  .norm() <= 2.0;
+      correct +=
+          truth &&
+          ((*features_)[id2 - 1].keypoints[m.index2].Pixel() - *truth).norm() <=
+              2.0;
     }
     return geometry.inlier_matches.empty()
                ? 0.0
@@ -136,7 +140,10 @@ TEST_F(WorkspaceMatchTest, HeadingCorrectionRematchesOnlyTheCorrectedImage) {
   // The heading check on these pairs finds image c's error, and only it.
   std::vector<VerifiedPair> verified;
   for (const auto& [pair, g] : before) {
-    verified.push_back({pair.first, pair.second, g.qvec, g.tvec,
+    verified.push_back({pair.first,
+                        pair.second,
+                        g.qvec,
+                        g.tvec,
                         static_cast<int>(g.inlier_matches.size())});
   }
   const HeadingCheckReport report =

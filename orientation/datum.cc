@@ -1,15 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orientation/datum.h"
 
-#include <Eigen/Dense>
-#include <Eigen/Geometry>
-#include <algorithm>
-#include <cmath>
-#include <sstream>
-
 #include "core/logging.h"
 #include "core/units.h"
 #include "matching/tracks.h"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
 
 namespace aat {
 
@@ -36,8 +37,7 @@ Eigen::Matrix3Xd Columns(const std::vector<Eigen::Vector3d>& points,
 
 // Second to largest singular value of the centred points.
 double SpreadRatio(const Eigen::Matrix3Xd& points) {
-  const Eigen::Matrix3Xd centred =
-      points.colwise() - points.rowwise().mean();
+  const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
   const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
   const Eigen::Vector3d s = svd.singularValues();
   return s(0) > 0 ? s(1) / s(0) : 0.0;
@@ -48,13 +48,15 @@ double SpreadRatio(const Eigen::Matrix3Xd& points) {
 template <typename Fit>
 SimilarityFit RobustFit(const std::vector<Eigen::Vector3d>& model,
                         const std::vector<Eigen::Vector3d>& target,
-                        const SimilarityFitOptions& options, Fit fit) {
+                        const SimilarityFitOptions& options,
+                        Fit fit) {
   THROW_CHECK_EQ(model.size(), target.size());
   SimilarityFit result;
   result.inlier.assign(model.size(), 1);
   result.residual_m.assign(model.size(), 0.0);
   if (model.size() < 3) {
-    result.failure = "fewer than 3 points (" + std::to_string(model.size()) + ")";
+    result.failure =
+        "fewer than 3 points (" + std::to_string(model.size()) + ")";
     return result;
   }
   while (true) {
@@ -63,7 +65,8 @@ SimilarityFit RobustFit(const std::vector<Eigen::Vector3d>& model,
     double worst_residual = 0.0, sum_sq = 0.0;
     result.num_inliers = 0;
     for (size_t i = 0; i < model.size(); ++i) {
-      result.residual_m[i] = (target[i] - result.transform.Apply(model[i])).norm();
+      result.residual_m[i] =
+          (target[i] - result.transform.Apply(model[i])).norm();
       if (!result.inlier[i]) continue;
       ++result.num_inliers;
       sum_sq += result.residual_m[i] * result.residual_m[i];
@@ -86,8 +89,11 @@ SimilarityFit FitSimilarity(const std::vector<Eigen::Vector3d>& model,
                             const std::vector<Eigen::Vector3d>& target,
                             const SimilarityFitOptions& options) {
   return RobustFit(
-      model, target, options,
-      [&](const std::vector<char>& use, Similarity* transform,
+      model,
+      target,
+      options,
+      [&](const std::vector<char>& use,
+          Similarity* transform,
           std::string* failure) {
         const Eigen::Matrix3Xd from = Columns(model, use);
         const Eigen::Matrix3Xd to = Columns(target, use);
@@ -128,11 +134,16 @@ SimilarityFit FitSimilarityWithRotations(
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(
       sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
-  const Eigen::Matrix3d rotation = svd.matrixU() * d * svd.matrixV().transpose();
+  d(2, 2) =
+      (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  const Eigen::Matrix3d rotation =
+      svd.matrixU() * d * svd.matrixV().transpose();
   return RobustFit(
-      model, target, options,
-      [&](const std::vector<char>& use, Similarity* transform,
+      model,
+      target,
+      options,
+      [&](const std::vector<char>& use,
+          Similarity* transform,
           std::string* failure) {
         if (model_rotations.empty()) {
           *failure = "no rotations";
@@ -161,9 +172,11 @@ SimilarityFit FitSimilarityWithRotations(
 }
 
 std::vector<IntersectedGroundPoint> IntersectGroundPoints(
-    const Project& project, const std::set<PointId>& point_ids,
+    const Project& project,
+    const std::set<PointId>& point_ids,
     const std::map<ImageId, ExteriorOrientation>& poses,
-    const std::map<CameraId, Camera>& cameras, double min_angle_deg) {
+    const std::map<CameraId, Camera>& cameras,
+    double min_angle_deg) {
   std::map<PointId, std::vector<const ImageMeasurement*>> by_point;
   for (const ImageMeasurement& m : project.measurements) {
     if (point_ids.count(m.point_id) && poses.count(m.image_id))
@@ -178,17 +191,18 @@ std::vector<IntersectedGroundPoint> IntersectGroundPoints(
       const Camera& camera = cameras.at(image.camera_id);
       const ExteriorOrientation& eo = poses.at(m->image_id);
       centres.push_back(eo.center_in_mapping);
-      directions.push_back(eo.mapping_from_camera * camera.RayFromImage(m->xy_mm));
+      directions.push_back(eo.mapping_from_camera *
+                           camera.RayFromImage(m->xy_mm));
     }
     IntersectedGroundPoint point;
     point.point_id = id;
     point.num_rays = static_cast<int>(centres.size());
     for (size_t i = 0; i < directions.size(); ++i) {
       for (size_t j = i + 1; j < directions.size(); ++j) {
-        point.max_angle_deg = std::max(
-            point.max_angle_deg,
-            RadToDeg(std::acos(std::clamp(directions[i].dot(directions[j]),
-                                          -1.0, 1.0))));
+        point.max_angle_deg =
+            std::max(point.max_angle_deg,
+                     RadToDeg(std::acos(std::clamp(
+                         directions[i].dot(directions[j]), -1.0, 1.0))));
       }
     }
     if (point.max_angle_deg < min_angle_deg) continue;

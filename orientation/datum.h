@@ -16,15 +16,16 @@
 // attitudes the rotation comes from the attitudes instead
 // (FitSimilarityWithRotations).
 
+#include "core/camera.h"
+#include "core/scene.h"
+
 #include <Eigen/Core>
+
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
-
-#include "core/camera.h"
-#include "core/scene.h"
 
 namespace aat {
 
@@ -86,8 +87,10 @@ struct IntersectedGroundPoint {
 // (by camera id); points whose rays meet at less than min_angle_deg are
 // left out.
 std::vector<IntersectedGroundPoint> IntersectGroundPoints(
-    const Project& project, const std::set<PointId>& point_ids,
+    const Project& project,
+    const std::set<PointId>& point_ids,
     const std::map<ImageId, ExteriorOrientation>& poses,
-    const std::map<CameraId, Camera>& cameras, double min_angle_deg = 1.0);
+    const std::map<CameraId, Camera>& cameras,
+    double min_angle_deg = 1.0);
 
 }  // namespace aat

@@ -1,21 +1,21 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orientation/image_orientation.h"
 
-#include <ceres/ceres.h>
-#include <ceres/rotation.h>
+#include "core/logging.h"
+#include "core/units.h"
 
 #include <Eigen/Geometry>
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <numeric>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <set>
 #include <sstream>
-
-#include "core/logging.h"
-#include "core/units.h"
 
 namespace aat {
 
@@ -64,8 +64,8 @@ struct ReprojectionFunctor {
   ReprojectionFunctor(const Eigen::Vector2d& xy_mm, double pitch_mm)
       : xy_mm(xy_mm), pitch_mm(pitch_mm) {}
   template <typename T>
-  bool operator()(const T* q, const T* c, const T* x, const T* params,
-                  T* residual) const {
+  bool operator()(
+      const T* q, const T* c, const T* x, const T* params, T* residual) const {
     // P = R^T (X - C): rotate by the conjugate quaternion.
     const T d[3] = {x[0] - c[0], x[1] - c[1], x[2] - c[2]};
     const T q_conj[4] = {q[3], -q[0], -q[1], -q[2]};  // w, x, y, z
@@ -172,7 +172,8 @@ class IncrementalOrientation {
   size_t registered_at_last_bundle_ = 0;
 };
 
-double IncrementalOrientation::ErrorPx(ImageId id, uint32_t index,
+double IncrementalOrientation::ErrorPx(ImageId id,
+                                       uint32_t index,
                                        const Eigen::Vector3d& x) const {
   const Camera& camera = CameraOf(id);
   const Eigen::Vector3d p = poses_.at(id).Eo().CameraFromMapping(x);
@@ -184,7 +185,8 @@ double IncrementalOrientation::ErrorPx(ImageId id, uint32_t index,
 bool IncrementalOrientation::TriangulateTrack(Track* track) const {
   std::vector<int> use;
   for (size_t e = 0; e < track->elements.size(); ++e) {
-    if (poses_.count(track->elements[e].image_id)) use.push_back(static_cast<int>(e));
+    if (poses_.count(track->elements[e].image_id))
+      use.push_back(static_cast<int>(e));
   }
   if (use.size() < 2) return false;
   // Drop the worst observation while the rest has two or more rays.
@@ -202,11 +204,12 @@ bool IncrementalOrientation::TriangulateTrack(Track* track) const {
     for (size_t i = 0; i < directions.size(); ++i) {
       for (size_t j = i + 1; j < directions.size(); ++j) {
         max_angle = std::max(
-            max_angle, std::acos(std::clamp(directions[i].dot(directions[j]),
-                                            -1.0, 1.0)));
+            max_angle,
+            std::acos(std::clamp(directions[i].dot(directions[j]), -1.0, 1.0)));
       }
     }
-    if (RadToDeg(max_angle) < options_.min_triangulation_angle_deg) return false;
+    if (RadToDeg(max_angle) < options_.min_triangulation_angle_deg)
+      return false;
     int worst = -1;
     double worst_error = 0.0;
     for (size_t i = 0; i < use.size(); ++i) {
@@ -246,10 +249,12 @@ void IncrementalOrientation::Triangulate() {
   }
 }
 
-bool IncrementalOrientation::InitialPair(const std::vector<PairMatches>& pairs) {
+bool IncrementalOrientation::InitialPair(
+    const std::vector<PairMatches>& pairs) {
   std::vector<const PairMatches*> candidates;
   for (const PairMatches& p : pairs) candidates.push_back(&p);
-  std::sort(candidates.begin(), candidates.end(),
+  std::sort(candidates.begin(),
+            candidates.end(),
             [](const PairMatches* a, const PairMatches* b) {
               return a->matches.size() > b->matches.size();
             });
@@ -276,13 +281,17 @@ bool IncrementalOrientation::InitialPair(const std::vector<PairMatches>& pairs) 
     const double threshold = std::min(ThresholdNormalised(pair->image_id1),
                                       ThresholdNormalised(pair->image_id2));
     cv::Mat mask;
-    const cv::Mat e =
-        cv::findEssentialMat(p1, p2, cv::Mat::eye(3, 3, CV_64F), cv::RANSAC,
-                             0.9999, threshold, mask);
+    const cv::Mat e = cv::findEssentialMat(p1,
+                                           p2,
+                                           cv::Mat::eye(3, 3, CV_64F),
+                                           cv::RANSAC,
+                                           0.9999,
+                                           threshold,
+                                           mask);
     if (e.rows != 3 || e.cols != 3) continue;
     cv::Mat r_cv, t_cv;
-    const int inliers = cv::recoverPose(e, p1, p2, cv::Mat::eye(3, 3, CV_64F),
-                                        r_cv, t_cv, mask);
+    const int inliers = cv::recoverPose(
+        e, p1, p2, cv::Mat::eye(3, 3, CV_64F), r_cv, t_cv, mask);
     if (inliers < options_.min_registration_inliers) continue;
     Eigen::Matrix3d r;
     Eigen::Vector3d t;
@@ -299,8 +308,8 @@ bool IncrementalOrientation::InitialPair(const std::vector<PairMatches>& pairs) 
       angles.push_back(std::acos(std::clamp(d1.dot(d2), -1.0, 1.0)));
     }
     if (angles.empty()) continue;
-    std::nth_element(angles.begin(), angles.begin() + angles.size() / 2,
-                     angles.end());
+    std::nth_element(
+        angles.begin(), angles.begin() + angles.size() / 2, angles.end());
     const double median = RadToDeg(angles[angles.size() / 2]);
     const double score =
         inliers * std::min(1.0, median / options_.min_initial_angle_deg);
@@ -349,11 +358,19 @@ bool IncrementalOrientation::RegisterNext() {
     }
     cv::Mat rvec, tvec;
     std::vector<int> inliers;
-    const bool ok = cv::solvePnPRansac(
-        object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec,
-        false, options_.ransac_iterations,
-        static_cast<float>(ThresholdNormalised(id)), 0.9999, inliers,
-        cv::SOLVEPNP_AP3P);
+    const bool ok =
+        cv::solvePnPRansac(object,
+                           image,
+                           cv::Mat::eye(3, 3, CV_64F),
+                           cv::Mat(),
+                           rvec,
+                           tvec,
+                           false,
+                           options_.ransac_iterations,
+                           static_cast<float>(ThresholdNormalised(id)),
+                           0.9999,
+                           inliers,
+                           cv::SOLVEPNP_AP3P);
     if (!ok ||
         static_cast<int>(inliers.size()) < options_.min_registration_inliers ||
         inliers.size() <
@@ -367,8 +384,8 @@ bool IncrementalOrientation::RegisterNext() {
       object_in.push_back(object[i]);
       image_in.push_back(image[i]);
     }
-    cv::solvePnPRefineLM(object_in, image_in, cv::Mat::eye(3, 3, CV_64F),
-                         cv::Mat(), rvec, tvec);
+    cv::solvePnPRefineLM(
+        object_in, image_in, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec);
     cv::Mat r_cv;
     cv::Rodrigues(rvec, r_cv);
     Eigen::Matrix3d r;
@@ -407,12 +424,19 @@ void IncrementalOrientation::Bundle() {
       if (!track.active[e]) continue;
       const TrackElement& el = track.elements[e];
       const Camera& camera = CameraOf(el.image_id);
-      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionFunctor, 2, 4, 3,
-                                                   3, kNumCameraParams>(
+      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionFunctor,
+                                                   2,
+                                                   4,
+                                                   3,
+                                                   3,
+                                                   kNumCameraParams>(
           new ReprojectionFunctor(Xy(el.image_id, el.point2d_index),
                                   camera.pixel_pitch_mm));
-      problem.AddResidualBlock(cost, loss, q[el.image_id].data(),
-                               c[el.image_id].data(), track.x.data(),
+      problem.AddResidualBlock(cost,
+                               loss,
+                               q[el.image_id].data(),
+                               c[el.image_id].data(),
+                               track.x.data(),
                                params[camera.camera_id].data());
       used_cameras.insert(camera.camera_id);
     }
@@ -461,23 +485,30 @@ void IncrementalOrientation::Bundle() {
                         i == kParamK1 || i == kParamK2;
       if (!free) held.push_back(i);
     }
-    problem.SetManifold(block, new ceres::SubsetManifold(kNumCameraParams, held));
-    if (options_.refine_camera_constant) problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<ParamPriorFunctor, 1, kNumCameraParams>(
-            new ParamPriorFunctor(kParamC, prior.camera_constant_mm,
-                                  options_.camera_constant_prior_share *
-                                      prior.camera_constant_mm)),
-        nullptr, block);
+    problem.SetManifold(block,
+                        new ceres::SubsetManifold(kNumCameraParams, held));
+    if (options_.refine_camera_constant)
+      problem.AddResidualBlock(
+          new ceres::
+              AutoDiffCostFunction<ParamPriorFunctor, 1, kNumCameraParams>(
+                  new ParamPriorFunctor(kParamC,
+                                        prior.camera_constant_mm,
+                                        options_.camera_constant_prior_share *
+                                            prior.camera_constant_mm)),
+          nullptr,
+          block);
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<ParamPriorFunctor, 1, kNumCameraParams>(
-            new ParamPriorFunctor(kParamK1, prior.k1,
-                                  options_.distortion_prior_sigma)),
-        nullptr, block);
+            new ParamPriorFunctor(
+                kParamK1, prior.k1, options_.distortion_prior_sigma)),
+        nullptr,
+        block);
     problem.AddResidualBlock(
         new ceres::AutoDiffCostFunction<ParamPriorFunctor, 1, kNumCameraParams>(
-            new ParamPriorFunctor(kParamK2, prior.k2,
-                                  options_.distortion_prior_sigma)),
-        nullptr, block);
+            new ParamPriorFunctor(
+                kParamK2, prior.k2, options_.distortion_prior_sigma)),
+        nullptr,
+        block);
   }
   ceres::Solver::Options solver;
   solver.linear_solver_type =
@@ -489,8 +520,8 @@ void IncrementalOrientation::Bundle() {
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
   for (auto& [id, pose] : poses_) {
-    pose.q = Eigen::Quaterniond(q[id][3], q[id][0], q[id][1], q[id][2])
-                 .normalized();
+    pose.q =
+        Eigen::Quaterniond(q[id][3], q[id][0], q[id][1], q[id][2]).normalized();
     pose.c = Eigen::Vector3d(c[id][0], c[id][1], c[id][2]);
   }
   for (auto& [id, camera] : cameras_) camera.SetParams(params[id]);
@@ -588,8 +619,8 @@ ImageOrientationResult IncrementalOrientation::Run() {
     for (size_t e = 0; e < track.elements.size(); ++e) {
       if (!track.active[e]) continue;
       point.track.elements.push_back(track.elements[e]);
-      const double error = ErrorPx(track.elements[e].image_id,
-                                   track.elements[e].point2d_index, track.x);
+      const double error = ErrorPx(
+          track.elements[e].image_id, track.elements[e].point2d_index, track.x);
       sum_sq += error * error;
       ++n;
     }

@@ -33,15 +33,16 @@
 // -z'. OpenCV's camera frame (x right, y down, looking along +z) is
 // D = diag(1, -1, -1) of it: x_cv = D R^T (X - C).
 
-#include <Eigen/Core>
-#include <map>
-#include <string>
-#include <vector>
-
 #include "core/camera.h"
 #include "core/scene.h"
 #include "matching/feature_types.h"
 #include "matching/tracks.h"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <string>
+#include <vector>
 
 namespace aat {
 

@@ -1,16 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orientation/image_orientation.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
-#include <iostream>
-#include <random>
-
 #include "adjustment/synthetic_block_for_tests.h"
 #include "core/units.h"
 #include "orientation/datum.h"
 #include "orientation/model_comparison.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <random>
 
 namespace aat {
 namespace {
@@ -23,7 +23,8 @@ struct SyntheticMatches {
 };
 
 SyntheticMatches MatchesOf(const testing::SyntheticBlock& block,
-                           double outlier_share, unsigned seed = 3) {
+                           double outlier_share,
+                           unsigned seed = 3) {
   SyntheticMatches out;
   const Camera& camera = block.project.cameras.at(1);
   // point id -> (image, keypoint index)
@@ -34,7 +35,8 @@ SyntheticMatches MatchesOf(const testing::SyntheticBlock& block,
     Keypoint k;
     k.x_px = static_cast<float>(px.x());
     k.y_px = static_cast<float>(px.y());
-    seen[m.point_id].emplace_back(m.image_id, static_cast<uint32_t>(kps.size()));
+    seen[m.point_id].emplace_back(m.image_id,
+                                  static_cast<uint32_t>(kps.size()));
     kps.push_back(k);
   }
   std::map<std::pair<ImageId, ImageId>, std::vector<FeatureMatch>> by_pair;
@@ -93,18 +95,21 @@ std::pair<double, double> CompareWithTruth(
 TEST(ImageOrientation, RecoversTheBlockUpToASimilarity) {
   testing::SyntheticBlockOptions block_options;
   block_options.num_tie_points = 1500;
-  const testing::SyntheticBlock block = testing::MakeSyntheticBlock(block_options);
+  const testing::SyntheticBlock block =
+      testing::MakeSyntheticBlock(block_options);
   const SyntheticMatches matches = MatchesOf(block, 0.0);
   const Camera& camera = block.truth_camera;
   const ImageOrientationResult result = OrientImagesFromMatches(
       InputsOf(matches, &camera), matches.pairs, ImageOrientationOptions());
   ASSERT_TRUE(result.Success()) << result.failure;
-  EXPECT_EQ(result.poses.size(), block.project.images.size()) << result.BriefReport();
+  EXPECT_EQ(result.poses.size(), block.project.images.size())
+      << result.BriefReport();
   EXPECT_TRUE(result.unregistered.empty());
   // Image noise 6 um = 0.3 px: the model is that precise.
   EXPECT_LT(result.rms_reprojection_error_px, 0.5);
   EXPECT_GT(result.rms_reprojection_error_px, 0.2);
-  const auto [centre_rms_m, max_angle_gon] = CompareWithTruth(result, block.truth_eo);
+  const auto [centre_rms_m, max_angle_gon] =
+      CompareWithTruth(result, block.truth_eo);
   std::cout << result.BriefReport() << "\n  centres RMS " << centre_rms_m
             << " m, largest rotation error " << max_angle_gon << " gon\n";
   // Flying height 765 m, ground pixel 10 cm: initial values of the
@@ -118,7 +123,8 @@ TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
   block_options.num_tie_points = 1500;
   // Relief of a fifth of the flying height: c is determined by the images.
   block_options.terrain_relief_m = 150.0;
-  const testing::SyntheticBlock block = testing::MakeSyntheticBlock(block_options);
+  const testing::SyntheticBlock block =
+      testing::MakeSyntheticBlock(block_options);
   const SyntheticMatches matches = MatchesOf(block, 0.15);
   // A nominal camera 3 % off in c: registration must survive it and the
   // estimate must move towards the truth.
@@ -131,9 +137,11 @@ TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
   const ImageOrientationResult result = OrientImagesFromMatches(
       InputsOf(matches, &camera), matches.pairs, ImageOrientationOptions());
   ASSERT_TRUE(result.Success()) << result.failure;
-  EXPECT_EQ(result.poses.size(), block.project.images.size()) << result.BriefReport();
+  EXPECT_EQ(result.poses.size(), block.project.images.size())
+      << result.BriefReport();
   EXPECT_LT(result.rms_reprojection_error_px, 0.6) << result.BriefReport();
-  const auto [centre_rms_m, max_angle_gon] = CompareWithTruth(result, block.truth_eo);
+  const auto [centre_rms_m, max_angle_gon] =
+      CompareWithTruth(result, block.truth_eo);
   std::cout << result.BriefReport() << "\n  centres RMS " << centre_rms_m
             << " m, largest rotation error " << max_angle_gon << " gon, c "
             << result.cameras.at(1).camera_constant_mm << " mm (truth "
@@ -153,7 +161,8 @@ TEST(ImageOrientation, WrongMatchesAndAWrongCameraConstant) {
 
 TEST(ImageOrientation, AnImageWithoutMatchesStaysUnregistered) {
   testing::SyntheticBlockOptions block_options;
-  const testing::SyntheticBlock block = testing::MakeSyntheticBlock(block_options);
+  const testing::SyntheticBlock block =
+      testing::MakeSyntheticBlock(block_options);
   SyntheticMatches matches = MatchesOf(block, 0.0);
   const ImageId cut = 5;
   std::vector<PairMatches> kept;
@@ -185,7 +194,8 @@ TEST(ImageOrientation, DatumFromControlPoints) {
   testing::SyntheticBlockOptions block_options;
   block_options.num_tie_points = 1500;
   block_options.num_gcps = 5;
-  const testing::SyntheticBlock block = testing::MakeSyntheticBlock(block_options);
+  const testing::SyntheticBlock block =
+      testing::MakeSyntheticBlock(block_options);
   const SyntheticMatches matches = MatchesOf(block, 0.05);
   const Camera& camera = block.truth_camera;
   const ImageOrientationResult result = OrientImagesFromMatches(
@@ -202,9 +212,11 @@ TEST(ImageOrientation, DatumFromControlPoints) {
   for (const IntersectedGroundPoint& p : points) {
     EXPECT_TRUE(control.count(p.point_id));
     model.push_back(p.position);
-    target.push_back(block.project.ground_points.at(p.point_id - 1).position_in_mapping);
+    target.push_back(
+        block.project.ground_points.at(p.point_id - 1).position_in_mapping);
   }
-  const SimilarityFit fit = FitSimilarity(model, target, SimilarityFitOptions());
+  const SimilarityFit fit =
+      FitSimilarity(model, target, SimilarityFitOptions());
   ASSERT_TRUE(fit.Success()) << fit.failure;
   EXPECT_LT(fit.rms_m, 0.3);
   double centre_sq = 0.0, max_angle = 0.0;
@@ -212,8 +224,9 @@ TEST(ImageOrientation, DatumFromControlPoints) {
     const ExteriorOrientation e = fit.transform.Apply(eo);
     centre_sq += (e.center_in_mapping - block.truth_eo.at(id).center_in_mapping)
                      .squaredNorm();
-    max_angle = std::max(max_angle, AngleGon(e.mapping_from_camera,
-                                             block.truth_eo.at(id).mapping_from_camera));
+    max_angle = std::max(max_angle,
+                         AngleGon(e.mapping_from_camera,
+                                  block.truth_eo.at(id).mapping_from_camera));
   }
   EXPECT_LT(std::sqrt(centre_sq / result.poses.size()), 1.0);
   EXPECT_LT(max_angle, 0.05);
@@ -265,7 +278,8 @@ TEST(Datum, CollinearPointsAreDegenerateUnlessRotationsAreGiven) {
     target_r.push_back(truth.rotation * r);
   }
   EXPECT_FALSE(FitSimilarity(model, target, SimilarityFitOptions()).Success());
-  EXPECT_FALSE(FitSimilarity({model[0], model[1]}, {target[0], target[1]},
+  EXPECT_FALSE(FitSimilarity({model[0], model[1]},
+                             {target[0], target[1]},
                              SimilarityFitOptions())
                    .Success());
   const SimilarityFit fit = FitSimilarityWithRotations(

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "orientation/model_comparison.h"
 
+#include "core/units.h"
+
 #include <Eigen/Geometry>
+
 #include <cmath>
 #include <iomanip>
-#include <sstream>
-
-#include "core/units.h"
 #include <set>
+#include <sstream>
 
 namespace aat {
 
@@ -57,7 +58,8 @@ ModelComparison CompareOrientations(
         Eigen::AngleAxisd(r.transpose() * ours.at(names[i]).mapping_from_camera)
             .angle());
     sum_sq += image.rotation_error_gon * image.rotation_error_gon;
-    out.max_rotation_gon = std::max(out.max_rotation_gon, image.rotation_error_gon);
+    out.max_rotation_gon =
+        std::max(out.max_rotation_gon, image.rotation_error_gon);
     out.images.push_back(image);
   }
   out.rotation_rms_gon = std::sqrt(sum_sq / names.size());

@@ -7,13 +7,13 @@
 // real-folder tests and closing notes give against COLMAP's reconstruction
 // (a reference, not truth).
 
-#include <map>
-#include <string>
-#include <vector>
-
 #include "core/scene.h"
 #include "io/colmap_model.h"
 #include "orientation/datum.h"
+
+#include <map>
+#include <string>
+#include <vector>
 
 namespace aat {
 

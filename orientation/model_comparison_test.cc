@@ -30,7 +30,9 @@ ColmapTextModel TwoImages() {
   return m;
 }
 
-void AddPoint(ColmapTextModel* m, int64_t id, const Eigen::Vector3d& x,
+void AddPoint(ColmapTextModel* m,
+              int64_t id,
+              const Eigen::Vector3d& x,
               const std::vector<ImageId>& observed_in) {
   ColmapModelPoint p;
   p.point3d_id = id;

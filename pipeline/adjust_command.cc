@@ -30,6 +30,18 @@
 // per-image GNSS/IMU residuals, calibration, degeneracies, rejected
 // observations) and gnss_imu_residuals.csv (pipeline/adjustment_output.h).
 
+#include "adjustment/bundle_adjuster.h"
+#include "core/logging.h"
+#include "core/units.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "matching/pairs.h"
+#include "pipeline/adjustment_output.h"
+#include "pipeline/commands.h"
+#include "pipeline/plausibility_output.h"
+
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -40,18 +52,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
-
-#include "adjustment/bundle_adjuster.h"
-#include "core/logging.h"
-#include "core/units.h"
-#include "io/csv.h"
-#include "io/project_io.h"
-#include "matching/pairs.h"
-#include "pipeline/adjustment_output.h"
-#include "pipeline/commands.h"
-#include "pipeline/plausibility_output.h"
 
 namespace aat {
 namespace {
@@ -72,14 +72,14 @@ struct AdjustArgs {
   int threads = 0;
 };
 
-ParameterGroupConfig ParseGroup(const YAML::Node &node,
-                                const std::string &key) {
+ParameterGroupConfig ParseGroup(const YAML::Node& node,
+                                const std::string& key) {
   ParameterGroupConfig group;
   std::string mode;
   if (node.IsScalar()) {
     mode = node.as<std::string>();
   } else if (node.IsMap()) {
-    for (const auto &entry : node) {
+    for (const auto& entry : node) {
       const std::string k = entry.first.as<std::string>();
       if (k == "mode") {
         mode = entry.second.as<std::string>();
@@ -108,7 +108,7 @@ ParameterGroupConfig ParseGroup(const YAML::Node &node,
   return group;
 }
 
-BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
+BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
   std::optional<BundleAdjustmentConfig> config =
       BundleAdjustmentConfig::FromCalibrationSet(args.calibration);
   if (!config) {
@@ -126,7 +126,7 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
                                     root["set"].as<std::string>() + "'");
       }
     }
-    std::map<std::string, ParameterGroupConfig *> groups = {
+    std::map<std::string, ParameterGroupConfig*> groups = {
         {"boresight", &config->boresight},
         {"gnss_shift", &config->gnss_shift},
         {"lever_arm", &config->lever_arm},
@@ -140,10 +140,9 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
         {"strip_attitude_shift", &config->strip_attitude_shift},
         {"strip_attitude_drift", &config->strip_attitude_drift},
         {"rolling_shutter", &config->rolling_shutter}};
-    for (const auto &entry : root) {
+    for (const auto& entry : root) {
       const std::string key = entry.first.as<std::string>();
-      if (key == "set")
-        continue;
+      if (key == "set") continue;
       if (key == "use_gnss") {
         config->use_gnss = entry.second.as<bool>();
       } else if (key == "use_imu") {
@@ -163,25 +162,25 @@ BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs &args) {
 
 // Reads tie_measurements.csv (image, point, col, row[, sigma_px]); tie point
 // names get ids 1, 2, ... in order of appearance (`names[id - 1]`).
-std::vector<ImageMeasurement>
-ReadTieMeasurements(const std::string &path, const Project &project,
-                    std::vector<std::string> *names) {
+std::vector<ImageMeasurement> ReadTieMeasurements(
+    const std::string& path,
+    const Project& project,
+    std::vector<std::string>* names) {
   const CsvTable table =
       CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
   std::map<std::string, PointId> ids;
   std::vector<ImageMeasurement> measurements;
   for (size_t r = 0; r < table.NumRows(); ++r) {
     const std::string image_name = table.GetString(r, "image");
-    const Image *image = project.FindImage(image_name);
-    if (image == nullptr)
-      table.Fail(r, "image", "unknown image " + image_name);
+    const Image* image = project.FindImage(image_name);
+    if (image == nullptr) table.Fail(r, "image", "unknown image " + image_name);
     const std::string point = table.GetString(r, "point");
     auto it = ids.find(point);
     if (it == ids.end()) {
       it = ids.emplace(point, static_cast<PointId>(names->size() + 1)).first;
       names->push_back(point);
     }
-    const Camera &camera = project.CameraOf(*image);
+    const Camera& camera = project.CameraOf(*image);
     ImageMeasurement m;
     m.image_id = image->image_id;
     m.point_id = it->second;
@@ -189,29 +188,27 @@ ReadTieMeasurements(const std::string &path, const Project &project,
         Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
     const std::optional<double> sigma_px =
         table.GetOptionalDouble(r, "sigma_px");
-    if (sigma_px)
-      m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
+    if (sigma_px) m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
     measurements.push_back(m);
   }
   return measurements;
 }
 
-const char *KindName(AdjustedPointKind kind) {
+const char* KindName(AdjustedPointKind kind) {
   switch (kind) {
-  case AdjustedPointKind::TIE:
-    return "tie";
-  case AdjustedPointKind::CONTROL:
-    return "control";
-  case AdjustedPointKind::CHECK_AS_TIE:
-    return "check";
+    case AdjustedPointKind::TIE:
+      return "tie";
+    case AdjustedPointKind::CONTROL:
+      return "control";
+    case AdjustedPointKind::CHECK_AS_TIE:
+      return "check";
   }
   return "?";
 }
 
-std::string PointName(const AdjustedPoint &point,
-                      const std::vector<std::string> &tie_names) {
-  if (point.kind != AdjustedPointKind::TIE)
-    return point.name;
+std::string PointName(const AdjustedPoint& point,
+                      const std::vector<std::string>& tie_names) {
+  if (point.kind != AdjustedPointKind::TIE) return point.name;
   if (point.point_id >= 1 && point.point_id <= tie_names.size()) {
     return tie_names[point.point_id - 1];
   }
@@ -220,24 +217,21 @@ std::string PointName(const AdjustedPoint &point,
 
 std::string Number(double value) { return FormatDouble(value); }
 
-std::string PointsCsv(const Project &project,
-                      const BundleAdjustmentResult &result,
-                      const std::vector<std::string> &tie_names) {
+std::string PointsCsv(const Project& project,
+                      const BundleAdjustmentResult& result,
+                      const std::vector<std::string>& tie_names) {
   std::string out =
       "point,kind,X,Y,Z,X_m,Y_m,Z_m,sigma_X,sigma_Y,sigma_Z,rays\n";
-  for (const AdjustedPoint &p : result.points) {
+  for (const AdjustedPoint& p : result.points) {
     const Eigen::Vector3d crs =
         project.frame ? project.frame->CrsFromMapping(p.position_in_mapping)
                       : p.position_in_mapping;
     out += QuoteCsvField(PointName(p, tie_names)) + "," + KindName(p.kind);
-    for (int i = 0; i < 3; ++i)
-      out += "," + Number(crs[i]);
-    for (int i = 0; i < 3; ++i)
-      out += "," + Number(p.position_in_mapping[i]);
+    for (int i = 0; i < 3; ++i) out += "," + Number(crs[i]);
+    for (int i = 0; i < 3; ++i) out += "," + Number(p.position_in_mapping[i]);
     for (int i = 0; i < 3; ++i) {
       out += ",";
-      if (p.covariance)
-        out += Number(std::sqrt((*p.covariance)(i, i)));
+      if (p.covariance) out += Number(std::sqrt((*p.covariance)(i, i)));
     }
     out += "," + std::to_string(p.num_rays) + "\n";
   }
@@ -246,15 +240,15 @@ std::string PointsCsv(const Project &project,
 
 // ASCII PLY of the adjusted points in the mapping frame; control points red,
 // check points blue, tie points grey.
-std::string PointsPly(const BundleAdjustmentResult &result) {
+std::string PointsPly(const BundleAdjustmentResult& result) {
   std::string out =
       "ply\nformat ascii 1.0\ncomment aat adjusted points, mapping frame m\n";
   out += "element vertex " + std::to_string(result.points.size()) + "\n";
   out += "property double x\nproperty double y\nproperty double z\n";
   out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
   out += "end_header\n";
-  for (const AdjustedPoint &p : result.points) {
-    const Eigen::Vector3d &x = p.position_in_mapping;
+  for (const AdjustedPoint& p : result.points) {
+    const Eigen::Vector3d& x = p.position_in_mapping;
     out += Number(x.x()) + " " + Number(x.y()) + " " + Number(x.z());
     out += p.kind == AdjustedPointKind::CONTROL        ? " 255 0 0\n"
            : p.kind == AdjustedPointKind::CHECK_AS_TIE ? " 0 0 255\n"
@@ -263,7 +257,7 @@ std::string PointsPly(const BundleAdjustmentResult &result) {
   return out;
 }
 
-void RunAdjust(const AdjustArgs &args) {
+void RunAdjust(const AdjustArgs& args) {
   const Project project = LoadProject(args.project_path);
   const BundleAdjustmentConfig config = ConfigFromArgs(args);
   BundleAdjustmentOptions options;
@@ -281,12 +275,10 @@ void RunAdjust(const AdjustArgs &args) {
   std::vector<std::string> tie_names;
   std::vector<ImageMeasurement> ties = project.tie_measurements;
   std::string tie_path = args.tie_points_path;
-  if (tie_path.empty())
-    tie_path = project.tie_points_path;
+  if (tie_path.empty()) tie_path = project.tie_points_path;
   if (tie_path.empty()) {
     const fs::path beside = fs::path(project.base_dir) / "tie_measurements.csv";
-    if (fs::exists(beside))
-      tie_path = beside.string();
+    if (fs::exists(beside)) tie_path = beside.string();
   }
   if (!tie_path.empty())
     ties = ReadTieMeasurements(tie_path, project, &tie_names);
@@ -310,7 +302,10 @@ void RunAdjust(const AdjustArgs &args) {
   const std::string dir = args.out_dir + "/";
   WriteAdjustmentReports(args.out_dir,
                          {args.project_path, args.calibration, args.control},
-                         project, summary, tie_names, warnings,
+                         project,
+                         summary,
+                         tie_names,
+                         warnings,
                          failure.value_or(""));
   if (!result.images.empty()) {
     WriteOrientationAndCalibration(args.out_dir, project, summary, result);
@@ -323,37 +318,40 @@ void RunAdjust(const AdjustArgs &args) {
                              " (details in " + dir + "adjustment.json)");
   }
   if (failure) {
-    throw std::runtime_error(*failure + " (outputs written to " +
-                             args.out_dir + ", details in " + dir +
-                             "adjustment.json)");
+    throw std::runtime_error(*failure + " (outputs written to " + args.out_dir +
+                             ", details in " + dir + "adjustment.json)");
   }
   std::cout << "adjust: " << result.images.size() << " images -> "
             << args.out_dir << std::endl;
 }
 
-} // namespace
+}  // namespace
 
-void AddAdjustCommand(CLI::App *app) {
-  CLI::App *cmd = app->add_subcommand(
+void AddAdjustCommand(CLI::App* app) {
+  CLI::App* cmd = app->add_subcommand(
       "adjust",
       "Integrated bundle adjustment: image coordinates, GCPs, GNSS/IMU and "
       "system self-calibration with precision and blunder detection");
   auto args = std::make_shared<AdjustArgs>();
   cmd->add_option("project", args->project_path, "project.yaml")->required();
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
-  cmd->add_option("--calibration", args->calibration,
+  cmd->add_option("--calibration",
+                  args->calibration,
                   "Free calibration parameters: 0, 6 (boresight + GNSS shift), "
                   "9 (6 + dc, dx0, dy0), auto (what the block determines: "
                   "adjustment/bundle_adjuster.h) or a YAML file of parameter "
                   "groups")
       ->capture_default_str();
-  cmd->add_option("--control", args->control,
+  cmd->add_option("--control",
+                  args->control,
                   "Control points: all, none or a comma-separated list of ids")
       ->capture_default_str();
-  cmd->add_option("--tie-points", args->tie_points_path,
+  cmd->add_option("--tie-points",
+                  args->tie_points_path,
                   "Tie measurements CSV (image, point, col, row); default: the "
                   "project's, else tie_measurements.csv beside project.yaml");
-  cmd->add_flag("--strict", args->strict,
+  cmd->add_flag("--strict",
+                args->strict,
                 "Treat a degenerate block (no datum, rank deficiency, |rho| > "
                 "0.95 between calibration parameters) or a plausibility "
                 "warning (evaluation/plausibility.h) as an error");
@@ -361,13 +359,16 @@ void AddAdjustCommand(CLI::App *app) {
                 args->check_points_as_tie_points,
                 "Intersect the image measurements of check points (and "
                 "deselected GCPs) as tie points");
-  cmd->add_flag("--estimate-tie-sigma", args->estimate_tie_sigma,
+  cmd->add_flag("--estimate-tie-sigma",
+                args->estimate_tie_sigma,
                 "Estimate the sigma of the tie-point image coordinates "
                 "(variance component) instead of using the project's image "
                 "sigma for them");
-  cmd->add_flag("--no-snooping", args->no_snooping,
+  cmd->add_flag("--no-snooping",
+                args->no_snooping,
                 "Skip Baarda's data snooping of GCP/GNSS/IMU observations");
-  cmd->add_option("--snooping-threshold", args->snooping_threshold,
+  cmd->add_option("--snooping-threshold",
+                  args->snooping_threshold,
                   "Critical value of the normalised residual")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "Solver threads (0: all cores)")
@@ -375,4 +376,4 @@ void AddAdjustCommand(CLI::App *app) {
   cmd->callback([args]() { RunAdjust(*args); });
 }
 
-} // namespace aat
+}  // namespace aat

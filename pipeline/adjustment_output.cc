@@ -1,17 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/adjustment_output.h"
 
-#include <filesystem>
-#include <iomanip>
-#include <locale>
-#include <map>
-#include <sstream>
-
 #include "core/units.h"
 #include "io/csv.h"
 #include "io/json_writer.h"
 #include "io/project_io.h"
 #include "pipeline/plausibility_output.h"
+
+#include <filesystem>
+#include <iomanip>
+#include <locale>
+#include <map>
+#include <sstream>
 
 namespace aat {
 
@@ -41,13 +41,12 @@ std::optional<std::set<std::string>> ControlPointSelection(
   return names;
 }
 
-std::string AdjustmentJson(
-    const AdjustmentRequestInfo& request,
-    const Project& project,
-    const BundleAdjustmentSummary& s,
-    const std::vector<std::string>& tie_names,
-    const std::vector<PlausibilityWarning>& plausibility,
-    const std::string& plausibility_failure) {
+std::string AdjustmentJson(const AdjustmentRequestInfo& request,
+                           const Project& project,
+                           const BundleAdjustmentSummary& s,
+                           const std::vector<std::string>& tie_names,
+                           const std::vector<PlausibilityWarning>& plausibility,
+                           const std::string& plausibility_failure) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
   JsonWriter json(&text);
@@ -120,8 +119,8 @@ std::string AdjustmentJson(
   // the camera frame (x', y', z'); an empty object for global shutters.
   json.Key("shutter_rates_deg_s").BeginObject();
   for (const auto& [image, rate] : s.shutter_rates_rad_s) {
-    json.Key(image).Value(Eigen::Vector3d(RadToDeg(rate.x()), RadToDeg(rate.y()),
-                                          RadToDeg(rate.z())));
+    json.Key(image).Value(Eigen::Vector3d(
+        RadToDeg(rate.x()), RadToDeg(rate.y()), RadToDeg(rate.z())));
   }
   json.EndObject();
   json.Key("calibration").BeginArray();
@@ -212,8 +211,12 @@ void WriteAdjustmentReports(
     const std::string& plausibility_failure) {
   fs::create_directories(dir);
   WriteFileAtomically(dir + "/adjustment.json",
-                      AdjustmentJson(request, project, summary, tie_names,
-                                     plausibility, plausibility_failure));
+                      AdjustmentJson(request,
+                                     project,
+                                     summary,
+                                     tie_names,
+                                     plausibility,
+                                     plausibility_failure));
   WriteFileAtomically(dir + "/gnss_imu_residuals.csv",
                       GnssImuResidualsCsv(project, summary));
 }
@@ -246,7 +249,9 @@ void WriteOrientationAndCalibration(const std::string& dir,
   precision.sigma =
       Eigen::Map<const Eigen::VectorXd>(sigmas.data(), sigmas.size());
   precision.correlation = summary.calibration_correlation;
-  WriteCalibrationYaml(dir + "/calibration.yaml", project, result.calibration,
+  WriteCalibrationYaml(dir + "/calibration.yaml",
+                       project,
+                       result.calibration,
                        summary.covariance_computed ? &precision : nullptr);
   // Control points: given minus adjusted coordinates (mapping frame), the
   // rays that entered and whether data snooping rejected the coordinate
@@ -268,7 +273,8 @@ void WriteOrientationAndCalibration(const std::string& dir,
     if (p.kind != AdjustedPointKind::CONTROL) continue;
     const GroundPoint* given = project.FindGroundPoint(p.name);
     if (given == nullptr) continue;
-    const Eigen::Vector3d d = given->position_in_mapping - p.position_in_mapping;
+    const Eigen::Vector3d d =
+        given->position_in_mapping - p.position_in_mapping;
     csv << p.name << "," << p.num_rays << "," << d.x() << "," << d.y() << ","
         << d.z() << "," << rejected[p.name] << "\n";
   }

@@ -15,14 +15,14 @@
 // (adjustment/cost_functors.h): GNSS along the mapping-frame axes in m
 // (X east, Y north, Z up), IMU roll, pitch, yaw in the project's angle unit.
 
+#include "adjustment/bundle_adjuster.h"
+#include "core/scene.h"
+#include "evaluation/plausibility.h"
+
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
-
-#include "adjustment/bundle_adjuster.h"
-#include "core/scene.h"
-#include "evaluation/plausibility.h"
 
 namespace aat {
 

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/colmap_mapper.h"
 
+#include "io/colmap_model.h"
+#include "matching/database.h"
+
 #include <cstdlib>
 #include <filesystem>
 #include <sstream>
 #include <system_error>
-
-#include "io/colmap_model.h"
-#include "matching/database.h"
 
 namespace aat {
 namespace {
@@ -58,9 +58,12 @@ std::string FindExecutable(const std::string& executable) {
 }
 
 std::optional<ImageOrientationResult> OrientWithColmapMapper(
-    const std::string& database_path, const std::string& image_dir,
-    const std::string& work_dir, const Project& project,
-    const ColmapMapperOptions& options, std::string* why) {
+    const std::string& database_path,
+    const std::string& image_dir,
+    const std::string& work_dir,
+    const Project& project,
+    const ColmapMapperOptions& options,
+    std::string* why) {
   const std::string colmap = FindExecutable(options.executable);
   if (colmap.empty()) {
     *why = "'" + options.executable + "' not found";
@@ -81,10 +84,15 @@ std::optional<ImageOrientationResult> OrientWithColmapMapper(
         // COLMAP's RADIAL (f, cx, cy, k1, k2): what it refines is k1, k2
         // (the extra parameters of FULL_OPENCV would be k1 .. k6, p1, p2).
         const double p = camera.pixel_pitch_mm;
-        db.WriteColmapCamera(
-            id, kColmapRadialModelId, camera.width_px, camera.height_px,
-            {camera.camera_constant_mm / p, 0.5 * camera.width_px,
-             0.5 * camera.height_px, 0.0, 0.0});
+        db.WriteColmapCamera(id,
+                             kColmapRadialModelId,
+                             camera.width_px,
+                             camera.height_px,
+                             {camera.camera_constant_mm / p,
+                              0.5 * camera.width_px,
+                              0.5 * camera.height_px,
+                              0.0,
+                              0.0});
         refine_extra = true;
       } else {
         db.WriteCamera(camera);

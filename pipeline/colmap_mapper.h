@@ -25,11 +25,11 @@
 //      ImageOrientationResult.
 // COLMAP's console output goes to work_dir/colmap.log.
 
-#include <optional>
-#include <string>
-
 #include "core/scene.h"
 #include "orientation/image_orientation.h"
+
+#include <optional>
+#include <string>
 
 namespace aat {
 
@@ -51,8 +51,11 @@ std::string FindExecutable(const std::string& executable);
 // images of `project` (found in `image_dir`). Returns std::nullopt with
 // `*why` set when COLMAP is absent, fails, or registers no model.
 std::optional<ImageOrientationResult> OrientWithColmapMapper(
-    const std::string& database_path, const std::string& image_dir,
-    const std::string& work_dir, const Project& project,
-    const ColmapMapperOptions& options, std::string* why);
+    const std::string& database_path,
+    const std::string& image_dir,
+    const std::string& work_dir,
+    const Project& project,
+    const ColmapMapperOptions& options,
+    std::string* why);
 
 }  // namespace aat

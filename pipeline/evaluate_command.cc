@@ -2,6 +2,19 @@
 // `aat evaluate`: direct versus integrated sensor orientation of a block under
 // a system calibration (DESIGN.md section 4, seed tables 4-8), written as
 // report.json and report.html.
+#include "adjustment/bundle_adjuster.h"
+#include "core/logging.h"
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+#include "evaluation/sensor_orientation_evaluation.h"
+#include "io/json_writer.h"
+#include "io/project_io.h"
+#include "matching/pairs.h"
+#include "pipeline/adjustment_output.h"
+#include "pipeline/commands.h"
+#include "pipeline/plausibility_output.h"
+#include "pipeline/run_evaluation.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,19 +27,6 @@
 #include <sstream>
 #include <string>
 
-#include "adjustment/bundle_adjuster.h"
-#include "core/logging.h"
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
-#include "evaluation/sensor_orientation_evaluation.h"
-#include "io/project_io.h"
-#include "pipeline/adjustment_output.h"
-#include "pipeline/commands.h"
-#include "pipeline/run_evaluation.h"
-#include "io/json_writer.h"
-#include "matching/pairs.h"
-#include "pipeline/plausibility_output.h"
-
 namespace aat {
 namespace {
 
@@ -37,7 +37,7 @@ struct EvaluateArgs {
   std::string calibration_path;
   std::string out_dir;
   std::string iso_calibration = "0";  // "0": held; "6", "9": re-estimated
-  std::string control = "all";  // GCPs of the AAT column
+  std::string control = "all";        // GCPs of the AAT column
   bool strict = false;
   bool no_html = false;
 };
@@ -88,7 +88,8 @@ void WriteModels(const StereoModelsReport& r, JsonWriter* json) {
     json->Key("right").Value(static_cast<int>(m.right));
     json->Key("tie_points").Value(m.num_tie_points);
     json->Key("check_points").Value(m.num_check_points);
-    if (m.rms_y_parallax_um) json->Key("rms_y_parallax_um").Value(*m.rms_y_parallax_um);
+    if (m.rms_y_parallax_um)
+      json->Key("rms_y_parallax_um").Value(*m.rms_y_parallax_um);
     json->EndObject();
   }
   json->EndArray();
@@ -104,7 +105,8 @@ void WriteRegionResiduals(const Project& project,
   constexpr int kGrid = 5;
   std::map<PointId, Eigen::Vector3d> points;
   for (const AdjustedPoint& p : result.points) {
-    if (p.kind == AdjustedPointKind::TIE) points[p.point_id] = p.position_in_mapping;
+    if (p.kind == AdjustedPointKind::TIE)
+      points[p.point_id] = p.position_in_mapping;
   }
   Eigen::Matrix<double, kGrid, kGrid> sum_x, sum_y, count;
   sum_x.setZero();
@@ -120,10 +122,12 @@ void WriteRegionResiduals(const Project& project,
     if (!camera.Project(eo->second.CameraFromMapping(p->second), &xy)) continue;
     const Eigen::Vector2d v = m.xy_mm - xy;
     const int col = std::clamp(
-        static_cast<int>((m.xy_mm.x() / camera.WidthMm() + 0.5) * kGrid), 0,
+        static_cast<int>((m.xy_mm.x() / camera.WidthMm() + 0.5) * kGrid),
+        0,
         kGrid - 1);
     const int row = std::clamp(
-        static_cast<int>((0.5 - m.xy_mm.y() / camera.HeightMm()) * kGrid), 0,
+        static_cast<int>((0.5 - m.xy_mm.y() / camera.HeightMm()) * kGrid),
+        0,
         kGrid - 1);
     sum_x(row, col) += v.x() * 1e3;
     sum_y(row, col) += v.y() * 1e3;
@@ -149,7 +153,8 @@ void WriteRegionResiduals(const Project& project,
 }
 
 // Image footprints on the mean ground height (for the strip map).
-void WriteFootprints(const Project& project, const OrientedBlock& block,
+void WriteFootprints(const Project& project,
+                     const OrientedBlock& block,
                      JsonWriter* json) {
   double mean_z = 0.0;
   for (const GroundPoint& p : project.ground_points) {
@@ -166,9 +171,10 @@ void WriteFootprints(const Project& project, const OrientedBlock& block,
     json->Key("center_m").Value(eo->second.center_in_mapping);
     json->Key("corners_m").BeginArray();
     const double w = 0.5 * camera.WidthMm(), h = 0.5 * camera.HeightMm();
-    for (const Eigen::Vector2d& corner :
-         {Eigen::Vector2d(-w, h), Eigen::Vector2d(w, h), Eigen::Vector2d(w, -h),
-          Eigen::Vector2d(-w, -h)}) {
+    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-w, h),
+                                          Eigen::Vector2d(w, h),
+                                          Eigen::Vector2d(w, -h),
+                                          Eigen::Vector2d(-w, -h)}) {
       const Eigen::Vector3d ray =
           eo->second.mapping_from_camera * camera.RayFromImage(corner);
       const double s = (mean_z - eo->second.center_in_mapping.z()) / ray.z();
@@ -198,8 +204,8 @@ void HoldCalibration(const std::optional<CalibrationPrecision>& precision,
                        name.find(".attitude_") != std::string::npos;
     if (angle) sigma[i] *= RadiansPerUnit(angle_unit);
   }
-  HoldCalibrationWithCovariance(precision->names, sigma,
-                                precision->correlation, config);
+  HoldCalibrationWithCovariance(
+      precision->names, sigma, precision->correlation, config);
 }
 
 // Ground points that are control in a run of `config` (its selection, else
@@ -256,7 +262,8 @@ EvaluationHeadline RunEvaluation(const Project& project,
   EvaluationOptions options;
 
   // DSO: GNSS/IMU plus the calibration, held fixed.
-  const OrientedBlock dso = DirectSensorOrientation(project, project.calibration);
+  const OrientedBlock dso =
+      DirectSensorOrientation(project, project.calibration);
   const CheckPointAccuracy dso_icp = EvaluateCheckPoints(project, dso, options);
   const StereoModelsReport dso_models =
       EvaluateStereoModels(project, dso, project.tie_measurements, options);
@@ -266,24 +273,27 @@ EvaluationHeadline RunEvaluation(const Project& project,
   // either (BundleAdjustmentConfig::non_control_points_as_tie_points stays
   // false); their accuracy is a forward intersection as for DSO.
   std::vector<std::unique_ptr<AdjustedColumn>> columns;
-  auto solve = [&](AdjustedColumn* column, const BundleAdjustmentConfig& config,
+  auto solve = [&](AdjustedColumn* column,
+                   const BundleAdjustmentConfig& config,
                    const BundleAdjustmentOptions& ba_options,
                    const std::map<ImageId, ExteriorOrientation>& initial) {
     BundleAdjuster adjuster(ba_options, config);
-    column->own_summary = adjuster.Solve(project, project.tie_measurements,
-                                         &column->own_result, initial);
+    column->own_summary = adjuster.Solve(
+        project, project.tie_measurements, &column->own_result, initial);
     column->summary = &column->own_summary;
     column->result = &column->own_result;
   };
   if (iso_input == nullptr) {
-    auto config = BundleAdjustmentConfig::FromCalibrationSet(args.iso_calibration);
+    auto config =
+        BundleAdjustmentConfig::FromCalibrationSet(args.iso_calibration);
     if (!config) {
       throw std::invalid_argument("--iso-calibration: unknown set '" +
                                   args.iso_calibration + "' (0, 6 or 9)");
     }
     if (args.iso_calibration == "0" && !args.calibration_path.empty()) {
       HoldCalibration(ReadCalibrationPrecision(args.calibration_path),
-                      project.angle_unit, &*config);
+                      project.angle_unit,
+                      &*config);
     }
     BundleAdjustmentOptions ba_options;
     ba_options.compute_point_covariance = false;
@@ -316,8 +326,9 @@ EvaluationHeadline RunEvaluation(const Project& project,
     // The caller's adjustment is the AAT column when it used control points;
     // the ISO column is then the same adjustment without them, groups that
     // need control (GNSS shift, camera constant) decided by `auto`.
-    const int n = iso_input->config ? NumControlPoints(project, *iso_input->config)
-                                    : iso_input->summary->num_control_points;
+    const int n = iso_input->config
+                      ? NumControlPoints(project, *iso_input->config)
+                      : iso_input->summary->num_control_points;
     auto given = std::make_unique<AdjustedColumn>();
     given->calibration_set = iso_input->calibration_set;
     given->control = n > 0 ? iso_input->control : "none";
@@ -338,7 +349,8 @@ EvaluationHeadline RunEvaluation(const Project& project,
         for (auto [group, name] :
              {std::pair{&iso_config.gnss_shift, "GNSS shift"},
               std::pair{&iso_config.camera_constant, "camera constant"}}) {
-          if (group->mode == ParameterMode::FREE || group->mode == ParameterMode::AUTO) {
+          if (group->mode == ParameterMode::FREE ||
+              group->mode == ParameterMode::AUTO) {
             group->mode = ParameterMode::AUTO;
             held.push_back(name);
           }
@@ -352,15 +364,19 @@ EvaluationHeadline RunEvaluation(const Project& project,
         iso->control = "none";
         if (!held.empty()) {
           std::string list;
-          for (const std::string& h : held) list += (list.empty() ? "" : ", ") + h;
+          for (const std::string& h : held)
+            list += (list.empty() ? "" : ", ") + h;
           iso->notes.push_back(
               "without control points the " + list +
               " cannot be determined and stay at the a-priori calibration; "
               "the prediction does not include its error");
         }
-        solve(iso.get(), iso_config, ba_options,
-              iso_input->initial_orientations ? *iso_input->initial_orientations
-                                              : std::map<ImageId, ExteriorOrientation>());
+        solve(iso.get(),
+              iso_config,
+              ba_options,
+              iso_input->initial_orientations
+                  ? *iso_input->initial_orientations
+                  : std::map<ImageId, ExteriorOrientation>());
         columns.push_back(std::move(iso));
       }
       columns.push_back(std::move(given));
@@ -371,19 +387,21 @@ EvaluationHeadline RunEvaluation(const Project& project,
   // adjustment, or a column asked for, failing is an error.
   if (iso_input != nullptr && columns.size() > 1 &&
       !columns.front()->summary->success) {
-    out << "evaluate: " << columns.front()->label << ": not computed: "
-        << columns.front()->summary->message << std::endl;
+    out << "evaluate: " << columns.front()->label
+        << ": not computed: " << columns.front()->summary->message << std::endl;
     columns.erase(columns.begin());
   }
   for (const auto& column : columns) {
     if (!column->summary->success) {
-      throw std::runtime_error(column->label + ": integrated adjustment failed: " +
-                               column->summary->message);
+      throw std::runtime_error(
+          column->label +
+          ": integrated adjustment failed: " + column->summary->message);
     }
     column->block = BlockOf(*column->result);
-    column->icp = EvaluateAdjustedCheckPoints(project, *column->result, options);
-    column->models = EvaluateStereoModels(project, column->block,
-                                          project.tie_measurements, options);
+    column->icp =
+        EvaluateAdjustedCheckPoints(project, *column->result, options);
+    column->models = EvaluateStereoModels(
+        project, column->block, project.tie_measurements, options);
   }
   // Plausibility of each adjustment, its attitudes against the GNSS/IMU
   // priors by direct georeferencing.
@@ -392,9 +410,11 @@ EvaluationHeadline RunEvaluation(const Project& project,
           ? *iso_input->prior_orientations
           : PriorExteriorOrientations(project);
   for (const auto& column : columns) {
-    column->plausibility =
-        CheckPlausibility(project, project.tie_measurements, *column->summary,
-                          *column->result, priors);
+    column->plausibility = CheckPlausibility(project,
+                                             project.tie_measurements,
+                                             *column->summary,
+                                             *column->result,
+                                             priors);
   }
   // The headline's ISO: the one without GCPs when there is one.
   const AdjustedColumn& headline_column = *columns.front();
@@ -433,7 +453,8 @@ EvaluationHeadline RunEvaluation(const Project& project,
     json.Key("sigma0").Value(iso.sigma0);
     json.Key("sigma0_um").Value(iso.sigma0_um);
     json.Key("tie_sigma_um").Value(iso.tie_sigma_um);
-    json.Key("tie_sigma_estimated").Value(iso.num_variance_component_iterations > 0);
+    json.Key("tie_sigma_estimated")
+        .Value(iso.num_variance_component_iterations > 0);
     json.Key("redundancy").Value(iso.redundancy);
     json.Key("groups").BeginArray();
     for (const ResidualGroupStatistics& g : iso.groups) {
@@ -483,8 +504,8 @@ EvaluationHeadline RunEvaluation(const Project& project,
     json.Key("interior_corrections_um").BeginObject();
     for (const auto& [id, corr] : c.interior_corrections) {
       json.Key(std::to_string(id))
-          .Value(Eigen::Vector3d(corr[kParamC] * 1e3, corr[kParamX0] * 1e3,
-                                 corr[kParamY0] * 1e3));
+          .Value(Eigen::Vector3d(
+              corr[kParamC] * 1e3, corr[kParamX0] * 1e3, corr[kParamY0] * 1e3));
     }
     json.EndObject();
     json.EndObject();
@@ -528,7 +549,8 @@ EvaluationHeadline RunEvaluation(const Project& project,
   const std::ios_base::fmtflags flags = out.flags();
   const std::streamsize precision = out.precision();
   out << std::fixed << std::setprecision(3);
-  auto icp_line = [&](const std::string& label, const CheckPointAccuracy& icp,
+  auto icp_line = [&](const std::string& label,
+                      const CheckPointAccuracy& icp,
                       bool predicted) {
     out << "  " << label << ": ";
     if (icp.num_points == 0) {
@@ -558,11 +580,12 @@ EvaluationHeadline RunEvaluation(const Project& project,
   if (args.write_html) {
     const std::string html = (fs::path(out_dir) / "report.html").string();
     const std::string command = "/usr/bin/python3 '" AAT_SCRIPTS_DIR
-                                "/make_report.py' '" + report_json + "' '" +
-                                html + "'";
+                                "/make_report.py' '" +
+                                report_json + "' '" + html + "'";
     if (std::system(command.c_str()) != 0) {
       LOG(WARNING) << "report.html not written (python3 with matplotlib "
-                      "needed): " << command;
+                      "needed): "
+                   << command;
     } else {
       out << "  report: " << html << "\n";
       headline.report_html = html;
@@ -590,8 +613,8 @@ void RunEvaluate(const EvaluateArgs& args) {
   LogPlausibility(headline.plausibility, std::cerr);
   if (args.strict) {
     if (const auto failure = StrictPlausibilityFailure(headline.plausibility))
-      throw std::runtime_error(*failure + " (report written: " +
-                               headline.report_json + ")");
+      throw std::runtime_error(
+          *failure + " (report written: " + headline.report_json + ")");
   }
 }
 
@@ -604,18 +627,22 @@ void AddEvaluateCommand(CLI::App* app) {
       "y-parallaxes, calibration vs truth (report.json, report.html)");
   auto args = std::make_shared<EvaluateArgs>();
   cmd->add_option("project", args->project_path, "project.yaml")->required();
-  cmd->add_option("--calibration", args->calibration_path,
+  cmd->add_option("--calibration",
+                  args->calibration_path,
                   "System calibration YAML (e.g. from `aat adjust` on "
                   "calibration flights); default: the project's");
   cmd->add_option("--out", args->out_dir, "Output folder")->required();
-  cmd->add_option("--iso-calibration", args->iso_calibration,
+  cmd->add_option("--iso-calibration",
+                  args->iso_calibration,
                   "ISO: 0 holds the calibration, 6 or 9 re-estimates that set")
       ->check(CLI::IsMember({"0", "6", "9"}));
-  cmd->add_option("--control", args->control,
+  cmd->add_option("--control",
+                  args->control,
                   "Control points of the 'AAT with n GCPs' column: all "
                   "(default), none (no such column) or comma-separated "
                   "names; the ISO column never uses any (the seed's table 8)");
-  cmd->add_flag("--strict", args->strict,
+  cmd->add_flag("--strict",
+                args->strict,
                 "Degenerate calibration parameters or a plausibility warning "
                 "(evaluation/plausibility.h) are an error; the report is "
                 "kept");

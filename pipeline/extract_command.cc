@@ -1,10 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat extract`: SIFT/RootSIFT features of every project image into the
 // workspace database, skipping images whose file and options are unchanged.
-#include <filesystem>
-#include <iostream>
-#include <string>
-
 #include "core/logging.h"
 #include "io/project_io.h"
 #include "matching/database.h"
@@ -12,11 +8,12 @@
 #include "matching/workspace.h"
 #include "pipeline/commands.h"
 
+#include <filesystem>
+#include <iostream>
+#include <string>
+
 namespace aat {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 void AddExtractCommand(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand(
@@ -29,18 +26,23 @@ void AddExtractCommand(CLI::App* app) {
   auto force = std::make_shared<bool>(false);
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--workspace", *workspace, "Workspace folder")->required();
-  cmd->add_option("--max-features", options->max_num_features,
+  cmd->add_option("--max-features",
+                  options->max_num_features,
                   "Keypoints per image (cap over a 3x3 grid)");
-  cmd->add_option("--detection-level", options->detection_level,
+  cmd->add_option("--detection-level",
+                  options->detection_level,
                   "Pyramid level of detection (0 = full resolution)");
-  cmd->add_option("--max-detection-size", options->max_detection_size_px,
+  cmd->add_option("--max-detection-size",
+                  options->max_detection_size_px,
                   "Raise the level until the detection image's longer side "
                   "is at most this, px (0: off)");
-  cmd->add_option("--contrast-threshold", options->contrast_threshold,
+  cmd->add_option("--contrast-threshold",
+                  options->contrast_threshold,
                   "SIFT contrast threshold");
   cmd->add_option("--threads", options->num_threads, "Images in parallel");
   cmd->add_flag(
-      "--no-root-sift", [options](int64_t) { options->root_sift = false; },
+      "--no-root-sift",
+      [options](int64_t) { options->root_sift = false; },
       "Plain SIFT descriptors");
   cmd->add_flag("--force", *force, "Re-extract unchanged images too");
   cmd->callback([=]() {
@@ -55,8 +57,8 @@ void AddExtractCommand(CLI::App* app) {
     Database db(paths.database);
     const ExtractStageReport report =
         ExtractWorkspaceFeatures(project, *options, *force, &db, std::cerr);
-    std::cout << "extract: " << report.BriefReport() << " -> "
-              << paths.database << std::endl;
+    std::cout << "extract: " << report.BriefReport() << " -> " << paths.database
+              << std::endl;
   });
 }
 

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat georef`: direct georeferencing of every image from GNSS/IMU and a
 // system calibration.
-#include <filesystem>
-#include <iostream>
-#include <string>
-
 #include "core/sensor_orientation.h"
 #include "io/project_io.h"
 #include "pipeline/commands.h"
+
+#include <filesystem>
+#include <iostream>
+#include <string>
 
 namespace aat {
 
@@ -21,7 +21,8 @@ void AddGeorefCommand(CLI::App* app) {
   auto calibration_path = std::make_shared<std::string>();
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--out", *out_dir, "Output folder")->required();
-  cmd->add_option("--calibration", *calibration_path,
+  cmd->add_option("--calibration",
+                  *calibration_path,
                   "Calibration YAML (default: the project's calibration)");
   cmd->callback([=]() {
     const Project project = LoadProject(*project_path);
@@ -41,7 +42,9 @@ void AddGeorefCommand(CLI::App* app) {
       OrientationRow row;
       row.image_id = image.image_id;
       row.eo = DirectGeoreference(
-          project, calibration, image,
+          project,
+          calibration,
+          image,
           v == velocities.end() ? Eigen::Vector3d::Zero() : v->second);
       rows.push_back(row);
     }

@@ -1,6 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/initial_orientation.h"
 
+#include "core/logging.h"
+#include "core/timer.h"
+#include "core/units.h"
+#include "io/csv.h"
+#include "matching/database.h"
+#include "matching/workspace.h"
+#include "orientation/datum.h"
+
 #include <algorithm>
 #include <array>
 #include <fstream>
@@ -9,14 +17,6 @@
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
-
-#include "core/logging.h"
-#include "core/timer.h"
-#include "core/units.h"
-#include "io/csv.h"
-#include "matching/database.h"
-#include "matching/workspace.h"
-#include "orientation/datum.h"
 
 namespace aat {
 
@@ -41,8 +41,10 @@ bool HasConsumerGradePriors(const Project& project) {
          kConsumerAttitudeSigmaDeg;
 }
 
-bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
-                          const std::map<ImageId, ExteriorOrientation>& prior_eos) {
+bool UsesImageOrientation(
+    InitialOrientationMode mode,
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& prior_eos) {
   switch (mode) {
     case InitialOrientationMode::kGnssImu:
       return false;
@@ -58,9 +60,12 @@ bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
 }
 
 InitialOrientationOutcome OrientFromImages(
-    const Database& database, const std::optional<std::set<std::string>>& control,
-    const ImageOrientationOptions& options, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log,
+    const Database& database,
+    const std::optional<std::set<std::string>>& control,
+    const ImageOrientationOptions& options,
+    Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos,
+    std::ostream& log,
     const ColmapRoute& colmap_route) {
   InitialOrientationOutcome outcome;
   const std::vector<PairMatches> pairs = ReadVerifiedMatches(database);
@@ -93,23 +98,28 @@ InitialOrientationOutcome OrientFromImages(
     std::string why;
     std::optional<ImageOrientationResult> colmap;
     try {
-      colmap = OrientWithColmapMapper(database.path(), colmap_route.image_dir,
-                                      colmap_route.work_dir, *project, mapper,
+      colmap = OrientWithColmapMapper(database.path(),
+                                      colmap_route.image_dir,
+                                      colmap_route.work_dir,
+                                      *project,
+                                      mapper,
                                       &why);
     } catch (const std::exception& e) {
       // A second route that fails leaves the run's own result.
       why = e.what();
     }
-    const size_t ours = outcome.model.Success() ? outcome.model.poses.size() : 0;
+    const size_t ours =
+        outcome.model.Success() ? outcome.model.poses.size() : 0;
     if (!colmap) {
-      log << "orientation: COLMAP's mapper (second route): " << why << std::endl;
+      log << "orientation: COLMAP's mapper (second route): " << why
+          << std::endl;
     } else {
       const bool better = colmap_route.use == ColmapRouteUse::kAlways
                               ? colmap->poses.size() >= ours
                               : colmap->poses.size() > ours;
       log << "orientation: COLMAP's mapper on the same matches (second route, "
-          << FormatFixed(SecondsSince(start), 1) << " s): "
-          << colmap->poses.size() << " images registered, "
+          << FormatFixed(SecondsSince(start), 1)
+          << " s): " << colmap->poses.size() << " images registered, "
           << colmap->points.size() << " points, mean track length "
           << FormatFixed(colmap->mean_track_length, 2) << ", RMS "
           << FormatFixed(colmap->rms_reprojection_error_px, 2) << " px; "
@@ -120,8 +130,10 @@ InitialOrientationOutcome OrientFromImages(
   }
   const ImageOrientationResult& model = outcome.model;
   if (!model.Success()) {
-    throw std::runtime_error("the images could not be oriented from their "
-                             "matches: " + model.failure);
+    throw std::runtime_error(
+        "the images could not be oriented from their "
+        "matches: " +
+        model.failure);
   }
   for (const ImageId id : model.unregistered) {
     log << "orientation: " << project->images.at(id - 1).name
@@ -141,7 +153,8 @@ InitialOrientationOutcome OrientFromImages(
     from.push_back(pose.center_in_mapping);
     to.push_back(image.gnss_imu.position_in_mapping);
     if (image.gnss_imu.position_sigma_m)
-      gnss_sigma_m = std::max(gnss_sigma_m, image.gnss_imu.position_sigma_m->maxCoeff());
+      gnss_sigma_m =
+          std::max(gnss_sigma_m, image.gnss_imu.position_sigma_m->maxCoeff());
     const auto prior = eos->find(id);
     if (prior != eos->end()) {
       from_r.push_back(pose.mapping_from_camera);
@@ -191,7 +204,8 @@ InitialOrientationOutcome OrientFromImages(
     to.clear();
     for (const IntersectedGroundPoint& p : points) {
       from.push_back(p.position);
-      to.push_back(project->ground_points.at(p.point_id - 1).position_in_mapping);
+      to.push_back(
+          project->ground_points.at(p.point_id - 1).position_in_mapping);
     }
     SimilarityFitOptions fit_options;
     fit_options.max_residual_m = 2.0;
@@ -218,16 +232,18 @@ InitialOrientationOutcome OrientFromImages(
   outcome.datum_rms_m = fit.rms_m;
   outcome.num_datum_points = fit.num_inliers;
   log << "orientation: datum from " << outcome.datum << ": " << fit.num_inliers
-      << " of " << fit.inlier.size() << " points, RMS " << FormatFixed(fit.rms_m, 3)
-      << " m, scale " << FormatFixed(fit.transform.scale, 6) << std::endl;
+      << " of " << fit.inlier.size() << " points, RMS "
+      << FormatFixed(fit.rms_m, 3) << " m, scale "
+      << FormatFixed(fit.transform.scale, 6) << std::endl;
 
-  for (const auto& [id, pose] : model.poses) (*eos)[id] = fit.transform.Apply(pose);
+  for (const auto& [id, pose] : model.poses)
+    (*eos)[id] = fit.transform.Apply(pose);
   std::vector<double> heights;
   for (const ModelPoint& p : model.points)
     heights.push_back(fit.transform.Apply(p.position).z());
   if (!heights.empty()) {
-    std::nth_element(heights.begin(), heights.begin() + heights.size() / 2,
-                     heights.end());
+    std::nth_element(
+        heights.begin(), heights.begin() + heights.size() / 2, heights.end());
     outcome.terrain_height_m = heights[heights.size() / 2];
   }
   for (auto& [id, camera] : project->cameras) {
@@ -236,8 +252,9 @@ InitialOrientationOutcome OrientFromImages(
     log << "orientation: camera " << camera.name << " (nominal): c "
         << FormatFixed(camera.camera_constant_mm, 4) << " -> "
         << FormatFixed(estimated->second.camera_constant_mm, 4) << " mm, k1 "
-        << FormatFixed(camera.k1, 4) << " -> " << FormatFixed(estimated->second.k1, 4)
-        << ", k2 " << FormatFixed(camera.k2, 4) << " -> "
+        << FormatFixed(camera.k1, 4) << " -> "
+        << FormatFixed(estimated->second.k1, 4) << ", k2 "
+        << FormatFixed(camera.k2, 4) << " -> "
         << FormatFixed(estimated->second.k2, 4)
         << " (initial values of the self-calibration)" << std::endl;
     camera.camera_constant_mm = estimated->second.camera_constant_mm;
@@ -256,8 +273,8 @@ std::string FormatImageOrientationState(
   s << std::setprecision(17);
   s << "terrain_height_m " << terrain_height_m << "\n";
   for (const auto& [id, camera] : project.cameras) {
-    s << "camera " << id << " " << camera.camera_constant_mm << " "
-      << camera.k1 << " " << camera.k2 << "\n";
+    s << "camera " << id << " " << camera.camera_constant_mm << " " << camera.k1
+      << " " << camera.k2 << "\n";
   }
   for (const auto& [id, eo] : eos) {
     s << "eo " << id;
@@ -270,9 +287,9 @@ std::string FormatImageOrientationState(
   return s.str();
 }
 
-double ApplyImageOrientationState(
-    const std::string& path, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos) {
+double ApplyImageOrientationState(const std::string& path,
+                                  Project* project,
+                                  std::map<ImageId, ExteriorOrientation>* eos) {
   std::ifstream in(path);
   if (!in) ThrowInputError(path, 0, "", "cannot open");
   std::optional<double> terrain;
@@ -300,7 +317,9 @@ double ApplyImageOrientationState(
         ThrowInputError(path, number, kind, "expected ID C_MM K1 K2");
       }
       if (project->cameras.count(id) == 0) {
-        ThrowInputError(path, number, kind,
+        ThrowInputError(path,
+                        number,
+                        kind,
                         "camera " + std::to_string(id) + " not in the project");
       }
       cameras[id] = v;
@@ -308,7 +327,8 @@ double ApplyImageOrientationState(
       ImageId id = 0;
       ExteriorOrientation eo;
       bool ok = static_cast<bool>(fields >> id);
-      for (int i = 0; i < 3 && ok; ++i) ok = static_cast<bool>(fields >> eo.center_in_mapping(i));
+      for (int i = 0; i < 3 && ok; ++i)
+        ok = static_cast<bool>(fields >> eo.center_in_mapping(i));
       for (int i = 0; i < 9 && ok; ++i) {
         ok = static_cast<bool>(fields >> eo.mapping_from_camera(i / 3, i % 3));
       }
@@ -316,7 +336,9 @@ double ApplyImageOrientationState(
         ThrowInputError(path, number, kind, "expected IMAGE_ID and 12 numbers");
       }
       if (id < 1 || id > project->images.size()) {
-        ThrowInputError(path, number, kind,
+        ThrowInputError(path,
+                        number,
+                        kind,
                         "image " + std::to_string(id) + " not in the project");
       }
       read[id] = eo;

@@ -22,15 +22,15 @@
 // such priors is degrees off, which neither the tie-point triangulation nor
 // the adjustment's convergence tolerates on oblique or crabbed blocks.
 
+#include "core/scene.h"
+#include "orientation/image_orientation.h"
+#include "pipeline/colmap_mapper.h"
+
 #include <iosfwd>
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
-
-#include "core/scene.h"
-#include "orientation/image_orientation.h"
-#include "pipeline/colmap_mapper.h"
 
 namespace aat {
 
@@ -49,8 +49,10 @@ constexpr double kConsumerAttitudeSigmaDeg = 0.5;
 // metadata), whose variance components the adjustment estimates.
 bool HasConsumerGradePriors(const Project& project);
 
-bool UsesImageOrientation(InitialOrientationMode mode, const Project& project,
-                          const std::map<ImageId, ExteriorOrientation>& prior_eos);
+bool UsesImageOrientation(
+    InitialOrientationMode mode,
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& prior_eos);
 
 struct InitialOrientationOutcome {
   ImageOrientationResult model;
@@ -75,9 +77,9 @@ std::string FormatImageOrientationState(
 // cameras and `eos`; returns the terrain height. Throws InputError naming
 // the file and line (nothing applied) on a line it cannot read or an image
 // or camera the project does not have.
-double ApplyImageOrientationState(
-    const std::string& path, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos);
+double ApplyImageOrientationState(const std::string& path,
+                                  Project* project,
+                                  std::map<ImageId, ExteriorOrientation>* eos);
 
 // The second route (pipeline/colmap_mapper.h): COLMAP's mapper on the same
 // matches. kFallback runs it when the run's own structure from motion leaves
@@ -102,10 +104,13 @@ struct ColmapRoute {
 // only CONTROL points it selects give a datum. Throws std::runtime_error
 // when the images cannot be oriented or the block has no datum.
 InitialOrientationOutcome OrientFromImages(
-    const Database& database, const std::optional<std::set<std::string>>& control,
-    const ImageOrientationOptions& options, Project* project,
-    std::map<ImageId, ExteriorOrientation>* eos, std::ostream& log,
-    const ColmapRoute& colmap_route = ColmapRoute{ColmapRouteUse::kNever, {},
-                                                  "", ""});
+    const Database& database,
+    const std::optional<std::set<std::string>>& control,
+    const ImageOrientationOptions& options,
+    Project* project,
+    std::map<ImageId, ExteriorOrientation>* eos,
+    std::ostream& log,
+    const ColmapRoute& colmap_route = ColmapRoute{
+        ColmapRouteUse::kNever, {}, "", ""});
 
 }  // namespace aat

@@ -4,11 +4,10 @@
 // the bit, and bad lines named by file and line with nothing applied.
 #include "pipeline/initial_orientation.h"
 
-#include <gtest/gtest.h>
+#include "tests/test_utils.h"
 
 #include <Eigen/Geometry>
-
-#include "tests/test_utils.h"
+#include <gtest/gtest.h>
 
 namespace aat {
 namespace {
@@ -40,13 +39,16 @@ TEST(ImageOrientationState, ReadBackToTheBit) {
   project.cameras[1].k2 = 0.0222 / 7.0;
   std::map<ImageId, ExteriorOrientation> eos;
   ExteriorOrientation eo;
-  eo.center_in_mapping = Eigen::Vector3d(340699.37856567476, 548237.1 / 3.0, 369.27);
+  eo.center_in_mapping =
+      Eigen::Vector3d(340699.37856567476, 548237.1 / 3.0, 369.27);
   eo.mapping_from_camera =
-      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+      Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
   eos[2] = eo;
   testing::TempDir dir;
   const std::string path = dir / "image_orientation.txt";
-  testing::WriteTextFile(path, FormatImageOrientationState(project, eos, 73.1 / 3.0));
+  testing::WriteTextFile(path,
+                         FormatImageOrientationState(project, eos, 73.1 / 3.0));
 
   Project loaded = TwoImageProject();
   std::map<ImageId, ExteriorOrientation> loaded_eos;
@@ -55,7 +57,8 @@ TEST(ImageOrientationState, ReadBackToTheBit) {
   loaded_eos[1] = prior;  // an image the state does not name keeps its EO
   const double terrain = ApplyImageOrientationState(path, &loaded, &loaded_eos);
   EXPECT_EQ(terrain, 73.1 / 3.0);
-  EXPECT_EQ(loaded.cameras[1].camera_constant_mm, project.cameras[1].camera_constant_mm);
+  EXPECT_EQ(loaded.cameras[1].camera_constant_mm,
+            project.cameras[1].camera_constant_mm);
   EXPECT_EQ(loaded.cameras[1].k1, project.cameras[1].k1);
   EXPECT_EQ(loaded.cameras[1].k2, project.cameras[1].k2);
   ASSERT_EQ(loaded_eos.size(), 2u);
@@ -67,7 +70,8 @@ TEST(ImageOrientationState, ReadBackToTheBit) {
 TEST(ImageOrientationState, BadLinesAreNamedAndNothingIsApplied) {
   testing::TempDir dir;
   const std::string path = dir / "image_orientation.txt";
-  for (const auto& [text, where] : std::vector<std::pair<std::string, std::string>>{
+  for (const auto& [text, where] :
+       std::vector<std::pair<std::string, std::string>>{
            {"terrain_height_m 1\ncamera 1 5 0\n", ":2"},
            {"terrain_height_m 1\neo 3 1 2 3 1 0 0 0 1 0 0 0 1\n", ":2"},
            {"terrain_height_m 1\ncamera 2 5 0 0\n", ":2"},

@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The `aat` command-line tool: one executable, one subcommand per stage.
-#include <exception>
-#include <iostream>
-#include <string>
+#include "pipeline/commands.h"
 
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
-#include "pipeline/commands.h"
+#include <exception>
+#include <iostream>
+#include <string>
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
@@ -18,8 +18,8 @@ int main(int argc, char** argv) {
       "orientation)"};
   app.require_subcommand(1);
   std::string log_level = "warning";
-  app.add_option("--log-level", log_level,
-                 "Log level: error, warning, info, debug")
+  app.add_option(
+         "--log-level", log_level, "Log level: error, warning, info, debug")
       ->check(CLI::IsMember({"error", "warning", "info", "debug"}));
   app.parse_complete_callback([&log_level]() {
     if (log_level == "error") {

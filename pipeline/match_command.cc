@@ -1,11 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat match`: guided descriptor matching and geometric verification of the
 // pairs of pairs.txt; pairs whose inputs did not change are skipped.
-#include <cmath>
-#include <iostream>
-#include <memory>
-#include <string>
-
 #include "core/units.h"
 #include "io/project_io.h"
 #include "matching/database.h"
@@ -13,6 +8,11 @@
 #include "matching/pairs.h"
 #include "matching/workspace.h"
 #include "pipeline/commands.h"
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <string>
 
 namespace aat {
 
@@ -32,21 +32,26 @@ void AddMatchCommand(CLI::App* app) {
   auto force = std::make_shared<bool>(false);
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--workspace", *workspace, "Workspace folder")->required();
-  cmd->add_option("--terrain-height", *terrain_height,
+  cmd->add_option("--terrain-height",
+                  *terrain_height,
                   "Mean terrain height, mapping frame Z (m)");
-  cmd->add_option("--terrain-range", *terrain_range,
+  cmd->add_option("--terrain-range",
+                  *terrain_range,
                   "Terrain heights within +- this of the mean (m); 0: "
                   "epipolar line only");
   cmd->add_option("--ratio", options->max_ratio, "Lowe ratio");
-  cmd->add_option("--min-inliers", options->min_num_inliers,
+  cmd->add_option("--min-inliers",
+                  options->min_num_inliers,
                   "Minimum verified matches of a pair");
-  cmd->add_option("--max-error", options->max_epipolar_error_px,
+  cmd->add_option("--max-error",
+                  options->max_epipolar_error_px,
                   "Maximum Sampson distance of an inlier (px)");
-  cmd->add_option("--num-sigmas", options->num_sigmas,
-                  "Width of the prior band in sigmas");
   cmd->add_option(
-      "--boresight-sigma", *boresight_sigma_deg,
-      "Extra attitude uncertainty of an uncalibrated boresight (deg)")
+      "--num-sigmas", options->num_sigmas, "Width of the prior band in sigmas");
+  cmd->add_option(
+         "--boresight-sigma",
+         *boresight_sigma_deg,
+         "Extra attitude uncertainty of an uncalibrated boresight (deg)")
       ->capture_default_str();
   cmd->add_option("--threads", options->num_threads, "Pairs in parallel");
   cmd->add_flag("--unguided", *unguided, "Do not use the prior epipolar band");
@@ -64,9 +69,16 @@ void AddMatchCommand(CLI::App* app) {
     if (!options->Check()) throw std::runtime_error("invalid match options");
     const WorkspacePaths paths(*workspace);
     Database db(paths.database);
-    const MatchStageReport report = MatchWorkspacePairs(
-        project, paths, PriorExteriorOrientations(project), *options,
-        *terrain_height, *terrain_range, *force, &db, std::cerr);
+    const MatchStageReport report =
+        MatchWorkspacePairs(project,
+                            paths,
+                            PriorExteriorOrientations(project),
+                            *options,
+                            *terrain_height,
+                            *terrain_range,
+                            *force,
+                            &db,
+                            std::cerr);
     std::cout << "match: " << report.BriefReport() << " -> " << paths.database
               << std::endl;
   });

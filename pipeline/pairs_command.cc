@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat pairs`: image pairs from the GNSS/IMU footprints on the terrain.
+#include "io/project_io.h"
+#include "matching/pairs.h"
+#include "matching/workspace.h"
+#include "pipeline/commands.h"
+
 #include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
 #include <string>
-
-#include "io/project_io.h"
-#include "matching/pairs.h"
-#include "matching/workspace.h"
-#include "pipeline/commands.h"
 
 namespace aat {
 
@@ -26,13 +26,16 @@ void AddPairsCommand(CLI::App* app) {
   auto options = std::make_shared<PairSelectionOptions>();
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--workspace", *workspace, "Workspace folder")->required();
-  cmd->add_option("--terrain-height", *terrain_height,
+  cmd->add_option("--terrain-height",
+                  *terrain_height,
                   "Mean terrain height, mapping frame Z (m)");
   cmd->add_option(
-      "--dem", *dem_path,
+      "--dem",
+      *dem_path,
       "DEM raster (GeoTIFF) in the project CRS, ellipsoidal heights");
   cmd->add_option(
-      "--min-overlap", options->min_overlap_share,
+      "--min-overlap",
+      options->min_overlap_share,
       "Minimum footprint overlap share of the smaller image (0, 1]");
   cmd->callback([=]() {
     if (!options->Check()) throw std::runtime_error("invalid pairs options");
@@ -40,8 +43,9 @@ void AddPairsCommand(CLI::App* app) {
     std::unique_ptr<TerrainHeight> terrain;
     if (!dem_path->empty()) {
       terrain = std::make_unique<DemTerrainHeight>(
-          *dem_path, project.frame && !project.frame->is_local() ? project.frame
-                                                                 : nullptr);
+          *dem_path,
+          project.frame && !project.frame->is_local() ? project.frame
+                                                      : nullptr);
     } else if (std::isfinite(*terrain_height)) {
       terrain = std::make_unique<ConstantTerrainHeight>(*terrain_height);
     } else {

@@ -70,7 +70,8 @@ std::vector<PlausibilityWarning> PlausibilityFromYaml(const YAML::Node& node) {
   return warnings;
 }
 
-void WritePlausibilityJsonObject(const PlausibilityWarning& w, JsonWriter* json,
+void WritePlausibilityJsonObject(const PlausibilityWarning& w,
+                                 JsonWriter* json,
                                  const std::string& label) {
   json->BeginObject();
   json->Key("code").Value(w.code);
@@ -84,7 +85,8 @@ void WritePlausibilityJsonObject(const PlausibilityWarning& w, JsonWriter* json,
 }
 
 void WritePlausibilityJson(const std::vector<PlausibilityWarning>& warnings,
-                           JsonWriter* json, const std::string& label) {
+                           JsonWriter* json,
+                           const std::string& label) {
   json->BeginArray();
   for (const PlausibilityWarning& w : warnings)
     WritePlausibilityJsonObject(w, json, label);

@@ -10,14 +10,14 @@
 //                  `plausibility_warnings`: [{code, severity, message,
 //                  items}] (report.json adds the adjustment's label)
 
+#include "evaluation/plausibility.h"
+#include "io/json_writer.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <iosfwd>
 #include <string>
 #include <vector>
-
-#include "evaluation/plausibility.h"
-#include "io/json_writer.h"
 
 namespace aat {
 
@@ -44,6 +44,7 @@ void WritePlausibilityJsonObject(const PlausibilityWarning& warning,
                                  const std::string& label = "");
 // A JSON array of such objects.
 void WritePlausibilityJson(const std::vector<PlausibilityWarning>& warnings,
-                           JsonWriter* json, const std::string& label = "");
+                           JsonWriter* json,
+                           const std::string& label = "");
 
 }  // namespace aat

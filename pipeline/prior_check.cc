@@ -6,7 +6,8 @@
 
 namespace aat {
 
-int CorrectPriorHeadings(const Database& db, Project* project,
+int CorrectPriorHeadings(const Database& db,
+                         Project* project,
                          std::map<ImageId, ExteriorOrientation>* prior_eos,
                          std::ostream& log,
                          const HeadingCheckOptions& options) {
@@ -14,7 +15,10 @@ int CorrectPriorHeadings(const Database& db, Project* project,
   for (const auto& [id1, id2] : db.ReadTwoViewGeometryPairs()) {
     const std::optional<TwoViewGeometry> g = db.ReadTwoViewGeometry(id1, id2);
     if (!g || g->inlier_matches.empty()) continue;
-    pairs.push_back({id1, id2, g->qvec, g->tvec,
+    pairs.push_back({id1,
+                     id2,
+                     g->qvec,
+                     g->tvec,
                      static_cast<int>(g->inlier_matches.size())});
   }
   const HeadingCheckReport report =
@@ -33,7 +37,8 @@ int CorrectPriorHeadings(const Database& db, Project* project,
 TriangulationOptions TriangulationForPriors(
     const Project& project,
     const std::map<ImageId, ExteriorOrientation>& prior_eos,
-    double terrain_height_m, const MatchingOptions& matching,
+    double terrain_height_m,
+    const MatchingOptions& matching,
     const TriangulationOptions& options) {
   TriangulationOptions out = options;
   if (prior_eos.empty()) return out;

@@ -10,14 +10,14 @@
 //  - the reprojection limit of the tie points triangulated from the prior
 //    EOs follows the priors' uncertainty (matching/matcher.h PriorBandPx).
 
-#include <iosfwd>
-#include <map>
-
 #include "core/scene.h"
 #include "matching/database.h"
 #include "matching/heading_check.h"
 #include "matching/matcher.h"
 #include "matching/tracks.h"
+
+#include <iosfwd>
+#include <map>
 
 namespace aat {
 
@@ -27,7 +27,8 @@ namespace aat {
 // (has_attitude = false: the adjustment starts it from the corrected prior
 // instead); the report goes to `log` when an image was checked. Returns the
 // number of images corrected.
-int CorrectPriorHeadings(const Database& db, Project* project,
+int CorrectPriorHeadings(const Database& db,
+                         Project* project,
                          std::map<ImageId, ExteriorOrientation>* prior_eos,
                          std::ostream& log,
                          const HeadingCheckOptions& options = {});
@@ -39,7 +40,8 @@ int CorrectPriorHeadings(const Database& db, Project* project,
 TriangulationOptions TriangulationForPriors(
     const Project& project,
     const std::map<ImageId, ExteriorOrientation>& prior_eos,
-    double terrain_height_m, const MatchingOptions& matching,
+    double terrain_height_m,
+    const MatchingOptions& matching,
     const TriangulationOptions& options);
 
 }  // namespace aat

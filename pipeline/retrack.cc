@@ -1,13 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/retrack.h"
 
-#include <algorithm>
-#include <set>
-#include <sstream>
-
 #include "core/logging.h"
 #include "io/csv.h"
 #include "matching/tracks.h"
+
+#include <algorithm>
+#include <set>
+#include <sstream>
 
 namespace aat {
 
@@ -59,7 +59,8 @@ RetrackDecision DecideRetrack(
     const std::map<std::string, TracksStagePoint>& stage_points,
     const std::vector<ImageMeasurement>& ties,
     const std::vector<std::string>& tie_names,
-    const BundleAdjustmentResult& result, const AreaMatchingOptions& area,
+    const BundleAdjustmentResult& result,
+    const AreaMatchingOptions& area,
     const RetrackOptions& options) {
   THROW_CHECK(options.Check());
   RetrackDecision decision;
@@ -72,7 +73,8 @@ RetrackDecision DecideRetrack(
     }
   }
   std::map<PointId, std::set<ImageId>> observed;
-  for (const ImageMeasurement& m : ties) observed[m.point_id].insert(m.image_id);
+  for (const ImageMeasurement& m : ties)
+    observed[m.point_id].insert(m.image_id);
   // Both orientations of every adjusted image with a prior.
   struct Views {
     ImageId image_id;
@@ -111,7 +113,8 @@ RetrackDecision DecideRetrack(
     if (stage == stage_points.end()) continue;
     const double radius =
         std::clamp(area.residual_factor * stage->second.rms_px,
-                   area.min_search_radius_px, area.max_search_radius_px);
+                   area.min_search_radius_px,
+                   area.max_search_radius_px);
     const std::set<ImageId>& seen_by = observed[p.point_id];
     ++decision.num_points;
     for (const Views& v : views) {
@@ -133,8 +136,8 @@ RetrackDecision DecideRetrack(
     }
   }
   if (!offsets.empty()) {
-    std::nth_element(offsets.begin(), offsets.begin() + offsets.size() / 2,
-                     offsets.end());
+    std::nth_element(
+        offsets.begin(), offsets.begin() + offsets.size() / 2, offsets.end());
     decision.median_offset_px = offsets[offsets.size() / 2];
   }
   decision.retrack = options.enabled && decision.num_projections > 0 &&

@@ -32,13 +32,13 @@
 // intersected 44 % of the tracks instead of 65 %). And the second tie points
 // are used only when they have at least as many observations as the first.
 
-#include <map>
-#include <string>
-#include <vector>
-
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
 #include "matching/area_matching.h"
+
+#include <map>
+#include <string>
+#include <vector>
 
 namespace aat {
 
@@ -91,7 +91,8 @@ RetrackDecision DecideRetrack(
     const std::map<std::string, TracksStagePoint>& stage_points,
     const std::vector<ImageMeasurement>& ties,
     const std::vector<std::string>& tie_names,
-    const BundleAdjustmentResult& result, const AreaMatchingOptions& area,
+    const BundleAdjustmentResult& result,
+    const AreaMatchingOptions& area,
     const RetrackOptions& options);
 
 }  // namespace aat

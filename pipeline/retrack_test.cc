@@ -7,14 +7,14 @@
 // projection; the decision is checked against that hand-derived offset.
 #include "pipeline/retrack.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Geometry>
-#include <cmath>
-#include <fstream>
-
 #include "matching/tracks.h"
 #include "tests/test_utils.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
 
 namespace aat {
 namespace {
@@ -36,8 +36,9 @@ ExteriorOrientation Nadir(double x, double y, bool west) {
   ExteriorOrientation eo;
   eo.center_in_mapping = Eigen::Vector3d(x, y, 100.0);
   eo.mapping_from_camera =
-      west ? Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix()
-           : Eigen::Matrix3d::Identity();
+      west
+          ? Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix()
+          : Eigen::Matrix3d::Identity();
   return eo;
 }
 
@@ -57,7 +58,9 @@ Block MakeBlock(double boresight_rad) {
   Block b;
   b.project.cameras[1] = TestCamera();
   const std::array<std::tuple<double, double, bool>, 4> stations = {
-      {{0.0, 0.0, false}, {30.0, 0.0, false}, {0.0, 20.0, true},
+      {{0.0, 0.0, false},
+       {30.0, 0.0, false},
+       {0.0, 20.0, true},
        {30.0, 20.0, true}}};
   const Eigen::Matrix3d boresight =
       Eigen::AngleAxisd(boresight_rad, Eigen::Vector3d::UnitX())
@@ -101,7 +104,8 @@ Block MakeBlock(double boresight_rad) {
             RayInMapping({&camera, b.prior[image], nullptr}, *pixel));
       }
       TracksStagePoint stage;
-      EXPECT_TRUE(IntersectRays(centers, directions, &stage.position_in_mapping));
+      EXPECT_TRUE(
+          IntersectRays(centers, directions, &stage.position_in_mapping));
       stage.rms_px = 0.5;  // search radius 3 x 0.5 -> the 3 px minimum
       b.names.push_back(std::to_string(id));
       b.stage[b.names.back()] = stage;
@@ -116,8 +120,14 @@ Block MakeBlock(double boresight_rad) {
 }
 
 RetrackDecision Decide(const Block& b, RetrackOptions options = {}) {
-  return DecideRetrack(b.project, b.prior, b.stage, b.ties, b.names, b.result,
-                       AreaMatchingOptions(), options);
+  return DecideRetrack(b.project,
+                       b.prior,
+                       b.stage,
+                       b.ties,
+                       b.names,
+                       b.result,
+                       AreaMatchingOptions(),
+                       options);
 }
 
 TEST(Retrack, PredictionsAcrossStripsMissedByTwiceTheBoresightError) {
@@ -139,7 +149,9 @@ TEST(Retrack, KeptWhereThePriorsPredictWithinTheRadius) {
   const RetrackDecision small = Decide(MakeBlock(0.05 * M_PI / 180.0));
   EXPECT_EQ(small.num_projections, 162);
   EXPECT_EQ(small.num_missed, 0);
-  EXPECT_NEAR(small.median_offset_px, 2.0 * std::tan(0.05 * M_PI / 180.0) * kFocalPx, 0.3);
+  EXPECT_NEAR(small.median_offset_px,
+              2.0 * std::tan(0.05 * M_PI / 180.0) * kFocalPx,
+              0.3);
   EXPECT_FALSE(small.retrack);
   // Exact priors: nothing moved.
   const RetrackDecision exact = Decide(MakeBlock(0.0));
@@ -195,7 +207,8 @@ TEST(Retrack, ReadsTheTracksStagePointsAndNamesBadLines) {
                          "7,1,2,3,4,5,6\n");
   const auto points = ReadTiePointObjectCsv(path);
   ASSERT_EQ(points.size(), 2u);
-  EXPECT_EQ(points.at("1").position_in_mapping, Eigen::Vector3d(10.5, 20.25, 3.0));
+  EXPECT_EQ(points.at("1").position_in_mapping,
+            Eigen::Vector3d(10.5, 20.25, 3.0));
   EXPECT_DOUBLE_EQ(points.at("1").rms_px, 0.4);
   EXPECT_DOUBLE_EQ(points.at("7").rms_px, 6.0);
   testing::WriteTextFile(path,

@@ -5,13 +5,13 @@
 //
 //   aat run project.yaml --out DIR [--calibration auto|0|6|9|FILE]
 //           [--control ...]
+#include "pipeline/commands.h"
+#include "pipeline/run_pipeline.h"
+
 #include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
-
-#include "pipeline/commands.h"
-#include "pipeline/run_pipeline.h"
 
 namespace aat {
 
@@ -69,29 +69,36 @@ void AddRunCommand(CLI::App* app) {
                   "Raise the detection level until the detection image's "
                   "longer side is at most this, px (0: off)")
       ->capture_default_str();
-  cmd->add_flag("!--no-completion", o->completion.enabled,
+  cmd->add_flag("!--no-completion",
+                o->completion.enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
-  cmd->add_flag("!--no-area-matching", o->completion.area.enabled,
+  cmd->add_flag("!--no-area-matching",
+                o->completion.area.enabled,
                 "Do not search the images themselves for the tie points' "
                 "missing rays (matching/area_matching.h)");
-  cmd->add_flag("!--no-retrack", o->retrack.enabled,
+  cmd->add_flag("!--no-retrack",
+                o->retrack.enabled,
                 "Do not build the tie points again with the adjusted "
                 "orientation where the priors misplaced the searches "
                 "(pipeline/retrack.h)");
   cmd->add_option_function<std::string>(
          "--colmap-mapper",
-         [o](const std::string& v) { o->colmap_mapper = ParseColmapRouteUse(v); },
+         [o](const std::string& v) {
+           o->colmap_mapper = ParseColmapRouteUse(v);
+         },
          "COLMAP's mapper as the second route of the initial orientation "
          "from the images (pipeline/colmap_mapper.h): fallback (where the "
          "run's own leaves images unregistered), always, or never")
       ->check(CLI::IsMember({"fallback", "always", "never"}))
       ->default_str("fallback");
-  cmd->add_option("--colmap", o->colmap_executable,
+  cmd->add_option("--colmap",
+                  o->colmap_executable,
                   "COLMAP executable of that route (a path or a name in PATH)")
       ->capture_default_str();
   CLI::Option* min_overlap =
-      cmd->add_option("--min-overlap", o->pairs.min_overlap_share,
+      cmd->add_option("--min-overlap",
+                      o->pairs.min_overlap_share,
                       "Minimum footprint overlap share of a pair (default "
                       "with consumer-grade attitudes: 0.02)")
           ->capture_default_str();
@@ -108,10 +115,12 @@ void AddRunCommand(CLI::App* app) {
          "consumer grade), images, or gnss-imu (direct georeferencing)")
       ->check(CLI::IsMember({"auto", "images", "gnss-imu"}))
       ->default_str("auto");
-  cmd->add_flag("--strict", o->strict,
+  cmd->add_flag("--strict",
+                o->strict,
                 "Treat a degenerate block or a plausibility warning "
                 "(evaluation/plausibility.h) as an error; outputs are kept");
-  cmd->add_flag("!--stated-tie-sigma", o->estimate_tie_sigma,
+  cmd->add_flag("!--stated-tie-sigma",
+                o->estimate_tie_sigma,
                 "Weight the tie points with the project's image sigma "
                 "instead of estimating their sigma (variance component)");
   cmd->add_flag(

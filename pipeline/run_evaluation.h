@@ -7,15 +7,16 @@
 // calibration versus the integrated sensor orientation (ISO) at the check
 // points, stereo-model y-parallaxes, calibration versus truth.
 
+#include "adjustment/bundle_adjuster.h"
+#include "core/scene.h"
+#include "evaluation/plausibility.h"
+
 #include <Eigen/Core>
+
 #include <iosfwd>
 #include <map>
 #include <string>
 #include <vector>
-
-#include "adjustment/bundle_adjuster.h"
-#include "core/scene.h"
-#include "evaluation/plausibility.h"
 
 namespace aat {
 

@@ -1,12 +1,32 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/run_pipeline.h"
 
+#include "adjustment/bundle_adjuster.h"
+#include "core/logging.h"
+#include "core/timer.h"
+#include "core/units.h"
+#include "evaluation/sensor_orientation_evaluation.h"
+#include "io/colmap_model.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "matching/colmap_import.h"
+#include "matching/database.h"
+#include "matching/tiepoint_quality.h"
+#include "matching/workspace.h"
+#include "pipeline/adjustment_output.h"
+#include "pipeline/initial_orientation.h"
+#include "pipeline/plausibility_output.h"
+#include "pipeline/prior_check.h"
+#include "pipeline/retrack.h"
+#include "pipeline/run_evaluation.h"
+#include "pipeline/terrain_probe.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -17,26 +37,6 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-
-#include "adjustment/bundle_adjuster.h"
-#include "core/logging.h"
-#include "core/timer.h"
-#include "core/units.h"
-#include "evaluation/sensor_orientation_evaluation.h"
-#include "pipeline/initial_orientation.h"
-#include "io/colmap_model.h"
-#include "io/csv.h"
-#include "io/project_io.h"
-#include "matching/colmap_import.h"
-#include "matching/database.h"
-#include "matching/tiepoint_quality.h"
-#include "matching/workspace.h"
-#include "pipeline/adjustment_output.h"
-#include "pipeline/plausibility_output.h"
-#include "pipeline/terrain_probe.h"
-#include "pipeline/prior_check.h"
-#include "pipeline/retrack.h"
-#include "pipeline/run_evaluation.h"
 
 namespace aat {
 namespace {
@@ -92,7 +92,6 @@ std::string ProjectHash(const Project& project) {
   return h.Hex();
 }
 
-
 // Hash of a file's bytes, read in chunks (a COLMAP database can be large).
 std::string FileContentHash(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -105,8 +104,6 @@ std::string FileContentHash(const std::string& path) {
   }
   return h.Hex();
 }
-
-
 
 // extract: features of every image (skipping unchanged ones). Returns the
 // number of images extracted.
@@ -131,9 +128,15 @@ int MatchStage(const Project& project,
                double terrain_height_m,
                Database* db,
                std::ostream& log) {
-  const MatchStageReport report =
-      MatchWorkspacePairs(project, paths, eos, options, terrain_height_m,
-                          run.terrain_range_m, run.force, db, log);
+  const MatchStageReport report = MatchWorkspacePairs(project,
+                                                      paths,
+                                                      eos,
+                                                      options,
+                                                      terrain_height_m,
+                                                      run.terrain_range_m,
+                                                      run.force,
+                                                      db,
+                                                      log);
   log << "match: " << report.BriefReport() << std::endl;
   return report.NumMatched();
 }
@@ -307,8 +310,8 @@ std::string EoHash(const std::map<ImageId, ExteriorOrientation>& eos) {
 }
 
 std::string Vec(const Eigen::Vector3d& v, int digits) {
-  return "[" + FormatFixed(v.x(), digits) + ", " + FormatFixed(v.y(), digits) + ", " +
-         FormatFixed(v.z(), digits) + "]";
+  return "[" + FormatFixed(v.x(), digits) + ", " + FormatFixed(v.y(), digits) +
+         ", " + FormatFixed(v.z(), digits) + "]";
 }
 
 // DIR/summary.yaml: the headline figures (read back when the later stages
@@ -337,8 +340,10 @@ std::string SummaryYaml(
   y += "num_check_points: " + std::to_string(s.num_check_points) + "\n";
   // Figures that were not computed are null, with the reason, never zeros.
   const bool icps = s.num_check_points > 0;
-  auto icp_figure = [&](const char* key, bool computed,
-                        const Eigen::Vector3d& v, const char* why_not) {
+  auto icp_figure = [&](const char* key,
+                        bool computed,
+                        const Eigen::Vector3d& v,
+                        const char* why_not) {
     y += std::string(key) + ": " +
          (computed ? Vec(v, 5) : std::string("null  # ") + why_not) + "\n";
   };
@@ -346,14 +351,19 @@ std::string SummaryYaml(
   y += std::string("has_iso: ") + (s.has_iso ? "true" : "false") + "\n";
   const char* no_iso = icps ? "no ISO adjustment" : "no check points";
   icp_figure("iso_icp_rms_m", icps && s.has_iso, s.iso_icp_rms_m, no_iso);
-  icp_figure("iso_icp_predicted_rms_m", icps && s.has_iso,
-             s.iso_icp_predicted_rms_m, no_iso);
+  icp_figure("iso_icp_predicted_rms_m",
+             icps && s.has_iso,
+             s.iso_icp_predicted_rms_m,
+             no_iso);
   y += "aat_label: '" + s.aat_label + "'\n";
-  const char* no_aat = icps ? "no adjustment with control points" : "no check points";
-  icp_figure("aat_icp_rms_m", icps && !s.aat_label.empty(), s.aat_icp_rms_m,
+  const char* no_aat =
+      icps ? "no adjustment with control points" : "no check points";
+  icp_figure(
+      "aat_icp_rms_m", icps && !s.aat_label.empty(), s.aat_icp_rms_m, no_aat);
+  icp_figure("aat_icp_predicted_rms_m",
+             icps && !s.aat_label.empty(),
+             s.aat_icp_predicted_rms_m,
              no_aat);
-  icp_figure("aat_icp_predicted_rms_m", icps && !s.aat_label.empty(),
-             s.aat_icp_predicted_rms_m, no_aat);
   y += "report_json: '" + s.report_json + "'\n";
   y += "report_html: '" + s.report_html + "'\n";
   y += "colmap_dir: '" + s.colmap_dir + "'\n";
@@ -451,8 +461,10 @@ bool RunPipelineOptions::Check() const {
     LOG(ERROR) << "RunPipelineOptions: terrain_range_m must be >= 0";
     return false;
   }
-  if (!(consumer_min_overlap_share > 0.0 && consumer_min_overlap_share <= 1.0)) {
-    LOG(ERROR) << "RunPipelineOptions: consumer_min_overlap_share must be in (0, 1]";
+  if (!(consumer_min_overlap_share > 0.0 &&
+        consumer_min_overlap_share <= 1.0)) {
+    LOG(ERROR)
+        << "RunPipelineOptions: consumer_min_overlap_share must be in (0, 1]";
     return false;
   }
   if (!(boresight_sigma_deg >= 0.0)) {
@@ -463,8 +475,9 @@ bool RunPipelineOptions::Check() const {
     LOG(ERROR) << "RunPipelineOptions: num_threads must be >= 0";
     return false;
   }
-  return extraction.Check() && image_orientation.Check() && pairs.Check() && tracks.Check() &&
-         triangulation.Check() && completion.Check() && retrack.Check();
+  return extraction.Check() && image_orientation.Check() && pairs.Check() &&
+         tracks.Check() && triangulation.Check() && completion.Check() &&
+         retrack.Check();
 }
 
 std::string RunPipelineSummary::BriefReport() const {
@@ -521,9 +534,15 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   const std::string out = fs::absolute(options.out_dir).string();
   StageState state(out + "/run_state.txt");
   if (options.force) {
-    for (const char* s :
-         {"import", "pairs", "image-orientation", "tracks", "orientation",
-          "retrack", "adjust", "evaluate", "export"}) {
+    for (const char* s : {"import",
+                          "pairs",
+                          "image-orientation",
+                          "tracks",
+                          "orientation",
+                          "retrack",
+                          "adjust",
+                          "evaluate",
+                          "export"}) {
       state.Forget(s);
     }
   }
@@ -574,14 +593,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
           : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   colmap_route.work_dir = paths.dir + "/colmap_mapper";
   colmap_route.image_dir = project.images_dir;
-  auto tracks_stage = [&](const std::string& matches_hash,
-                          const Database& db) {
+  auto tracks_stage = [&](const std::string& matches_hash, const Database& db) {
     // Initial orientation from the images where the priors are missing or
     // consumer grade (pipeline/initial_orientation.h); it replaces the
     // direct georeferencing as the triangulation's and the adjustment's
     // initial EO.
-    const bool from_images = UsesImageOrientation(options.initial_orientation,
-                                                  project, prior_eos);
+    const bool from_images =
+        UsesImageOrientation(options.initial_orientation, project, prior_eos);
     if (from_images) {
       const Clock::time_point start = Clock::now();
       // Its bundle adjustments on the run's threads.
@@ -610,36 +628,43 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
           .Add(static_cast<int64_t>(o.max_bundle_iterations));
       const std::string state_file = paths.dir + "/image_orientation.txt";
       double model_terrain_m = 0.0;
-      const bool done = state.Done("image-orientation", orientation_hash.Hex()) &&
-                        fs::exists(state_file);
+      const bool done =
+          state.Done("image-orientation", orientation_hash.Hex()) &&
+          fs::exists(state_file);
       if (done) {
         model_terrain_m =
             ApplyImageOrientationState(state_file, &project, &prior_eos);
       } else {
         state.Forget("image-orientation");
         model_terrain_m =
-            OrientFromImages(db, ControlPointSelection(options.control),
-                             image_orientation, &project, &prior_eos, log,
+            OrientFromImages(db,
+                             ControlPointSelection(options.control),
+                             image_orientation,
+                             &project,
+                             &prior_eos,
+                             log,
                              colmap_route)
                 .terrain_height_m;
-        WriteTextAtomically(state_file,
-                            FormatImageOrientationState(project, prior_eos,
-                                                        model_terrain_m));
+        WriteTextAtomically(
+            state_file,
+            FormatImageOrientationState(project, prior_eos, model_terrain_m));
         state.Finish("image-orientation", orientation_hash.Hex());
       }
       oriented_from_images = true;
       if (!std::isfinite(options.terrain_height_m)) {
         log << "orientation: terrain height " << FormatFixed(model_terrain_m, 1)
-            << " m (median of the model points; was " << FormatFixed(terrain_height_m, 1)
-            << " m)" << std::endl;
+            << " m (median of the model points; was "
+            << FormatFixed(terrain_height_m, 1) << " m)" << std::endl;
         terrain_height_m = model_terrain_m;
       }
       timed("image-orientation", done, start);
     }
     const TriangulationOptions triangulation =
         from_images ? options.triangulation
-                    : TriangulationForPriors(project, prior_eos,
-                                             terrain_height_m, matching,
+                    : TriangulationForPriors(project,
+                                             prior_eos,
+                                             terrain_height_m,
+                                             matching,
                                              options.triangulation);
     const Clock::time_point start = Clock::now();
     InputHasher tracks_hash;
@@ -675,8 +700,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         fs::exists(paths.tiepoints_image)) {
       timed("tracks", true, start);
     } else {
-      log << BuildTiePoints(project, prior_eos, db, options.tracks,
-                            triangulation, options.completion, paths)
+      log << BuildTiePoints(project,
+                            prior_eos,
+                            db,
+                            options.tracks,
+                            triangulation,
+                            options.completion,
+                            paths)
           << std::endl;
       state.Finish("tracks", tracks_hash.Hex());
       timed("tracks", false, start);
@@ -686,11 +716,10 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       throw std::runtime_error(
           paths.tiepoints_image +
           ": no tie points (no verified matches survived the tracks stage); "
-          "the block cannot be triangulated (see " + paths.tiepoints_json +
-          ")");
+          "the block cannot be triangulated (see " +
+          paths.tiepoints_json + ")");
     }
-    ties_hash =
-        InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
+    ties_hash = InputHasher().Add(ReadFileOrEmpty(paths.tiepoints_image)).Hex();
     project.tie_measurements = ties;
   };
   if (import_colmap) {
@@ -698,11 +727,11 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     // in a database of their own so that they never mix with aat's.
     fs::create_directories(paths.dir);
     const Clock::time_point start = Clock::now();
-    const std::string import_hash = InputHasher()
-                                        .Add(project_hash)
-                                        .Add(FileContentHash(
-                                            options.colmap_database))
-                                        .Hex();
+    const std::string import_hash =
+        InputHasher()
+            .Add(project_hash)
+            .Add(FileContentHash(options.colmap_database))
+            .Hex();
     if (state.Done("import", import_hash) && fs::exists(paths.colmap_import)) {
       timed("import", true, start);
     } else {
@@ -784,13 +813,25 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
     // on the pairs of a previous run and after matching; the pairs of
     // corrected images are matched again, until no image is corrected.
     CorrectPriorHeadings(db, &project, &prior_eos, log);
-    int matched = MatchStage(
-        project, paths, prior_eos, options, matching, terrain_height_m, &db, log);
+    int matched = MatchStage(project,
+                             paths,
+                             prior_eos,
+                             options,
+                             matching,
+                             terrain_height_m,
+                             &db,
+                             log);
     for (int round = 0;
          round < 3 && CorrectPriorHeadings(db, &project, &prior_eos, log) > 0;
          ++round) {
-      matched += MatchStage(project, paths, prior_eos, options, matching,
-                            terrain_height_m, &db, log);
+      matched += MatchStage(project,
+                            paths,
+                            prior_eos,
+                            options,
+                            matching,
+                            terrain_height_m,
+                            &db,
+                            log);
     }
     timed("match", matched == 0, start);
     tracks_database = paths.database;
@@ -874,11 +915,10 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   bool retracked = false;
   auto use_retracked_ties = [&]() {
     tie_names.clear();
-    ties = ReadTieMeasurements(retrack_paths.tiepoints_image, project,
-                               &tie_names);
-    ties_hash = InputHasher()
-                    .Add(ReadFileOrEmpty(retrack_paths.tiepoints_image))
-                    .Hex();
+    ties =
+        ReadTieMeasurements(retrack_paths.tiepoints_image, project, &tie_names);
+    ties_hash =
+        InputHasher().Add(ReadFileOrEmpty(retrack_paths.tiepoints_image)).Hex();
     project.tie_measurements = ties;
     adjust_hash = adjust_hash_of(ties_hash);
     retracked = true;
@@ -946,9 +986,15 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       adjuster.Solve(project, ties, &result, initial_eos);
   log << adjustment.BriefReport();
   if (!retrack_decided && adjustment.success) {
-    const RetrackDecision decision = DecideRetrack(
-        project, prior_eos, ReadTiePointObjectCsv(paths.tiepoints_object),
-        ties, tie_names, result, options.completion.area, options.retrack);
+    const RetrackDecision decision =
+        DecideRetrack(project,
+                      prior_eos,
+                      ReadTiePointObjectCsv(paths.tiepoints_object),
+                      ties,
+                      tie_names,
+                      result,
+                      options.completion.area,
+                      options.retrack);
     log << "retrack: " << decision.BriefReport() << "; "
         << (decision.retrack
                 ? "tie points built again with the adjusted orientation"
@@ -968,9 +1014,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
         adjusted_eos[image.image_id] = image.eo;
       fs::create_directories(retrack_paths.dir);
       state.Forget("retrack");
-      log << BuildTiePoints(adjusted, adjusted_eos, Database(tracks_database),
-                            options.tracks, options.triangulation,
-                            options.completion, retrack_paths)
+      log << BuildTiePoints(adjusted,
+                            adjusted_eos,
+                            Database(tracks_database),
+                            options.tracks,
+                            options.triangulation,
+                            options.completion,
+                            retrack_paths)
           << std::endl;
       const size_t first_size = ties.size();
       std::vector<std::string> names;
@@ -998,10 +1048,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   LogPlausibility(summary.warnings, log);
   if (!result.images.empty()) {
     WriteAdjustment(adjustment_dir, project, adjustment, result);
-    WriteAdjustmentReports(adjustment_dir,
-                           {options.project_path, options.calibration,
-                            options.control},
-                           project, adjustment, tie_names, summary.warnings);
+    WriteAdjustmentReports(
+        adjustment_dir,
+        {options.project_path, options.calibration, options.control},
+        project,
+        adjustment,
+        tie_names,
+        summary.warnings);
   }
   if (!adjustment.success) {
     summary.message = "adjustment failed: " + adjustment.message;
@@ -1028,11 +1081,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
       const double p = project.cameras.at(image.camera_id).pixel_pitch_mm;
       if (pitch_mm == 0.0 || p < pitch_mm) pitch_mm = p;
     }
-    if (pitch_mm > 0) summary.tie_sigma_px = adjustment.tie_sigma_um * 1e-3 / pitch_mm;
+    if (pitch_mm > 0)
+      summary.tie_sigma_px = adjustment.tie_sigma_um * 1e-3 / pitch_mm;
   }
   summary.group_sigma0.clear();
   for (const ResidualGroupStatistics& g : adjustment.groups) {
-    if (g.sigma0 > 0) summary.group_sigma0[ObservationGroupName(g.group)] = g.sigma0;
+    if (g.sigma0 > 0)
+      summary.group_sigma0[ObservationGroupName(g.group)] = g.sigma0;
   }
   summary.reprojection_rms_px = adjustment.tie_rms_px;
   timed("adjust", false, start);
@@ -1045,8 +1100,13 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   request.project_path = options.project_path;
   request.write_html = options.write_html;
   request.strict = options.strict;
-  PrecomputedIso iso{&adjustment, &result, options.calibration,
-                     options.control, &config, &ba_options, &initial_eos,
+  PrecomputedIso iso{&adjustment,
+                     &result,
+                     options.calibration,
+                     options.control,
+                     &config,
+                     &ba_options,
+                     &initial_eos,
                      &dso_eos};
   std::ostringstream evaluation_log;
   const EvaluationHeadline headline =

@@ -33,13 +33,6 @@
 // deterministic, so when a stage after it must be redone the block is
 // re-adjusted in memory and ends with the same numbers.
 
-#include <Eigen/Core>
-#include <iosfwd>
-#include <limits>
-#include <map>
-#include <string>
-#include <vector>
-
 #include "evaluation/plausibility.h"
 #include "matching/features.h"
 #include "matching/matcher.h"
@@ -48,6 +41,14 @@
 #include "matching/tracks.h"
 #include "pipeline/initial_orientation.h"
 #include "pipeline/retrack.h"
+
+#include <Eigen/Core>
+
+#include <iosfwd>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace aat {
 

@@ -2,6 +2,12 @@
 // `aat simulate`: writes a simulated block with ground truth (issue 3;
 // simulation/presets.h, simulation/block_simulator.h). The flags become
 // SimulationOptions here and nowhere else.
+#include "core/units.h"
+#include "pipeline/commands.h"
+#include "simulation/block_simulator.h"
+#include "simulation/presets.h"
+#include "simulation/simulation_writer.h"
+
 #include <algorithm>
 #include <iostream>
 #include <memory>
@@ -11,12 +17,6 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "core/units.h"
-#include "pipeline/commands.h"
-#include "simulation/block_simulator.h"
-#include "simulation/presets.h"
-#include "simulation/simulation_writer.h"
 
 namespace aat {
 namespace {
@@ -116,8 +116,10 @@ void ApplyFlags(const SimulateFlags& f, SimulationOptions* options) {
     noise.imu_sigma_rad = Eigen::Vector3d(
         MgonToRad(mgon.x()), MgonToRad(mgon.y()), MgonToRad(mgon.z()));
   }
-  if (f.trajectory_noise == "gauss-markov") UseGaussMarkovTrajectoryNoise(options);
-  if (!f.gnss_markov_m.empty()) noise.gnss_markov_sigma_m = Vec3(f.gnss_markov_m);
+  if (f.trajectory_noise == "gauss-markov")
+    UseGaussMarkovTrajectoryNoise(options);
+  if (!f.gnss_markov_m.empty())
+    noise.gnss_markov_sigma_m = Vec3(f.gnss_markov_m);
   if (!f.gnss_markov_time_s.empty())
     noise.gnss_markov_time_s = f.gnss_markov_time_s[0];
   if (!f.imu_markov_mgon.empty()) {
@@ -256,7 +258,8 @@ void AddSimulateCommand(CLI::App* app) {
                   "Gauss-Markov GNSS error sigma X Y Z, m (added to the white "
                   "noise)")
       ->expected(3);
-  cmd->add_option("--gnss-markov-time-s", f->gnss_markov_time_s,
+  cmd->add_option("--gnss-markov-time-s",
+                  f->gnss_markov_time_s,
                   "Correlation time of the GNSS Gauss-Markov error, s")
       ->expected(1);
   cmd->add_option("--imu-markov-mgon",
@@ -264,7 +267,8 @@ void AddSimulateCommand(CLI::App* app) {
                   "Gauss-Markov IMU error sigma roll pitch yaw, mgon (added "
                   "to the white noise)")
       ->expected(3);
-  cmd->add_option("--imu-markov-time-s", f->imu_markov_time_s,
+  cmd->add_option("--imu-markov-time-s",
+                  f->imu_markov_time_s,
                   "Correlation time of the IMU Gauss-Markov error, s")
       ->expected(1);
   cmd->add_option("--tie-points-per-position",

@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/terrain_probe.h"
 
+#include "matching/tracks.h"
+
 #include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,8 +12,6 @@
 #include <sstream>
 #include <utility>
 #include <vector>
-
-#include "matching/tracks.h"
 
 namespace aat {
 
@@ -32,8 +33,11 @@ std::string TerrainProbe::BriefReport() const {
 }
 
 TerrainProbe ProbeTerrainHeight(
-    const Project& project, const std::map<ImageId, ExteriorOrientation>& eos,
-    const Database& database, const MatchingOptions& options, int max_pairs) {
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    const Database& database,
+    const MatchingOptions& options,
+    int max_pairs) {
   TerrainProbe probe;
   // Images with a prior EO, in project order.
   std::vector<const Image*> images;
@@ -107,8 +111,8 @@ TerrainProbe ProbeTerrainHeight(
   probe.num_points = static_cast<int>(heights.size());
   // A median of a few dozen points at least.
   if (heights.size() < 20) return probe;
-  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2,
-                   heights.end());
+  std::nth_element(
+      heights.begin(), heights.begin() + heights.size() / 2, heights.end());
   probe.height_m = heights[heights.size() / 2];
   probe.success = true;
   return probe;

@@ -19,12 +19,12 @@
 // consumer-grade attitudes (degrees) suffice; the GNSS baseline sets the
 // scale.
 
-#include <map>
-#include <string>
-
 #include "core/scene.h"
 #include "matching/database.h"
 #include "matching/matcher.h"
+
+#include <map>
+#include <string>
 
 namespace aat {
 
@@ -40,8 +40,10 @@ struct TerrainProbe {
 // Probe pairs among the images with a prior EO in `eos`, features from
 // `database`; matched with `options` (guidance off).
 TerrainProbe ProbeTerrainHeight(
-    const Project& project, const std::map<ImageId, ExteriorOrientation>& eos,
-    const Database& database, const MatchingOptions& options,
+    const Project& project,
+    const std::map<ImageId, ExteriorOrientation>& eos,
+    const Database& database,
+    const MatchingOptions& options,
     int max_pairs = 4);
 
 }  // namespace aat

@@ -3,12 +3,6 @@
 // from the prior EO, with the tie-point quality (tiepoints.json); the
 // matches are the workspace database's or, with --colmap-database, those of
 // a COLMAP database (matching/colmap_import.h).
-#include <filesystem>
-#include <iostream>
-#include <map>
-#include <memory>
-#include <string>
-
 #include "io/project_io.h"
 #include "matching/colmap_import.h"
 #include "matching/database.h"
@@ -16,6 +10,12 @@
 #include "matching/tracks.h"
 #include "matching/workspace.h"
 #include "pipeline/commands.h"
+
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
 
 namespace aat {
 
@@ -36,22 +36,28 @@ void AddTracksCommand(CLI::App* app) {
   cmd->add_option("--max-reprojection-error",
                   tri_options->max_reprojection_error_px,
                   "Maximum reprojection error under the prior EO (px)");
-  cmd->add_option("--min-angle", tri_options->min_intersection_angle_deg,
+  cmd->add_option("--min-angle",
+                  tri_options->min_intersection_angle_deg,
                   "Minimum intersection angle of a track (deg)");
-  cmd->add_option("--min-track-length", track_options->min_track_length,
+  cmd->add_option("--min-track-length",
+                  track_options->min_track_length,
                   "Shortest track kept");
-  cmd->add_option("--colmap-database", *colmap_database,
+  cmd->add_option("--colmap-database",
+                  *colmap_database,
                   "Verified matches of this COLMAP database (images by name, "
                   "imported into WORKSPACE/colmap_import.db) instead of "
                   "the workspace's")
       ->check(CLI::ExistingFile);
-  cmd->add_flag("!--no-completion", completion->enabled,
+  cmd->add_flag("!--no-completion",
+                completion->enabled,
                 "Do not complete the tracks by reprojection "
                 "(matching/track_completion.h)");
-  cmd->add_flag("!--no-area-matching", completion->area.enabled,
+  cmd->add_flag("!--no-area-matching",
+                completion->area.enabled,
                 "Do not search the images themselves for the tie points' "
                 "missing rays (matching/area_matching.h)");
-  cmd->add_flag("--drop-conflicts", *drop,
+  cmd->add_flag("--drop-conflicts",
+                *drop,
                 "Drop tracks that see an image twice (default: split them)");
   cmd->callback([=]() {
     track_options->conflict_policy =
@@ -67,14 +73,18 @@ void AddTracksCommand(CLI::App* app) {
     if (!colmap_database->empty()) {
       database_path = paths.colmap_import;
       std::cout << "import: " << *colmap_database << ": "
-                << ImportColmapDatabase(*colmap_database, project,
-                                        database_path)
+                << ImportColmapDatabase(
+                       *colmap_database, project, database_path)
                        .BriefReport()
                 << std::endl;
     }
     Database db(database_path);
-    std::cout << BuildTiePoints(project, PriorExteriorOrientations(project),
-                                db, *track_options, *tri_options, *completion,
+    std::cout << BuildTiePoints(project,
+                                PriorExteriorOrientations(project),
+                                db,
+                                *track_options,
+                                *tri_options,
+                                *completion,
                                 paths)
               << " -> " << paths.tiepoints_json << std::endl;
   });

@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/block_simulator.h"
 
-#include <Eigen/LU>
-#include <algorithm>
-#include <cctype>
-#include <cmath>
-#include <cstdio>
-
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "simulation/random.h"
+
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
 
 namespace aat {
 namespace {
@@ -130,8 +131,10 @@ bool ObservationNoiseOptions::Check() const {
   CHECK_OPTION(IsNonNegative(imu_sigma_rad));
   CHECK_OPTION(IsNonNegative(gnss_markov_sigma_m));
   CHECK_OPTION(IsNonNegative(imu_markov_sigma_rad));
-  if (gnss_markov_sigma_m.maxCoeff() > 0) CHECK_OPTION_GT(gnss_markov_time_s, 0.0);
-  if (imu_markov_sigma_rad.maxCoeff() > 0) CHECK_OPTION_GT(imu_markov_time_s, 0.0);
+  if (gnss_markov_sigma_m.maxCoeff() > 0)
+    CHECK_OPTION_GT(gnss_markov_time_s, 0.0);
+  if (imu_markov_sigma_rad.maxCoeff() > 0)
+    CHECK_OPTION_GT(imu_markov_time_s, 0.0);
   return true;
 }
 
@@ -209,8 +212,7 @@ bool SimulationOptions::Check() const {
 }
 
 double SimulationOptions::TerrainHeightAt(double x_m, double y_m) const {
-  return terrain ? terrain->HeightAt(x_m, y_m)
-                 : ReliefHeight(relief, x_m, y_m);
+  return terrain ? terrain->HeightAt(x_m, y_m) : ReliefHeight(relief, x_m, y_m);
 }
 
 double SimulationOptions::MeanTerrainHeight() const {
@@ -432,8 +434,10 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
   {
     SimulationRng gnss_markov_rng(options.seed, RandomStream::GNSS_MARKOV);
     SimulationRng imu_markov_rng(options.seed, RandomStream::IMU_MARKOV);
-    auto process = [&](const Eigen::Vector3d& sigma, double tau,
-                       SimulationRng* rng, std::vector<Eigen::Vector3d>* out) {
+    auto process = [&](const Eigen::Vector3d& sigma,
+                       double tau,
+                       SimulationRng* rng,
+                       std::vector<Eigen::Vector3d>* out) {
       if (!(sigma.maxCoeff() > 0)) return;
       std::vector<size_t> order(block.exposures.size());
       for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -448,8 +452,8 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
       for (size_t k = 0; k < order.size(); ++k) {
         const SimulatedExposure& exposure = block.exposures[order[k]];
         const bool first =
-            k == 0 || block.exposures[order[k - 1]].flight_index !=
-                          exposure.flight_index;
+            k == 0 ||
+            block.exposures[order[k - 1]].flight_index != exposure.flight_index;
         const double phi =
             first ? 0.0
                   : std::exp(-(exposure.image.time_s -
@@ -462,10 +466,14 @@ SimulatedBlock SimulateBlock(const SimulationOptions& options) {
         (*out)[order[k]] = e;
       }
     };
-    process(options.noise.gnss_markov_sigma_m, options.noise.gnss_markov_time_s,
-            &gnss_markov_rng, &gnss_markov);
-    process(options.noise.imu_markov_sigma_rad, options.noise.imu_markov_time_s,
-            &imu_markov_rng, &imu_markov);
+    process(options.noise.gnss_markov_sigma_m,
+            options.noise.gnss_markov_time_s,
+            &gnss_markov_rng,
+            &gnss_markov);
+    process(options.noise.imu_markov_sigma_rad,
+            options.noise.imu_markov_time_s,
+            &imu_markov_rng,
+            &imu_markov);
   }
 
   // GNSS/IMU observations by inverting the sensor chain.

@@ -68,18 +68,19 @@
 //
 // Randomness: simulation/random.h, one stream per component.
 
-#include <Eigen/Core>
-#include <cstdint>
-#include <memory>
-#include <string>
-#include <vector>
-
 #include "core/camera.h"
 #include "core/geodesy.h"
 #include "core/rotation.h"
 #include "core/scene.h"
 #include "core/units.h"
 #include "simulation/terrain.h"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
 
 namespace aat {
 

@@ -1,6 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/block_simulator.h"
 
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+#include "simulation/presets.h"
+#include "simulation/random.h"
+#include "simulation/simulation_writer.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,12 +17,6 @@
 #include <set>
 #include <utility>
 #include <vector>
-
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
-#include "simulation/presets.h"
-#include "simulation/random.h"
-#include "simulation/simulation_writer.h"
 
 namespace aat {
 namespace {
@@ -418,10 +418,9 @@ TEST(FredrikstadPreset, GaussMarkovTrajectoryErrors) {
     std::vector<Eigen::Vector3d> gnss;
     std::vector<Eigen::Vector3d> imu;
     for (const SimulatedExposure& e : block.exposures) {
-      gnss.push_back(e.image.gnss_imu.position_in_mapping -
-                     e.true_antenna_in_mapping -
-                     GnssOffset(block.true_calibration, e.image,
-                                e.velocity_m_per_s));
+      gnss.push_back(
+          e.image.gnss_imu.position_in_mapping - e.true_antenna_in_mapping -
+          GnssOffset(block.true_calibration, e.image, e.velocity_m_per_s));
       Eigen::Vector3d d = e.image.gnss_imu.roll_pitch_yaw_rad -
                           e.true_roll_pitch_yaw_rad -
                           AttitudeOffset(block.true_calibration, e.image);
@@ -433,7 +432,8 @@ TEST(FredrikstadPreset, GaussMarkovTrajectoryErrors) {
   // RMS per axis and the lag-1 correlation within strips.
   auto statistics = [](const std::vector<Eigen::Vector3d>& e,
                        const std::vector<SimulatedExposure>& exposures,
-                       Eigen::Vector3d* rms, Eigen::Vector3d* lag1) {
+                       Eigen::Vector3d* rms,
+                       Eigen::Vector3d* lag1) {
     rms->setZero();
     Eigen::Vector3d cross = Eigen::Vector3d::Zero();
     Eigen::Vector3d square = Eigen::Vector3d::Zero();

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/presets.h"
 
-#include <memory>
-
 #include "simulation/terrain.h"
+
+#include <memory>
 
 namespace aat {
 namespace {
@@ -159,10 +159,8 @@ SimulationPreset MakeRenderedPreset(const RenderedPresetParams& params) {
   images.render.noise_sigma = 1.5;
   images.render.supersampling = 1;
 
-  preset.projects = {{params.name,
-                      params.description,
-                      {0},
-                      CheckPointRule::CHECKERBOARD}};
+  preset.projects = {
+      {params.name, params.description, {0}, CheckPointRule::CHECKERBOARD}};
   return preset;
 }
 

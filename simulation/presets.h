@@ -30,12 +30,12 @@
 // points as control, and test5000 with 49 check points (all but the two
 // points nearest the field's SW and NE corners, CheckPointRule).
 
+#include "simulation/block_simulator.h"
+#include "simulation/simulation_writer.h"
+
 #include <optional>
 #include <string>
 #include <vector>
-
-#include "simulation/block_simulator.h"
-#include "simulation/simulation_writer.h"
 
 namespace aat {
 

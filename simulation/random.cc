@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/random.h"
 
-#include <cmath>
-
 #include "core/units.h"
+
+#include <cmath>
 
 namespace aat {
 

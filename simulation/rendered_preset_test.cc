@@ -6,8 +6,14 @@
 // measurement says: the image patch around the true pixel matches the
 // texture the truth predicts there (ground point of each patch pixel on the
 // true terrain, texture sampled), best at zero shift.
-#include <gtest/gtest.h>
+#include "io/project_io.h"
+#include "simulation/presets.h"
+#include "simulation/renderer.h"
+#include "simulation/terrain.h"
+#include "simulation/texture.h"
+#include "tests/test_utils.h"
 
+#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -21,13 +27,6 @@
 #include <string>
 #include <vector>
 
-#include "io/project_io.h"
-#include "simulation/presets.h"
-#include "simulation/renderer.h"
-#include "simulation/terrain.h"
-#include "simulation/texture.h"
-#include "tests/test_utils.h"
-
 namespace aat {
 namespace {
 
@@ -36,14 +35,13 @@ using testing::RunCommand;
 using testing::TempDir;
 
 // Rows of a CSV file without '#' comments and header, split at commas.
-std::vector<std::vector<std::string>> ReadCsvRows(const std::string &path) {
+std::vector<std::vector<std::string>> ReadCsvRows(const std::string& path) {
   std::ifstream stream(path);
   std::vector<std::vector<std::string>> rows;
   std::string line;
   bool header = true;
   while (std::getline(stream, line)) {
-    if (line.empty() || line[0] == '#')
-      continue;
+    if (line.empty() || line[0] == '#') continue;
     if (header) {
       header = false;
       continue;
@@ -51,14 +49,13 @@ std::vector<std::vector<std::string>> ReadCsvRows(const std::string &path) {
     std::vector<std::string> fields;
     std::stringstream fields_stream(line);
     std::string field;
-    while (std::getline(fields_stream, field, ','))
-      fields.push_back(field);
+    while (std::getline(fields_stream, field, ',')) fields.push_back(field);
     rows.push_back(fields);
   }
   return rows;
 }
 
-double Ncc(const std::vector<double> &a, const std::vector<double> &b) {
+double Ncc(const std::vector<double>& a, const std::vector<double>& b) {
   double ma = 0.0, mb = 0.0;
   for (size_t i = 0; i < a.size(); ++i) {
     ma += a[i];
@@ -78,11 +75,11 @@ double Ncc(const std::vector<double> &a, const std::vector<double> &b) {
 TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
   TempDir dir;
   std::string output;
-  ASSERT_EQ(RunCommand(AatExecutable() +
-                           " simulate --preset rendered-small --out " +
-                           dir.path() + "/sim",
-                       &output),
-            0)
+  ASSERT_EQ(
+      RunCommand(AatExecutable() + " simulate --preset rendered-small --out " +
+                     dir.path() + "/sim",
+                 &output),
+      0)
       << output;
   EXPECT_NE(output.find("rendered-small: 18 images"), std::string::npos)
       << output;
@@ -95,17 +92,17 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
   EXPECT_FALSE(std::filesystem::exists(base + "/tie_measurements.csv"));
   ASSERT_EQ(project.images.size(), 18u);
   int files = 0;
-  for (const auto &entry :
+  for (const auto& entry :
        std::filesystem::directory_iterator(project.images_dir)) {
     (void)entry;
     ++files;
   }
   EXPECT_EQ(files, 18);
-  const Camera &camera = project.cameras.begin()->second;
+  const Camera& camera = project.cameras.begin()->second;
   EXPECT_EQ(camera.width_px, 1600);
   EXPECT_EQ(camera.height_px, 1200);
   std::set<int> strips;
-  for (const Image &image : project.images) {
+  for (const Image& image : project.images) {
     const cv::Mat pixels =
         cv::imread(project.images_dir + "/" + image.name, cv::IMREAD_COLOR);
     ASSERT_FALSE(pixels.empty()) << image.name;
@@ -118,16 +115,16 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
 
   // The DEM of truth/ is the preset's terrain, and the GCPs lie on it.
   const SimulationPreset preset = RenderedSmallPreset();
-  const Terrain &terrain = *preset.options.terrain;
+  const Terrain& terrain = *preset.options.terrain;
   const Eigen::Vector2d top_left =
       terrain.origin_in_mapping() +
       Eigen::Vector2d(0.0, (terrain.rows() - 1) * terrain.spacing_m());
   const Terrain written =
       LoadTerrain(base + "/truth/terrain.tif", top_left, terrain.spacing_m());
   std::map<std::string, Eigen::Vector3d> gcp_in_mapping;
-  for (const auto &row : ReadCsvRows(base + "/truth/points.csv")) {
-    const Eigen::Vector3d x(std::stod(row[5]), std::stod(row[6]),
-                            std::stod(row[7]));
+  for (const auto& row : ReadCsvRows(base + "/truth/points.csv")) {
+    const Eigen::Vector3d x(
+        std::stod(row[5]), std::stod(row[6]), std::stod(row[7]));
     gcp_in_mapping[row[0]] = x;
     EXPECT_NEAR(written.HeightAt(x.x(), x.y()), x.z(), 2e-4) << row[0];
     EXPECT_NEAR(terrain.HeightAt(x.x(), x.y()), x.z(), 2e-4) << row[0];
@@ -136,25 +133,25 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
 
   // True EO and camera of the truth.
   std::map<std::string, ExteriorOrientation> true_eo;
-  for (const OrientationRow &row :
+  for (const OrientationRow& row :
        ReadOrientationTable(base + "/truth/orientation.csv", project)) {
     true_eo[project.images.at(row.image_id - 1).name] = row.eo;
   }
   const SimulatedBlock block = SimulateBlock(preset.options);
-  const Camera &true_camera = block.true_camera;
+  const Camera& true_camera = block.true_camera;
 
   // Each GCP measurement: predicted grey patch (texture at the ground point
   // of each pixel) against the rendered JPEG around the true pixel.
   DefaultTextureOptions texture_options = preset.images.texture;
   texture_options.grayscale = true;
   const Texture texture = MakeDefaultTexture(texture_options);
-  constexpr int kHalf = 12;  // patch of 25 x 25 px
-  constexpr int kSearch = 3; // shifts of up to +-3 px
+  constexpr int kHalf = 12;   // patch of 25 x 25 px
+  constexpr int kSearch = 3;  // shifts of up to +-3 px
   std::map<std::string, cv::Mat> grey_images;
   int checked = 0;
   double sum_ncc = 0.0;
-  for (const auto &row : ReadCsvRows(base + "/truth/image_points.csv")) {
-    const std::string &name = row[0];
+  for (const auto& row : ReadCsvRows(base + "/truth/image_points.csv")) {
+    const std::string& name = row[0];
     const Eigen::Vector2d pixel(std::stod(row[4]), std::stod(row[5]));
     if (pixel.x() < kHalf + kSearch + 1 || pixel.y() < kHalf + kSearch + 1 ||
         pixel.x() > 1600 - kHalf - kSearch - 2 ||
@@ -170,14 +167,16 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
       grey_images[name] =
           cv::imread(project.images_dir + "/" + name, cv::IMREAD_GRAYSCALE);
     }
-    const cv::Mat &grey = grey_images.at(name);
+    const cv::Mat& grey = grey_images.at(name);
     const int c0 = static_cast<int>(std::lround(pixel.x()));
     const int r0 = static_cast<int>(std::lround(pixel.y()));
     std::vector<double> predicted;
     for (int dr = -kHalf; dr <= kHalf; ++dr) {
       for (int dc = -kHalf; dc <= kHalf; ++dc) {
         const auto ground =
-            GroundPointOfPixel(true_camera, true_eo.at(name), terrain,
+            GroundPointOfPixel(true_camera,
+                               true_eo.at(name),
+                               terrain,
                                Eigen::Vector2d(c0 + dc, r0 + dr));
         ASSERT_TRUE(ground.has_value());
         float value = 0.0f;
@@ -197,8 +196,7 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
           }
         }
         const double ncc = Ncc(predicted, rendered);
-        if (sr == 0 && sc == 0)
-          at_zero = ncc;
+        if (sr == 0 && sc == 0) at_zero = ncc;
         if (ncc > best) {
           best = ncc;
           best_shift = Eigen::Vector2i(sc, sr);
@@ -216,5 +214,5 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
             << std::endl;
 }
 
-} // namespace
-} // namespace aat
+}  // namespace
+}  // namespace aat

@@ -1,15 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/renderer.h"
 
+#include "core/logging.h"
+
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <thread>
-
-#include "core/logging.h"
 
 namespace aat {
 namespace {

@@ -30,15 +30,16 @@
 // Output is deterministic (noise from a hash of the seed and the pixel) and
 // independent of the thread count.
 
-#include <cstdint>
-#include <opencv2/core.hpp>
-#include <optional>
-#include <vector>
-
 #include "core/camera.h"
 #include "core/scene.h"
 #include "simulation/terrain.h"
 #include "simulation/texture.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <vector>
 
 namespace aat {
 

@@ -1,18 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/renderer.h"
 
-#include <gtest/gtest.h>
-
-#include <Eigen/Dense>
-#include <cmath>
-#include <cstdio>
-#include <opencv2/imgproc.hpp>
-#include <random>
-#include <vector>
-
 #include "core/rotation.h"
 #include "simulation/terrain.h"
 #include "simulation/texture.h"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
 
 namespace aat {
 namespace {

@@ -2,17 +2,17 @@
 // Smoke test of `aat simulate` and the Must-show of issue 3: `aat georef` on a
 // simulated project, compared with truth/, shows exactly the configured
 // systematic errors plus noise.
+#include "core/rotation.h"
+#include "io/project_io.h"
+#include "simulation/presets.h"
+#include "tests/test_utils.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <string>
-
-#include "core/rotation.h"
-#include "io/project_io.h"
-#include "simulation/presets.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {

@@ -1,6 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/simulation_writer.h"
 
+#include "core/logging.h"
+#include "core/rotation.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -8,13 +14,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <stdexcept>
-
-#include "core/logging.h"
-#include "core/rotation.h"
 
 namespace aat {
 namespace {
@@ -346,8 +347,8 @@ void WriteImages(const SimulatedBlock& block,
     const double write_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
             .count();
-    VLOG(1) << "rendered " << path << " in " << render_summary.seconds
-            << " s (" << render_summary.MegapixelsPerSecond() << " MP/s)";
+    VLOG(1) << "rendered " << path << " in " << render_summary.seconds << " s ("
+            << render_summary.MegapixelsPerSecond() << " MP/s)";
     if (summary != nullptr) {
       ++summary->num_images;
       summary->megapixels +=

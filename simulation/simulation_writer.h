@@ -27,13 +27,13 @@
 // block gives the same bytes. Every file is written under a temporary name
 // and renamed.
 
-#include <string>
-#include <vector>
-
 #include "core/scene.h"
 #include "simulation/block_simulator.h"
 #include "simulation/renderer.h"
 #include "simulation/texture.h"
+
+#include <string>
+#include <vector>
 
 namespace aat {
 

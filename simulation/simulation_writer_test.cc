@@ -1,6 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/simulation_writer.h"
 
+#include "core/rotation.h"
+#include "core/sensor_orientation.h"
+#include "io/project_io.h"
+#include "simulation/presets.h"
+#include "tests/test_utils.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,12 +16,6 @@
 #include <map>
 #include <string>
 #include <vector>
-
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
-#include "io/project_io.h"
-#include "simulation/presets.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {

@@ -24,6 +24,7 @@
 // f(t) from a nearby start (a neighbouring pixel's solution).
 
 #include <Eigen/Core>
+
 #include <cstdint>
 #include <optional>
 #include <string>

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/texture.h"
 
-#include <algorithm>
-#include <cmath>
+#include "core/logging.h"
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <stdexcept>
 
-#include "core/logging.h"
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
 
 #ifndef AAT_SIMULATION_DATA_DIR
 #define AAT_SIMULATION_DATA_DIR "simulation/data"

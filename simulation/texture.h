@@ -33,8 +33,9 @@
 // pattern of the renderer tests.
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <opencv2/core.hpp>
+
+#include <cstdint>
 #include <string>
 #include <vector>
 

@@ -1,6 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/truth.h"
 
+#include "core/logging.h"
+#include "io/csv.h"
+#include "io/project_io.h"
+#include "io/yaml_utils.h"
+#include "matching/database.h"
+#include "simulation/renderer.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -8,13 +15,6 @@
 #include <locale>
 #include <set>
 #include <sstream>
-
-#include "core/logging.h"
-#include "io/csv.h"
-#include "io/project_io.h"
-#include "io/yaml_utils.h"
-#include "matching/database.h"
-#include "simulation/renderer.h"
 
 namespace aat {
 
@@ -47,37 +47,40 @@ SimulationTruth LoadSimulationTruth(const Project& project) {
   // truth/terrain.yaml places truth/terrain.tif (simulation_writer.cc).
   const YamlReader yaml(truth_dir + "/terrain.yaml");
   const YAML::Node root = yaml.Load();
-  const Eigen::VectorXd top_left = yaml.Vector(
-      yaml.Require(root, "top_left_in_mapping_m", ""), "top_left_in_mapping_m",
-      2);
-  const double spacing_m = yaml.PositiveDouble(
-      yaml.Require(root, "spacing_m", ""), "spacing_m");
-  const std::string file =
-      yaml.String(yaml.Require(root, "file", ""), "file");
+  const Eigen::VectorXd top_left =
+      yaml.Vector(yaml.Require(root, "top_left_in_mapping_m", ""),
+                  "top_left_in_mapping_m",
+                  2);
+  const double spacing_m =
+      yaml.PositiveDouble(yaml.Require(root, "spacing_m", ""), "spacing_m");
+  const std::string file = yaml.String(yaml.Require(root, "file", ""), "file");
   truth.terrain = LoadTerrain(truth_dir + "/" + file,
                               Eigen::Vector2d(top_left[0], top_left[1]),
                               spacing_m);
 
-  const CsvTable points = CsvTable::Read(
-      truth_dir + "/points.csv", {"point", "role", "X", "Y", "Z", "X_m", "Y_m",
-                                  "Z_m"});
+  const CsvTable points =
+      CsvTable::Read(truth_dir + "/points.csv",
+                     {"point", "role", "X", "Y", "Z", "X_m", "Y_m", "Z_m"});
   for (size_t r = 0; r < points.NumRows(); ++r) {
     truth.points_in_mapping[points.GetString(r, "point")] =
-        Eigen::Vector3d(points.GetDouble(r, "X_m"), points.GetDouble(r, "Y_m"),
+        Eigen::Vector3d(points.GetDouble(r, "X_m"),
+                        points.GetDouble(r, "Y_m"),
                         points.GetDouble(r, "Z_m"));
   }
   return truth;
 }
 
 std::optional<Eigen::Vector2d> TruePixelInImage(
-    const Project& project, const SimulationTruth& truth, ImageId image_id1,
-    ImageId image_id2, const Eigen::Vector2d& col_row1) {
+    const Project& project,
+    const SimulationTruth& truth,
+    ImageId image_id1,
+    ImageId image_id2,
+    const Eigen::Vector2d& col_row1) {
   const auto eo1 = truth.eos.find(image_id1);
   const auto eo2 = truth.eos.find(image_id2);
   if (eo1 == truth.eos.end() || eo2 == truth.eos.end()) return std::nullopt;
   const std::optional<Eigen::Vector3d> ground = GroundPointOfPixel(
-      truth.CameraOf(project, image_id1), eo1->second, truth.terrain,
-      col_row1);
+      truth.CameraOf(project, image_id1), eo1->second, truth.terrain, col_row1);
   if (!ground) return std::nullopt;
   const Camera& camera2 = truth.CameraOf(project, image_id2);
   Eigen::Vector2d xy_mm;
@@ -103,10 +106,10 @@ std::string MatchAccuracyReport::BriefReport() const {
   s.imbue(std::locale::classic());
   s << std::fixed << std::setprecision(4);
   s << "images " << num_images << ", verified pairs " << num_verified_pairs
-    << ", verified matches " << num_matches << ", RMS against truth "
-    << rms_px << " px (within threshold), median " << median_px
-    << " px, outliers " << num_outliers << " = " << 100.0 * OutlierShare()
-    << " % (" << num_outside << " outside the second image), matched "
+    << ", verified matches " << num_matches << ", RMS against truth " << rms_px
+    << " px (within threshold), median " << median_px << " px, outliers "
+    << num_outliers << " = " << 100.0 * OutlierShare() << " % (" << num_outside
+    << " outside the second image), matched "
     << "keypoints per image " << std::setprecision(1)
     << mean_matched_keypoints_per_image << " of " << mean_keypoints_per_image;
   return s.str();
@@ -149,8 +152,11 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
       matched[id1].insert(m.index1);
       matched[id2].insert(m.index2);
       const std::optional<Eigen::Vector2d> true_pixel =
-          TruePixelInImage(project, truth, project_id.at(id1),
-                           project_id.at(id2), kp1[m.index1].Pixel());
+          TruePixelInImage(project,
+                           truth,
+                           project_id.at(id1),
+                           project_id.at(id2),
+                           kp1[m.index1].Pixel());
       if (!true_pixel) {
         // The true point is not in the second image: a wrong match.
         ++report.num_outside;
@@ -167,7 +173,8 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
       }
     }
   }
-  if (report.num_inliers > 0) report.rms_px = std::sqrt(sum_sq / report.num_inliers);
+  if (report.num_inliers > 0)
+    report.rms_px = std::sqrt(sum_sq / report.num_inliers);
   if (!errors.empty()) {
     const auto mid = errors.begin() + errors.size() / 2;
     std::nth_element(errors.begin(), mid, errors.end());
@@ -191,7 +198,8 @@ Project WithTrueGroundPoints(const Project& project,
     const auto it = truth.points_in_mapping.find(point.name);
     if (it == truth.points_in_mapping.end()) continue;
     point.position_in_mapping = it->second;
-    if (out.frame) point.position_in_crs = out.frame->CrsFromMapping(it->second);
+    if (out.frame)
+      point.position_in_crs = out.frame->CrsFromMapping(it->second);
   }
   return out;
 }

@@ -19,16 +19,17 @@
 //     (truth/points.csv), for check-point evaluations against the truth
 //     instead of the survey (which carries survey noise).
 
-#include <Eigen/Core>
-#include <map>
-#include <optional>
-#include <string>
-#include <vector>
-
 #include "core/camera.h"
 #include "core/scene.h"
 #include "simulation/block_simulator.h"
 #include "simulation/terrain.h"
+
+#include <Eigen/Core>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace aat {
 
@@ -64,11 +65,12 @@ std::vector<ImageMeasurement> SimulatedTieMeasurements(
 // `image_id2` of pixel `col_row1` of image `image_id1` (see above).
 // std::nullopt when the ray misses the terrain, the point lies behind camera
 // 2 or outside image 2 (beyond the pixel edges).
-std::optional<Eigen::Vector2d> TruePixelInImage(const Project& project,
-                                                const SimulationTruth& truth,
-                                                ImageId image_id1,
-                                                ImageId image_id2,
-                                                const Eigen::Vector2d& col_row1);
+std::optional<Eigen::Vector2d> TruePixelInImage(
+    const Project& project,
+    const SimulationTruth& truth,
+    ImageId image_id1,
+    ImageId image_id2,
+    const Eigen::Vector2d& col_row1);
 
 // Accuracy of matches against the truth.
 struct MatchAccuracyOptions {

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Shared test main: initialises logging and re-seeds the PRNG before each test
 // (COLMAP util/gtest_main.cc, PoseLib test_rng.h).
-#include <cstdlib>
-
 #include <glog/logging.h>
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 
 namespace {
 class ReseedListener : public ::testing::EmptyTestEventListener {

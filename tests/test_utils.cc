@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 TempDir::TempDir() {
   std::random_device rd;
   for (int attempt = 0; attempt < 100; ++attempt) {
-    const fs::path candidate = fs::temp_directory_path() /
-                               ("aat_test_" + std::to_string(rd()));
+    const fs::path candidate =
+        fs::temp_directory_path() / ("aat_test_" + std::to_string(rd()));
     if (fs::create_directory(candidate)) {
       path_ = candidate.string();
       return;

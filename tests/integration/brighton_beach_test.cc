@@ -23,9 +23,15 @@
 //    within the height range of OpenDroneMap's dense cloud of the scene
 //    (README, model.laz: 156.1-168.9 m in the same vertical datum).
 // Skipped (GTEST_SKIP) when the data set is absent.
-#include <gtest/gtest.h>
+#include "core/geodesy.h"
+#include "io/colmap_model.h"
+#include "io/csv.h"
+#include "tests/test_utils.h"
 
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,17 +39,11 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <opencv2/calib3d.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "core/geodesy.h"
-#include "io/colmap_model.h"
-#include "io/csv.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -91,8 +91,9 @@ class BrightonBeachTest : public ::testing::Test {
   static void SetUpTestSuite() {
     if (DataDir().empty() || !fs::is_directory(DataDir() + "/images")) return;
     dir_ = new testing::TempDir();
-    testing::WriteTextFile(*dir_ / "project.yaml", "crs: EPSG:32615\nimages: " +
-                                                       DataDir() + "/images\n");
+    testing::WriteTextFile(
+        *dir_ / "project.yaml",
+        "crs: EPSG:32615\nimages: " + DataDir() + "/images\n");
     // Detection at half resolution with refinement at full resolution, 3000
     // keypoints per image: about 2-3 minutes on 2 cores.
     const auto start = std::chrono::steady_clock::now();
@@ -128,9 +129,10 @@ class BrightonBeachTest : public ::testing::Test {
     for (size_t r = 0; r < truth.NumRows(); ++r) {
       ImageRecord record;
       record.name = truth.GetString(r, "file");
-      record.gnss_in_crs = utm.CrsFromGeodetic(
-          Eigen::Vector3d(truth.GetDouble(r, "lat"), truth.GetDouble(r, "lon"),
-                          truth.GetDouble(r, "gps_alt_m")));
+      record.gnss_in_crs =
+          utm.CrsFromGeodetic(Eigen::Vector3d(truth.GetDouble(r, "lat"),
+                                              truth.GetDouble(r, "lon"),
+                                              truth.GetDouble(r, "gps_alt_m")));
       record.relative_altitude_m = truth.GetDouble(r, "rel_alt_m");
       const std::string t = truth.GetString(r, "datetime_original");
       record.time_s = 3600.0 * std::stoi(t.substr(11, 2)) +
@@ -196,9 +198,12 @@ TEST_F(BrightonBeachTest, EveryImageOriented) {
   std::printf("[ run     ] %.1f s for the whole run\n", seconds_);
   // The run's own summary lines (for the record; the checks below compare
   // with independent data).
-  for (const char* key :
-       {"heading check:", "  sigma0 ", "  residuals gnss:", "  residuals imu:",
-        "  largest GNSS residual:", "images oriented:"}) {
+  for (const char* key : {"heading check:",
+                          "  sigma0 ",
+                          "  residuals gnss:",
+                          "  residuals imu:",
+                          "  largest GNSS residual:",
+                          "images oriented:"}) {
     const size_t at = log_->rfind(key);
     if (at != std::string::npos) {
       std::printf("[ run     ] %s\n",
@@ -241,7 +246,11 @@ TEST_F(BrightonBeachTest, CentresAgreeWithTheGnssPositions) {
   std::printf(
       "[ gnss    ] centre - GNSS RMS E/N/h %.3f %.3f %.3f m, largest "
       "%.3f m (%s)\n",
-      rms.x(), rms.y(), rms.z(), largest_m, largest_image.c_str());
+      rms.x(),
+      rms.y(),
+      rms.z(),
+      largest_m,
+      largest_image.c_str());
   // Consistent with the sigma: an RMS well above it would mean the
   // adjustment disagrees with the GNSS beyond its noise.
   for (int i = 0; i < 3; ++i) {
@@ -262,8 +271,8 @@ TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
   std::map<ImageId, std::pair<cv::Mat, cv::Mat>> rvec_tvec;
   for (const auto& [id, im] : model.images) {
     const Eigen::Matrix3d r =
-        Eigen::Quaterniond(im.qvec_wxyz[0], im.qvec_wxyz[1], im.qvec_wxyz[2],
-                           im.qvec_wxyz[3])
+        Eigen::Quaterniond(
+            im.qvec_wxyz[0], im.qvec_wxyz[1], im.qvec_wxyz[2], im.qvec_wxyz[3])
             .toRotationMatrix();
     cv::Mat rmat(3, 3, CV_64F), rvec, tvec(3, 1, CV_64F);
     for (int a = 0; a < 3; ++a) {
@@ -287,8 +296,10 @@ TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
       const Eigen::Vector3d& x = point.position;
       cv::projectPoints(std::vector<cv::Point3d>{{x.x(), x.y(), x.z()}},
                         rvec_tvec.at(image_id).first,
-                        rvec_tvec.at(image_id).second, camera_matrix,
-                        distortion, projected);
+                        rvec_tvec.at(image_id).second,
+                        camera_matrix,
+                        distortion,
+                        projected);
       const Eigen::Vector2d& observed = im.points2d_px.at(index);
       errors_px.push_back(projected[0].x - observed.x());
       errors_px.push_back(projected[0].y - observed.y());
@@ -298,7 +309,9 @@ TEST_F(BrightonBeachTest, ReprojectionRmsBelowOnePixel) {
   std::printf(
       "[ reproj  ] %d tie points, %zu observations, RMS %.3f px (x "
       "and y pooled)\n",
-      num_points, errors_px.size() / 2, rms_px);
+      num_points,
+      errors_px.size() / 2,
+      rms_px);
   EXPECT_GT(num_points, 1000);
   EXPECT_LT(rms_px, 1.0);
 }
@@ -369,7 +382,10 @@ TEST_F(BrightonBeachTest, ThreeStripsRecovered) {
     const double spacing = (lines[s + 1].mean - lines[s].mean).dot(normal);
     const double gnss_spacing = (gnss[s + 1].mean - gnss[s].mean).dot(normal);
     std::printf("[ strips  ] strips %d-%d: spacing %.2f m (GNSS %.2f m)\n",
-                s + 1, s + 2, spacing, gnss_spacing);
+                s + 1,
+                s + 2,
+                spacing,
+                gnss_spacing);
     // The difference of two strip means of 6 GNSS positions at 1.5 m each
     // has a sigma of 0.87 m: within 3 sigma.
     EXPECT_GT(std::abs(spacing), 15.0);
@@ -412,7 +428,10 @@ TEST_F(BrightonBeachTest, FlyingHeightFromTheTiePoints) {
       "[ heights ] flying height above the median tie point %.2f m "
       "(barometer %.2f m above take-off); tie points 5-95 %% "
       "%.2f-%.2f m\n",
-      flying_height_m, Median(relative), p5, p95);
+      flying_height_m,
+      Median(relative),
+      p5,
+      p95);
   EXPECT_NEAR(flying_height_m, Median(relative), 6.0);
   // The mapping frame's Z is the ellipsoidal height to < 1 mm here (origin at
   // height 0, 50 m from the block's centre), the heights of ODM's cloud are

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat georef` end to end: a hand-made local project, and bad input that
 // must fail with one line naming file and line while leaving --out alone.
+#include "io/csv.h"
+#include "tests/test_utils.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <string>
-
-#include "io/csv.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {

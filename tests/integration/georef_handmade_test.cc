@@ -13,16 +13,16 @@
 // with R_c^m d_c = (0, 1, 1.5) level; Ry(r) d_c = (1.5 sin r, 1, 1.5 cos r);
 // Rx(p) d_c = (0, cos p - 1.5 sin p, sin p + 1.5 cos p);
 // Rz(-y) d_c = (sin y, cos y, 1.5).
+#include "tests/test_utils.h"
+
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -41,14 +41,16 @@ std::map<std::string, std::map<std::string, std::string>> ReadCsvByImage(
   }
   std::vector<std::string> header;
   std::stringstream hs(line);
-  for (std::string field; std::getline(hs, field, ',');) header.push_back(field);
+  for (std::string field; std::getline(hs, field, ',');)
+    header.push_back(field);
   std::map<std::string, std::map<std::string, std::string>> rows;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::stringstream ls(line);
     std::map<std::string, std::string> row;
     size_t i = 0;
-    for (std::string field; std::getline(ls, field, ',') && i < header.size(); ++i) {
+    for (std::string field; std::getline(ls, field, ',') && i < header.size();
+         ++i) {
       row[header[i]] = field;
     }
     rows[row["image"]] = row;
@@ -86,8 +88,12 @@ lever_arm:
       {"s1_2.tif",
        {500 - 1.5 * std::sin(r), 1600 - 1, 1200 - 1.5 * std::cos(r), 0, 2, 0}},
       {"s1_3.tif",
-       {500, 2200 - (std::cos(p) - 1.5 * std::sin(p)),
-        1200 - (std::sin(p) + 1.5 * std::cos(p)), -1.5, 0, 0}},
+       {500,
+        2200 - (std::cos(p) - 1.5 * std::sin(p)),
+        1200 - (std::sin(p) + 1.5 * std::cos(p)),
+        -1.5,
+        0,
+        0}},
       {"s2_1.tif",
        {1100 - std::sin(y1), 2200 - std::cos(y1), 1200 - 1.5, 0, 0, -199}},
       {"s2_2.tif",
@@ -98,10 +104,11 @@ lever_arm:
 
   std::string output;
   const std::string out_dir = dir / "out";
-  ASSERT_EQ(testing::RunCommand(testing::AatExecutable() + " georef " +
-                                    (dir / "project.yaml") + " --out " + out_dir,
-                                &output),
-            0)
+  ASSERT_EQ(
+      testing::RunCommand(testing::AatExecutable() + " georef " +
+                              (dir / "project.yaml") + " --out " + out_dir,
+                          &output),
+      0)
       << output;
   const auto rows = ReadCsvByImage(out_dir + "/orientation.csv");
   ASSERT_EQ(rows.size(), 6u);

@@ -7,6 +7,8 @@
 // their log and outputs, and --strict turns that into a non-zero exit with
 // every output written; summary.yaml says why, report.json has the
 // warnings, and a resumed run fails again.
+#include "tests/test_utils.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -15,8 +17,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -123,8 +123,10 @@ TEST_F(PlausibilityCli, AdjustNamesTheBlunderAndStrictFails) {
       << output;
   EXPECT_THAT(output, HasSubstr("plausibility (--strict)"));
   EXPECT_THAT(output, HasSubstr("gnss_residuals"));
-  for (const char* file : {"adjustment.json", "orientation.csv",
-                           "calibration.yaml", "points.csv"}) {
+  for (const char* file : {"adjustment.json",
+                           "orientation.csv",
+                           "calibration.yaml",
+                           "points.csv"}) {
     EXPECT_TRUE(fs::exists(dir_ / (std::string("strict/") + file))) << file;
   }
   const std::string json =

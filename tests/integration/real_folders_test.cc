@@ -22,7 +22,16 @@
 //    point (`check_points:`), its error against its surveyed coordinates.
 // Skipped (GTEST_SKIP) when the data are absent. The printed figures are
 // the closing note's.
+#include "io/colmap_model.h"
+#include "io/project_io.h"
+#include "matching/database.h"
+#include "matching/workspace.h"
+#include "orientation/datum.h"
+#include "orientation/model_comparison.h"
+#include "tests/test_utils.h"
+
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,16 +43,6 @@
 #include <set>
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
-
-#include "io/colmap_model.h"
-#include "io/project_io.h"
-#include "matching/database.h"
-#include "matching/workspace.h"
-#include "orientation/datum.h"
-#include "orientation/model_comparison.h"
-#include "tests/test_utils.h"
 
 namespace aat {
 namespace {
@@ -71,8 +70,9 @@ struct AatRun {
   std::string out;
 };
 
-AatRun RunAat(const std::string& project, const std::string& out,
-           const std::string& args = "") {
+AatRun RunAat(const std::string& project,
+              const std::string& out,
+              const std::string& args = "") {
   AatRun run;
   run.out = out;
   const auto start = std::chrono::steady_clock::now();
@@ -118,10 +118,10 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
   const std::string seconds = testing::ReadTextFile(reference + "/seconds.txt");
   const size_t total = seconds.rfind("total ");
   std::cout << "[" << folder << "] COLMAP 3.8: "
-            << (total == std::string::npos ? std::string("?")
-                                           : seconds.substr(total + 6,
-                                                            seconds.find('\n', total) -
-                                                                total - 6))
+            << (total == std::string::npos
+                    ? std::string("?")
+                    : seconds.substr(total + 6,
+                                     seconds.find('\n', total) - total - 6))
             << " s, " << VerifiedPairs(reference + "/database.db")
             << " verified pairs; " << colmap_ties.BriefReport() << "\n";
   // Tie-point recall (issue 13, item 7): aat's tie points must not fall
@@ -133,7 +133,8 @@ std::optional<ModelComparison> CompareWithColmap(const std::string& folder,
   EXPECT_GE(our_ties.mean_track_length, colmap_ties.mean_track_length)
       << folder;
   EXPECT_GE(our_ties.num_linked_pairs, colmap_ties.num_linked_pairs) << folder;
-  const ModelComparison c = CompareOrientations(PosesByName(ours), PosesByName(colmap));
+  const ModelComparison c =
+      CompareOrientations(PosesByName(ours), PosesByName(colmap));
   for (const ImageComparison& image : c.images) {
     std::cout << "[" << folder << "]   " << image.name << ": centre "
               << image.centre_error_m << " m, rotation "
@@ -193,11 +194,12 @@ TEST_F(RealFolderTest, GarfieldSequoia) {
   EXPECT_EQ(summary["num_oriented_images"].as<int>(), 10);
   EXPECT_NE(run.log.find("COLMAP's mapper on the same matches"),
             std::string::npos);
-  EXPECT_NE(run.log.find("rolling shutter: readout 164.2 ms"), std::string::npos);
+  EXPECT_NE(run.log.find("rolling shutter: readout 164.2 ms"),
+            std::string::npos);
   // Each image's estimated angular rate during the readout (deg/s).
-  EXPECT_EQ(YAML::LoadFile(run.out + "/adjustment/adjustment.json")
-                ["shutter_rates_deg_s"]
-                    .size(),
+  EXPECT_EQ(YAML::LoadFile(run.out +
+                           "/adjustment/adjustment.json")["shutter_rates_deg_s"]
+                .size(),
             10u);
   // The EXIF positions are the check here (XMP GPSXYAccuracy 1.8-2.1 m,
   // GPSZAccuracy 2.5-2.7 m): the adjusted block fits them to their stated
@@ -241,9 +243,9 @@ TEST_F(RealFolderTest, GarfieldSequoia) {
 TEST_F(RealFolderTest, BoruszynKapGcp) {
   const std::string data = DataDir("boruszyn_kap_gcp");
   if (data.empty()) GTEST_SKIP() << "../shared/data/boruszyn_kap_gcp is absent";
-  const std::string project =
-      "crs: EPSG:2180\nimages: " + data + "/images\ngcp_list: " + data +
-      "/gcp_list_fullres.txt\n";
+  const std::string project = "crs: EPSG:2180\nimages: " + data +
+                              "/images\ngcp_list: " + data +
+                              "/gcp_list_fullres.txt\n";
   testing::WriteTextFile(dir_ / "project.yaml", project);
   const AatRun run = RunAat(dir_ / "project.yaml", dir_ / "out", "--no-html");
   ASSERT_EQ(run.rc, 0) << run.log;
@@ -251,12 +253,15 @@ TEST_F(RealFolderTest, BoruszynKapGcp) {
   EXPECT_EQ(summary["num_oriented_images"].as<int>(), 10);
   // No check points: no ICP figure is printed as if it had been computed.
   EXPECT_EQ(summary["num_check_points"].as<int>(), 0);
-  for (const char* key : {"dso_icp_rms_m", "iso_icp_rms_m", "aat_icp_rms_m",
+  for (const char* key : {"dso_icp_rms_m",
+                          "iso_icp_rms_m",
+                          "aat_icp_rms_m",
                           "aat_icp_predicted_rms_m"}) {
     EXPECT_TRUE(summary[key].IsNull()) << key;
   }
   std::cout << "[boruszyn_kap_gcp] control points (given - adjusted):\n"
-            << testing::ReadTextFile(run.out + "/adjustment/control_points.csv");
+            << testing::ReadTextFile(run.out +
+                                     "/adjustment/control_points.csv");
 
   // Each GCP with two image measurements held out in turn (README: G3 has
   // one, G5 is doubtful): gcp1 = G1, gcp2 = G2, gcp4 = G5, gcp5 = G6.
@@ -268,9 +273,11 @@ TEST_F(RealFolderTest, BoruszynKapGcp) {
     // The features and matches of the first run are reused (the workspace
     // skips unchanged images and pairs).
     fs::create_directories(sub + "/out");
-    fs::copy(run.out + "/workspace", sub + "/out/workspace",
+    fs::copy(run.out + "/workspace",
+             sub + "/out/workspace",
              fs::copy_options::recursive);
-    const AatRun held = RunAat(sub + "/project.yaml", sub + "/out", "--no-html");
+    const AatRun held =
+        RunAat(sub + "/project.yaml", sub + "/out", "--no-html");
     ASSERT_EQ(held.rc, 0) << held.log;
     const YAML::Node s = Summary(held);
     ASSERT_EQ(s["num_check_points"].as<int>(), 1) << held.log;

@@ -13,26 +13,6 @@
 //    predicted precision, boresight and GNSS shift within 3 sigma of truth.
 // Without the preset, a hand-made block (two strips of four rendered views
 // of a textured plane, exact GNSS/IMU) is used for the first two.
-#include <gtest/gtest.h>
-#include <signal.h>
-#include <unistd.h>
-
-#include <chrono>
-#include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <iomanip>
-#include <algorithm>
-#include <map>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <regex>
-#include <sstream>
-#include <thread>
-
-#include <Eigen/Geometry>
-#include <yaml-cpp/yaml.h>
-
 #include "core/geodesy.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
@@ -44,6 +24,25 @@
 #include "matching/synthetic_views.h"
 #include "simulation/truth.h"
 #include "tests/test_utils.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <regex>
+#include <signal.h>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
 
 namespace aat {
 namespace {
@@ -86,8 +85,8 @@ std::string WriteHandMadeBlock(const std::string& dir) {
                                  eo.mapping_from_camera,
                                  DefaultBodyFromCameraMounting());
       gnss << name << "," << 10 * n << "," << eo.center_in_mapping.x() << ","
-           << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z()
-           << "," << RadToDeg(rpy.x()) << "," << RadToDeg(rpy.y()) << ","
+           << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z() << ","
+           << RadToDeg(rpy.x()) << "," << RadToDeg(rpy.y()) << ","
            << RadToDeg(rpy.z()) << "," << strip + 1 << "\n";
     }
   }
@@ -148,9 +147,9 @@ class RunPipelineTest : public ::testing::Test {
                                             " --out " + (*dir_ / "reference") +
                                             " --no-html " + block_->flags,
                                         reference_log_);
-    reference_seconds_ = std::chrono::duration<double>(
-                             std::chrono::steady_clock::now() - start)
-                             .count();
+    reference_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
   }
   static void TearDownTestSuite() {
     delete dir_;
@@ -224,9 +223,8 @@ TEST_F(RunPipelineTest, TimingLinePerStage) {
                             "export"}) {
     const std::regex line(std::string("stage ") + stage + ": ([0-9.]+) s");
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(*reference_log_, m, line))
-        << stage << "\n"
-        << *reference_log_;
+    ASSERT_TRUE(std::regex_search(*reference_log_, m, line)) << stage << "\n"
+                                                             << *reference_log_;
     std::printf("[ timing  ] stage %s: %s s\n", stage, m[1].str().c_str());
   }
   std::printf("[ timing  ] total %.1f s (%s)\n",
@@ -290,16 +288,19 @@ TEST_F(RunPipelineTest, InterruptedRunResumesToTheSameResult) {
       << rerun_log;
   const std::smatch m = [&] {
     std::smatch r;
-    std::regex_search(rerun_log, r, std::regex("([0-9]+) unchanged, [0-9]+ "
-                                               "without features"));
+    std::regex_search(rerun_log,
+                      r,
+                      std::regex("([0-9]+) unchanged, [0-9]+ "
+                                 "without features"));
     return r;
   }();
   ASSERT_FALSE(m.empty()) << rerun_log;
   std::printf("[ resume  ] pairs matched before the kill: %s\n",
               m[1].str().c_str());
   EXPECT_GT(std::stoi(m[1].str()), 0) << "killed before any pair finished";
-  ExpectSameNumbers(
-      Reference("adjustment/orientation.csv"), out + "/adjustment/orientation.csv", 1e-9);
+  ExpectSameNumbers(Reference("adjustment/orientation.csv"),
+                    out + "/adjustment/orientation.csv",
+                    1e-9);
   ExpectSameNumbers(Reference("adjustment/calibration.yaml"),
                     out + "/adjustment/calibration.yaml",
                     1e-9);
@@ -345,8 +346,8 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
     for (const auto& [image_id, index] : point.track) {
       const ColmapModelImage& im = images.at(image_id);
       const ColmapCamera& cam = text_model.cameras.at(im.camera_id);
-      const Eigen::Quaterniond q(im.qvec_wxyz[0], im.qvec_wxyz[1],
-                                 im.qvec_wxyz[2], im.qvec_wxyz[3]);
+      const Eigen::Quaterniond q(
+          im.qvec_wxyz[0], im.qvec_wxyz[1], im.qvec_wxyz[2], im.qvec_wxyz[3]);
       // The point in the camera frame by the quaternion itself: a rotation
       // vector (cv::Rodrigues) loses 1e-6 rad near 180 deg, where the
       // block's images of one flight direction are (qw ~ 1e-7).
@@ -356,8 +357,15 @@ TEST_F(RunPipelineTest, ColmapModelIsReadByColmapAndReprojects) {
       const cv::Mat tvec = cv::Mat::zeros(3, 1, CV_64F);
       // COLMAP pixels (0.5 at the top-left pixel centre) to OpenCV ones.
       const std::vector<double>& k = cam.params;
-      cv::Mat K = (cv::Mat_<double>(3, 3) << k[0], 0, k[2] - 0.5, 0, k[1],
-                   k[3] - 0.5, 0, 0, 1);
+      cv::Mat K = (cv::Mat_<double>(3, 3) << k[0],
+                   0,
+                   k[2] - 0.5,
+                   0,
+                   k[1],
+                   k[3] - 0.5,
+                   0,
+                   0,
+                   1);
       std::vector<double> dist(k.begin() + 4, k.end());
       std::vector<cv::Point3d> object = {
           {in_camera.x(), in_camera.y(), in_camera.z()}};
@@ -436,23 +444,26 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
   // GNSS shift and c at their a-priori values, whose error the prediction
   // cannot know.
   ASSERT_TRUE(s["aat_label"]);
-  EXPECT_NE(s["aat_label"].as<std::string>().find("AAT with"), std::string::npos);
+  EXPECT_NE(s["aat_label"].as<std::string>().find("AAT with"),
+            std::string::npos);
   const auto rms = s["aat_icp_rms_m"].as<std::vector<double>>();
   const auto predicted = s["aat_icp_predicted_rms_m"].as<std::vector<double>>();
   ASSERT_GT(s["num_check_points"].as<int>(), 0);
-  std::printf("[ accuracy] sigma0 %.3f (%.2f um), reprojection RMS %.3f px, "
-              "%d ICPs\n",
-              s["sigma0"].as<double>(),
-              s["sigma0_um"].as<double>(),
-              s["reprojection_rms_px"].as<double>(),
-              s["num_check_points"].as<int>());
+  std::printf(
+      "[ accuracy] sigma0 %.3f (%.2f um), reprojection RMS %.3f px, "
+      "%d ICPs\n",
+      s["sigma0"].as<double>(),
+      s["sigma0_um"].as<double>(),
+      s["reprojection_rms_px"].as<double>(),
+      s["num_check_points"].as<int>());
   for (int i = 0; i < 3; ++i) {
-    std::printf("[ accuracy] ICP RMS %c: AAT %.4f m, predicted %.4f m "
-                "(ratio %.2f)\n",
-                "XYZ"[i],
-                rms[i],
-                predicted[i],
-                rms[i] / predicted[i]);
+    std::printf(
+        "[ accuracy] ICP RMS %c: AAT %.4f m, predicted %.4f m "
+        "(ratio %.2f)\n",
+        "XYZ"[i],
+        rms[i],
+        predicted[i],
+        rms[i] / predicted[i]);
     EXPECT_LE(rms[i], 1.5 * predicted[i]) << "XYZ"[i];
   }
   int num_compared = 0;
@@ -515,9 +526,11 @@ TieTruthFigures CompareTiesWithTruth(const std::string& path,
     ++f.num_points;
     f.num_observations += static_cast<int>(observations.size());
     for (size_t k = 1; k < observations.size(); ++k) {
-      const auto expected =
-          TruePixelInImage(project, truth, observations[0].first,
-                           observations[k].first, observations[0].second);
+      const auto expected = TruePixelInImage(project,
+                                             truth,
+                                             observations[0].first,
+                                             observations[k].first,
+                                             observations[0].second);
       ++f.num_compared;
       const double e = expected ? (*expected - observations[k].second).norm()
                                 : std::numeric_limits<double>::infinity();
@@ -553,13 +566,19 @@ TEST_F(RunPipelineTest, RetrackFindsTheRaysThePriorsMisplaced) {
       Reference("workspace/tiepoints_image.csv"), project, truth);
   const TieTruthFigures second = CompareTiesWithTruth(
       Reference("workspace/adjusted/tiepoints_image.csv"), project, truth);
-  for (const auto& [label, f] : {std::make_pair("first", first),
-                                 std::make_pair("second", second)}) {
-    std::printf("[ retrack ] %s: %d points, mean track length %.3f, %d of %d "
-                "transfers within 1 px of the truth, RMS %.3f px within 2 px, "
-                "%d beyond\n",
-                label, f.num_points, f.MeanTrackLength(), f.num_within_1px,
-                f.num_compared, f.rms_within_2px, f.num_beyond_2px);
+  for (const auto& [label, f] :
+       {std::make_pair("first", first), std::make_pair("second", second)}) {
+    std::printf(
+        "[ retrack ] %s: %d points, mean track length %.3f, %d of %d "
+        "transfers within 1 px of the truth, RMS %.3f px within 2 px, "
+        "%d beyond\n",
+        label,
+        f.num_points,
+        f.MeanTrackLength(),
+        f.num_within_1px,
+        f.num_compared,
+        f.rms_within_2px,
+        f.num_beyond_2px);
   }
   ASSERT_GT(first.num_compared, 1000);
   EXPECT_GE(second.MeanTrackLength(), first.MeanTrackLength() + 0.15);
@@ -576,13 +595,15 @@ TEST_F(RunPipelineTest, RetrackFindsTheRaysThePriorsMisplaced) {
 TEST(RunPipeline, FredrikstadBoresightFarFromItsPrior) {
   testing::TempDir dir;
   std::string log;
-  ASSERT_EQ(testing::RunCommand(Aat() + " simulate --preset fredrikstad "
-                                        "--projects cal10000 --out " +
-                                        (dir / "sim"),
-                                    &log),
+  ASSERT_EQ(testing::RunCommand(Aat() +
+                                    " simulate --preset fredrikstad "
+                                    "--projects cal10000 --out " +
+                                    (dir / "sim"),
+                                &log),
             0)
       << log;
-  ASSERT_EQ(testing::RunCommand(Aat() + " run " + (dir / "sim/cal10000/project.yaml") +
+  ASSERT_EQ(testing::RunCommand(Aat() + " run " +
+                                    (dir / "sim/cal10000/project.yaml") +
                                     " --out " + (dir / "out") + " --no-html",
                                 &log),
             0)
@@ -613,7 +634,8 @@ TEST(RunPipeline, FredrikstadBoresightFarFromItsPrior) {
 // The project of the block without the lines starting with `key` (written
 // beside it as `name`).
 std::string ProjectWithout(const std::string& block_project,
-                           const std::string& key, const std::string& name) {
+                           const std::string& key,
+                           const std::string& name) {
   const std::string yaml = testing::ReadTextFile(block_project);
   std::istringstream lines(yaml);
   std::string text, line;
@@ -621,7 +643,8 @@ std::string ProjectWithout(const std::string& block_project,
     if (line.rfind(key, 0) == 0) continue;
     text += line + "\n";
   }
-  EXPECT_NE(text.size(), yaml.size()) << "no " << key << " in " << block_project;
+  EXPECT_NE(text.size(), yaml.size())
+      << "no " << key << " in " << block_project;
   const std::string project =
       (fs::path(block_project).parent_path() / name).string();
   testing::WriteTextFile(project, text);
@@ -636,8 +659,8 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
   if (!block_->rendered_small) {
     GTEST_SKIP() << "`aat simulate` has no rendered-small preset yet";
   }
-  const std::string project = ProjectWithout(block_->project, "gnss_imu:",
-                                             "project_without_gnss.yaml");
+  const std::string project =
+      ProjectWithout(block_->project, "gnss_imu:", "project_without_gnss.yaml");
   // The initial projection centres (mapping frame) of each route: the two
   // structures from motion of the same matches, each put on the GCPs, agree
   // to centimetres, so COLMAP's model is read back in our frame.
@@ -670,8 +693,9 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
       testing::RunCommand("command -v colmap", &which) == 0;
   for (const std::string route : {"own", "colmap"}) {
     if (route == "colmap" && !have_colmap) {
-      std::printf("[ no GNSS ] colmap not installed: the second route is not "
-                  "tested\n");
+      std::printf(
+          "[ no GNSS ] colmap not installed: the second route is not "
+          "tested\n");
       continue;
     }
     const std::string out = *dir_ / ("without_gnss_" + route);
@@ -682,7 +706,8 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
             (route == "colmap" ? " --colmap-mapper always" : ""),
         &log);
     ASSERT_EQ(rc, 0) << log;
-    EXPECT_NE(log.find("orientation: from the images:"), std::string::npos) << log;
+    EXPECT_NE(log.find("orientation: from the images:"), std::string::npos)
+        << log;
     EXPECT_NE(log.find("datum from control points"), std::string::npos) << log;
     const bool colmap_used =
         log.find("COLMAP's mapper on the same matches") != std::string::npos &&
@@ -698,11 +723,16 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
     const auto rms = without["aat_icp_rms_m"].as<std::vector<double>>();
     const auto reference = with["aat_icp_rms_m"].as<std::vector<double>>();
     for (int i = 0; i < 3; ++i) {
-      std::printf("[ no GNSS, %s route ] ICP RMS %c: %.4f m without GNSS/IMU, "
-                  "%.4f m with (ratio %.2f)\n",
-                  route.c_str(), "XYZ"[i], rms[i], reference[i],
-                  rms[i] / reference[i]);
-      EXPECT_LE(rms[i], 1.5 * reference[i]) << route << " " << "XYZ"[i];
+      std::printf(
+          "[ no GNSS, %s route ] ICP RMS %c: %.4f m without GNSS/IMU, "
+          "%.4f m with (ratio %.2f)\n",
+          route.c_str(),
+          "XYZ"[i],
+          rms[i],
+          reference[i],
+          rms[i] / reference[i]);
+      EXPECT_LE(rms[i], 1.5 * reference[i]) << route << " "
+                                            << "XYZ"[i];
     }
   }
   if (initial.count("colmap")) {
@@ -712,8 +742,10 @@ TEST_F(RunPipelineTest, RenderedSmallWithoutGnssFromImagesAndGcps) {
       ASSERT_TRUE(initial["colmap"].count(name)) << name;
       largest = std::max(largest, (centre - initial["colmap"][name]).norm());
     }
-    std::printf("[ no GNSS ] initial centres, own vs COLMAP route: largest "
-                "difference %.3f m\n", largest);
+    std::printf(
+        "[ no GNSS ] initial centres, own vs COLMAP route: largest "
+        "difference %.3f m\n",
+        largest);
     EXPECT_LT(largest, 0.5);
   }
 }
@@ -737,13 +769,15 @@ TEST_F(RunPipelineTest, TerrainHeightFromTheImagesWithoutGroundPoints) {
     if (line.rfind("image_measurements:", 0) == 0) continue;
     text += line + "\n";
   }
-  ASSERT_LT(text.size() + 20, yaml.size()) << "no ground points in " << block_->project;
+  ASSERT_LT(text.size() + 20, yaml.size())
+      << "no ground points in " << block_->project;
   // The truth: the mean Z of ground_points.csv (mapping frame: the
   // project's origin is at height 0, its curvature is millimetres here).
   double sum_z = 0.0;
   int n = 0;
   {
-    std::istringstream csv(testing::ReadTextFile((dir / "ground_points.csv").string()));
+    std::istringstream csv(
+        testing::ReadTextFile((dir / "ground_points.csv").string()));
     std::getline(csv, line);  // header id,X,Y,Z,role
     while (std::getline(csv, line)) {
       std::vector<std::string> f;
@@ -757,7 +791,8 @@ TEST_F(RunPipelineTest, TerrainHeightFromTheImagesWithoutGroundPoints) {
   }
   ASSERT_GT(n, 0);
   const double truth_m = sum_z / n;
-  const std::string project = (dir / "project_without_ground_points.yaml").string();
+  const std::string project =
+      (dir / "project_without_ground_points.yaml").string();
   testing::WriteTextFile(project, text);
   std::string log;
   const int rc = testing::RunCommand(Aat() + " run " + project + " --out " +
@@ -771,7 +806,8 @@ TEST_F(RunPipelineTest, TerrainHeightFromTheImagesWithoutGroundPoints) {
   EXPECT_NE(log.find("m from the images", at), std::string::npos) << log;
   const double height_m = std::stod(log.substr(at + key.size()));
   std::printf("[ terrain ] from the images %.1f m, ground points %.1f m\n",
-              height_m, truth_m);
+              height_m,
+              truth_m);
   EXPECT_NEAR(height_m, truth_m, 11.0);
   const YAML::Node summary =
       YAML::LoadFile(*dir_ / "without_ground_points/summary.yaml");
@@ -817,10 +853,9 @@ TEST_F(RunPipelineTest, TiePointsFromAColmapDatabase) {
       << out;
 
   const std::string run_dir = *dir_ / "from_colmap";
-  const std::string command = Aat() + " run " + block_->project + " --out " +
-                              run_dir +
-                              " --no-html --calibration 9 --colmap-database " +
-                              database;
+  const std::string command =
+      Aat() + " run " + block_->project + " --out " + run_dir +
+      " --no-html --calibration 9 --colmap-database " + database;
   std::string log;
   ASSERT_EQ(testing::RunCommand(command, &log), 0) << log;
   EXPECT_NE(log.find("18 of 18 database images"), std::string::npos) << log;
@@ -831,12 +866,16 @@ TEST_F(RunPipelineTest, TiePointsFromAColmapDatabase) {
   const Project project = LoadProject(block_->project);
   const SimulationTruth truth = LoadSimulationTruth(project);
   const MatchAccuracyOptions options;
-  const MatchAccuracyReport colmap_report = EvaluateMatchAccuracy(
-      Database(database, Database::OpenMode::kReadOnly), project, truth,
-      options);
-  const MatchAccuracyReport imported = EvaluateMatchAccuracy(
-      Database(run_dir + "/workspace/colmap_import.db"), project, truth,
-      options);
+  const MatchAccuracyReport colmap_report =
+      EvaluateMatchAccuracy(Database(database, Database::OpenMode::kReadOnly),
+                            project,
+                            truth,
+                            options);
+  const MatchAccuracyReport imported =
+      EvaluateMatchAccuracy(Database(run_dir + "/workspace/colmap_import.db"),
+                            project,
+                            truth,
+                            options);
   std::printf("[ colmap  ] COLMAP database: %s\n",
               colmap_report.BriefReport().c_str());
   std::printf("[ colmap  ] imported: %s\n", imported.BriefReport().c_str());
@@ -854,17 +893,22 @@ TEST_F(RunPipelineTest, TiePointsFromAColmapDatabase) {
   // GNSS shift and c at their a-priori values, whose error the prediction
   // cannot know.
   ASSERT_TRUE(s["aat_label"]);
-  EXPECT_NE(s["aat_label"].as<std::string>().find("AAT with"), std::string::npos);
+  EXPECT_NE(s["aat_label"].as<std::string>().find("AAT with"),
+            std::string::npos);
   const auto rms = s["aat_icp_rms_m"].as<std::vector<double>>();
   const auto predicted = s["aat_icp_predicted_rms_m"].as<std::vector<double>>();
   ASSERT_GT(s["num_check_points"].as<int>(), 0);
-  std::printf("[ colmap  ] sigma0 %.3f, tie sigma %.2f um, reprojection RMS "
-              "%.3f px\n",
-              s["sigma0"].as<double>(), s["tie_sigma_um"].as<double>(),
-              s["reprojection_rms_px"].as<double>());
+  std::printf(
+      "[ colmap  ] sigma0 %.3f, tie sigma %.2f um, reprojection RMS "
+      "%.3f px\n",
+      s["sigma0"].as<double>(),
+      s["tie_sigma_um"].as<double>(),
+      s["reprojection_rms_px"].as<double>());
   for (int i = 0; i < 3; ++i) {
     std::printf("[ colmap  ] ICP RMS %c: AAT %.4f m, predicted %.4f m\n",
-                "XYZ"[i], rms[i], predicted[i]);
+                "XYZ"[i],
+                rms[i],
+                predicted[i]);
     EXPECT_LE(rms[i], 1.5 * predicted[i]) << "XYZ"[i];
   }
 
