@@ -5,6 +5,7 @@ aat_add_library(NAME aat_pipeline
     evaluate_command.cc
     adjustment_output.h adjustment_output.cc
     adjust_command.cc
+    calibration_groups.h calibration_groups.cc
     simulate_command.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
     prior_check.h prior_check.cc
@@ -35,3 +36,4 @@ target_link_libraries(aat PRIVATE aat_pipeline)
 
 aat_add_test(NAME pipeline/retrack_test SRCS retrack_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/initial_orientation_test SRCS initial_orientation_test.cc DEPS aat_pipeline)
+aat_add_test(NAME pipeline/calibration_groups_test SRCS calibration_groups_test.cc DEPS aat_pipeline)

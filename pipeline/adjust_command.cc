@@ -37,6 +37,7 @@
 #include "io/project_io.h"
 #include "matching/pairs.h"
 #include "pipeline/adjustment_output.h"
+#include "pipeline/calibration_groups.h"
 #include "pipeline/commands.h"
 #include "pipeline/plausibility_output.h"
 
@@ -72,89 +73,11 @@ struct AdjustArgs {
   int threads = 0;
 };
 
-ParameterGroupConfig ParseGroup(const YAML::Node& node,
-                                const std::string& key) {
-  ParameterGroupConfig group;
-  std::string mode;
-  if (node.IsScalar()) {
-    mode = node.as<std::string>();
-  } else if (node.IsMap()) {
-    for (const auto& entry : node) {
-      const std::string k = entry.first.as<std::string>();
-      if (k == "mode") {
-        mode = entry.second.as<std::string>();
-      } else if (k == "sigma") {
-        if (entry.second.IsSequence()) {
-          group.sigma = entry.second.as<std::vector<double>>();
-        } else {
-          group.sigma = {entry.second.as<double>()};
-        }
-      } else {
-        throw std::invalid_argument("--calibration: " + key +
-                                    ": unknown key '" + k + "'");
-      }
-    }
-  }
-  if (mode == "free") {
-    group.mode = ParameterMode::FREE;
-  } else if (mode == "fixed") {
-    group.mode = ParameterMode::FIXED;
-  } else if (mode == "prior") {
-    group.mode = ParameterMode::PRIOR;
-  } else {
-    throw std::invalid_argument("--calibration: " + key +
-                                ": expected free, fixed or prior");
-  }
-  return group;
-}
-
 BundleAdjustmentConfig ConfigFromArgs(const AdjustArgs& args) {
+  // The set or groups file (pipeline/calibration_groups.h, shared with `aat
+  // run`).
   std::optional<BundleAdjustmentConfig> config =
-      BundleAdjustmentConfig::FromCalibrationSet(args.calibration);
-  if (!config) {
-    if (!fs::exists(args.calibration)) {
-      throw std::invalid_argument("--calibration: '" + args.calibration +
-                                  "' is neither 0, 6, 9, auto nor a file");
-    }
-    const YAML::Node root = YAML::LoadFile(args.calibration);
-    config = BundleAdjustmentConfig();
-    if (root["set"]) {
-      config = BundleAdjustmentConfig::FromCalibrationSet(
-          root["set"].as<std::string>());
-      if (!config) {
-        throw std::invalid_argument("--calibration: unknown set '" +
-                                    root["set"].as<std::string>() + "'");
-      }
-    }
-    std::map<std::string, ParameterGroupConfig*> groups = {
-        {"boresight", &config->boresight},
-        {"gnss_shift", &config->gnss_shift},
-        {"lever_arm", &config->lever_arm},
-        {"time_offset", &config->time_offset},
-        {"camera_constant", &config->camera_constant},
-        {"principal_point", &config->principal_point},
-        {"radial_distortion", &config->radial_distortion},
-        {"decentring_distortion", &config->decentring_distortion},
-        {"strip_gnss_shift", &config->strip_gnss_shift},
-        {"strip_gnss_drift", &config->strip_gnss_drift},
-        {"strip_attitude_shift", &config->strip_attitude_shift},
-        {"strip_attitude_drift", &config->strip_attitude_drift},
-        {"rolling_shutter", &config->rolling_shutter}};
-    for (const auto& entry : root) {
-      const std::string key = entry.first.as<std::string>();
-      if (key == "set") continue;
-      if (key == "use_gnss") {
-        config->use_gnss = entry.second.as<bool>();
-      } else if (key == "use_imu") {
-        config->use_imu = entry.second.as<bool>();
-      } else if (groups.count(key)) {
-        *groups[key] = ParseGroup(entry.second, key);
-      } else {
-        throw std::invalid_argument("--calibration " + args.calibration +
-                                    ": unknown key '" + key + "'");
-      }
-    }
-  }
+      CalibrationConfig(args.calibration);
   config->control_points = ControlPointSelection(args.control);
   config->non_control_points_as_tie_points = args.check_points_as_tie_points;
   return *config;

@@ -14,6 +14,7 @@
 #include "matching/tiepoint_quality.h"
 #include "matching/workspace.h"
 #include "pipeline/adjustment_output.h"
+#include "pipeline/calibration_groups.h"
 #include "pipeline/initial_orientation.h"
 #include "pipeline/plausibility_output.h"
 #include "pipeline/prior_check.h"
@@ -191,51 +192,10 @@ std::vector<ImageMeasurement> ReadTieMeasurements(
 }
 
 BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
+  // The set or groups file, read as `aat adjust` reads it
+  // (pipeline/calibration_groups.h).
   std::optional<BundleAdjustmentConfig> config =
-      BundleAdjustmentConfig::FromCalibrationSet(o.calibration);
-  if (!config) {
-    // A calibration-groups file: the same format as `aat adjust`'s, read by
-    // the shared groups parser there is not exposed, so only `set:` and the
-    // observation switches are read here.
-    if (!fs::exists(o.calibration)) {
-      throw std::invalid_argument("--calibration: '" + o.calibration +
-                                  "' is neither 0, 6, 9 nor a file");
-    }
-    const YAML::Node root = YAML::LoadFile(o.calibration);
-    config = BundleAdjustmentConfig::FromCalibrationSet(
-        root["set"] ? root["set"].as<std::string>() : "0");
-    if (!config) throw std::invalid_argument("--calibration: unknown set");
-    auto mode = [&](const char* key, ParameterGroupConfig* group) {
-      if (!root[key]) return;
-      const std::string m = root[key].IsMap()
-                                ? root[key]["mode"].as<std::string>()
-                                : root[key].as<std::string>();
-      group->mode = m == "free"    ? ParameterMode::FREE
-                    : m == "prior" ? ParameterMode::PRIOR
-                                   : ParameterMode::FIXED;
-      if (root[key].IsMap() && root[key]["sigma"]) {
-        group->sigma =
-            root[key]["sigma"].IsSequence()
-                ? root[key]["sigma"].as<std::vector<double>>()
-                : std::vector<double>{root[key]["sigma"].as<double>()};
-      }
-    };
-    mode("boresight", &config->boresight);
-    mode("gnss_shift", &config->gnss_shift);
-    mode("lever_arm", &config->lever_arm);
-    mode("time_offset", &config->time_offset);
-    mode("camera_constant", &config->camera_constant);
-    mode("principal_point", &config->principal_point);
-    mode("radial_distortion", &config->radial_distortion);
-    mode("decentring_distortion", &config->decentring_distortion);
-    mode("strip_gnss_shift", &config->strip_gnss_shift);
-    mode("strip_gnss_drift", &config->strip_gnss_drift);
-    mode("strip_attitude_shift", &config->strip_attitude_shift);
-    mode("strip_attitude_drift", &config->strip_attitude_drift);
-    mode("rolling_shutter", &config->rolling_shutter);
-    if (root["use_gnss"]) config->use_gnss = root["use_gnss"].as<bool>();
-    if (root["use_imu"]) config->use_imu = root["use_imu"].as<bool>();
-  }
+      CalibrationConfig(o.calibration);
   config->control_points = ControlPointSelection(o.control);
   // Check points never enter (their image measurements neither): the report
   // intersects them with the adjusted orientation, as for DSO.
