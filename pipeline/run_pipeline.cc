@@ -605,7 +605,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                              log,
                              colmap_route)
                 .terrain_height_m;
-        WriteTextAtomically(
+        WriteFileAtomically(
             state_file,
             FormatImageOrientationState(project, prior_eos, model_terrain_m));
         state.Finish("image-orientation", orientation_hash.Hex());
@@ -873,10 +873,20 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
           .Add(options.triangulation.max_reprojection_error_px)
           .Hex();
   bool retracked = false;
-  auto use_retracked_ties = [&]() {
-    tie_names.clear();
-    ties =
-        ReadTieMeasurements(retrack_paths.tiepoints_image, project, &tie_names);
+  // The second tie points as read from retrack_paths.tiepoints_image.
+  struct RetrackedTies {
+    std::vector<std::string> names;
+    std::vector<ImageMeasurement> ties;
+  };
+  auto read_retracked_ties = [&]() {
+    RetrackedTies r;
+    r.ties =
+        ReadTieMeasurements(retrack_paths.tiepoints_image, project, &r.names);
+    return r;
+  };
+  auto use_retracked_ties = [&](RetrackedTies r) {
+    tie_names = std::move(r.names);
+    ties = std::move(r.ties);
     ties_hash =
         InputHasher().Add(ReadFileOrEmpty(retrack_paths.tiepoints_image)).Hex();
     project.tie_measurements = ties;
@@ -885,7 +895,7 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
   };
   if (can_retrack && state.Done("retrack", retrack_hash) &&
       fs::exists(retrack_paths.tiepoints_image)) {
-    use_retracked_ties();
+    use_retracked_ties(read_retracked_ties());
   }
   // Decided before: the first adjustment is the final one.
   const std::string kept_hash = "kept-" + retrack_hash;
@@ -960,8 +970,9 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                 ? "tie points built again with the adjusted orientation"
                 : "kept")
         << std::endl;
-    if (!decision.retrack) state.Finish("retrack", kept_hash);
-    if (decision.retrack) {
+    if (!decision.retrack) {
+      state.Finish("retrack", kept_hash);
+    } else {
       timed("first-adjust", false, start);
       start = Clock::now();
       // The verified matches again, intersected and completed with the
@@ -982,20 +993,16 @@ RunPipelineSummary RunPipeline(const RunPipelineOptions& options,
                             options.completion,
                             retrack_paths)
           << std::endl;
-      const size_t first_size = ties.size();
-      std::vector<std::string> names;
-      const size_t second_size =
-          ReadTieMeasurements(retrack_paths.tiepoints_image, project, &names)
-              .size();
+      RetrackedTies second = read_retracked_ties();
       timed("retrack", false, start);
-      if (second_size < first_size) {
-        log << "retrack: " << second_size << " tie observations against "
-            << first_size << " of the first tie points; the first kept"
+      if (second.ties.size() < ties.size()) {
+        log << "retrack: " << second.ties.size() << " tie observations against "
+            << ties.size() << " of the first tie points; the first kept"
             << std::endl;
         state.Finish("retrack", kept_hash);
       } else {
         state.Finish("retrack", retrack_hash);
-        use_retracked_ties();
+        use_retracked_ties(std::move(second));
         start = Clock::now();
         result = BundleAdjustmentResult();
         adjustment = adjuster.Solve(project, ties, &result, initial_eos);
