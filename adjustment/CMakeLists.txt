@@ -2,6 +2,14 @@
 aat_add_library(NAME aat_adjustment
   SRCS
     bundle_adjuster.h bundle_adjuster.cc
+    parameter_groups.cc
+    adjustment_state.h adjustment_state.cc
+    adjustment_setup.h adjustment_setup.cc
+    initial_values.h initial_values.cc
+    adjustment_problem.h adjustment_problem.cc
+    normal_analysis.h normal_analysis.cc
+    blunder_detection.h blunder_detection.cc
+    adjustment_result.h adjustment_result.cc
     cost_functors.h
     reprojection_cost_function.h reprojection_cost_function.cc
     intersection.h intersection.cc

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// Initial values of the adjustment (internal; adjustment_state.h): the datum
+// check, the boresight-yaw search, initial EOs (direct georeferencing or the
+// caller's) and object points by forward intersection.
+
+#include "adjustment/adjustment_state.h"
+
+#include <string>
+#include <vector>
+
+namespace aat {
+namespace internal {
+
+// GNSS positions of at least two images or at least three GCPs.
+bool HasDatum(const AdjustmentState& state);
+
+// Direct georeferencing of `image` with `calibration`.
+ExteriorOrientation InitialOrientation(const AdjustmentState& state,
+                                       const ImageBlock& image,
+                                       const SystemCalibration& calibration);
+
+// Every image's center and rotation blocks: its initial orientation, else
+// direct georeferencing with the a-priori calibration.
+void InitializeOrientations(AdjustmentState* state);
+
+// Median RMS (mm) of the forward intersections of sample points with the
+// EOs of direct georeferencing under `body_from_camera`;
+// `sample_observations[i]`: the image observations of sample point i.
+double ScoreMounting(const AdjustmentState& state,
+                     const Eigen::Matrix3d& body_from_camera,
+                     const std::vector<std::vector<int>>& sample_observations);
+
+// Searches the boresight yaw over the full circle (options.
+// boresight_search_step_rad, then ten times finer) and moves the a-priori
+// mounting where the median intersection residual halves.
+void SearchBoresightYaw(AdjustmentState* state);
+
+// Deactivates points with too few active rays; after a rejection stage
+// (non-empty `stage`) the last ray of such a tie point is listed as removed.
+void UpdatePointActivity(AdjustmentState* state, const std::string& stage = "");
+
+// Tie (and check-as-tie) points by multi-ray forward intersection with the
+// initial EOs and a-priori cameras; points that do not intersect are
+// dropped. GCPs keep their coordinates.
+void InitializePoints(AdjustmentState* state);
+
+// Forward intersection of the check points with the current parameters
+// held (CheckPointBlock::xyz, intersected).
+void IntersectCheckPoints(AdjustmentState* state);
+
+}  // namespace internal
+}  // namespace aat
