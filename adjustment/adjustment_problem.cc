@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/adjustment_problem.h"
 
-#include "adjustment/adjustment_state.h"
 #include "adjustment/adjustment_result.h"
 #include "adjustment/adjustment_setup.h"
+#include "adjustment/adjustment_state.h"
 #include "adjustment/blunder_detection.h"
-#include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
 #include "adjustment/cost_functors.h"
+#include "adjustment/initial_values.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -37,141 +37,134 @@
 namespace aat {
 namespace internal {
 
-void BuildProblem(AdjustmentState* state, bool robust) {
-  ceres::Problem::Options problem_options;
-  problem_options.enable_fast_removal = false;
-  state->problem = std::make_unique<ceres::Problem>(problem_options);
+namespace {
+
+// The residual block of one active observation (a robust `loss` on tie
+// image coordinates; *loss_used set when it is taken).
+void AddResidual(AdjustmentState* state,
+                 ceres::LossFunction* loss,
+                 Observation* observation,
+                 bool* loss_used) {
+  Observation& obs = *observation;
   ceres::Problem& problem = *state->problem;
-  ceres::LossFunction* loss = nullptr;
-  if (robust) {
-    const double a = state->options.tie_point_loss_scale;
-    if (state->options.tie_point_loss == LossType::HUBER)
-      loss = new ceres::HuberLoss(a);
-    if (state->options.tie_point_loss == LossType::CAUCHY)
-      loss = new ceres::CauchyLoss(a);
-  }
-  bool loss_used = false;
   const LeverArm& lever = state->project.lever_arm;
-  for (Observation& obs : state->observations) {
-    obs.residual_block = nullptr;
-    if (!obs.active || (obs.point >= 0 && !state->points[obs.point].active)) continue;
-    switch (obs.group) {
-      case ObservationGroup::TIE_IMAGE:
-      case ObservationGroup::CONTROL_IMAGE: {
-        ImageBlock& image = state->images[obs.image];
-        const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
-        loss_used |= use_loss;
-        const Camera& camera = state->cameras[image.camera].certificate;
-        if (camera.rolling_shutter_readout_s > 0.0) {
-          obs.residual_block = problem.AddResidualBlock(
-              RollingShutterReprojectionCostFunctor::Create(
-                  obs.value.head<2>(),
-                  obs.sigma[0],
-                  RollingShutterReprojectionCostFunctor::RowTime(
-                      obs.value.head<2>(),
-                      camera.HeightMm(),
-                      camera.rolling_shutter_readout_s),
-                  image.velocity),
-              use_loss ? loss : nullptr,
-              state->cameras[image.camera].params,
-              image.center,
-              image.rotation,
-              state->points[obs.point].xyz,
-              image.rate);
-          break;
-        }
+  switch (obs.group) {
+    case ObservationGroup::TIE_IMAGE:
+    case ObservationGroup::CONTROL_IMAGE: {
+      ImageBlock& image = state->images[obs.image];
+      const bool use_loss = loss && obs.group == ObservationGroup::TIE_IMAGE;
+      *loss_used |= use_loss;
+      const Camera& camera = state->cameras[image.camera].certificate;
+      if (camera.rolling_shutter_readout_s > 0.0) {
         obs.residual_block = problem.AddResidualBlock(
-            new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
+            RollingShutterReprojectionCostFunctor::Create(
+                obs.value.head<2>(),
+                obs.sigma[0],
+                RollingShutterReprojectionCostFunctor::RowTime(
+                    obs.value.head<2>(),
+                    camera.HeightMm(),
+                    camera.rolling_shutter_readout_s),
+                image.velocity),
             use_loss ? loss : nullptr,
             state->cameras[image.camera].params,
             image.center,
             image.rotation,
-            state->points[obs.point].xyz);
+            state->points[obs.point].xyz,
+            image.rate);
         break;
       }
-      case ObservationGroup::GCP:
-        obs.residual_block = problem.AddResidualBlock(
-            GcpCostFunctor::Create(obs.value, obs.sigma),
-            nullptr,
-            state->points[obs.point].xyz);
-        break;
-      case ObservationGroup::GNSS: {
-        ImageBlock& image = state->images[obs.image];
-        StripBlock& strip = state->strips[image.strip];
-        std::vector<double*> blocks = {image.center,
-                                       image.rotation,
-                                       state->mounting,
-                                       state->lever_arm,
-                                       state->gnss_shift,
-                                       strip.gnss_shift,
-                                       strip.gnss_drift,
-                                       state->time_offset};
-        obs.residual_block = problem.AddResidualBlock(
-            GnssPositionCostFunctor::Create(obs.value,
-                                            obs.sigma,
-                                            lever.offset_m,
-                                            lever.frame,
-                                            image.image->time_s - strip.t0_s,
-                                            image.velocity),
-            nullptr,
-            blocks);
-        break;
-      }
-      case ObservationGroup::IMU: {
-        ImageBlock& image = state->images[obs.image];
-        StripBlock& strip = state->strips[image.strip];
-        obs.residual_block =
-            problem.AddResidualBlock(ImuAttitudeCostFunctor::Create(
-                                         obs.value,
+      obs.residual_block = problem.AddResidualBlock(
+          new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
+          use_loss ? loss : nullptr,
+          state->cameras[image.camera].params,
+          image.center,
+          image.rotation,
+          state->points[obs.point].xyz);
+      break;
+    }
+    case ObservationGroup::GCP:
+      obs.residual_block =
+          problem.AddResidualBlock(GcpCostFunctor::Create(obs.value, obs.sigma),
+                                   nullptr,
+                                   state->points[obs.point].xyz);
+      break;
+    case ObservationGroup::GNSS: {
+      ImageBlock& image = state->images[obs.image];
+      StripBlock& strip = state->strips[image.strip];
+      std::vector<double*> blocks = {image.center,
+                                     image.rotation,
+                                     state->mounting,
+                                     state->lever_arm,
+                                     state->gnss_shift,
+                                     strip.gnss_shift,
+                                     strip.gnss_drift,
+                                     state->time_offset};
+      obs.residual_block = problem.AddResidualBlock(
+          GnssPositionCostFunctor::Create(obs.value,
+                                          obs.sigma,
+                                          lever.offset_m,
+                                          lever.frame,
+                                          image.image->time_s - strip.t0_s,
+                                          image.velocity),
+          nullptr,
+          blocks);
+      break;
+    }
+    case ObservationGroup::IMU: {
+      ImageBlock& image = state->images[obs.image];
+      StripBlock& strip = state->strips[image.strip];
+      obs.residual_block = problem.AddResidualBlock(
+          ImuAttitudeCostFunctor::Create(obs.value,
                                          obs.sigma,
                                          image.image->gnss_imu.mapping_from_nav,
                                          image.image->time_s - strip.t0_s),
-                                     nullptr,
-                                     image.rotation,
-                                     state->mounting,
-                                     strip.attitude_shift,
-                                     strip.attitude_drift);
-        break;
-      }
-      case ObservationGroup::PRIOR: {
-        ceres::CostFunction* cost = nullptr;
-        if (obs.joint_prior) {
-          auto* joint =
-              new ceres::DynamicAutoDiffCostFunction<CorrelatedPriorFunctor, 4>(
-                  new CorrelatedPriorFunctor(*obs.joint_prior));
-          for (int size : obs.prior_block_sizes) joint->AddParameterBlock(size);
-          joint->SetNumResiduals(obs.size);
-          obs.residual_block =
-              problem.AddResidualBlock(joint, nullptr, obs.prior_blocks);
-          break;
-        }
-        if (obs.prior_is_boresight) {
-          Eigen::Vector3d sigma;
-          for (int i = 0; i < 3; ++i) {
-            sigma[i] =
-                obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
-          }
-          cost = BoresightPriorCostFunctor::Create(
-              state->project.nominal_body_from_camera, obs.prior_value, sigma);
-        } else if (obs.size == 1) {
-          cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
-                                                      obs.prior_weight);
-        } else if (obs.size == 3) {
-          cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
-                                                      obs.prior_weight);
-        } else {
-          cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
-              obs.prior_value, obs.prior_weight);
-        }
+          nullptr,
+          image.rotation,
+          state->mounting,
+          strip.attitude_shift,
+          strip.attitude_drift);
+      break;
+    }
+    case ObservationGroup::PRIOR: {
+      ceres::CostFunction* cost = nullptr;
+      if (obs.joint_prior) {
+        auto* joint =
+            new ceres::DynamicAutoDiffCostFunction<CorrelatedPriorFunctor, 4>(
+                new CorrelatedPriorFunctor(*obs.joint_prior));
+        for (int size : obs.prior_block_sizes) joint->AddParameterBlock(size);
+        joint->SetNumResiduals(obs.size);
         obs.residual_block =
-            problem.AddResidualBlock(cost, nullptr, obs.prior_block);
+            problem.AddResidualBlock(joint, nullptr, obs.prior_blocks);
         break;
       }
+      if (obs.prior_is_boresight) {
+        Eigen::Vector3d sigma;
+        for (int i = 0; i < 3; ++i) {
+          sigma[i] = obs.prior_weight[i] > 0 ? 1.0 / obs.prior_weight[i] : 1e12;
+        }
+        cost = BoresightPriorCostFunctor::Create(
+            state->project.nominal_body_from_camera, obs.prior_value, sigma);
+      } else if (obs.size == 1) {
+        cost = ParameterPriorCostFunctor<1>::Create(obs.prior_value,
+                                                    obs.prior_weight);
+      } else if (obs.size == 3) {
+        cost = ParameterPriorCostFunctor<3>::Create(obs.prior_value,
+                                                    obs.prior_weight);
+      } else {
+        cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
+            obs.prior_value, obs.prior_weight);
+      }
+      obs.residual_block =
+          problem.AddResidualBlock(cost, nullptr, obs.prior_block);
+      break;
     }
   }
-  if (loss && !loss_used) delete loss;
+}
 
-  // Manifolds and constant blocks.
+// Manifolds (quaternions, the fixed intrinsics) and constant blocks as the
+// configuration says; the point blocks listed.
+void SetManifoldsAndConstants(AdjustmentState* state) {
+  ceres::Problem& problem = *state->problem;
   auto set_constant = [&problem](double* block, bool constant) {
     if (constant && problem.HasParameterBlock(block)) {
       problem.SetParameterBlockConstant(block);
@@ -182,8 +175,9 @@ void BuildProblem(AdjustmentState* state, bool robust) {
     problem.SetManifold(image.rotation, new ceres::EigenQuaternionManifold);
     set_constant(image.center, image.constant);
     set_constant(image.rotation, image.constant);
-    set_constant(image.rate,
-                 image.constant || !state->config.rolling_shutter.IsEstimated());
+    set_constant(
+        image.rate,
+        image.constant || !state->config.rolling_shutter.IsEstimated());
   }
   if (problem.HasParameterBlock(state->mounting)) {
     problem.SetManifold(state->mounting, new ceres::EigenQuaternionManifold);
@@ -193,8 +187,10 @@ void BuildProblem(AdjustmentState* state, bool robust) {
   set_constant(state->gnss_shift, !state->config.gnss_shift.IsEstimated());
   set_constant(state->time_offset, !state->config.time_offset.IsEstimated());
   for (StripBlock& strip : state->strips) {
-    set_constant(strip.gnss_shift, !state->config.strip_gnss_shift.IsEstimated());
-    set_constant(strip.gnss_drift, !state->config.strip_gnss_drift.IsEstimated());
+    set_constant(strip.gnss_shift,
+                 !state->config.strip_gnss_shift.IsEstimated());
+    set_constant(strip.gnss_drift,
+                 !state->config.strip_gnss_drift.IsEstimated());
     set_constant(strip.attitude_shift,
                  !state->config.strip_attitude_shift.IsEstimated());
     set_constant(strip.attitude_drift,
@@ -218,9 +214,35 @@ void BuildProblem(AdjustmentState* state, bool robust) {
   }
 }
 
-bool SolvePass(AdjustmentState* state, bool robust,
-                           const std::string& label,
-                           bool preliminary) {
+}  // namespace
+
+void BuildProblem(AdjustmentState* state, bool robust) {
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  state->problem = std::make_unique<ceres::Problem>(problem_options);
+  ceres::LossFunction* loss = nullptr;
+  if (robust) {
+    const double a = state->options.tie_point_loss_scale;
+    if (state->options.tie_point_loss == LossType::HUBER)
+      loss = new ceres::HuberLoss(a);
+    if (state->options.tie_point_loss == LossType::CAUCHY)
+      loss = new ceres::CauchyLoss(a);
+  }
+  bool loss_used = false;
+  for (Observation& obs : state->observations) {
+    obs.residual_block = nullptr;
+    if (!obs.active || (obs.point >= 0 && !state->points[obs.point].active))
+      continue;
+    AddResidual(state, loss, &obs, &loss_used);
+  }
+  if (loss && !loss_used) delete loss;
+  SetManifoldsAndConstants(state);
+}
+
+bool SolvePass(AdjustmentState* state,
+               bool robust,
+               const std::string& label,
+               bool preliminary) {
   const auto build_start = Clock::now();
   BuildProblem(state, robust);
   const double build_s = SecondsSince(build_start);
@@ -259,8 +281,8 @@ bool SolvePass(AdjustmentState* state, bool robust,
       control_blocks.insert(point.xyz);
   }
   for (double* block : blocks) {
-    const bool eliminated =
-        state->point_blocks.count(block) > 0 && control_blocks.count(block) == 0;
+    const bool eliminated = state->point_blocks.count(block) > 0 &&
+                            control_blocks.count(block) == 0;
     ordering->AddElementToGroup(block, eliminated ? 0 : 1);
   }
   solver_options.linear_solver_ordering = ordering;
@@ -269,13 +291,15 @@ bool SolvePass(AdjustmentState* state, bool robust,
   const auto start = Clock::now();
   ceres::Solve(solver_options, state->problem.get(), &ceres_summary);
   state->summary.solve_time_s += SecondsSince(start);
-  state->summary.num_iterations += static_cast<int>(ceres_summary.iterations.size());
+  state->summary.num_iterations +=
+      static_cast<int>(ceres_summary.iterations.size());
   ++state->summary.num_passes;
   state->summary.initial_cost = ceres_summary.initial_cost;
   state->summary.final_cost = ceres_summary.final_cost;
   state->last_final_cost = ceres_summary.final_cost;
-  state->last_pass_converged = ceres_summary.termination_type == ceres::CONVERGENCE ||
-                         ceres_summary.termination_type == ceres::USER_SUCCESS;
+  state->last_pass_converged =
+      ceres_summary.termination_type == ceres::CONVERGENCE ||
+      ceres_summary.termination_type == ceres::USER_SUCCESS;
   VLOG(1) << "adjustment pass '" << label
           << "': " << ceres_summary.BriefReport() << "; times: build "
           << FormatDouble(build_s) << " s, ordering "
@@ -347,7 +371,7 @@ void RejectTieOutliers(AdjustmentState* state) {
       state->summary.rejected.push_back(rejected);
     }
   }
-  UpdatePointActivity("robust pass");
+  UpdatePointActivity(state, "robust pass");
 }
 
 }  // namespace internal

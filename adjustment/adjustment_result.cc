@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/adjustment_result.h"
 
-#include "adjustment/adjustment_state.h"
 #include "adjustment/adjustment_problem.h"
 #include "adjustment/adjustment_setup.h"
+#include "adjustment/adjustment_state.h"
 #include "adjustment/blunder_detection.h"
-#include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
 #include "adjustment/cost_functors.h"
+#include "adjustment/initial_values.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -37,8 +37,9 @@
 namespace aat {
 namespace internal {
 
-void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
-                        BundleAdjustmentResult* result) {
+void Finish(AdjustmentState* state,
+            const NormalAnalysis* analysis,
+            BundleAdjustmentResult* result) {
   // Counts, redundancy and sigma0.
   int num_residuals = 0;
   for (const Observation& obs : state->observations) {
@@ -80,7 +81,8 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
       state->summary.redundancy > 0
           ? std::sqrt(2.0 * state->last_final_cost / state->summary.redundancy)
           : 0.0;
-  state->summary.sigma0_um = state->summary.sigma0 * state->summary.image_sigma_um;
+  state->summary.sigma0_um =
+      state->summary.sigma0 * state->summary.image_sigma_um;
   state->summary.num_tie_points = 0;
   state->summary.num_control_points = 0;
   for (const PointBlock& point : state->points) {
@@ -167,8 +169,8 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
         obs.residual_block == nullptr) {
       continue;
     }
-    const double pitch_mm =
-        state->cameras[state->images[obs.image].camera].certificate.pixel_pitch_mm;
+    const double pitch_mm = state->cameras[state->images[obs.image].camera]
+                                .certificate.pixel_pitch_mm;
     for (int i = 0; i < 2; ++i) {
       const double v_px = obs.whitened[i] * obs.sigma[i] / pitch_mm;
       sum_px2 += v_px * v_px;
@@ -201,7 +203,8 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
     }
   }
   state->summary.image_residuals.clear();
-  for (const auto& [id, r] : per_image) state->summary.image_residuals.push_back(r);
+  for (const auto& [id, r] : per_image)
+    state->summary.image_residuals.push_back(r);
 
   // Scale of the covariance.
   const double scale =
@@ -314,10 +317,11 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
       if (!fixed) ++tangent;
     }
   }
-  const bool strips_estimated = state->config.strip_gnss_shift.IsEstimated() ||
-                                state->config.strip_gnss_drift.IsEstimated() ||
-                                state->config.strip_attitude_shift.IsEstimated() ||
-                                state->config.strip_attitude_drift.IsEstimated();
+  const bool strips_estimated =
+      state->config.strip_gnss_shift.IsEstimated() ||
+      state->config.strip_gnss_drift.IsEstimated() ||
+      state->config.strip_attitude_shift.IsEstimated() ||
+      state->config.strip_attitude_drift.IsEstimated();
   if (strips_estimated) {
     for (const StripBlock& strip : state->strips) {
       const std::string s = "strip" + std::to_string(strip.id) + ".";
@@ -389,9 +393,10 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
     for (int b = a + 1; b < ne; ++b) {
       const double rho = state->summary.calibration_correlation(a, b);
       if (std::abs(rho) > state->options.max_correlation) {
-        state->Degenerate(state->summary.calibration_correlation_names[a] + " vs " +
-                   state->summary.calibration_correlation_names[b] +
-                   ": rho = " + FormatDouble(rho, 3) + " (not separable)");
+        state->Degenerate(
+            state->summary.calibration_correlation_names[a] + " vs " +
+            state->summary.calibration_correlation_names[b] +
+            ": rho = " + FormatDouble(rho, 3) + " (not separable)");
       }
     }
   }
@@ -491,12 +496,14 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
     }
     for (const CameraBlock& camera : state->cameras)
       readout = std::max(readout, camera.certificate.rolling_shutter_readout_s);
-    const double n = static_cast<double>(state->summary.shutter_rates_rad_s.size());
+    const double n =
+        static_cast<double>(state->summary.shutter_rates_rad_s.size());
     std::ostringstream note;
     note << "rolling shutter: readout " << FormatDouble(readout * 1e3, 1)
          << " ms, " << state->summary.shutter_rates_rad_s.size()
          << " images, angular rate during the readout "
-         << (state->config.rolling_shutter.IsEstimated() ? "estimated" : "held at 0")
+         << (state->config.rolling_shutter.IsEstimated() ? "estimated"
+                                                         : "held at 0")
          << ": RMS " << FormatDouble(RadToDeg(std::sqrt(sum2 / n)), 1)
          << " deg/s, largest " << FormatDouble(RadToDeg(largest), 1)
          << " deg/s (" << largest_name << ")";
@@ -526,7 +533,8 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
     adjusted.name = point.name;
     adjusted.position_in_mapping = Eigen::Map<const Eigen::Vector3d>(point.xyz);
     adjusted.num_rays = point.num_rays;
-    if (p < state->point_covariance_valid.size() && state->point_covariance_valid[p]) {
+    if (p < state->point_covariance_valid.size() &&
+        state->point_covariance_valid[p]) {
       adjusted.covariance = scale * state->point_covariances[p];
     }
     result->points.push_back(adjusted);
@@ -551,6 +559,7 @@ void Finish(AdjustmentState* state, const NormalAnalysis* analysis,
 }  // namespace internal
 
 std::string BundleAdjustmentSummary::BriefReport() const {
+  using internal::FormatDouble;
   std::ostringstream s;
   s << "Bundle adjustment: " << (success ? "success" : "FAILURE");
   if (!message.empty()) s << " (" << message << ")";
@@ -666,7 +675,5 @@ std::string BundleAdjustmentSummary::BriefReport() const {
   return s.str();
 }
 
-namespace internal {
-
-}  // namespace internal
+namespace internal {}  // namespace internal
 }  // namespace aat

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/adjustment_setup.h"
 
-#include "adjustment/adjustment_state.h"
 #include "adjustment/adjustment_problem.h"
 #include "adjustment/adjustment_result.h"
+#include "adjustment/adjustment_state.h"
 #include "adjustment/blunder_detection.h"
-#include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
 #include "adjustment/cost_functors.h"
+#include "adjustment/initial_values.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -53,22 +53,28 @@ Eigen::VectorXd PriorWeights(const ParameterGroupConfig& group,
   return weight;
 }
 
-}  // namespace
+// The one rule for an observation's sigma: an option's override, else the
+// observation's own sigma where options.use_observation_sigmas and it has
+// one, else the project's stochastic model.
+template <typename T>
+T ResolveSigma(const std::optional<T>& override_sigma,
+               bool use_own,
+               const std::optional<T>& own,
+               const T& model) {
+  if (override_sigma) return *override_sigma;
+  if (use_own && own) return *own;
+  return model;
+}
 
-bool Setup(AdjustmentState* state, 
-    const std::vector<ImageMeasurement>& tie_measurements,
-    const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
-  state->calibration = state->project.calibration;
-  const StochasticModel& stochastic = state->project.stochastic;
-  state->image_sigma_mm = state->options.image_sigma_mm.value_or(stochastic.image_sigma_mm);
-  state->summary.image_sigma_um = state->image_sigma_mm * 1e3;
-
-  // Cameras.
+// Camera blocks at certificate + a-priori correction; the intrinsics of
+// groups not estimated are constant.
+void AddCameras(AdjustmentState* state) {
   for (const auto& [id, camera] : state->project.cameras) {
     CameraBlock block;
     block.id = id;
     block.certificate = camera;
-    block.a_priori = camera.Params() + state->calibration.InteriorCorrection(id);
+    block.a_priori =
+        camera.Params() + state->calibration.InteriorCorrection(id);
     for (int i = 0; i < kNumCameraParams; ++i)
       block.params[i] = block.a_priori[i];
     auto fix = [&block](const ParameterGroupConfig& group,
@@ -92,8 +98,11 @@ bool Setup(AdjustmentState* state,
     state->camera_index[id] = static_cast<int>(state->cameras.size());
     state->cameras.push_back(block);
   }
+}
 
-  // Strips: t0 is the a-priori calibration's or the strip's mean time.
+// Strip blocks (t0 is the a-priori calibration's or the strip's mean time)
+// and the system calibration blocks at their a-priori values.
+void AddStripsAndSystemBlocks(AdjustmentState* state) {
   std::map<StripId, std::vector<double>> strip_times;
   for (const Image& image : state->project.images) {
     strip_times[image.strip_id].push_back(image.time_s);
@@ -125,12 +134,18 @@ bool Setup(AdjustmentState* state,
     state->gnss_shift[i] = state->calibration.gnss_shift_m[i];
   }
   state->time_offset[0] = state->calibration.time_offset_s;
-  EigenQuaternionFromRotation(BodyFromCameraOf(state->project, state->calibration),
-                              state->mounting);
+  EigenQuaternionFromRotation(
+      BodyFromCameraOf(state->project, state->calibration), state->mounting);
+}
 
-  // Images.
+// Image blocks; `image_index` maps image ids to them. False (summary.message
+// set) for an image with neither GNSS/IMU nor an initial orientation.
+bool AddImages(
+    AdjustmentState* state,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations,
+    std::map<ImageId, int>* image_index_out) {
+  std::map<ImageId, int>& image_index = *image_index_out;
   const auto velocities = EstimateVelocities(state->project);
-  std::map<ImageId, int> image_index;
   for (const Image& image : state->project.images) {
     ImageBlock block;
     block.image = &image;
@@ -148,16 +163,20 @@ bool Setup(AdjustmentState* state,
     if (!has_initial &&
         !(image.gnss_imu.has_position && image.gnss_imu.has_attitude)) {
       state->summary.message = "image " + image.name +
-                         " has no GNSS position/attitude and no initial "
-                         "orientation";
+                               " has no GNSS position/attitude and no initial "
+                               "orientation";
       return false;
     }
     image_index[image.image_id] = static_cast<int>(state->images.size());
     state->images.push_back(block);
   }
   state->summary.num_images = static_cast<int>(state->images.size());
+  return true;
+}
 
-  // Ground points: control or (optionally) tie.
+// Control points, and check points entering as tie points where the
+// configuration says so; returns point id -> point index.
+std::unordered_map<PointId, int> AddGroundPoints(AdjustmentState* state) {
   if (state->config.control_points) {
     for (const std::string& name : *state->config.control_points) {
       const GroundPoint* point = state->project.FindGroundPoint(name);
@@ -168,9 +187,9 @@ bool Setup(AdjustmentState* state,
   }
   std::unordered_map<PointId, int> ground_index;
   for (const GroundPoint& ground : state->project.ground_points) {
-    const bool control =
-        ground.role == GroundPointRole::CONTROL &&
-        (!state->config.control_points || state->config.control_points->count(ground.name));
+    const bool control = ground.role == GroundPointRole::CONTROL &&
+                         (!state->config.control_points ||
+                          state->config.control_points->count(ground.name));
     if (!control && !state->config.non_control_points_as_tie_points) continue;
     PointBlock point;
     point.kind =
@@ -182,17 +201,29 @@ bool Setup(AdjustmentState* state,
     ground_index[ground.point_id] = static_cast<int>(state->points.size());
     state->points.push_back(point);
   }
+  return ground_index;
+}
 
-  auto image_sigma = [&](const ImageMeasurement& m) {
-    if (state->options.image_sigma_mm) return *state->options.image_sigma_mm;
-    if (state->options.use_observation_sigmas && m.sigma_mm > 0.0) return m.sigma_mm;
-    return stochastic.image_sigma_mm;
+// Image observations of control and tie points; the rays of check points
+// that do not enter are kept for their prediction only.
+void AddImageObservations(
+    AdjustmentState* state,
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, int>& image_index,
+    const std::unordered_map<PointId, int>& ground_index) {
+  auto image_sigma = [state](const ImageMeasurement& m) {
+    return ResolveSigma(
+        state->options.image_sigma_mm,
+        state->options.use_observation_sigmas,
+        m.sigma_mm > 0.0 ? std::optional<double>(m.sigma_mm) : std::nullopt,
+        state->project.stochastic.image_sigma_mm);
   };
   // (point, image) pairs seen so far.
   std::unordered_set<uint64_t> seen;
   seen.reserve(state->project.measurements.size() + tie_measurements.size());
-  state->observations.reserve(state->project.measurements.size() + tie_measurements.size() +
-                        state->points.size() + 2 * state->images.size() + 64);
+  state->observations.reserve(state->project.measurements.size() +
+                              tie_measurements.size() + state->points.size() +
+                              2 * state->images.size() + 64);
   int duplicates = 0;
   auto add_image_obs =
       [&](const ImageMeasurement& m, int point, ObservationGroup group) {
@@ -224,7 +255,8 @@ bool Setup(AdjustmentState* state,
         continue;
       CheckPointBlock check;
       check.ground = &ground;
-      check_index[ground.point_id] = static_cast<int>(state->check_points.size());
+      check_index[ground.point_id] =
+          static_cast<int>(state->check_points.size());
       state->check_points.push_back(check);
     }
   }
@@ -258,19 +290,24 @@ bool Setup(AdjustmentState* state,
       PointBlock point;
       point.kind = AdjustedPointKind::TIE;
       point.id = m.point_id;
-      it =
-          tie_index.emplace(m.point_id, static_cast<int>(state->points.size())).first;
+      it = tie_index.emplace(m.point_id, static_cast<int>(state->points.size()))
+               .first;
       state->points.push_back(point);
     }
     add_image_obs(m, it->second, ObservationGroup::TIE_IMAGE);
   }
   if (duplicates > 0) {
-    state->summary.warnings.push_back(std::to_string(duplicates) +
-                                " repeated measurements of a point in the "
-                                "same image ignored");
+    state->summary.warnings.push_back(
+        std::to_string(duplicates) +
+        " repeated measurements of a point in the "
+        "same image ignored");
   }
+}
 
-  // GCP coordinates.
+// The coordinates of the control points as observations.
+void AddGcpObservations(AdjustmentState* state) {
+  const StochasticModel& stochastic = state->project.stochastic;
+  const bool use_own = state->options.use_observation_sigmas;
   for (size_t p = 0; p < state->points.size(); ++p) {
     const PointBlock& point = state->points[p];
     if (point.kind != AdjustedPointKind::CONTROL) continue;
@@ -279,18 +316,23 @@ bool Setup(AdjustmentState* state,
     obs.point = static_cast<int>(p);
     obs.size = 3;
     obs.value = point.ground->position_in_mapping;
-    double sxy = stochastic.gcp_sigma_xy_m, sz = stochastic.gcp_sigma_z_m;
-    if (state->options.use_observation_sigmas) {
-      sxy = point.ground->sigma_xy_m;
-      sz = point.ground->sigma_z_m;
-    }
-    sxy = state->options.gcp_sigma_xy_m.value_or(sxy);
-    sz = state->options.gcp_sigma_z_m.value_or(sz);
+    const double sxy = ResolveSigma(state->options.gcp_sigma_xy_m,
+                                    use_own,
+                                    std::optional(point.ground->sigma_xy_m),
+                                    stochastic.gcp_sigma_xy_m);
+    const double sz = ResolveSigma(state->options.gcp_sigma_z_m,
+                                   use_own,
+                                   std::optional(point.ground->sigma_z_m),
+                                   stochastic.gcp_sigma_z_m);
     obs.sigma = Eigen::Vector3d(sxy, sxy, sz);
     state->observations.push_back(obs);
   }
+}
 
-  // GNSS and IMU.
+// GNSS positions and IMU attitudes as observations.
+void AddGnssImuObservations(AdjustmentState* state) {
+  const StochasticModel& stochastic = state->project.stochastic;
+  const bool use_own = state->options.use_observation_sigmas;
   for (size_t i = 0; i < state->images.size(); ++i) {
     const GnssImuObservation& g = state->images[i].image->gnss_imu;
     if (state->config.use_gnss && g.has_position) {
@@ -299,11 +341,10 @@ bool Setup(AdjustmentState* state,
       obs.image = static_cast<int>(i);
       obs.size = 3;
       obs.value = g.position_in_mapping;
-      obs.sigma = stochastic.gnss_sigma_m;
-      if (state->options.use_observation_sigmas && g.position_sigma_m) {
-        obs.sigma = *g.position_sigma_m;
-      }
-      if (state->options.gnss_sigma_m) obs.sigma = *state->options.gnss_sigma_m;
+      obs.sigma = ResolveSigma(state->options.gnss_sigma_m,
+                               use_own,
+                               g.position_sigma_m,
+                               stochastic.gnss_sigma_m);
       state->observations.push_back(obs);
     }
     if (state->config.use_imu && g.has_attitude) {
@@ -312,20 +353,38 @@ bool Setup(AdjustmentState* state,
       obs.image = static_cast<int>(i);
       obs.size = 3;
       obs.value = g.roll_pitch_yaw_rad;
-      obs.sigma = stochastic.imu_sigma_rad;
-      if (state->options.use_observation_sigmas && g.attitude_sigma_rad) {
-        obs.sigma = *g.attitude_sigma_rad;
-      }
-      if (state->options.imu_sigma_rad) obs.sigma = *state->options.imu_sigma_rad;
+      obs.sigma = ResolveSigma(state->options.imu_sigma_rad,
+                               use_own,
+                               g.attitude_sigma_rad,
+                               stochastic.imu_sigma_rad);
       state->observations.push_back(obs);
     }
   }
+}
+
+}  // namespace
+
+bool Setup(AdjustmentState* state,
+           const std::vector<ImageMeasurement>& tie_measurements,
+           const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
+  state->calibration = state->project.calibration;
+  state->image_sigma_mm = state->options.image_sigma_mm.value_or(
+      state->project.stochastic.image_sigma_mm);
+  state->summary.image_sigma_um = state->image_sigma_mm * 1e3;
+  AddCameras(state);
+  AddStripsAndSystemBlocks(state);
+  std::map<ImageId, int> image_index;
+  if (!AddImages(state, initial_orientations, &image_index)) return false;
+  const std::unordered_map<PointId, int> ground_index = AddGroundPoints(state);
+  AddImageObservations(state, tie_measurements, image_index, ground_index);
+  AddGcpObservations(state);
+  AddGnssImuObservations(state);
   AddPriors(state);
   return true;
 }
 
-void AddJointCalibrationPrior(AdjustmentState* state, 
-    std::set<std::pair<const double*, int>>* covered) {
+void AddJointCalibrationPrior(
+    AdjustmentState* state, std::set<std::pair<const double*, int>>* covered) {
   const BundleAdjustmentConfig::CalibrationPrior& prior =
       *state->config.calibration_prior;
   const int n = static_cast<int>(prior.names.size());
@@ -359,16 +418,32 @@ void AddJointCalibrationPrior(AdjustmentState* state,
     int i = -1;
     if ((i = axis(name, "boresight_", kRpy)) >= 0) {
       group = &state->config.boresight;
-      e = {k, state->mounting, 4, i, true, state->calibration.boresight_rpy_rad[i]};
+      e = {k,
+           state->mounting,
+           4,
+           i,
+           true,
+           state->calibration.boresight_rpy_rad[i]};
     } else if ((i = axis(name, "gnss_shift_", kXyz)) >= 0) {
       group = &state->config.gnss_shift;
-      e = {k, state->gnss_shift, 3, i, false, state->calibration.gnss_shift_m[i]};
+      e = {k,
+           state->gnss_shift,
+           3,
+           i,
+           false,
+           state->calibration.gnss_shift_m[i]};
     } else if ((i = axis(name, "lever_arm_", kXyz)) >= 0) {
       group = &state->config.lever_arm;
-      e = {k, state->lever_arm, 3, i, false, state->calibration.lever_arm_correction_m[i]};
+      e = {k,
+           state->lever_arm,
+           3,
+           i,
+           false,
+           state->calibration.lever_arm_correction_m[i]};
     } else if (name == "time_offset") {
       group = &state->config.time_offset;
-      e = {k, state->time_offset, 1, 0, false, state->calibration.time_offset_s};
+      e = {
+          k, state->time_offset, 1, 0, false, state->calibration.time_offset_s};
     } else {
       for (CameraBlock& camera : state->cameras) {
         for (int p = 0; p < kNumCameraParams; ++p) {
@@ -433,14 +508,15 @@ void AddPriors(AdjustmentState* state) {
   // The joint prior of BundleAdjustmentConfig::calibration_prior first; the
   // components it covers get no independent prior below.
   std::set<std::pair<const double*, int>> covered;
-  if (state->config.calibration_prior) AddJointCalibrationPrior(state, &covered);
+  if (state->config.calibration_prior)
+    AddJointCalibrationPrior(state, &covered);
   auto add = [state, &covered](const ParameterGroupConfig& group,
-                              double* block,
-                              int size,
-                              const Eigen::VectorXd& value,
-                              const Eigen::VectorXd& fallback_sigma,
-                              const std::string& label,
-                              bool boresight = false) {
+                               double* block,
+                               int size,
+                               const Eigen::VectorXd& value,
+                               const Eigen::VectorXd& fallback_sigma,
+                               const std::string& label,
+                               bool boresight = false) {
     if (group.mode != ParameterMode::PRIOR) return;
     Observation obs;
     obs.group = ObservationGroup::PRIOR;

@@ -32,8 +32,8 @@ void AddPriors(AdjustmentState* state);
 
 // The joint prior of config.calibration_prior; `covered` receives the
 // (block, component) pairs it constrains.
-void AddJointCalibrationPrior(
-    AdjustmentState* state, std::set<std::pair<const double*, int>>* covered);
+void AddJointCalibrationPrior(AdjustmentState* state,
+                              std::set<std::pair<const double*, int>>* covered);
 
 }  // namespace internal
 }  // namespace aat

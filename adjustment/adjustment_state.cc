@@ -1,15 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/adjustment_state.h"
+
 #include "adjustment/adjustment_problem.h"
 #include "adjustment/adjustment_result.h"
 #include "adjustment/adjustment_setup.h"
-#include "adjustment/blunder_detection.h"
-#include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
-
 #include "adjustment/adjustment_state.h"
+#include "adjustment/blunder_detection.h"
 #include "adjustment/cost_functors.h"
+#include "adjustment/initial_values.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/blunder_detection.h"
 
-#include "adjustment/adjustment_state.h"
 #include "adjustment/adjustment_problem.h"
 #include "adjustment/adjustment_result.h"
 #include "adjustment/adjustment_setup.h"
-#include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
+#include "adjustment/adjustment_state.h"
 #include "adjustment/cost_functors.h"
+#include "adjustment/initial_values.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -46,7 +46,8 @@ bool EstimateVarianceComponents(AdjustmentState* state) {
   };
   // The groups re-weighted: 0 automatic ties, 1 GNSS, 2 IMU.
   auto group_of = [&](const Observation& obs) {
-    if (state->options.estimate_tie_point_sigma && is_automatic_tie(obs)) return 0;
+    if (state->options.estimate_tie_point_sigma && is_automatic_tie(obs))
+      return 0;
     if (state->options.estimate_gnss_imu_sigmas) {
       if (obs.group == ObservationGroup::GNSS) return 1;
       if (obs.group == ObservationGroup::IMU) return 2;
@@ -97,7 +98,8 @@ bool EstimateVarianceComponents(AdjustmentState* state) {
       const int g = group_of(obs);
       if (g >= 0) obs.sigma *= factor[g];
     }
-    if (!SolvePass(state, false, "variance component " + std::to_string(iteration)))
+    if (!SolvePass(
+            state, false, "variance component " + std::to_string(iteration)))
       return false;
   }
   return true;

@@ -8,8 +8,8 @@
 #include "adjustment/blunder_detection.h"
 #include "adjustment/cost_functors.h"
 #include "adjustment/initial_values.h"
-#include "adjustment/normal_analysis.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -72,19 +72,21 @@ const char* ObservationGroupName(ObservationGroup group) {
 namespace {
 
 using internal::AdjustmentState;
+using internal::FormatDouble;
+using internal::ImageBlock;
 using internal::NormalAnalysis;
 using internal::Observation;
-using internal::ImageBlock;
-using internal::FormatDouble;
 
 // The procedure of the header's comment on the state set up from the
 // project (adjustment_state.h lists the steps).
-BundleAdjustmentSummary RunAdjustment(AdjustmentState* state, 
+BundleAdjustmentSummary RunAdjustment(
+    AdjustmentState* state,
     const std::vector<ImageMeasurement>& tie_measurements,
     const std::map<ImageId, ExteriorOrientation>& initial_orientations,
     BundleAdjustmentResult* result) {
   const auto start = Clock::now();
-  if (!Setup(state, tie_measurements, initial_orientations)) return state->summary;
+  if (!Setup(state, tie_measurements, initial_orientations))
+    return state->summary;
   VLOG(1) << "adjustment: set-up in " << FormatDouble(SecondsSince(start))
           << " s";
   if (!HasDatum(*state)) {
@@ -105,18 +107,21 @@ BundleAdjustmentSummary RunAdjustment(AdjustmentState* state,
   }
   if (state->config.time_offset.IsEstimated()) {
     bool moving = false;
-    for (const ImageBlock& image : state->images) moving |= image.velocity.norm() > 0;
-    if (!moving) state->Degenerate("time_offset is free but no image has a velocity");
+    for (const ImageBlock& image : state->images)
+      moving |= image.velocity.norm() > 0;
+    if (!moving)
+      state->Degenerate("time_offset is free but no image has a velocity");
   }
   if (state->options.strict && !state->summary.degeneracies.empty()) {
-    state->summary.message = "degenerate (strict): " + state->summary.degeneracies.front();
+    state->summary.message =
+        "degenerate (strict): " + state->summary.degeneracies.front();
     state->summary.total_time_s = SecondsSince(start);
     return state->summary;
   }
 
   // Initial values.
-  if (state->options.boresight_yaw_search && state->config.boresight.IsEstimated() &&
-      state->config.use_imu) {
+  if (state->options.boresight_yaw_search &&
+      state->config.boresight.IsEstimated() && state->config.use_imu) {
     const auto search_start = Clock::now();
     SearchBoresightYaw(state);
     VLOG(1) << "adjustment: boresight yaw search in "
@@ -139,7 +144,8 @@ BundleAdjustmentSummary RunAdjustment(AdjustmentState* state,
     // and a redescending loss started there can settle a point on its
     // blunder (all other rays down-weighted); from the least-squares
     // solution the robust pass only has the blunders to down-weight.
-    if (!SolvePass(state, false, "initial least squares", true)) return state->summary;
+    if (!SolvePass(state, false, "initial least squares", true))
+      return state->summary;
     if (!SolvePass(state, true, "robust", true)) return state->summary;
     RejectTieOutliers(state);
   }
@@ -162,13 +168,15 @@ BundleAdjustmentSummary RunAdjustment(AdjustmentState* state,
   const auto covariance_start = Clock::now();
   double covariance_time = 0.0;
   if (state->options.data_snooping) {
-    for (int round = 1; round <= state->options.max_snooping_iterations; ++round) {
+    for (int round = 1; round <= state->options.max_snooping_iterations;
+         ++round) {
       // Degeneracy messages of the intermediate rounds are not kept.
       const auto degeneracies = state->summary.degeneracies;
       const auto warnings = state->summary.warnings;
       analysis = NormalAnalysis();
       const auto t0 = Clock::now();
-      analysed = AnalyseNormals(state, &analysis, state->options.compute_point_covariance);
+      analysed = AnalyseNormals(
+          state, &analysis, state->options.compute_point_covariance);
       covariance_time += SecondsSince(t0);
       if (!analysed) break;
       const int rejected = SnoopingRound(state, round);
@@ -190,13 +198,16 @@ BundleAdjustmentSummary RunAdjustment(AdjustmentState* state,
   if (!analysed && want_analysis) {
     analysis = NormalAnalysis();
     const auto t0 = Clock::now();
-    analysed = AnalyseNormals(state, &analysis, state->options.compute_point_covariance);
+    analysed = AnalyseNormals(
+        state, &analysis, state->options.compute_point_covariance);
     covariance_time += SecondsSince(t0);
   }
   (void)covariance_start;
   state->summary.covariance_time_s = covariance_time;
   const auto finish_start = Clock::now();
-  Finish(state, analysed && state->options.compute_covariance ? &analysis : nullptr, result);
+  Finish(state,
+         analysed && state->options.compute_covariance ? &analysis : nullptr,
+         result);
   VLOG(1) << "adjustment: results in "
           << FormatDouble(SecondsSince(finish_start)) << " s";
   state->summary.success = state->last_pass_converged;
@@ -205,7 +216,8 @@ BundleAdjustmentSummary RunAdjustment(AdjustmentState* state,
   }
   if (state->options.strict && !state->summary.degeneracies.empty()) {
     state->summary.success = false;
-    state->summary.message = "degenerate (strict): " + state->summary.degeneracies.front();
+    state->summary.message =
+        "degenerate (strict): " + state->summary.degeneracies.front();
   }
   state->summary.total_time_s = SecondsSince(start);
   return state->summary;

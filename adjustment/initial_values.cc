@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "adjustment/initial_values.h"
 
-#include "adjustment/adjustment_state.h"
 #include "adjustment/adjustment_problem.h"
 #include "adjustment/adjustment_result.h"
 #include "adjustment/adjustment_setup.h"
+#include "adjustment/adjustment_state.h"
 #include "adjustment/blunder_detection.h"
-#include "adjustment/normal_analysis.h"
 #include "adjustment/cost_functors.h"
 #include "adjustment/intersection.h"
+#include "adjustment/normal_analysis.h"
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
@@ -46,8 +46,9 @@ bool HasDatum(const AdjustmentState& state) {
   return gnss >= 2 || gcps >= 3;
 }
 
-ExteriorOrientation InitialOrientation(const AdjustmentState& state, 
-    const ImageBlock& image, const SystemCalibration& calibration) {
+ExteriorOrientation InitialOrientation(const AdjustmentState& state,
+                                       const ImageBlock& image,
+                                       const SystemCalibration& calibration) {
   return DirectGeoreference(
       state.project, calibration, *image.image, image.velocity);
 }
@@ -66,9 +67,9 @@ void InitializeOrientations(AdjustmentState* state) {
   }
 }
 
-double ScoreMounting(const AdjustmentState& state, 
-    const Eigen::Matrix3d& body_from_camera,
-    const std::vector<std::vector<int>>& sample_observations) {
+double ScoreMounting(const AdjustmentState& state,
+                     const Eigen::Matrix3d& body_from_camera,
+                     const std::vector<std::vector<int>>& sample_observations) {
   SystemCalibration calibration = state.calibration;
   calibration.boresight_rpy_rad = BoresightFromMounting(
       state.project.nominal_body_from_camera, body_from_camera);
@@ -91,7 +92,8 @@ double ScoreMounting(const AdjustmentState& state,
       }
       auto it = eos.find(obs.image);
       if (it == eos.end()) {
-        it = eos.emplace(obs.image, InitialOrientation(state, image, calibration))
+        it = eos.emplace(obs.image,
+                         InitialOrientation(state, image, calibration))
                  .first;
       }
       IntersectionRay ray;
@@ -194,9 +196,10 @@ void SearchBoresightYaw(AdjustmentState* state) {
         a_priori + Eigen::Vector3d(0, 0, best_offset);
     state->calibration.boresight_rpy_rad.z() =
         WrapAngle(state->calibration.boresight_rpy_rad.z());
-    EigenQuaternionFromRotation(BodyFromCameraOf(state->project, state->calibration),
-                                state->mounting);
-    state->summary.initial_boresight_yaw_rad = state->calibration.boresight_rpy_rad.z();
+    EigenQuaternionFromRotation(
+        BodyFromCameraOf(state->project, state->calibration), state->mounting);
+    state->summary.initial_boresight_yaw_rad =
+        state->calibration.boresight_rpy_rad.z();
     LOG(INFO) << "adjustment: boresight yaw search moved the initial yaw by "
               << RadToDeg(best_offset) << " deg (median intersection residual "
               << base_score * 1e3 << " -> " << best_score * 1e3 << " um)";
