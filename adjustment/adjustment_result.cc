@@ -37,10 +37,50 @@
 namespace aat {
 namespace internal {
 
-void Finish(AdjustmentState* state,
-            const NormalAnalysis* analysis,
-            BundleAdjustmentResult* result) {
-  // Counts, redundancy and sigma0.
+namespace {
+
+// Blocks of the inverse of the normal matrix, scaled (sigma0^2 where the
+// options say so); none when there was no analysis.
+class CovarianceBlocks {
+ public:
+  CovarianceBlocks(const NormalAnalysis* analysis, double scale)
+      : analysis_(analysis != nullptr && analysis->ok ? analysis : nullptr),
+        scale_(scale) {}
+  bool available() const { return analysis_ != nullptr; }
+  double scale() const { return scale_; }
+  bool Has(const double* block) const {
+    return available() && analysis_->column_of_block.count(block) > 0;
+  }
+  // The (block_a, block_b) block over the blocks' tangent spaces.
+  std::optional<Eigen::MatrixXd> Block(const double* block_a,
+                                       const double* block_b) const {
+    if (!available()) return std::nullopt;
+    const auto a = analysis_->column_of_block.find(block_a);
+    const auto b = analysis_->column_of_block.find(block_b);
+    if (a == analysis_->column_of_block.end() ||
+        b == analysis_->column_of_block.end()) {
+      return std::nullopt;
+    }
+    const ColumnBlock& ca = analysis_->columns[a->second];
+    const ColumnBlock& cb = analysis_->columns[b->second];
+    return Eigen::MatrixXd(
+        scale_ * analysis_->q.Block(ca.offset, ca.size, cb.offset, cb.size));
+  }
+
+ private:
+  const NormalAnalysis* analysis_;
+  double scale_;
+};
+
+bool StripsEstimated(const BundleAdjustmentConfig& config) {
+  return config.strip_gnss_shift.IsEstimated() ||
+         config.strip_gnss_drift.IsEstimated() ||
+         config.strip_attitude_shift.IsEstimated() ||
+         config.strip_attitude_drift.IsEstimated();
+}
+
+// Counts, redundancy and sigma0.
+void CountObservations(AdjustmentState* state, const NormalAnalysis* analysis) {
   int num_residuals = 0;
   for (const Observation& obs : state->observations) {
     if (obs.residual_block == nullptr) continue;
@@ -93,7 +133,10 @@ void Finish(AdjustmentState* state,
       ++state->summary.num_tie_points;
     }
   }
+}
 
+// Residual statistics per group; sigma0 in image space.
+void ResidualStatistics(AdjustmentState* state) {
   // Residual statistics per group.
   const ObservationGroup kGroups[] = {ObservationGroup::TIE_IMAGE,
                                       ObservationGroup::CONTROL_IMAGE,
@@ -160,7 +203,10 @@ void Finish(AdjustmentState* state,
     if (g.group == ObservationGroup::TIE_IMAGE && g.sigma0 > 0)
       state->summary.sigma0_um = g.sigma0 * state->summary.tie_sigma_um;
   }
+}
 
+// Tie-point residuals in pixels; GNSS and IMU residuals per image.
+void ImageResiduals(AdjustmentState* state) {
   // Tie-point residuals in pixels.
   double sum_px2 = 0.0;
   int num_px = 0;
@@ -205,43 +251,26 @@ void Finish(AdjustmentState* state,
   state->summary.image_residuals.clear();
   for (const auto& [id, r] : per_image)
     state->summary.image_residuals.push_back(r);
+}
 
-  // Scale of the covariance.
-  const double scale =
-      state->options.scale_covariance_by_sigma0 && state->summary.sigma0 > 0
-          ? state->summary.sigma0 * state->summary.sigma0
-          : 1.0;
-  const bool have_q = analysis != nullptr && analysis->ok;
-  state->summary.covariance_computed = have_q;
-  auto q_block = [&](const double* block_a,
-                     const double* block_b) -> std::optional<Eigen::MatrixXd> {
-    if (!have_q) return std::nullopt;
-    const auto a = analysis->column_of_block.find(block_a);
-    const auto b = analysis->column_of_block.find(block_b);
-    if (a == analysis->column_of_block.end() ||
-        b == analysis->column_of_block.end()) {
-      return std::nullopt;
-    }
-    const ColumnBlock& ca = analysis->columns[a->second];
-    const ColumnBlock& cb = analysis->columns[b->second];
-    return Eigen::MatrixXd(
-        scale * analysis->q.Block(ca.offset, ca.size, cb.offset, cb.size));
-  };
+// A calibration parameter: its estimate, the block it lives in and its
+// Jacobian row over the block's tangent (no block: held).
+struct CalEntry {
+  CalibrationParameterEstimate estimate;
+  const double* block = nullptr;
+  Eigen::VectorXd jacobian;  // over the block's tangent
+};
 
-  // Calibration parameters: (name, unit, value, a priori, block, component,
-  // jacobian row over the block's tangent).
-  struct CalEntry {
-    CalibrationParameterEstimate estimate;
-    const double* block = nullptr;
-    Eigen::VectorXd jacobian;  // over the block's tangent
-  };
+// Calibration parameters: (name, unit, value, a priori, block, component,
+// jacobian row over the block's tangent).
+std::vector<CalEntry> CalibrationEntries(const AdjustmentState& state) {
   std::vector<CalEntry> entries;
-  const Eigen::Matrix3d mounting = RotationFromEigenQuaternion(state->mounting);
-  const Eigen::Matrix3d nominal = state->project.nominal_body_from_camera;
+  const Eigen::Matrix3d mounting = RotationFromEigenQuaternion(state.mounting);
+  const Eigen::Matrix3d nominal = state.project.nominal_body_from_camera;
   const Eigen::Vector3d boresight = BoresightFromMounting(nominal, mounting);
   const Eigen::Matrix3d boresight_jacobian =
-      AngleJacobian(RotationManifoldOf(state->problem.get(), state->mounting),
-                    state->mounting,
+      AngleJacobian(RotationManifoldOf(state.problem.get(), state.mounting),
+                    state.mounting,
                     [&nominal](const Eigen::Matrix3d& r) {
                       return BoresightFromMounting(nominal, r);
                     });
@@ -265,38 +294,38 @@ void Finish(AdjustmentState* state,
     row[index] = 1.0;
     return row;
   };
-  const SystemCalibration& prior = state->project.calibration;
+  const SystemCalibration& prior = state.project.calibration;
   for (int i = 0; i < 3; ++i) {
     add_entry(std::string("boresight_") + kRpy[i],
               "rad",
               boresight[i],
               prior.boresight_rpy_rad[i],
-              state->mounting,
+              state.mounting,
               boresight_jacobian.row(i).transpose());
   }
   for (int i = 0; i < 3; ++i) {
     add_entry(std::string("gnss_shift_") + kXyz[i],
               "m",
-              state->gnss_shift[i],
+              state.gnss_shift[i],
               prior.gnss_shift_m[i],
-              state->gnss_shift,
+              state.gnss_shift,
               unit_row(3, i));
   }
   for (int i = 0; i < 3; ++i) {
     add_entry(std::string("lever_arm_") + kXyz[i],
               "m",
-              state->lever_arm[i],
+              state.lever_arm[i],
               prior.lever_arm_correction_m[i],
-              state->lever_arm,
+              state.lever_arm,
               unit_row(3, i));
   }
   add_entry("time_offset",
             "s",
-            state->time_offset[0],
+            state.time_offset[0],
             prior.time_offset_s,
-            state->time_offset,
+            state.time_offset,
             unit_row(1, 0));
-  for (const CameraBlock& camera : state->cameras) {
+  for (const CameraBlock& camera : state.cameras) {
     int tangent = 0;
     const int tangent_size =
         kNumCameraParams - static_cast<int>(camera.constant_indices.size());
@@ -317,13 +346,8 @@ void Finish(AdjustmentState* state,
       if (!fixed) ++tangent;
     }
   }
-  const bool strips_estimated =
-      state->config.strip_gnss_shift.IsEstimated() ||
-      state->config.strip_gnss_drift.IsEstimated() ||
-      state->config.strip_attitude_shift.IsEstimated() ||
-      state->config.strip_attitude_drift.IsEstimated();
-  if (strips_estimated) {
-    for (const StripBlock& strip : state->strips) {
+  if (StripsEstimated(state.config)) {
+    for (const StripBlock& strip : state.strips) {
       const std::string s = "strip" + std::to_string(strip.id) + ".";
       for (int i = 0; i < 3; ++i) {
         add_entry(s + "gnss_shift_" + kXyz[i],
@@ -353,11 +377,18 @@ void Finish(AdjustmentState* state,
       }
     }
   }
+  return entries;
+}
+
+// summary.calibration with the sigma and the correlations of the estimated
+// parameters; |rho| above options.max_correlation is a degeneracy.
+void CalibrationCovariance(AdjustmentState* state,
+                           std::vector<CalEntry> entries,
+                           const CovarianceBlocks& q) {
   // Covariance of the estimated entries.
   std::vector<int> estimated;
   for (size_t k = 0; k < entries.size(); ++k) {
-    if (entries[k].block != nullptr && have_q &&
-        analysis->column_of_block.count(entries[k].block)) {
+    if (entries[k].block != nullptr && q.Has(entries[k].block)) {
       estimated.push_back(static_cast<int>(k));
     }
   }
@@ -367,8 +398,8 @@ void Finish(AdjustmentState* state,
     for (int b = 0; b < ne; ++b) {
       const CalEntry& ea = entries[estimated[a]];
       const CalEntry& eb = entries[estimated[b]];
-      const auto q = q_block(ea.block, eb.block);
-      cal_cov(a, b) = ea.jacobian.dot(*q * eb.jacobian);
+      const auto qab = q.Block(ea.block, eb.block);
+      cal_cov(a, b) = ea.jacobian.dot(*qab * eb.jacobian);
     }
   }
   state->summary.calibration.clear();
@@ -400,18 +431,22 @@ void Finish(AdjustmentState* state,
       }
     }
   }
+}
 
-  if (result == nullptr) return;
-  // The adjusted block.
-  result->calibration = state->project.calibration;
-  result->calibration.boresight_rpy_rad = boresight;
+// The adjusted calibration and cameras.
+void AdjustedCalibration(const AdjustmentState& state,
+                         BundleAdjustmentResult* result) {
+  result->calibration = state.project.calibration;
+  result->calibration.boresight_rpy_rad =
+      BoresightFromMounting(state.project.nominal_body_from_camera,
+                            RotationFromEigenQuaternion(state.mounting));
   for (int i = 0; i < 3; ++i) {
-    result->calibration.gnss_shift_m[i] = state->gnss_shift[i];
-    result->calibration.lever_arm_correction_m[i] = state->lever_arm[i];
+    result->calibration.gnss_shift_m[i] = state.gnss_shift[i];
+    result->calibration.lever_arm_correction_m[i] = state.lever_arm[i];
   }
-  result->calibration.time_offset_s = state->time_offset[0];
+  result->calibration.time_offset_s = state.time_offset[0];
   result->cameras.clear();
-  for (const CameraBlock& camera : state->cameras) {
+  for (const CameraBlock& camera : state.cameras) {
     Eigen::Matrix<double, kNumCameraParams, 1> params;
     for (int i = 0; i < kNumCameraParams; ++i) params[i] = camera.params[i];
     Camera adjusted = camera.certificate;
@@ -424,8 +459,8 @@ void Finish(AdjustmentState* state,
       result->calibration.interior_corrections[camera.id] = correction;
     }
   }
-  if (strips_estimated) {
-    for (const StripBlock& strip : state->strips) {
+  if (StripsEstimated(state.config)) {
+    for (const StripBlock& strip : state.strips) {
       StripSystematics& s = result->calibration.strips[strip.id];
       s.t0_s = strip.t0_s;
       s.gnss_shift_m = Eigen::Map<const Eigen::Vector3d>(strip.gnss_shift);
@@ -437,6 +472,13 @@ void Finish(AdjustmentState* state,
           Eigen::Map<const Eigen::Vector3d>(strip.attitude_drift);
     }
   }
+}
+
+// The adjusted images with their sigma; notes on the rolling shutter and
+// warnings on weakly tied images.
+void AdjustedImages(AdjustmentState* state,
+                    const CovarianceBlocks& q,
+                    BundleAdjustmentResult* result) {
   std::vector<int> image_points(state->images.size(), 0);
   for (const Observation& obs : state->observations) {
     if ((obs.group == ObservationGroup::TIE_IMAGE ||
@@ -457,8 +499,8 @@ void Finish(AdjustmentState* state,
         Eigen::Map<const Eigen::Vector3d>(image.center);
     adjusted.eo.mapping_from_camera =
         RotationFromEigenQuaternion(image.rotation);
-    const auto qc = q_block(image.center, image.center);
-    const auto qr = q_block(image.rotation, image.rotation);
+    const auto qc = q.Block(image.center, image.center);
+    const auto qr = q.Block(image.rotation, image.rotation);
     if (qc && qr) {
       const Eigen::Matrix3d jr = AngleJacobian(
           RotationManifoldOf(state->problem.get(), image.rotation),
@@ -472,7 +514,7 @@ void Finish(AdjustmentState* state,
         sigma[3 + i] = std::sqrt(std::max(0.0, opk_cov(i, i)));
       }
       adjusted.sigma = sigma;
-    } else if (image.constant && have_q) {
+    } else if (image.constant && q.available()) {
       adjusted.sigma = Eigen::Matrix<double, 6, 1>::Zero();
     }
     if (state->ReadoutOf(image) > 0.0) {
@@ -523,6 +565,12 @@ void Finish(AdjustmentState* state,
         "alone");
     LOG(WARNING) << "adjustment: " << state->summary.warnings.back();
   }
+}
+
+// The adjusted points and the check-point predictions.
+void AdjustedPoints(AdjustmentState* state,
+                    const CovarianceBlocks& q,
+                    BundleAdjustmentResult* result) {
   result->points.clear();
   for (size_t p = 0; p < state->points.size(); ++p) {
     const PointBlock& point = state->points[p];
@@ -535,13 +583,13 @@ void Finish(AdjustmentState* state,
     adjusted.num_rays = point.num_rays;
     if (p < state->point_covariance_valid.size() &&
         state->point_covariance_valid[p]) {
-      adjusted.covariance = scale * state->point_covariances[p];
+      adjusted.covariance = q.scale() * state->point_covariances[p];
     }
     result->points.push_back(adjusted);
   }
   // Check points: intersected with the final parameters (the analysis
   // intersected them already when it ran).
-  if (!have_q) IntersectCheckPoints(state);
+  if (!q.available()) IntersectCheckPoints(state);
   result->check_points.clear();
   for (const CheckPointBlock& check : state->check_points) {
     if (!check.intersected) continue;
@@ -550,10 +598,32 @@ void Finish(AdjustmentState* state,
     prediction.name = check.ground->name;
     prediction.position_in_mapping = check.xyz;
     prediction.num_rays = static_cast<int>(check.rays.size());
-    if (have_q && check.covariance_valid)
-      prediction.covariance = scale * check.covariance;
+    if (q.available() && check.covariance_valid)
+      prediction.covariance = q.scale() * check.covariance;
     result->check_points.push_back(prediction);
   }
+}
+
+}  // namespace
+
+void Finish(AdjustmentState* state,
+            const NormalAnalysis* analysis,
+            BundleAdjustmentResult* result) {
+  CountObservations(state, analysis);
+  ResidualStatistics(state);
+  ImageResiduals(state);
+  // Scale of the covariance.
+  const double scale =
+      state->options.scale_covariance_by_sigma0 && state->summary.sigma0 > 0
+          ? state->summary.sigma0 * state->summary.sigma0
+          : 1.0;
+  const CovarianceBlocks q(analysis, scale);
+  state->summary.covariance_computed = q.available();
+  CalibrationCovariance(state, CalibrationEntries(*state), q);
+  if (result == nullptr) return;
+  AdjustedCalibration(*state, result);
+  AdjustedImages(state, q, result);
+  AdjustedPoints(state, q, result);
 }
 
 }  // namespace internal

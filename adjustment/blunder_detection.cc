@@ -159,5 +159,32 @@ int SnoopingRound(AdjustmentState* state, int round) {
   return rejected;
 }
 
+bool DataSnooping(AdjustmentState* state,
+                  NormalAnalysis* analysis,
+                  bool* analysed,
+                  double* analysis_time_s) {
+  for (int round = 1; round <= state->options.max_snooping_iterations;
+       ++round) {
+    // Degeneracy messages of the intermediate rounds are not kept.
+    const auto degeneracies = state->summary.degeneracies;
+    const auto warnings = state->summary.warnings;
+    *analysis = NormalAnalysis();
+    const auto t0 = Clock::now();
+    *analysed = AnalyseNormals(
+        state, analysis, state->options.compute_point_covariance);
+    *analysis_time_s += SecondsSince(t0);
+    if (!*analysed) break;
+    const int rejected = SnoopingRound(state, round);
+    if (rejected == 0) break;
+    state->summary.degeneracies = degeneracies;
+    state->summary.warnings = warnings;
+    *analysed = false;
+    if (!SolvePass(state, false, "snooping round " + std::to_string(round))) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace internal
 }  // namespace aat

@@ -96,22 +96,7 @@ BundleAdjustmentSummary RunAdjustment(
     state->summary.degeneracies.push_back(state->summary.message);
     return state->summary;
   }
-  int num_gcps = 0;
-  for (const Observation& obs : state->observations) {
-    if (obs.group == ObservationGroup::GCP) ++num_gcps;
-  }
-  if (state->config.gnss_shift.mode == ParameterMode::FREE && num_gcps == 0) {
-    state->Degenerate(
-        "gnss_shift is free but there are no control points: the shift is "
-        "not separable from the block position");
-  }
-  if (state->config.time_offset.IsEstimated()) {
-    bool moving = false;
-    for (const ImageBlock& image : state->images)
-      moving |= image.velocity.norm() > 0;
-    if (!moving)
-      state->Degenerate("time_offset is free but no image has a velocity");
-  }
+  CheckSeparability(state);
   if (state->options.strict && !state->summary.degeneracies.empty()) {
     state->summary.message =
         "degenerate (strict): " + state->summary.degeneracies.front();
@@ -165,29 +150,10 @@ BundleAdjustmentSummary RunAdjustment(
   bool analysed = false;
   const bool want_analysis =
       state->options.compute_covariance || state->options.data_snooping;
-  const auto covariance_start = Clock::now();
   double covariance_time = 0.0;
-  if (state->options.data_snooping) {
-    for (int round = 1; round <= state->options.max_snooping_iterations;
-         ++round) {
-      // Degeneracy messages of the intermediate rounds are not kept.
-      const auto degeneracies = state->summary.degeneracies;
-      const auto warnings = state->summary.warnings;
-      analysis = NormalAnalysis();
-      const auto t0 = Clock::now();
-      analysed = AnalyseNormals(
-          state, &analysis, state->options.compute_point_covariance);
-      covariance_time += SecondsSince(t0);
-      if (!analysed) break;
-      const int rejected = SnoopingRound(state, round);
-      if (rejected == 0) break;
-      state->summary.degeneracies = degeneracies;
-      state->summary.warnings = warnings;
-      analysed = false;
-      if (!SolvePass(state, false, "snooping round " + std::to_string(round))) {
-        return state->summary;
-      }
-    }
+  if (state->options.data_snooping &&
+      !DataSnooping(state, &analysis, &analysed, &covariance_time)) {
+    return state->summary;
   }
   // The tie sigma again on the cleaned block (snooping removes the tails).
   if (estimate_components) {
@@ -202,7 +168,6 @@ BundleAdjustmentSummary RunAdjustment(
         state, &analysis, state->options.compute_point_covariance);
     covariance_time += SecondsSince(t0);
   }
-  (void)covariance_start;
   state->summary.covariance_time_s = covariance_time;
   const auto finish_start = Clock::now();
   Finish(state,

@@ -315,5 +315,24 @@ void IntersectCheckPoints(AdjustmentState* state) {
   }
 }
 
+void CheckSeparability(AdjustmentState* state) {
+  int num_gcps = 0;
+  for (const Observation& obs : state->observations) {
+    if (obs.group == ObservationGroup::GCP) ++num_gcps;
+  }
+  if (state->config.gnss_shift.mode == ParameterMode::FREE && num_gcps == 0) {
+    state->Degenerate(
+        "gnss_shift is free but there are no control points: the shift is "
+        "not separable from the block position");
+  }
+  if (state->config.time_offset.IsEstimated()) {
+    bool moving = false;
+    for (const ImageBlock& image : state->images)
+      moving |= image.velocity.norm() > 0;
+    if (!moving)
+      state->Degenerate("time_offset is free but no image has a velocity");
+  }
+}
+
 }  // namespace internal
 }  // namespace aat

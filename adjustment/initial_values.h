@@ -16,6 +16,10 @@ namespace internal {
 // GNSS positions of at least two images or at least three GCPs.
 bool HasDatum(const AdjustmentState& state);
 
+// Degeneracies of the configuration before solving: a GNSS shift free
+// without control points, a time offset free without velocities.
+void CheckSeparability(AdjustmentState* state);
+
 // Direct georeferencing of `image` with `calibration`.
 ExteriorOrientation InitialOrientation(const AdjustmentState& state,
                                        const ImageBlock& image,
