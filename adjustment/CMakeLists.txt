@@ -26,3 +26,4 @@ aat_add_test(NAME adjustment/bundle_adjuster_test SRCS bundle_adjuster_test.cc D
 # Acceptance tests of issue 4 on the simulator's fredrikstad preset.
 aat_add_test(NAME adjustment/fredrikstad_test SRCS fredrikstad_test.cc
              DEPS aat_adjustment aat_io aat_simulation)
+aat_add_test(NAME adjustment/adjustment_steps_test SRCS adjustment_steps_test.cc DEPS aat_adjustment)

@@ -364,9 +364,10 @@ void AddGnssImuObservations(AdjustmentState* state) {
 
 }  // namespace
 
-bool Setup(AdjustmentState* state,
-           const std::vector<ImageMeasurement>& tie_measurements,
-           const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
+bool BuildState(
+    AdjustmentState* state,
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations) {
   state->calibration = state->project.calibration;
   state->image_sigma_mm = state->options.image_sigma_mm.value_or(
       state->project.stochastic.image_sigma_mm);

@@ -22,9 +22,10 @@ namespace internal {
 // initial orientations), control and tie points, image / GCP / GNSS / IMU
 // observations and the priors (AddPriors). False, with summary.message set,
 // when an image has neither GNSS/IMU nor an initial orientation.
-bool Setup(AdjustmentState* state,
-           const std::vector<ImageMeasurement>& tie_measurements,
-           const std::map<ImageId, ExteriorOrientation>& initial_orientations);
+bool BuildState(
+    AdjustmentState* state,
+    const std::vector<ImageMeasurement>& tie_measurements,
+    const std::map<ImageId, ExteriorOrientation>& initial_orientations);
 
 // The PRIOR observations of the groups in PRIOR mode (the joint
 // calibration prior first).

@@ -85,7 +85,7 @@ BundleAdjustmentSummary RunAdjustment(
     const std::map<ImageId, ExteriorOrientation>& initial_orientations,
     BundleAdjustmentResult* result) {
   const auto start = Clock::now();
-  if (!Setup(state, tie_measurements, initial_orientations))
+  if (!BuildState(state, tie_measurements, initial_orientations))
     return state->summary;
   VLOG(1) << "adjustment: set-up in " << FormatDouble(SecondsSince(start))
           << " s";

@@ -1,0 +1,391 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The steps of the adjustment one by one (adjustment_state.h), each against
+// a truth of its own: the sigma rule against the values put in, the
+// intersection against the synthetic truth, the redundancy numbers against a
+// dense inverse built from Ceres' own Jacobian, the snooping against a
+// planted blunder, the counts against the project.
+#include "adjustment/adjustment_problem.h"
+#include "adjustment/adjustment_result.h"
+#include "adjustment/adjustment_setup.h"
+#include "adjustment/adjustment_state.h"
+#include "adjustment/blunder_detection.h"
+#include "adjustment/initial_values.h"
+#include "adjustment/normal_analysis.h"
+#include "adjustment/synthetic_block_for_tests.h"
+
+#include <Eigen/Dense>
+#include <ceres/ceres.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+namespace aat {
+namespace internal {
+namespace {
+
+using testing::MakeSyntheticBlock;
+using testing::SyntheticBlock;
+using testing::SyntheticBlockOptions;
+using testing::SyntheticFlight;
+
+SyntheticBlockOptions SmallBlockOptions() {
+  SyntheticBlockOptions options;
+  SyntheticFlight flight;
+  flight.num_strips = 2;
+  flight.images_per_strip = 5;
+  options.flights = {flight};
+  options.num_tie_points = 120;
+  options.num_gcps = 5;
+  options.num_icps = 3;
+  // No interior-orientation error in the truth: set 6 models none.
+  options.dc_mm = options.dx0_mm = options.dy0_mm = 0.0;
+  return options;
+}
+
+BundleAdjustmentOptions OneThread() {
+  BundleAdjustmentOptions options;
+  options.num_threads = 1;
+  return options;
+}
+
+int CountGroup(const AdjustmentState& state, ObservationGroup group) {
+  int n = 0;
+  for (const Observation& obs : state.observations) n += obs.group == group;
+  return n;
+}
+
+TEST(AdjustmentSetup, ObservationsOfEachKindAsTheProjectHasThem) {
+  const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
+  AdjustmentState state(options, config, block.project);
+  ASSERT_TRUE(BuildState(&state, block.tie_measurements, {}));
+
+  // Counted from the project: control points, their measurements, check
+  // points' measurements (rays only), tie measurements.
+  int num_control = 0, control_rays = 0, check_rays = 0;
+  std::map<PointId, GroundPointRole> role;
+  for (const GroundPoint& point : block.project.ground_points) {
+    role[point.point_id] = point.role;
+    num_control += point.role == GroundPointRole::CONTROL;
+  }
+  for (const ImageMeasurement& m : block.project.measurements) {
+    if (role.count(m.point_id) == 0) continue;
+    (role[m.point_id] == GroundPointRole::CONTROL ? control_rays
+                                                  : check_rays)++;
+  }
+  ASSERT_GT(num_control, 0);
+  ASSERT_GT(check_rays, 0);
+  const int num_images = static_cast<int>(block.project.images.size());
+  EXPECT_EQ(static_cast<int>(state.images.size()), num_images);
+  EXPECT_EQ(CountGroup(state, ObservationGroup::GNSS), num_images);
+  EXPECT_EQ(CountGroup(state, ObservationGroup::IMU), num_images);
+  EXPECT_EQ(CountGroup(state, ObservationGroup::GCP), num_control);
+  EXPECT_EQ(CountGroup(state, ObservationGroup::CONTROL_IMAGE), control_rays);
+  EXPECT_EQ(CountGroup(state, ObservationGroup::TIE_IMAGE),
+            static_cast<int>(block.tie_measurements.size()));
+  // Check points never become observations; their rays are kept apart.
+  int kept_rays = 0;
+  for (const CheckPointBlock& check : state.check_points)
+    kept_rays += static_cast<int>(check.rays.size());
+  EXPECT_EQ(kept_rays, check_rays);
+  for (const PointBlock& point : state.points) {
+    EXPECT_NE(point.kind, AdjustedPointKind::CHECK_AS_TIE);
+  }
+  // Set 6 with no PRIOR group: no prior observations.
+  EXPECT_EQ(CountGroup(state, ObservationGroup::PRIOR), 0);
+}
+
+// The one rule: an option's override, else the observation's own sigma
+// where use_observation_sigmas (and it has one), else the stochastic model.
+TEST(AdjustmentSetup, EverySigmaResolvedByOneRule) {
+  SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
+  Project& project = block.project;
+  project.stochastic.image_sigma_mm = 0.006;
+  project.stochastic.gnss_sigma_m = Eigen::Vector3d(0.1, 0.1, 0.2);
+  project.stochastic.gcp_sigma_xy_m = 0.01;
+  project.stochastic.gcp_sigma_z_m = 0.02;
+  project.images[0].gnss_imu.position_sigma_m = Eigen::Vector3d(1, 2, 3);
+  project.images[1].gnss_imu.position_sigma_m.reset();
+  for (GroundPoint& point : project.ground_points) {
+    point.sigma_xy_m = 0.05;
+    point.sigma_z_m = 0.07;
+  }
+  std::vector<ImageMeasurement> ties = block.tie_measurements;
+  ties[0].sigma_mm = 0.004;
+  ties[1].sigma_mm = 0.0;  // none of its own
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("0");
+
+  auto sigmas = [&](const BundleAdjustmentOptions& options) {
+    AdjustmentState state(options, config, project);
+    EXPECT_TRUE(BuildState(&state, ties, {}));
+    std::map<std::string, Eigen::Vector3d> found;
+    int tie = 0;
+    for (const Observation& obs : state.observations) {
+      if (obs.group == ObservationGroup::TIE_IMAGE && tie < 2)
+        found["tie" + std::to_string(tie++)] = obs.sigma;
+      if (obs.group == ObservationGroup::GNSS && obs.image < 2)
+        found["gnss" + std::to_string(obs.image)] = obs.sigma;
+      if (obs.group == ObservationGroup::GCP && found.count("gcp") == 0)
+        found["gcp"] = obs.sigma;
+    }
+    return found;
+  };
+  BundleAdjustmentOptions options = OneThread();
+  options.use_observation_sigmas = true;
+  auto own = sigmas(options);
+  EXPECT_DOUBLE_EQ(own["tie0"][0], 0.004);
+  EXPECT_DOUBLE_EQ(own["tie1"][0], 0.006);
+  EXPECT_EQ(own["gnss0"], Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(own["gnss1"], Eigen::Vector3d(0.1, 0.1, 0.2));
+  EXPECT_EQ(own["gcp"], Eigen::Vector3d(0.05, 0.05, 0.07));
+
+  options.use_observation_sigmas = false;
+  auto model = sigmas(options);
+  EXPECT_DOUBLE_EQ(model["tie0"][0], 0.006);
+  EXPECT_EQ(model["gnss0"], Eigen::Vector3d(0.1, 0.1, 0.2));
+  EXPECT_EQ(model["gcp"], Eigen::Vector3d(0.01, 0.01, 0.02));
+
+  options.use_observation_sigmas = true;
+  options.image_sigma_mm = 0.003;
+  options.gnss_sigma_m = Eigen::Vector3d(0.5, 0.5, 0.5);
+  options.gcp_sigma_xy_m = 0.2;
+  options.gcp_sigma_z_m = 0.3;
+  auto overridden = sigmas(options);
+  EXPECT_DOUBLE_EQ(overridden["tie0"][0], 0.003);
+  EXPECT_DOUBLE_EQ(overridden["tie1"][0], 0.003);
+  EXPECT_EQ(overridden["gnss0"], Eigen::Vector3d(0.5, 0.5, 0.5));
+  EXPECT_EQ(overridden["gcp"], Eigen::Vector3d(0.2, 0.2, 0.3));
+}
+
+TEST(InitialValues, NoiseFreeTiePointsIntersectAtTheTruth) {
+  SyntheticBlockOptions block_options = SmallBlockOptions();
+  block_options.add_noise = false;
+  const SyntheticBlock block = MakeSyntheticBlock(block_options);
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("0");
+  AdjustmentState state(options, config, block.project);
+  ASSERT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
+  InitializeOrientations(&state);
+  InitializePoints(&state);
+  int compared = 0;
+  for (const PointBlock& point : state.points) {
+    if (point.kind != AdjustedPointKind::TIE || !point.active) continue;
+    const Eigen::Vector3d xyz = Eigen::Map<const Eigen::Vector3d>(point.xyz);
+    EXPECT_LT((xyz - block.truth_tie_points.at(point.id)).norm(), 1e-5)
+        << "tie " << point.id;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
+TEST(InitialValues, DatumFromGnssOrThreeControlPoints) {
+  SyntheticBlockOptions block_options = SmallBlockOptions();
+  block_options.num_gcps = 3;
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("0");
+  {
+    AdjustmentState state(options, config, block.project);
+    ASSERT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
+    EXPECT_TRUE(HasDatum(state));
+  }
+  for (Image& image : block.project.images) {
+    image.gnss_imu.has_position = false;
+  }
+  {
+    AdjustmentState state(options, config, block.project);
+    ASSERT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
+    EXPECT_EQ(CountGroup(state, ObservationGroup::GCP), 3);
+    EXPECT_TRUE(HasDatum(state));
+  }
+  // Two control points without GNSS: no datum.
+  BundleAdjustmentConfig two = config;
+  two.control_points = std::set<std::string>();
+  for (const GroundPoint& point : block.project.ground_points) {
+    if (point.role == GroundPointRole::CONTROL &&
+        two.control_points->size() < 2) {
+      two.control_points->insert(point.name);
+    }
+  }
+  AdjustmentState state(options, two, block.project);
+  ASSERT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
+  EXPECT_EQ(CountGroup(state, ObservationGroup::GCP), 2);
+  EXPECT_FALSE(HasDatum(state));
+}
+
+// A solved small block: set-up, initial values and one least-squares pass.
+void SolveSmallBlock(AdjustmentState* state,
+                     const SyntheticBlock& block,
+                     bool* ok) {
+  *ok = false;
+  ASSERT_TRUE(BuildState(state, block.tie_measurements, {}));
+  InitializeOrientations(state);
+  InitializePoints(state);
+  UpdatePointActivity(state);
+  ASSERT_TRUE(SolvePass(state, false, "test"));
+  *ok = true;
+}
+
+// r_i = 1 - (J (J^T J)^-1 J^T)_ii with J the whitened Jacobian Ceres itself
+// evaluates (tangent space, constant blocks left out), inverted densely:
+// a second computation beside the Schur-reduced one of AnalyseNormals.
+TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
+  const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("9");
+  AdjustmentState state(options, config, block.project);
+  bool ok = false;
+  SolveSmallBlock(&state, block, &ok);
+  ASSERT_TRUE(ok);
+  NormalAnalysis analysis;
+  ASSERT_TRUE(AnalyseNormals(&state, &analysis, true));
+
+  // The free blocks only (Ceres gives constant blocks zero columns).
+  ceres::Problem::EvaluateOptions evaluate;
+  std::vector<double*> all_blocks;
+  state.problem->GetParameterBlocks(&all_blocks);
+  for (double* block_ptr : all_blocks) {
+    if (!state.problem->IsParameterBlockConstant(block_ptr))
+      evaluate.parameter_blocks.push_back(block_ptr);
+  }
+  std::vector<const Observation*> in_problem;
+  for (const Observation& obs : state.observations) {
+    if (obs.residual_block == nullptr) continue;
+    evaluate.residual_blocks.push_back(obs.residual_block);
+    in_problem.push_back(&obs);
+  }
+  ceres::CRSMatrix crs;
+  double cost = 0.0;
+  ASSERT_TRUE(state.problem->Evaluate(evaluate, &cost, nullptr, nullptr, &crs));
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[r]; k < crs.rows[r + 1]; ++k)
+      j(r, crs.cols[k]) = crs.values[k];
+  }
+  const Eigen::MatrixXd n = j.transpose() * j;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
+  ASSERT_EQ(ldlt.info(), Eigen::Success);
+  const Eigen::MatrixXd hat = j * ldlt.solve(j.transpose());
+
+  int row = 0, compared = 0;
+  double sum_r = 0.0;
+  for (const Observation* obs : in_problem) {
+    const int rows =
+        state.problem->GetCostFunctionForResidualBlock(obs->residual_block)
+            ->num_residuals();
+    ASSERT_TRUE(obs->has_redundancy);
+    for (int i = 0; i < std::min(rows, 3); ++i) {
+      const double dense = 1.0 - hat(row + i, row + i);
+      EXPECT_NEAR(obs->redundancy[i], std::clamp(dense, 0.0, 1.0), 1e-6)
+          << ObservationGroupName(obs->group) << " row " << row + i;
+      sum_r += obs->redundancy[i];
+      ++compared;
+    }
+    row += rows;
+  }
+  EXPECT_GT(compared, 500);
+  // The sum of the redundancy numbers is the redundancy n - u.
+  EXPECT_NEAR(sum_r, crs.num_rows - crs.num_cols, 1e-6 * crs.num_rows);
+
+  // A tie point's covariance: the point block of the dense inverse.
+  const Eigen::MatrixXd q =
+      ldlt.solve(Eigen::MatrixXd::Identity(crs.num_cols, crs.num_cols));
+  std::map<const double*, int> column;
+  int c = 0;
+  for (double* block_ptr : evaluate.parameter_blocks) {
+    column[block_ptr] = c;
+    c += state.problem->ParameterBlockTangentSize(block_ptr);
+  }
+  ASSERT_EQ(c, crs.num_cols);
+  int points = 0;
+  for (size_t p = 0; p < state.points.size() && points < 20; ++p) {
+    if (!state.points[p].active || !state.point_covariance_valid[p]) continue;
+    const int at = column.at(state.points[p].xyz);
+    const Eigen::Matrix3d dense = q.block<3, 3>(at, at);
+    EXPECT_LT((state.point_covariances[p] - dense).cwiseAbs().maxCoeff(),
+              1e-6 * dense.cwiseAbs().maxCoeff());
+    ++points;
+  }
+  EXPECT_EQ(points, 20);
+}
+
+TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
+  SyntheticBlockOptions block_options = SmallBlockOptions();
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  Image& bad = block.project.images[3];
+  bad.gnss_imu.position_in_mapping.x() += 2.0;  // 20 sigma
+  BundleAdjustmentOptions options = OneThread();
+  options.snoop_tie_points = false;
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
+  AdjustmentState state(options, config, block.project);
+  bool ok = false;
+  SolveSmallBlock(&state, block, &ok);
+  ASSERT_TRUE(ok);
+  NormalAnalysis analysis;
+  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+  ASSERT_EQ(SnoopingRound(&state, 1), 1);
+  ASSERT_EQ(state.summary.rejected.size(), 1u);
+  const RejectedObservation& r = state.summary.rejected[0];
+  EXPECT_EQ(r.group, ObservationGroup::GNSS);
+  EXPECT_EQ(r.image, bad.name);
+  EXPECT_EQ(r.component, 0);
+  EXPECT_GT(std::abs(r.normalized_residual), 10.0);
+  // Re-solved without it, nothing is above the threshold any more.
+  ASSERT_TRUE(SolvePass(&state, false, "after"));
+  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+  const int second = SnoopingRound(&state, 2);
+  EXPECT_EQ(second, 0);
+}
+
+TEST(AdjustmentResult, CountsAndSigmaZeroFromTheSolvedProblem) {
+  const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
+  AdjustmentState state(options, config, block.project);
+  bool ok = false;
+  SolveSmallBlock(&state, block, &ok);
+  ASSERT_TRUE(ok);
+  NormalAnalysis analysis;
+  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+  BundleAdjustmentResult result;
+  Finish(&state, &analysis, &result);
+  // Rows and free parameters as Ceres counts them.
+  EXPECT_EQ(state.summary.num_residuals, state.problem->NumResiduals());
+  int free = 0;
+  std::vector<double*> blocks;
+  state.problem->GetParameterBlocks(&blocks);
+  for (double* b : blocks) {
+    if (!state.problem->IsParameterBlockConstant(b))
+      free += state.problem->ParameterBlockTangentSize(b);
+  }
+  EXPECT_EQ(state.summary.num_parameters, free);
+  double cost = 0.0;
+  state.problem->Evaluate(
+      ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  EXPECT_NEAR(state.summary.sigma0,
+              std::sqrt(2.0 * cost / (state.problem->NumResiduals() - free)),
+              1e-9);
+  EXPECT_NEAR(
+      state.summary.sum_of_redundancy_numbers, state.summary.redundancy, 1e-6);
+  EXPECT_EQ(result.images.size(), block.project.images.size());
+  EXPECT_EQ(static_cast<int>(result.check_points.size()),
+            SmallBlockOptions().num_icps);
+  for (const AdjustedImage& image : result.images) {
+    ASSERT_TRUE(image.sigma.has_value());
+    EXPECT_GT(image.sigma->minCoeff(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace internal
+}  // namespace aat
