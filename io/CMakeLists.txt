@@ -8,6 +8,7 @@ aat_add_library(NAME aat_io
     geo_file.h geo_file.cc
     json_writer.h json_writer.cc
     project_io.h project_reader.cc orientation_io.cc calibration_io.cc
+    tie_measurements_io.h tie_measurements_io.cc
     yaml_utils.h yaml_utils.cc
   DEPS
     aat_core
@@ -27,3 +28,5 @@ aat_add_test(NAME io/project_reader_test SRCS project_reader_test.cc
              DEPS aat_io ${GeographicLib_LIBRARIES})
 aat_add_test(NAME io/orientation_io_test SRCS orientation_io_test.cc DEPS aat_io)
 aat_add_test(NAME io/calibration_io_test SRCS calibration_io_test.cc DEPS aat_io)
+aat_add_test(NAME io/tie_measurements_io_test SRCS tie_measurements_io_test.cc
+             DEPS aat_io)

@@ -20,7 +20,8 @@
 // The decision compares, for a sample of the adjusted tie points and every
 // adjusted image that sees the point (inside its format) without observing
 // it, the prediction of the tracks stage (its point, tiepoints_object.csv,
-// projected with the prior EO and the a-priori camera) with the adjusted
+// projected with the prior EO and the a-priori camera;
+// io/tie_measurements_io.h reads it) with the adjusted
 // projection (adjusted point, EO and camera). A prediction farther off
 // than its point's search radius (AreaMatchingOptions: residual_factor x
 // the point's RMS within [min, max] px) has been searched in the wrong
@@ -34,6 +35,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
+#include "io/tie_measurements_io.h"
 #include "matching/area_matching.h"
 
 #include <map>
@@ -71,16 +73,6 @@ struct RetrackDecision {
   }
   std::string BriefReport() const;
 };
-
-// The points of a tiepoints_object.csv (matching/workspace.h) by their
-// label in the file: position (mapping frame, m) and RMS reprojection error
-// (px). Throws InputError naming the file, line and field.
-struct TracksStagePoint {
-  Eigen::Vector3d position_in_mapping = Eigen::Vector3d::Zero();
-  double rms_px = 0.0;
-};
-std::map<std::string, TracksStagePoint> ReadTiePointObjectCsv(
-    const std::string& path);
 
 // `prior_eos` and project.cameras: the orientation the tracks stage used;
 // `ties`: the tie measurements of the adjustment, `tie_names[id - 1]` the

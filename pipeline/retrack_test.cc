@@ -198,35 +198,5 @@ TEST(Retrack, NotForRollingShutterCameras) {
   EXPECT_NE(d.BriefReport().find("rolling-shutter"), std::string::npos);
 }
 
-TEST(Retrack, ReadsTheTracksStagePointsAndNamesBadLines) {
-  testing::TempDir dir;
-  const std::string path = dir / "tiepoints_object.csv";
-  testing::WriteTextFile(path,
-                         "point,X_m,Y_m,Z_m,rays,max_angle_deg,rms_px\n"
-                         "1,10.5,20.25,3.0,2,12.0,0.4\n"
-                         "7,1,2,3,4,5,6\n");
-  const auto points = ReadTiePointObjectCsv(path);
-  ASSERT_EQ(points.size(), 2u);
-  EXPECT_EQ(points.at("1").position_in_mapping,
-            Eigen::Vector3d(10.5, 20.25, 3.0));
-  EXPECT_DOUBLE_EQ(points.at("1").rms_px, 0.4);
-  EXPECT_DOUBLE_EQ(points.at("7").rms_px, 6.0);
-  testing::WriteTextFile(path,
-                         "point,X_m,Y_m,Z_m,rays,max_angle_deg,rms_px\n"
-                         "1,10.5,x,3.0,2,12.0,0.4\n");
-  try {
-    ReadTiePointObjectCsv(path);
-    FAIL() << "no error";
-  } catch (const std::exception& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path + ":2"), std::string::npos) << what;
-    EXPECT_NE(what.find("Y_m"), std::string::npos) << what;
-  }
-  testing::WriteTextFile(path,
-                         "point,X_m,Y_m,Z_m,rays,max_angle_deg,rms_px\n"
-                         "1,1,2,3,2,12.0,0.4\n1,1,2,3,2,12.0,0.4\n");
-  EXPECT_THROW(ReadTiePointObjectCsv(path), std::exception);
-}
-
 }  // namespace
 }  // namespace aat

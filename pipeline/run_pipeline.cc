@@ -9,6 +9,7 @@
 #include "io/colmap_model.h"
 #include "io/csv.h"
 #include "io/project_io.h"
+#include "io/tie_measurements_io.h"
 #include "matching/colmap_import.h"
 #include "matching/database.h"
 #include "matching/tiepoint_quality.h"
@@ -155,40 +156,6 @@ std::string MatchStateHash(const Project& project,
                            Database::PairId(std::min(i, j), std::max(i, j))));
   }
   return h.Hex();
-}
-
-// tiepoints_image.csv (image, point, col, row[, sigma_px]); tie point names
-// get ids 1, 2, ... in order of appearance (`names[id - 1]`).
-std::vector<ImageMeasurement> ReadTieMeasurements(
-    const std::string& path,
-    const Project& project,
-    std::vector<std::string>* names) {
-  const CsvTable table =
-      CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
-  std::map<std::string, PointId> ids;
-  std::vector<ImageMeasurement> measurements;
-  for (size_t r = 0; r < table.NumRows(); ++r) {
-    const std::string image_name = table.GetString(r, "image");
-    const Image* image = project.FindImage(image_name);
-    if (image == nullptr) table.Fail(r, "image", "unknown image " + image_name);
-    const std::string point = table.GetString(r, "point");
-    auto it = ids.find(point);
-    if (it == ids.end()) {
-      it = ids.emplace(point, static_cast<PointId>(names->size() + 1)).first;
-      names->push_back(point);
-    }
-    const Camera& camera = project.CameraOf(*image);
-    ImageMeasurement m;
-    m.image_id = image->image_id;
-    m.point_id = it->second;
-    m.xy_mm = camera.ImageFromPixel(
-        Eigen::Vector2d(table.GetDouble(r, "col"), table.GetDouble(r, "row")));
-    const std::optional<double> sigma_px =
-        table.GetOptionalDouble(r, "sigma_px");
-    if (sigma_px) m.sigma_mm = *sigma_px * camera.pixel_pitch_mm;
-    measurements.push_back(m);
-  }
-  return measurements;
 }
 
 BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
