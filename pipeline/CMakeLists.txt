@@ -14,7 +14,7 @@ aat_add_library(NAME aat_pipeline
     plausibility_output.h plausibility_output.cc
     terrain_probe.h terrain_probe.cc
     retrack.h retrack.cc
-    run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h
+    run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h run_evaluation.cc
   DEPS
     aat_core
     aat_io

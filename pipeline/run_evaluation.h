@@ -1,9 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-// The evaluation of `aat evaluate` as a callable (implemented in
-// evaluate_command.cc), so that `aat run` writes the same report.json /
-// report.html: direct sensor orientation (DSO) under the project's
+// The evaluation of `aat evaluate` as a callable, so that `aat run` writes
+// the same report.json / report.html: direct sensor orientation (DSO) under the project's
 // calibration versus the integrated sensor orientation (ISO) at the check
 // points, stereo-model y-parallaxes, calibration versus truth.
 
@@ -86,5 +85,15 @@ EvaluationHeadline RunEvaluation(const Project& project,
                                  const std::string& out_dir,
                                  std::ostream& out,
                                  const PrecomputedIso* iso_input = nullptr);
+
+// `aat evaluate`: loads request.project_path (its calibration replaced by
+// request.calibration_path when given), runs RunEvaluation into `out_dir`
+// with the summary lines to `out` and logs the plausibility warnings to
+// `warnings`. With request.strict a warning throws once the report is
+// written.
+EvaluationHeadline EvaluateProject(const EvaluationRequest& request,
+                                   const std::string& out_dir,
+                                   std::ostream& out,
+                                   std::ostream& warnings);
 
 }  // namespace aat
