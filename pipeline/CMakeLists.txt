@@ -15,6 +15,8 @@ aat_add_library(NAME aat_pipeline
     terrain_probe.h terrain_probe.cc
     retrack.h retrack.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h run_evaluation.cc
+    run_stages.h tie_point_stages.cc run_summary.h run_summary.cc
+    stage_runner.h stage_runner.cc
   DEPS
     aat_core
     aat_io
@@ -37,4 +39,5 @@ target_link_libraries(aat PRIVATE aat_pipeline)
 aat_add_test(NAME pipeline/retrack_test SRCS retrack_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/initial_orientation_test SRCS initial_orientation_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/calibration_groups_test SRCS calibration_groups_test.cc DEPS aat_pipeline)
+aat_add_test(NAME pipeline/stage_runner_test SRCS stage_runner_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/adjustment_output_test SRCS adjustment_output_test.cc DEPS aat_pipeline)

@@ -29,7 +29,8 @@
 // the hashes in the workspace database. Every stage's input hash (project
 // files, options, the previous stage's output) is recorded in DIR/
 // run_state.txt, rewritten atomically after the stage finished; a stage whose
-// hash is recorded and whose outputs exist is skipped. The adjustment is
+// hash is recorded and whose outputs exist is skipped (pipeline/
+// stage_runner.h; the stages in pipeline/run_stages.h). The adjustment is
 // deterministic, so when a stage after it must be redone the block is
 // re-adjusted in memory and ends with the same numbers.
 
@@ -41,6 +42,7 @@
 #include "matching/tracks.h"
 #include "pipeline/initial_orientation.h"
 #include "pipeline/retrack.h"
+#include "pipeline/stage_runner.h"
 
 #include <Eigen/Core>
 
@@ -116,12 +118,6 @@ struct RunPipelineOptions {
   // Redo every stage.
   bool force = false;
   bool Check() const;
-};
-
-struct StageTiming {
-  std::string name;
-  double seconds = 0.0;
-  bool skipped = false;  // unchanged inputs, outputs present
 };
 
 struct RunPipelineSummary {
