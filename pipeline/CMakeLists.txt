@@ -4,7 +4,7 @@ aat_add_library(NAME aat_pipeline
     commands.h georef_command.cc
     evaluate_command.cc
     adjustment_output.h adjustment_output.cc
-    adjust_command.cc
+    adjust_command.cc adjust_project.h adjust_project.cc
     calibration_groups.h calibration_groups.cc
     simulate_command.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
