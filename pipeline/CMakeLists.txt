@@ -6,7 +6,7 @@ aat_add_library(NAME aat_pipeline
     adjustment_output.h adjustment_output.cc
     adjust_command.cc adjust_project.h adjust_project.cc
     calibration_groups.h calibration_groups.cc
-    simulate_command.cc
+    simulate_command.cc simulate_project.h simulate_project.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
     prior_check.h prior_check.cc
     initial_orientation.h initial_orientation.cc

@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat simulate`: writes a simulated block with ground truth (issue 3;
-// simulation/presets.h, simulation/block_simulator.h). The flags become
-// SimulationOptions here and nowhere else.
+// simulation/presets.h, simulation/block_simulator.h; pipeline/
+// simulate_project.h). The flags become SimulationOptions here and nowhere
+// else.
 #include "core/units.h"
 #include "pipeline/commands.h"
+#include "pipeline/simulate_project.h"
 #include "simulation/block_simulator.h"
 #include "simulation/presets.h"
-#include "simulation/simulation_writer.h"
 
 #include <algorithm>
 #include <iostream>
@@ -159,13 +160,6 @@ void ApplyImageFlags(const SimulateFlags& f, SimulatedImageOptions* images) {
   if (f.no_images) images->enabled = false;
 }
 
-std::string JoinNames(const std::vector<std::string>& names) {
-  std::string text;
-  for (const std::string& name : names)
-    text += (text.empty() ? "" : ", ") + name;
-  return text;
-}
-
 }  // namespace
 
 void AddSimulateCommand(CLI::App* app) {
@@ -310,53 +304,8 @@ void AddSimulateCommand(CLI::App* app) {
     }
     ApplyFlags(*f, &preset->options);
     ApplyImageFlags(*f, &preset->images);
-    if (!preset->options.Check() ||
-        (preset->images.enabled && !preset->images.Check())) {
-      throw std::runtime_error("invalid simulation options (see the log)");
-    }
-    std::vector<SimulatedProjectSpec> specs;
-    std::vector<std::string> known;
-    for (const SimulatedProjectSpec& spec : preset->projects)
-      known.push_back(spec.name);
-    for (const std::string& name : f->projects) {
-      if (std::find(known.begin(), known.end(), name) == known.end()) {
-        throw std::runtime_error("preset " + f->preset + " has no project '" +
-                                 name + "' (known: " + JoinNames(known) + ")");
-      }
-    }
-    for (const SimulatedProjectSpec& spec : preset->projects) {
-      if (f->projects.empty() ||
-          std::find(f->projects.begin(), f->projects.end(), spec.name) !=
-              f->projects.end()) {
-        specs.push_back(spec);
-      }
-    }
-    const SimulatedBlock block = SimulateBlock(preset->options);
-    SimulatedImagesSummary rendering;
-    WriteSimulation(block,
-                    preset->description,
-                    specs,
-                    f->out_dir,
-                    preset->images,
-                    &rendering);
-    for (const SimulatedProjectSpec& spec : specs) {
-      int images = 0;
-      for (const int flight : spec.flight_indices)
-        images += block.NumExposures(flight);
-      std::cout << "simulate: " << f->out_dir << "/" << spec.name << ": "
-                << images << " images" << std::endl;
-    }
-    if (rendering.num_images > 0) {
-      std::ostringstream line;
-      line.setf(std::ios::fixed);
-      line.precision(2);
-      line << "simulate: rendered " << rendering.num_images << " images ("
-           << rendering.megapixels << " MP) in " << rendering.render_seconds
-           << " s (" << rendering.megapixels / rendering.render_seconds
-           << " MP/s), JPEG encoding and writing " << rendering.write_seconds
-           << " s";
-      std::cout << line.str() << std::endl;
-    }
+    WriteSimulatedProjects(
+        *preset, f->preset, f->projects, f->out_dir, std::cout);
   });
 }
 
