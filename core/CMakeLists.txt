@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 aat_add_library(NAME aat_core
   SRCS
+    atomic_file.h atomic_file.cc
     camera.h camera.cc
     geodesy.h geodesy.cc
     logging.h logging.cc
@@ -17,6 +18,7 @@ aat_add_library(NAME aat_core
     ${GeographicLib_LIBRARIES}
 )
 
+aat_add_test(NAME core/atomic_file_test SRCS atomic_file_test.cc DEPS aat_core)
 aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
 aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
 aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)

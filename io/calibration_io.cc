@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Calibration YAML reader/writer (docs/project-file.md, "Calibration YAML").
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "io/csv.h"
 #include "io/project_io.h"

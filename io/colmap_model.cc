@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "io/colmap_model.h"
 
+#include "core/atomic_file.h"
 #include "core/logging.h"
-#include "io/project_io.h"
 
 #include <Eigen/Geometry>
 

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Orientation table writer/reader and WriteFileAtomically (orientation_io.cc).
+// Orientation table writer/reader (orientation_io.cc); the atomic write in
+// core/atomic_file_test.cc.
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "io/csv.h"
@@ -8,8 +9,6 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <filesystem>
 
 namespace aat {
 namespace {
@@ -137,32 +136,6 @@ TEST(OrientationTable, ReadErrors) {
               HasSubstr(path + ":2: field 'kappa': wrong number of fields"));
   EXPECT_THAT(error_of("image,X0_m,Y0_m,omega,phi,kappa\n"),
               HasSubstr(path + ":1: field 'Z0_m'"));
-}
-
-TEST(WriteFileAtomically, ReplacesAndLeavesNoTemporary) {
-  testing::TempDir dir;
-  const std::string path = dir / "out.txt";
-  testing::WriteTextFile(path, "old");
-  WriteFileAtomically(path, "new content\n");
-  EXPECT_EQ(testing::ReadTextFile(path), "new content\n");
-  int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
-    (void)entry;
-    ++files;
-  }
-  EXPECT_EQ(files, 1);  // the temporary was renamed, not left behind
-  // A folder that does not exist: an error naming the path, nothing created.
-  EXPECT_THROW(
-      {
-        try {
-          WriteFileAtomically(dir / "missing/out.txt", "x");
-        } catch (const std::runtime_error& e) {
-          EXPECT_THAT(e.what(), HasSubstr("missing/out.txt"));
-          throw;
-        }
-      },
-      std::runtime_error);
-  EXPECT_FALSE(std::filesystem::exists(dir / "missing"));
 }
 
 }  // namespace

@@ -69,8 +69,4 @@ SystemCalibration ReadCalibrationYaml(const std::string& path,
 std::optional<CalibrationPrecision> ReadCalibrationPrecision(
     const std::string& path);
 
-// Writes `content` to `path` via a temporary file in the same folder and a
-// rename, so a crash never leaves a half-written file under the final name.
-void WriteFileAtomically(const std::string& path, const std::string& content);
-
 }  // namespace aat

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/workspace.h"
 
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "matching/area_matching.h"
 #include "matching/database.h"
@@ -23,7 +24,6 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace aat {
 
@@ -36,30 +36,12 @@ WorkspacePaths::WorkspacePaths(const std::string& d)
       tiepoints_json(d + "/tiepoints.json"),
       colmap_import(d + "/colmap_import.db") {}
 
-void WriteTextAtomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-    out << content;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(path +
-                             ": cannot rename temporary file: " + ec.message());
-  }
-}
-
 void WritePairsFile(
     const std::string& path,
     const std::vector<std::pair<std::string, std::string>>& pairs) {
   std::ostringstream out;
   for (const auto& [a, b] : pairs) out << a << " " << b << "\n";
-  WriteTextAtomically(path, out.str());
+  WriteFileAtomically(path, out.str());
 }
 
 std::vector<std::pair<std::string, std::string>> ReadPairsFile(
@@ -212,10 +194,10 @@ std::string BuildTiePoints(const Project& project,
   }
   const TiePointQuality quality =
       ComputeTiePointQuality(points, inputs, names, funnel);
-  WriteTextAtomically(paths.tiepoints_image,
+  WriteFileAtomically(paths.tiepoints_image,
                       FormatTiePointImageCsv(points, inputs, names));
-  WriteTextAtomically(paths.tiepoints_object, FormatTiePointObjectCsv(points));
-  WriteTextAtomically(paths.tiepoints_json, quality.ToJson());
+  WriteFileAtomically(paths.tiepoints_object, FormatTiePointObjectCsv(points));
+  WriteFileAtomically(paths.tiepoints_json, quality.ToJson());
   return "tracks: " + funnel.tracks.BriefReport() + "\n" +
          "tracks: " + funnel.triangulation.BriefReport() + "\n" +
          completion_line + "tracks: " + quality.BriefReport();

@@ -14,8 +14,9 @@
 //   tiepoints.json         tie-point quality (tiepoint_quality.h)
 //   colmap_import.db       verified matches imported from a COLMAP database
 //                          (colmap_import.h), kept apart from database.db
-// Every text file is written to a temporary name in the same folder and
-// renamed, so a killed stage never leaves a half-written file behind.
+// Every text file is written by core/atomic_file.h (a temporary name in the
+// same folder, then a rename), so a killed stage never leaves a half-written
+// file behind.
 
 #include "core/scene.h"
 #include "matching/features.h"
@@ -38,9 +39,6 @@ struct WorkspacePaths {
   std::string dir, database, pairs, tiepoints_image, tiepoints_object,
       tiepoints_json, colmap_import;
 };
-
-// Temporary file + rename. Throws std::runtime_error naming the path.
-void WriteTextAtomically(const std::string& path, const std::string& content);
 
 // pairs.txt: image names, one pair per line; '#' comments.
 void WritePairsFile(

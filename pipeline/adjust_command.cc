@@ -31,6 +31,7 @@
 // observations) and gnss_imu_residuals.csv (pipeline/adjustment_output.h).
 
 #include "adjustment/bundle_adjuster.h"
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "core/units.h"
 #include "io/csv.h"

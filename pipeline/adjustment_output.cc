@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/adjustment_output.h"
 
+#include "core/atomic_file.h"
 #include "core/units.h"
 #include "io/csv.h"
 #include "io/json_writer.h"

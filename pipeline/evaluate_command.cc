@@ -3,6 +3,7 @@
 // a system calibration (DESIGN.md section 4, seed tables 4-8), written as
 // report.json and report.html.
 #include "adjustment/bundle_adjuster.h"
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"

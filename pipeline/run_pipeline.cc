@@ -2,6 +2,7 @@
 #include "pipeline/run_pipeline.h"
 
 #include "adjustment/bundle_adjuster.h"
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "core/timer.h"
 #include "core/units.h"

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "simulation/simulation_writer.h"
 
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "core/rotation.h"
 
@@ -16,6 +17,7 @@
 #include <map>
 #include <set>
 #include <stdexcept>
+#include <string_view>
 
 namespace aat {
 namespace {
@@ -58,29 +60,6 @@ std::string YamlQuoted(const std::string& text) {
     out += ch;
   }
   return out + "\"";
-}
-
-void WriteBytesAtomically(const std::string& path,
-                          const char* data,
-                          size_t size) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
-    if (!stream) throw std::runtime_error("cannot write " + temporary);
-    stream.write(data, static_cast<std::streamsize>(size));
-    stream.close();
-    if (!stream) throw std::runtime_error("cannot write " + temporary);
-  }
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) {
-    throw std::runtime_error("cannot rename " + temporary + " to " + path +
-                             ": " + error.message());
-  }
-}
-
-void WriteTextAtomically(const std::string& path, const std::string& text) {
-  WriteBytesAtomically(path, text.data(), text.size());
 }
 
 // Decimals of angles in the written unit: 1e-8 gon or degree, 1e-10 rad.
@@ -290,9 +269,10 @@ void WriteTerrainTruth(const Terrain& terrain, const std::string& truth) {
   if (!cv::imencode(".tif", heights, bytes)) {
     throw std::runtime_error("cannot encode " + truth + "/terrain.tif");
   }
-  WriteBytesAtomically(truth + "/terrain.tif",
-                       reinterpret_cast<const char*>(bytes.data()),
-                       bytes.size());
+  WriteFileAtomically(
+      truth + "/terrain.tif",
+      std::string_view(reinterpret_cast<const char*>(bytes.data()),
+                       bytes.size()));
   const Eigen::Vector2d top_left =
       terrain.origin_in_mapping() +
       Eigen::Vector2d(0.0, (terrain.rows() - 1) * terrain.spacing_m());
@@ -308,7 +288,7 @@ void WriteTerrainTruth(const Terrain& terrain, const std::string& truth) {
   y += "spacing_m: " + Fixed(terrain.spacing_m(), 6) + "\n";
   y += "size_px: [" + std::to_string(terrain.cols()) + ", " +
        std::to_string(terrain.rows()) + "]\n";
-  WriteTextAtomically(truth + "/terrain.yaml", y);
+  WriteFileAtomically(truth + "/terrain.yaml", y);
 }
 
 // Renders and writes images/<name> of every exposure of the project.
@@ -342,8 +322,10 @@ void WriteImages(const SimulatedBlock& block,
     const auto start = std::chrono::steady_clock::now();
     const std::vector<uint8_t> jpeg = EncodeJpeg(image, images.jpeg_quality);
     const std::string path = images_dir + "/" + exposure.image.name;
-    WriteBytesAtomically(
-        path, reinterpret_cast<const char*>(jpeg.data()), jpeg.size());
+    WriteFileAtomically(
+        path,
+        std::string_view(reinterpret_cast<const char*>(jpeg.data()),
+                         jpeg.size()));
     const double write_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
             .count();
@@ -509,9 +491,9 @@ void WriteSimulatedProject(const SimulatedBlock& block,
     }
     orientation += ",,,,,,\n";
   }
-  WriteTextAtomically(dir + "/gnss_imu.csv", gnss);
-  WriteTextAtomically(truth + "/gnss_imu.csv", true_gnss);
-  WriteTextAtomically(truth + "/orientation.csv", orientation);
+  WriteFileAtomically(dir + "/gnss_imu.csv", gnss);
+  WriteFileAtomically(truth + "/gnss_imu.csv", true_gnss);
+  WriteFileAtomically(truth + "/orientation.csv", orientation);
 
   // Ground points (surveyed) and the truth of every point.
   std::string ground = "id,X,Y,Z,role\n";
@@ -534,8 +516,8 @@ void WriteSimulatedProject(const SimulatedBlock& block,
     add_truth(point, RoleName(roles[p]));
   }
   for (const size_t p : content.tie_points) add_truth(block.points[p], "tie");
-  WriteTextAtomically(dir + "/ground_points.csv", ground);
-  WriteTextAtomically(truth + "/points.csv", points);
+  WriteFileAtomically(dir + "/ground_points.csv", ground);
+  WriteFileAtomically(truth + "/points.csv", points);
 
   // Image measurements: observed pixels, and the true image coordinates.
   std::string image_points =
@@ -561,16 +543,16 @@ void WriteSimulatedProject(const SimulatedBlock& block,
     }
     return text;
   };
-  WriteTextAtomically(dir + "/image_measurements.csv",
+  WriteFileAtomically(dir + "/image_measurements.csv",
                       measurement_rows(content.ground_measurements));
   if (options.tie_points.enabled) {
-    WriteTextAtomically(dir + "/tie_measurements.csv",
+    WriteFileAtomically(dir + "/tie_measurements.csv",
                         measurement_rows(content.tie_measurements));
   }
-  WriteTextAtomically(truth + "/image_points.csv", image_points);
-  WriteTextAtomically(truth + "/calibration.yaml",
+  WriteFileAtomically(truth + "/image_points.csv", image_points);
+  WriteFileAtomically(truth + "/calibration.yaml",
                       CalibrationYaml(block, content));
-  WriteTextAtomically(dir + "/project.yaml",
+  WriteFileAtomically(dir + "/project.yaml",
                       ProjectYaml(block, spec, images.enabled));
 }
 
@@ -610,7 +592,7 @@ void WriteSimulation(const SimulatedBlock& block,
     readme += "| `" + spec.name + "` | " + std::to_string(images) + " | " +
               std::to_string(ties) + " | " + spec.description + " |\n";
   }
-  WriteTextAtomically(out_dir + "/README.md", readme);
+  WriteFileAtomically(out_dir + "/README.md", readme);
 }
 
 }  // namespace aat

@@ -25,7 +25,7 @@
 //                           heights, m, north-up, and its placement
 // Numbers are written with fixed decimals in the classic locale, so the same
 // block gives the same bytes. Every file is written under a temporary name
-// and renamed.
+// and renamed (core/atomic_file.h).
 
 #include "core/scene.h"
 #include "simulation/block_simulator.h"
