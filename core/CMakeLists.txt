@@ -4,6 +4,7 @@ aat_add_library(NAME aat_core
     atomic_file.h atomic_file.cc
     camera.h camera.cc
     geodesy.h geodesy.cc
+    input_hasher.h input_hasher.cc
     logging.h logging.cc
     rotation.h rotation.cc
     scene.h scene.cc
@@ -19,6 +20,7 @@ aat_add_library(NAME aat_core
 )
 
 aat_add_test(NAME core/atomic_file_test SRCS atomic_file_test.cc DEPS aat_core)
+aat_add_test(NAME core/input_hasher_test SRCS input_hasher_test.cc DEPS aat_core)
 aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
 aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
 aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)

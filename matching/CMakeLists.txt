@@ -21,7 +21,7 @@ aat_add_library(NAME aat_matching
     colmap_import.h colmap_import.cc
     database.h database.cc
     descriptor_dots.h descriptor_dots.cc descriptor_dots_kernel.inc
-    feature_types.h feature_types.cc
+    feature_types.h
     features.h features.cc
     heading_check.h heading_check.cc
     matcher.h matcher.cc

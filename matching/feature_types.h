@@ -89,20 +89,4 @@ struct ImagePair {
   bool same_strip = false;
 };
 
-// FNV-1a 64-bit hash, for the "inputs changed?" checks of the stages. Stable
-// across runs and platforms (unlike std::hash).
-class InputHasher {
- public:
-  InputHasher& Add(const void* data, size_t size);
-  InputHasher& Add(const std::string& text);
-  InputHasher& Add(double value);
-  InputHasher& Add(int64_t value);
-  uint64_t value() const { return hash_; }
-  // 16 hex digits.
-  std::string Hex() const;
-
- private:
-  uint64_t hash_ = 1469598103934665603ull;
-};
-
 }  // namespace aat

@@ -18,6 +18,7 @@
 // same folder, then a rename), so a killed stage never leaves a half-written
 // file behind.
 
+#include "core/input_hasher.h"
 #include "core/scene.h"
 #include "matching/features.h"
 #include "matching/matcher.h"

@@ -3,6 +3,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/atomic_file.h"
+#include "core/input_hasher.h"
 #include "core/logging.h"
 #include "core/timer.h"
 #include "core/units.h"

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "matching/feature_types.h"
+#include "core/input_hasher.h"
 
 #include <cstdio>
 
