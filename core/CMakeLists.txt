@@ -3,6 +3,7 @@ aat_add_library(NAME aat_core
   SRCS
     atomic_file.h atomic_file.cc
     camera.h camera.cc
+    colmap_camera.h colmap_camera.cc
     geodesy.h geodesy.cc
     input_hasher.h input_hasher.cc
     logging.h logging.cc
@@ -20,6 +21,7 @@ aat_add_library(NAME aat_core
 )
 
 aat_add_test(NAME core/atomic_file_test SRCS atomic_file_test.cc DEPS aat_core)
+aat_add_test(NAME core/colmap_camera_test SRCS colmap_camera_test.cc DEPS aat_core)
 aat_add_test(NAME core/input_hasher_test SRCS input_hasher_test.cc DEPS aat_core)
 aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
 aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)

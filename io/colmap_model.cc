@@ -15,41 +15,6 @@
 
 namespace aat {
 
-ColmapCamera ToColmapCamera(const Camera& camera) {
-  ColmapCamera out;
-  out.width = camera.width_px;
-  out.height = camera.height_px;
-  const double f = camera.camera_constant_mm / camera.pixel_pitch_mm;
-  const Eigen::Vector2d c =
-      ColmapPixelFromImage(camera, camera.principal_point_mm);
-  out.params = {
-      f, f, c.x(), c.y(), camera.k1, camera.k2, -camera.p2, camera.p1};
-  if (camera.k3 != 0.0) {
-    out.model = "FULL_OPENCV";
-    out.params.insert(out.params.end(), {camera.k3, 0.0, 0.0, 0.0});
-  } else {
-    out.model = "OPENCV";
-  }
-  return out;
-}
-
-void ToColmapPose(const ExteriorOrientation& eo,
-                  Eigen::Vector4d* qvec_wxyz,
-                  Eigen::Vector3d* tvec) {
-  const Eigen::Matrix3d cv_from_photo =
-      Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-  const Eigen::Matrix3d cam_from_world =
-      cv_from_photo * eo.mapping_from_camera.transpose();
-  const Eigen::Quaterniond q(cam_from_world);
-  *qvec_wxyz = Eigen::Vector4d(q.w(), q.x(), q.y(), q.z());
-  *tvec = -cam_from_world * eo.center_in_mapping;
-}
-
-Eigen::Vector2d ColmapPixelFromImage(const Camera& camera,
-                                     const Eigen::Vector2d& xy_mm) {
-  return camera.PixelFromImage(xy_mm) + Eigen::Vector2d(0.5, 0.5);
-}
-
 void WriteColmapTextModel(const std::string& dir,
                           const Project& project,
                           const std::map<CameraId, Camera>& cameras,
@@ -230,75 +195,12 @@ ColmapTextModel ReadColmapTextModel(const std::string& dir) {
   return model;
 }
 
-ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
-                                   const Eigen::Vector3d& tvec) {
-  const Eigen::Matrix3d cam_from_world =
-      Eigen::Quaterniond(qvec_wxyz[0], qvec_wxyz[1], qvec_wxyz[2], qvec_wxyz[3])
-          .normalized()
-          .toRotationMatrix();
-  // cam_from_world = diag(1, -1, -1) R^T (ToColmapPose), so R =
-  // cam_from_world^T diag(1, -1, -1); X0 = -cam_from_world^T t.
-  const Eigen::Matrix3d cv_from_photo =
-      Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-  ExteriorOrientation eo;
-  eo.mapping_from_camera = cam_from_world.transpose() * cv_from_photo;
-  eo.center_in_mapping = -cam_from_world.transpose() * tvec;
-  return eo;
-}
-
 std::map<std::string, ExteriorOrientation> PosesByName(
     const ColmapTextModel& model) {
   std::map<std::string, ExteriorOrientation> poses;
   for (const auto& [id, image] : model.images)
     poses[image.name] = FromColmapPose(image.qvec_wxyz, image.tvec);
   return poses;
-}
-
-Camera FromColmapCamera(const ColmapCamera& c, double pixel_pitch_mm) {
-  THROW_CHECK_GT(pixel_pitch_mm, 0.0);
-  Camera camera;
-  camera.width_px = c.width;
-  camera.height_px = c.height;
-  camera.pixel_pitch_mm = pixel_pitch_mm;
-  const std::vector<double>& p = c.params;
-  auto need = [&](size_t n) {
-    THROW_CHECK_MSG(
-        p.size() == n,
-        "COLMAP camera " << c.model << " has " << p.size() << " parameters");
-  };
-  double f = 0.0, cx = 0.0, cy = 0.0;
-  if (c.model == "SIMPLE_PINHOLE" || c.model == "SIMPLE_RADIAL" ||
-      c.model == "RADIAL") {
-    need(c.model == "SIMPLE_PINHOLE" ? 3 : c.model == "SIMPLE_RADIAL" ? 4 : 5);
-    f = p[0], cx = p[1], cy = p[2];
-    if (p.size() > 3) camera.k1 = p[3];
-    if (p.size() > 4) camera.k2 = p[4];
-  } else if (c.model == "PINHOLE" || c.model == "OPENCV" ||
-             c.model == "FULL_OPENCV") {
-    need(c.model == "PINHOLE" ? 4 : c.model == "OPENCV" ? 8 : 12);
-    THROW_CHECK_MSG(std::abs(p[0] - p[1]) <= 1e-9 * p[0],
-                    "aat cameras have square pixels (fx == fy)");
-    f = p[0], cx = p[2], cy = p[3];
-    if (p.size() >= 8) {
-      // OpenCV's (P1, P2) = (-p2, p1) (ToColmapCamera).
-      camera.k1 = p[4];
-      camera.k2 = p[5];
-      camera.p2 = -p[6];
-      camera.p1 = p[7];
-    }
-    if (p.size() == 12) {
-      camera.k3 = p[8];
-      THROW_CHECK_MSG(p[9] == 0.0 && p[10] == 0.0 && p[11] == 0.0,
-                      "rational distortion (k4..k6) is not supported");
-    }
-  } else {
-    THROW_CHECK_MSG(false, "unsupported COLMAP camera model " << c.model);
-  }
-  camera.camera_constant_mm = f * pixel_pitch_mm;
-  // Inverse of ColmapPixelFromImage at the principal point.
-  camera.principal_point_mm =
-      camera.ImageFromPixel(Eigen::Vector2d(cx - 0.5, cy - 0.5));
-  return camera;
 }
 
 }  // namespace aat

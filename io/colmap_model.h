@@ -5,19 +5,12 @@
 // images.txt, points3D.txt), read by Debian's COLMAP 3.8 and current COLMAP,
 // and the reading of such a model back (ours, or COLMAP's own after
 // `colmap model_converter --output_type TXT`), for comparing orientations.
-// All conversions between the photogrammetric and the computer-vision
-// conventions happen here, in one place:
-//  - camera frame: COLMAP's camera looks along +z with y down; ours along
-//    -z' with y' up: cam_from_world = diag(1,-1,-1) R^T, t = -that * X0;
-//  - quaternions are written QW QX QY QZ (Eigen stores x, y, z, w);
-//  - pixels: COLMAP puts the centre of the top-left pixel at (0.5, 0.5),
-//    we at (0, 0);
-//  - camera model OPENCV (fx, fy, cx, cy, k1, k2, p1, p2), or FULL_OPENCV
-//    (..., k3, k4 = k5 = k6 = 0) when k3 != 0; fx = fy = c / p,
-//    cx = (W-1)/2 + x0/p + 0.5, cy = (H-1)/2 - y0/p + 0.5, and the decentring
-//    terms p1_cv = -p2, p2_cv = p1 (core/camera.h).
+// The cameras and poses are converted between the photogrammetric and the
+// computer-vision conventions by core/colmap_camera.h (one place for the
+// text model and the workspace database).
 // World coordinates are the mapping frame `m` (metric, ENU).
 
+#include "core/colmap_camera.h"
 #include "core/scene.h"
 
 #include <Eigen/Core>
@@ -36,24 +29,6 @@ struct ColmapExportPoint {
   std::vector<ImageMeasurement> observations;
   double mean_reprojection_error_px = 0.0;  // written as ERROR
 };
-
-// COLMAP camera of one of ours: model name and parameters in COLMAP's order.
-struct ColmapCamera {
-  std::string model;  // "OPENCV" or "FULL_OPENCV"
-  int width = 0, height = 0;
-  std::vector<double> params;
-};
-ColmapCamera ToColmapCamera(const Camera& camera);
-
-// COLMAP pose (cam_from_world) of an exterior orientation: quaternion
-// (w, x, y, z) and translation.
-void ToColmapPose(const ExteriorOrientation& eo,
-                  Eigen::Vector4d* qvec_wxyz,
-                  Eigen::Vector3d* tvec);
-
-// COLMAP pixel (0.5 at the centre of the top-left pixel) of image mm.
-Eigen::Vector2d ColmapPixelFromImage(const Camera& camera,
-                                     const Eigen::Vector2d& xy_mm);
 
 // Writes dir/cameras.txt, images.txt, points3D.txt (dir created). Only
 // images with an EO are written; observations in images without one are
@@ -96,19 +71,8 @@ struct ColmapTextModel {
 // when a file is missing.
 ColmapTextModel ReadColmapTextModel(const std::string& dir);
 
-// The exterior orientation of a COLMAP pose (inverse of ToColmapPose).
-ExteriorOrientation FromColmapPose(const Eigen::Vector4d& qvec_wxyz,
-                                   const Eigen::Vector3d& tvec);
-
 // The exterior orientation of every image of a model, by image name.
 std::map<std::string, ExteriorOrientation> PosesByName(
     const ColmapTextModel& model);
-
-// Our camera of a COLMAP camera (inverse of ToColmapCamera; COLMAP knows no
-// pixel pitch, so it is given, > 0). Models SIMPLE_PINHOLE, PINHOLE,
-// SIMPLE_RADIAL (f, cx, cy, k), RADIAL (f, cx, cy, k1, k2), OPENCV and
-// FULL_OPENCV (k4 = k5 = k6 = 0); fx must equal fy. Throws on others.
-Camera FromColmapCamera(const ColmapCamera& colmap_camera,
-                        double pixel_pitch_mm);
 
 }  // namespace aat

@@ -122,82 +122,6 @@ std::vector<FeatureMatch> MatchesFromBlob(const std::vector<uint32_t>& blob,
 
 }  // namespace
 
-// Derivation of the camera conversion. aat: P = R^T (X - X0) in the
-// photogrammetric camera frame (z' backwards, y' up); the computer-vision
-// frame is Pcv = diag(1, -1, -1) P. Ideal normalised coordinates: aat
-// un = -Px/Pz = Xcv/Zcv = xn, vn = -Py/Pz = -Ycv/Zcv = -yn. aat's
-//   x'/c - x0/c = un (1 + radial) + p1 (r^2 + 2 un^2) + 2 p2 un vn
-//              = xn (1 + radial) + p1 (r^2 + 2 xn^2) - 2 p2 xn yn
-// while OpenCV's xd = xn (1 + radial) + 2 P1 xn yn + P2 (r^2 + 2 xn^2),
-// so P2 = p1 and P1 = -p2 (the y' row gives the same). Pixels: col =
-// (W-1)/2 + x'/p, row = (H-1)/2 - y'/p, and COLMAP adds 0.5 to both; with
-// x'/p = x0/p + f xd and -y'/p = -y0/p + f yd (f = c/p) this is
-// u = f xd + W/2 + x0/p, v = f yd + H/2 - y0/p.
-std::vector<double> ColmapParamsFromCamera(const Camera& camera) {
-  THROW_CHECK_GT(camera.pixel_pitch_mm, 0.0);
-  const double p = camera.pixel_pitch_mm;
-  const double f = camera.camera_constant_mm / p;
-  const double cx = 0.5 * camera.width_px + camera.principal_point_mm.x() / p;
-  const double cy = 0.5 * camera.height_px - camera.principal_point_mm.y() / p;
-  return {f,
-          f,
-          cx,
-          cy,
-          camera.k1,
-          camera.k2,
-          -camera.p2,
-          camera.p1,
-          camera.k3,
-          0.0,
-          0.0,
-          0.0};
-}
-
-Camera CameraFromColmapParams(int model_id,
-                              int width_px,
-                              int height_px,
-                              const std::vector<double>& params,
-                              double pixel_pitch_mm) {
-  THROW_CHECK_GT(pixel_pitch_mm, 0.0);
-  Camera camera;
-  camera.width_px = width_px;
-  camera.height_px = height_px;
-  camera.pixel_pitch_mm = pixel_pitch_mm;
-  double f = 0.0, cx = 0.0, cy = 0.0;
-  if (model_id == kColmapSimplePinholeModelId) {
-    THROW_CHECK_EQ(params.size(), 3u);
-    f = params[0], cx = params[1], cy = params[2];
-  } else if (model_id == kColmapPinholeModelId ||
-             model_id == kColmapOpenCvModelId ||
-             model_id == kColmapFullOpenCvModelId) {
-    THROW_CHECK_GE(params.size(), 4u);
-    THROW_CHECK_MSG(std::abs(params[0] - params[1]) <= 1e-9 * params[0],
-                    "aat cameras have square pixels (fx == fy)");
-    f = params[0], cx = params[2], cy = params[3];
-    if (model_id != kColmapPinholeModelId) {
-      THROW_CHECK_GE(params.size(), 8u);
-      camera.k1 = params[4];
-      camera.k2 = params[5];
-      camera.p2 = -params[6];
-      camera.p1 = params[7];
-    }
-    if (model_id == kColmapFullOpenCvModelId) {
-      THROW_CHECK_EQ(params.size(), 12u);
-      camera.k3 = params[8];
-      THROW_CHECK_MSG(
-          params[9] == 0.0 && params[10] == 0.0 && params[11] == 0.0,
-          "rational distortion (k4..k6) is not supported");
-    }
-  } else {
-    THROW_CHECK_MSG(false, "unsupported COLMAP camera model " << model_id);
-  }
-  camera.camera_constant_mm = f * pixel_pitch_mm;
-  camera.principal_point_mm =
-      Eigen::Vector2d((cx - 0.5 * width_px) * pixel_pitch_mm,
-                      (0.5 * height_px - cy) * pixel_pitch_mm);
-  return camera;
-}
-
 Database::Database(const std::string& path, OpenMode mode) : path_(path) {
   const int flags = mode == OpenMode::kReadOnly
                         ? SQLITE_OPEN_READONLY
@@ -368,7 +292,7 @@ void Database::WriteCamera(const Camera& camera) {
                     kColmapFullOpenCvModelId,
                     camera.width_px,
                     camera.height_px,
-                    ColmapParamsFromCamera(camera));
+                    ToFullOpenCvColmapCamera(camera).params);
 }
 
 void Database::WriteColmapCamera(CameraId camera_id,

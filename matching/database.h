@@ -26,9 +26,10 @@
 //     aat at (0, 0) (DESIGN.md section 2): x_colmap = x_aat + 0.5.
 //   - camera: aat's photogrammetric camera (core/camera.h) becomes COLMAP's
 //     FULL_OPENCV (model id 6: fx, fy, cx, cy, k1, k2, p1, p2, k3, k4, k5, k6)
-//     with f = c / p, cx = W/2 + x0/p, cy = H/2 - y0/p, and because y' points
-//     up where OpenCV's y points down, OpenCV's (p1, p2) = (-p2_aat, p1_aat)
-//     (derived in database.cc, checked in database_test against
+//     by core/colmap_camera.h's ToFullOpenCvColmapCamera: f = c / p,
+//     cx = W/2 + x0/p, cy = H/2 - y0/p, and because y' points up where
+//     OpenCV's y points down, OpenCV's (p1, p2) = (-p2_aat, p1_aat) (derived
+//     in core/colmap_camera.cc, checked in database_test against
 //     cv::projectPoints).
 //
 // Crash safety: each Write* of a stage runs inside a Transaction together
@@ -37,6 +38,7 @@
 // makes the commit atomic.
 
 #include "core/camera.h"
+#include "core/colmap_camera.h"
 #include "matching/feature_types.h"
 
 #include <Eigen/Core>
@@ -50,23 +52,6 @@
 struct sqlite3;
 
 namespace aat {
-
-// COLMAP's camera model ids.
-constexpr int kColmapSimplePinholeModelId = 0;
-constexpr int kColmapPinholeModelId = 1;
-constexpr int kColmapRadialModelId = 3;
-constexpr int kColmapOpenCvModelId = 4;
-constexpr int kColmapFullOpenCvModelId = 6;
-
-// COLMAP FULL_OPENCV parameters of an aat camera (see above).
-std::vector<double> ColmapParamsFromCamera(const Camera& camera);
-// Back to an aat camera (camera constant needs the pixel pitch, which COLMAP
-// does not know: `pixel_pitch_mm` > 0). Supports models 0, 1, 4, 6.
-Camera CameraFromColmapParams(int model_id,
-                              int width_px,
-                              int height_px,
-                              const std::vector<double>& params,
-                              double pixel_pitch_mm);
 
 // Per-pair counts of the matching filters (matcher.h fills them).
 struct PairMatchStats {

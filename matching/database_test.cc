@@ -145,7 +145,7 @@ TEST(ColmapCamera, MatchesOpenCvProjection) {
   camera.k3 = -0.002;
   camera.p1 = 3e-4;
   camera.p2 = -2e-4;
-  const std::vector<double> p = ColmapParamsFromCamera(camera);
+  const std::vector<double> p = ToFullOpenCvColmapCamera(camera).params;
   ASSERT_EQ(p.size(), 12u);
   const cv::Mat k =
       (cv::Mat_<double>(3, 3) << p[0], 0, p[2], 0, p[1], p[3], 0, 0, 1);
@@ -166,11 +166,12 @@ TEST(ColmapCamera, MatchesOpenCvProjection) {
     EXPECT_NEAR(ours.x() + 0.5, image[0].x, 1e-6);
     EXPECT_NEAR(ours.y() + 0.5, image[0].y, 1e-6);
   }
-  const Camera back = CameraFromColmapParams(kColmapFullOpenCvModelId,
-                                             camera.width_px,
-                                             camera.height_px,
-                                             p,
-                                             camera.pixel_pitch_mm);
+  const Camera back =
+      FromColmapCamera({ColmapModelName(kColmapFullOpenCvModelId),
+                        camera.width_px,
+                        camera.height_px,
+                        p},
+                       camera.pixel_pitch_mm);
   EXPECT_LT((back.Params() - camera.Params()).norm(), 1e-12);
 }
 
@@ -225,7 +226,7 @@ TEST(Database, ColmapTriangulatesOurMatches) {
   std::ostringstream cameras, images;
   cameras << std::setprecision(17) << "1 FULL_OPENCV " << camera.width_px << " "
           << camera.height_px;
-  for (double v : ColmapParamsFromCamera(camera)) cameras << " " << v;
+  for (double v : ToFullOpenCvColmapCamera(camera).params) cameras << " " << v;
   cameras << "\n";
   images << std::setprecision(17);
   for (int i = 0; i < 2; ++i) {

@@ -751,7 +751,7 @@ TwoViewGeometry VerifyMatches(const MatchableImage& image1,
       t_cv.at<double>(0), t_cv.at<double>(1), t_cv.at<double>(2));
   // F in COLMAP pixels (distortion ignored): F = K2^-T E K1^-1.
   auto colmap_k = [](const Camera& camera) {
-    const std::vector<double> p = ColmapParamsFromCamera(camera);
+    const std::vector<double> p = ToFullOpenCvColmapCamera(camera).params;
     Eigen::Matrix3d km;
     km << p[0], 0.0, p[2], 0.0, p[1], p[3], 0.0, 0.0, 1.0;
     return km;
