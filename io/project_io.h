@@ -2,8 +2,10 @@
 #pragma once
 
 // Reading a project (project.yaml and the files it names) and writing the
-// orientation table and calibration YAML. Implemented in project_reader.cc,
-// orientation_io.cc and calibration_io.cc. The formats are documented field by
+// orientation table and calibration YAML. Implemented in project_reader.cc
+// (which composes one reader per input format: project_yaml.h,
+// gnss_imu_reader.h, exif_folder_reader.h, ground_points_reader.h,
+// image_measurements_reader.h), orientation_io.cc and calibration_io.cc. The formats are documented field by
 // field in docs/project-file.md. Text is read and written in the classic
 // locale. Every reader error is an InputError naming file, line and field.
 

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+// Helpers of the tests of the project's per-format readers
+// (io/*_reader_test.cc, project_yaml_test.cc, csv_position_test.cc).
+
+#include "core/logging.h"
+#include "core/scene.h"
+
+#include <string>
+
+namespace aat::testing {
+
+// The message of the InputError `fn` throws, "" when it throws none.
+template <typename Fn>
+std::string InputErrorOf(Fn fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Camera 1 (c = 10 mm, 1000 x 800 px of 0.01 mm) and two images of it,
+// a.jpg and b.jpg (ids 1 and 2).
+inline Project TwoImageProject() {
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  camera.camera_constant_mm = 10.0;
+  camera.pixel_pitch_mm = 0.01;
+  camera.width_px = 1000;
+  camera.height_px = 800;
+  project.cameras[1] = camera;
+  for (const char* name : {"a.jpg", "b.jpg"}) {
+    Image image;
+    image.image_id = static_cast<ImageId>(project.images.size() + 1);
+    image.name = name;
+    image.camera_id = 1;
+    project.images.push_back(image);
+  }
+  return project;
+}
+
+}  // namespace aat::testing
