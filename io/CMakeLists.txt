@@ -14,6 +14,7 @@ aat_add_library(NAME aat_io
     json_writer.h json_writer.cc
     project_io.h project_reader.cc orientation_io.cc calibration_io.cc
     project_yaml.h project_yaml.cc
+    xmp_metadata.h xmp_metadata.cc
     yaml_utils.h yaml_utils.cc
   DEPS
     aat_core
@@ -40,5 +41,6 @@ aat_add_test(NAME io/ground_points_reader_test SRCS ground_points_reader_test.cc
              DEPS aat_io)
 aat_add_test(NAME io/image_measurements_reader_test
              SRCS image_measurements_reader_test.cc DEPS aat_io)
+aat_add_test(NAME io/xmp_metadata_test SRCS xmp_metadata_test.cc DEPS aat_io)
 aat_add_test(NAME io/orientation_io_test SRCS orientation_io_test.cc DEPS aat_io)
 aat_add_test(NAME io/calibration_io_test SRCS calibration_io_test.cc DEPS aat_io)
