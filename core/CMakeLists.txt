@@ -1,8 +1,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
 aat_add_library(NAME aat_core
   SRCS
+    atomic_file.h atomic_file.cc
     camera.h camera.cc
+    colmap_camera.h colmap_camera.cc
     geodesy.h geodesy.cc
+    input_hasher.h input_hasher.cc
     logging.h logging.cc
     rotation.h rotation.cc
     scene.h scene.cc
@@ -17,6 +20,9 @@ aat_add_library(NAME aat_core
     ${GeographicLib_LIBRARIES}
 )
 
+aat_add_test(NAME core/atomic_file_test SRCS atomic_file_test.cc DEPS aat_core)
+aat_add_test(NAME core/colmap_camera_test SRCS colmap_camera_test.cc DEPS aat_core)
+aat_add_test(NAME core/input_hasher_test SRCS input_hasher_test.cc DEPS aat_core)
 aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)
 aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
 aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)

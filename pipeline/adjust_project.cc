@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/adjust_project.h"
 
+#include "core/atomic_file.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "io/tie_measurements_io.h"

@@ -2,6 +2,7 @@
 #include "pipeline/run_evaluation.h"
 
 #include "adjustment/bundle_adjuster.h"
+#include "core/atomic_file.h"
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"

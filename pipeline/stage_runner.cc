@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/stage_runner.h"
 
+#include "core/atomic_file.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 

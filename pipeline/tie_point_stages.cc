@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The tie-point stages of `aat run` and the initial orientation
 // (pipeline/run_stages.h).
+#include "core/atomic_file.h"
+#include "core/input_hasher.h"
 #include "core/timer.h"
 #include "core/units.h"
 #include "io/csv.h"
