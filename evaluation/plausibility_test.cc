@@ -329,6 +329,64 @@ TEST(Plausibility, DroppedTiePoints) {
             nullptr);
 }
 
+// Each group against its own limit and under its own name: 25 of 100 tie
+// observations (25 % > 20 %), 4 of 10 GNSS positions (40 % > 30 %, named by
+// image), 3 of 10 IMU attitudes (30 %, at the limit: not reported), 2 of 4
+// GCP coordinates and 1 of 2 control image observations (50 % > 30 %); the
+// calibration priors are never judged.
+TEST(Plausibility, RejectedSharesNameTheirGroupAndLimit) {
+  const auto [project, result] = OneImageBlock();
+  BundleAdjustmentSummary summary;
+  auto group = [&](ObservationGroup g, int active, int rejected) {
+    ResidualGroupStatistics s;
+    s.group = g;
+    s.num_observations = active;
+    s.num_rejected = rejected;
+    summary.groups.push_back(s);
+  };
+  group(ObservationGroup::TIE_IMAGE, 75, 25);
+  group(ObservationGroup::GNSS, 6, 4);
+  group(ObservationGroup::IMU, 7, 3);
+  group(ObservationGroup::GCP, 2, 2);
+  group(ObservationGroup::CONTROL_IMAGE, 1, 1);
+  group(ObservationGroup::PRIOR, 0, 5);
+  for (const char* image : {"g1", "g2", "g3", "g4"}) {
+    RejectedObservation r;
+    r.group = ObservationGroup::GNSS;
+    r.image = image;
+    summary.rejected.push_back(r);
+  }
+  RejectedObservation imu;
+  imu.group = ObservationGroup::IMU;
+  imu.image = "i1";
+  summary.rejected.push_back(imu);
+  std::vector<const PlausibilityWarning*> shares;
+  const std::vector<PlausibilityWarning> warnings =
+      CheckPlausibility(project, {}, summary, result, {});
+  for (const PlausibilityWarning& w : warnings) {
+    if (w.code == "rejected_share") shares.push_back(&w);
+  }
+  ASSERT_EQ(shares.size(), 4u);
+  EXPECT_EQ(shares[0]->message,
+            "25 of 100 tie-point image observations (25 %, limit 20 %) were "
+            "rejected as blunders");
+  EXPECT_TRUE(shares[0]->items.empty());
+  EXPECT_EQ(shares[1]->message,
+            "4 of 10 GNSS positions (40 %, limit 30 %) were rejected as "
+            "blunders: g1, g2, g3, g4");
+  EXPECT_EQ(shares[1]->items,
+            (std::vector<std::string>{"g1", "g2", "g3", "g4"}));
+  EXPECT_EQ(shares[2]->message,
+            "2 of 4 control point coordinates (50 %, limit 30 %) were "
+            "rejected as blunders");
+  EXPECT_EQ(shares[3]->message,
+            "1 of 2 control point image observations (50 %, limit 30 %) were "
+            "rejected as blunders");
+  for (const PlausibilityWarning* w : shares) {
+    EXPECT_EQ(w->severity, PlausibilitySeverity::WARNING);
+  }
+}
+
 TEST(Plausibility, ReEstimatedGnssImuSigmasAreNotes) {
   const auto [project, result] = OneImageBlock();
   BundleAdjustmentSummary summary;
