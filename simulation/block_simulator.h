@@ -73,6 +73,7 @@
 #include "core/rotation.h"
 #include "core/scene.h"
 #include "core/units.h"
+#include "simulation/random.h"
 #include "simulation/terrain.h"
 
 #include <Eigen/Core>
@@ -386,6 +387,18 @@ struct SimulatedBlock {
 int NumExposuresOfStrip(const StripSpec& strip,
                         const FlightSpec& flight,
                         const Camera& camera);
+
+// The Gauss-Markov errors of ObservationNoiseOptions, one per exposure (in
+// the order of `exposures`): per flight in time order, the first exposure
+// of a flight e = N(0, sigma^2) per axis, each next one phi e + N(0,
+// sigma^2 (1 - phi^2)) with phi = exp(-dt / tau_s); three Gaussians of `rng`
+// (x, y, z) per exposure in that order. All zero, and no draws, unless a
+// sigma is > 0. Exposed for tests.
+std::vector<Eigen::Vector3d> GaussMarkovErrors(
+    const std::vector<SimulatedExposure>& exposures,
+    const Eigen::Vector3d& sigma,
+    double tau_s,
+    SimulationRng* rng);
 
 // Runs the simulation. THROW_CHECK(options.Check()).
 SimulatedBlock SimulateBlock(const SimulationOptions& options);

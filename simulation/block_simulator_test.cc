@@ -469,5 +469,57 @@ TEST(FredrikstadPreset, GaussMarkovTrajectoryErrors) {
   for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(lag1[i]), 0.2) << i;
 }
 
+// GaussMarkovErrors on four exposures of two flights, given out of time
+// order, against the recursion written out with the Gaussians z0, z1, ... of
+// a fresh stream: flight 0 at t = 0, tau ln 2 (phi = 1/2) and tau ln 8
+// (phi = 1/4 after tau ln 4), then flight 1 started again from the
+// stationary state.
+TEST(GaussMarkovErrors, RecursionPerFlightInTimeOrder) {
+  const double tau = 100.0;
+  auto exposure = [](int flight, double t) {
+    SimulatedExposure e;
+    e.flight_index = flight;
+    e.image.time_s = t;
+    return e;
+  };
+  const std::vector<SimulatedExposure> exposures = {
+      exposure(0, tau * std::log(2.0)),
+      exposure(1, 5.0),
+      exposure(0, 0.0),
+      exposure(0, tau * std::log(8.0))};
+  const Eigen::Vector3d sigma(0.1, 0.2, 0.3);
+  SimulationRng rng(11, RandomStream::GNSS_MARKOV);
+  const std::vector<Eigen::Vector3d> e =
+      GaussMarkovErrors(exposures, sigma, tau, &rng);
+  SimulationRng fresh(11, RandomStream::GNSS_MARKOV);
+  auto z = [&]() {  // x, y, z in this order
+    Eigen::Vector3d v;
+    for (int axis = 0; axis < 3; ++axis) v[axis] = fresh.Gaussian();
+    return v;
+  };
+  const Eigen::Vector3d e0 = sigma.cwiseProduct(z());  // t = 0, stationary
+  const Eigen::Vector3d e1 =
+      0.5 * e0 + std::sqrt(1.0 - 0.25) * sigma.cwiseProduct(z());
+  const Eigen::Vector3d e2 =
+      0.25 * e1 + std::sqrt(1.0 - 1.0 / 16.0) * sigma.cwiseProduct(z());
+  const Eigen::Vector3d f0 = sigma.cwiseProduct(z());  // flight 1 anew
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_LT((e[2] - e0).norm(), 1e-12);
+  EXPECT_LT((e[0] - e1).norm(), 1e-12);
+  EXPECT_LT((e[3] - e2).norm(), 1e-12);
+  EXPECT_LT((e[1] - f0).norm(), 1e-12);
+  // Twelve Gaussians drawn, no more.
+  EXPECT_EQ(rng.Uniform(), fresh.Uniform());
+
+  // Sigma zero: all zero, and the stream untouched.
+  SimulationRng untouched(11, RandomStream::IMU_MARKOV);
+  for (const Eigen::Vector3d& v :
+       GaussMarkovErrors(exposures, Eigen::Vector3d::Zero(), tau, &untouched)) {
+    EXPECT_EQ(v, Eigen::Vector3d::Zero());
+  }
+  SimulationRng first(11, RandomStream::IMU_MARKOV);
+  EXPECT_EQ(untouched.Uniform(), first.Uniform());
+}
+
 }  // namespace
 }  // namespace aat
