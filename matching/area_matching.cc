@@ -422,6 +422,155 @@ Searches PlanSearches(const std::vector<PointState>& points,
   return searches;
 }
 
+// The images of the searches, read through `load` by any thread: an image
+// that cannot be read or is not of its camera's size is empty. Decoded
+// images are kept when `cache` (all fit in memory), so that the passes and
+// rounds read each once.
+class ImageCache {
+ public:
+  ImageCache(const std::map<ImageId, TriangulationInput>& images,
+             const ImageSource& load,
+             bool cache)
+      : images_(images), load_(load), cache_(cache) {}
+
+  cv::Mat Read(ImageId image_id) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = cached_.find(image_id);
+      if (it != cached_.end()) return it->second;
+    }
+    cv::Mat image = load_(image_id);
+    const Camera& camera = *images_.at(image_id).camera;
+    if (image.empty() || image.type() != CV_8UC1 ||
+        image.cols != camera.width_px || image.rows != camera.height_px) {
+      image = cv::Mat();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (image.empty()) unreadable_.insert(image_id);
+    if (cache_) cached_[image_id] = image;
+    return image;
+  }
+
+  // Images found unreadable so far (not thread-safe: once the reads are
+  // done).
+  int NumUnreadable() const { return static_cast<int>(unreadable_.size()); }
+
+ private:
+  const std::map<ImageId, TriangulationInput>& images_;
+  const ImageSource& load_;
+  const bool cache_;
+  std::mutex mutex_;
+  std::map<ImageId, cv::Mat> cached_;
+  std::set<ImageId> unreadable_;
+};
+
+// Templates by (point, observation index).
+using Templates = std::map<std::pair<int, int>, cv::Mat>;
+
+// The templates the searches use, cut image by image in parallel (each
+// reference image read and its pyramid built once); an unreadable
+// reference image leaves its templates empty.
+Templates CutTemplates(
+    const Searches& searches,
+    const std::vector<std::vector<Observation>>& observations,
+    ImageCache* cache,
+    const AreaMatchingOptions& options) {
+  std::map<ImageId, std::vector<std::pair<int, int>>> wanted;
+  Templates patches;
+  for (const std::vector<Search>& own : searches.of_target) {
+    for (const Search& s : own) {
+      wanted[observations[s.point][s.reference].image_id].emplace_back(
+          s.point, s.reference);
+      patches[{s.point, s.reference}];
+    }
+  }
+  std::vector<ImageId> references;
+  for (auto& [image_id, list] : wanted) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    references.push_back(image_id);
+  }
+  ParallelFor(
+      static_cast<int64_t>(references.size()),
+      options.num_threads,
+      [&](int64_t i) {
+        const ImageId image_id = references[i];
+        const cv::Mat image = cache->Read(image_id);
+        if (image.empty()) return;
+        const auto& list = wanted.at(image_id);
+        int levels = 0;
+        for (const auto& [t, k] : list) {
+          levels = std::max(levels, LevelOf(observations[t][k].keypoint));
+        }
+        std::vector<cv::Mat> pyramid = {image};
+        for (int l = 0; l < levels; ++l) {
+          cv::Mat down;
+          cv::pyrDown(pyramid.back(), down);
+          pyramid.push_back(down);
+        }
+        for (const auto& [t, k] : list) {
+          // Distinct map entries, created above: no lock needed.
+          patches.at({t, k}) = CutTemplate(
+              pyramid, observations[t][k].keypoint, options.patch_radius_px);
+        }
+      });
+  return patches;
+}
+
+// What the searches in one target image gave: its matches in search order
+// and the count of each Outcome.
+struct TargetResult {
+  std::vector<AreaMatch> found;
+  std::array<int, 5> outcomes = {0, 0, 0, 0, 0};
+};
+
+// The searches of one target image: a fallback search only where the one
+// before it (the point's first reference) found nothing.
+TargetResult SearchTarget(
+    const cv::Mat& image,
+    ImageId image_id,
+    const std::vector<Search>& own,
+    const Templates& patches,
+    const std::vector<std::vector<Observation>>& observations,
+    const AreaMatchingOptions& options) {
+  TargetResult result;
+  bool previous_found = false;
+  for (size_t j = 0; j < own.size(); ++j) {
+    const Search& s = own[j];
+    if (s.fallback && previous_found) continue;
+    previous_found = false;
+    const cv::Mat& patch = patches.at({s.point, s.reference});
+    if (patch.empty()) continue;  // reference image unreadable
+    Eigen::Vector2d pixel;
+    double rho = 0.0;
+    const Outcome outcome = MatchOne(image, patch, s, options, &pixel, &rho);
+    // A failure is counted once, by the projection's last attempt.
+    const bool retried =
+        outcome != Outcome::kFound && j + 1 < own.size() && own[j + 1].fallback;
+    if (!retried) ++result.outcomes[static_cast<int>(outcome)];
+    if (outcome != Outcome::kFound) continue;
+    previous_found = true;
+    result.found.push_back({s.point,
+                            image_id,
+                            pixel,
+                            rho,
+                            observations[s.point][s.reference].image_id,
+                            s.scale_px});
+  }
+  return result;
+}
+
+// Bytes of all the images' grey values (one byte a pixel).
+int64_t TotalImageBytes(const std::map<ImageId, TriangulationInput>& images) {
+  int64_t total_bytes = 0;
+  for (const auto& [image_id, input] : images) {
+    if (input.camera == nullptr) continue;
+    total_bytes +=
+        static_cast<int64_t>(input.camera->width_px) * input.camera->height_px;
+  }
+  return total_bytes;
+}
+
 }  // namespace
 
 bool AreaMatchingOptions::Check() const {
@@ -489,7 +638,6 @@ std::vector<AreaMatch> MatchTracksByArea(
   report->mean_length_after = report->mean_length_before;
   if (!options.enabled || points.empty()) return {};
 
-  const int r = options.patch_radius_px;
   // Each point's observations: its track's keypoints, then its matches.
   std::vector<std::vector<Observation>> observations(points.size());
   for (size_t t = 0; t < points.size(); ++t) {
@@ -500,36 +648,8 @@ std::vector<AreaMatch> MatchTracksByArea(
           {e.image_id, (*it->second.keypoints)[e.point2d_index]});
     }
   }
-  // Decoded images, kept across the passes and rounds when all fit.
-  int64_t total_bytes = 0;
-  for (const auto& [image_id, input] : images) {
-    if (input.camera == nullptr) continue;
-    total_bytes +=
-        static_cast<int64_t>(input.camera->width_px) * input.camera->height_px;
-  }
-  const bool cache = total_bytes <= options.max_cached_image_bytes;
-  std::map<ImageId, cv::Mat> cached;
-  std::set<ImageId> unreadable;
-  std::mutex mutex;
-  // The image if it is readable and of its camera's size.
-  auto read = [&](ImageId image_id) -> cv::Mat {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      const auto it = cached.find(image_id);
-      if (it != cached.end()) return it->second;
-    }
-    cv::Mat image = load(image_id);
-    const Camera& camera = *images.at(image_id).camera;
-    if (image.empty() || image.type() != CV_8UC1 ||
-        image.cols != camera.width_px || image.rows != camera.height_px) {
-      image = cv::Mat();
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    if (image.empty()) unreadable.insert(image_id);
-    if (cache) cached[image_id] = image;
-    return image;
-  };
-
+  ImageCache cache(
+      images, load, TotalImageBytes(images) <= options.max_cached_image_bytes);
   const TrackPoints track_points(points);
   std::vector<PointState> states;
   states.reserve(points.size());
@@ -545,90 +665,31 @@ std::vector<AreaMatch> MatchTracksByArea(
     ++report->num_rounds;
     const Searches searches = PlanSearches(
         states, observations, active, images, track_points, options, report);
-    // The templates the searches use, cut image by image.
-    std::map<ImageId, std::vector<std::pair<int, int>>> wanted;
-    std::map<std::pair<int, int>, cv::Mat> patches;
-    for (const std::vector<Search>& own : searches.of_target) {
-      for (const Search& s : own) {
-        wanted[observations[s.point][s.reference].image_id].emplace_back(
-            s.point, s.reference);
-        patches[{s.point, s.reference}];
-      }
-    }
-    std::vector<ImageId> references;
-    for (auto& [image_id, list] : wanted) {
-      std::sort(list.begin(), list.end());
-      list.erase(std::unique(list.begin(), list.end()), list.end());
-      references.push_back(image_id);
-    }
-    ParallelFor(static_cast<int64_t>(references.size()),
-                options.num_threads,
-                [&](int64_t i) {
-                  const ImageId image_id = references[i];
-                  const cv::Mat image = read(image_id);
-                  if (image.empty()) return;
-                  const auto& list = wanted.at(image_id);
-                  int levels = 0;
-                  for (const auto& [t, k] : list) {
-                    levels =
-                        std::max(levels, LevelOf(observations[t][k].keypoint));
-                  }
-                  std::vector<cv::Mat> pyramid = {image};
-                  for (int l = 0; l < levels; ++l) {
-                    cv::Mat down;
-                    cv::pyrDown(pyramid.back(), down);
-                    pyramid.push_back(down);
-                  }
-                  for (const auto& [t, k] : list) {
-                    // Distinct map entries, created above: no lock needed.
-                    patches.at({t, k}) =
-                        CutTemplate(pyramid, observations[t][k].keypoint, r);
-                  }
-                });
-
+    const Templates patches =
+        CutTemplates(searches, observations, &cache, options);
     const size_t num_targets = searches.targets.size();
-    std::vector<std::vector<AreaMatch>> found(num_targets);
-    std::vector<std::array<int, 5>> outcomes(num_targets, {0, 0, 0, 0, 0});
+    std::vector<TargetResult> results(num_targets);
     ParallelFor(
         static_cast<int64_t>(num_targets), options.num_threads, [&](int64_t i) {
           const ImageId image_id = searches.targets[i];
-          const cv::Mat image = read(image_id);
+          const cv::Mat image = cache.Read(image_id);
           if (image.empty()) return;
-          const std::vector<Search>& own = searches.of_target[i];
-          bool previous_found = false;
-          for (size_t j = 0; j < own.size(); ++j) {
-            const Search& s = own[j];
-            if (s.fallback && previous_found) continue;
-            previous_found = false;
-            const cv::Mat& patch = patches.at({s.point, s.reference});
-            if (patch.empty()) continue;  // reference image unreadable
-            Eigen::Vector2d pixel;
-            double rho = 0.0;
-            const Outcome outcome =
-                MatchOne(image, patch, s, options, &pixel, &rho);
-            // A failure is counted once, by the projection's last attempt.
-            const bool retried = outcome != Outcome::kFound &&
-                                 j + 1 < own.size() && own[j + 1].fallback;
-            if (!retried) ++outcomes[i][static_cast<int>(outcome)];
-            if (outcome != Outcome::kFound) continue;
-            previous_found = true;
-            found[i].push_back({s.point,
-                                image_id,
-                                pixel,
-                                rho,
-                                observations[s.point][s.reference].image_id,
-                                s.scale_px});
-          }
+          results[i] = SearchTarget(image,
+                                    image_id,
+                                    searches.of_target[i],
+                                    patches,
+                                    observations,
+                                    options);
         });
 
     std::fill(active.begin(), active.end(), 0);
     int added = 0;
-    for (size_t i = 0; i < num_targets; ++i) {
-      report->num_textureless += outcomes[i][1];
-      report->num_low_correlation += outcomes[i][2];
-      report->num_ambiguous += outcomes[i][3];
-      report->num_not_converged += outcomes[i][4];
-      for (const AreaMatch& m : found[i]) {
+    for (const TargetResult& result : results) {
+      report->num_textureless += result.outcomes[1];
+      report->num_low_correlation += result.outcomes[2];
+      report->num_ambiguous += result.outcomes[3];
+      report->num_not_converged += result.outcomes[4];
+      for (const AreaMatch& m : result.found) {
         observations[m.point].push_back({m.image_id, KeypointOf(m)});
         active[m.point] = 1;
         matches.push_back(m);
@@ -652,7 +713,7 @@ std::vector<AreaMatch> MatchTracksByArea(
               return std::tie(a.point, a.image_id) <
                      std::tie(b.point, b.image_id);
             });
-  report->num_unreadable_images = static_cast<int>(unreadable.size());
+  report->num_unreadable_images = cache.NumUnreadable();
   report->num_added = static_cast<int>(matches.size());
   for (const AreaMatch& m : matches) ++lengths[m.point];
   for (size_t i = 0; i < matches.size(); ++i) {
