@@ -21,6 +21,7 @@ aat_add_library(NAME aat_matching
     colmap_import.h colmap_import.cc
     database.h database.cc
     descriptor_dots.h descriptor_dots.cc descriptor_dots_kernel.inc
+    exhaustive_search.h exhaustive_search.cc
     feature_types.h feature_types.cc
     features.h features.cc
     heading_check.h heading_check.cc
@@ -58,6 +59,7 @@ endif()
 aat_add_test(NAME matching/progress_test SRCS progress_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/descriptor_dots_test SRCS descriptor_dots_test.cc DEPS aat_matching)
+aat_add_test(NAME matching/exhaustive_search_test SRCS exhaustive_search_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/area_matching_test SRCS area_matching_test.cc synthetic_views.h DEPS aat_matching)

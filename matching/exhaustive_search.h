@@ -101,15 +101,27 @@ std::vector<FeatureMatch> SelectMutual(const ExhaustiveCandidates& c,
       2.0 * 512.0 * 512.0 * (1.0 - std::cos(options.max_descriptor_angle_rad)));
   stats->num_no_candidate = stats->num_ratio_rejected = 0;
   stats->num_mutual_rejected = 0;
+  // SelectCandidate on list `at` of a row's or a column's lists.
+  auto select = [&](const std::vector<int>& index,
+                    const std::vector<float>& dist,
+                    int at,
+                    auto&& allowed_one,
+                    bool* ratio_rejected) {
+    return SelectCandidate(&index[static_cast<size_t>(at) * k],
+                           &dist[static_cast<size_t>(at) * k],
+                           k,
+                           max_d2,
+                           ratio2,
+                           allowed_one,
+                           ratio_rejected);
+  };
   std::vector<FeatureMatch> matches;
   for (int i = 0; i < na; ++i) {
     bool ratio_rejected = false;
-    const int j = SelectCandidate(
-        &c.row_index[static_cast<size_t>(i) * k],
-        &c.row_distance[static_cast<size_t>(i) * k],
-        k,
-        max_d2,
-        ratio2,
+    const int j = select(
+        c.row_index,
+        c.row_distance,
+        i,
         [&](int jj) { return allowed(i, jj); },
         &ratio_rejected);
     if (j < 0) {
@@ -117,12 +129,10 @@ std::vector<FeatureMatch> SelectMutual(const ExhaustiveCandidates& c,
       continue;
     }
     if (options.mutual_check) {
-      const int back = SelectCandidate(
-          &c.col_index[static_cast<size_t>(j) * k],
-          &c.col_distance[static_cast<size_t>(j) * k],
-          k,
-          max_d2,
-          ratio2,
+      const int back = select(
+          c.col_index,
+          c.col_distance,
+          j,
           [&](int ii) { return allowed(ii, j); },
           &ratio_rejected);
       if (back != i) {

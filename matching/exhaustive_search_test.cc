@@ -66,8 +66,33 @@ std::vector<int> Nearest(const std::vector<int64_t>& distances, int k) {
   return order;
 }
 
+// Whether the k-entry lists `index`/`distance` (one per query, row-major)
+// hold the k nearest of `candidates` to each of `queries`.
+void ExpectNearestLists(const std::vector<std::vector<int>>& queries,
+                        const std::vector<std::vector<int>>& candidates,
+                        int k,
+                        const std::vector<int>& index,
+                        const std::vector<float>& distance) {
+  ASSERT_EQ(index.size(), queries.size() * k);
+  ASSERT_EQ(distance.size(), queries.size() * k);
+  for (size_t q = 0; q < queries.size(); ++q) {
+    std::vector<int64_t> d;
+    for (const std::vector<int>& c : candidates) {
+      d.push_back(SquaredDistance(queries[q], c));
+    }
+    const std::vector<int> nearest = Nearest(d, k);
+    for (int r = 0; r < k; ++r) {
+      const size_t at = q * k + r;
+      ASSERT_EQ(index[at], nearest[r]) << "list " << q << " rank " << r;
+      EXPECT_EQ(distance[at],
+                nearest[r] < 0 ? std::numeric_limits<float>::infinity()
+                               : static_cast<float>(d[nearest[r]]));
+    }
+  }
+}
+
 // 600 rows (more than one block of the distance matrix) against 40 columns,
-// k = 3, and k = 45 (more than the 40 columns: the lists end in -1).
+// k = 3, and k = 45 (more than the 40 columns: the row lists end in -1).
 TEST(ExhaustiveSearch, KNearestPerRowAndColumnAsSortedIntegerDistances) {
   std::mt19937 rng(7);
   const std::vector<std::vector<int>> rows_a = RandomRows(600, &rng);
@@ -75,34 +100,11 @@ TEST(ExhaustiveSearch, KNearestPerRowAndColumnAsSortedIntegerDistances) {
   const MatchableImage a = WithDescriptors(rows_a);
   const MatchableImage b = WithDescriptors(rows_b);
   for (const int k : {3, 45}) {
+    SCOPED_TRACE(k);
     const ExhaustiveCandidates c = ExhaustiveSearch(a, b, k);
     ASSERT_EQ(c.k, k);
-    ASSERT_EQ(c.row_index.size(), 600u * k);
-    ASSERT_EQ(c.col_index.size(), 40u * k);
-    for (int i = 0; i < 600; ++i) {
-      std::vector<int64_t> d;
-      for (int j = 0; j < 40; ++j) d.push_back(SquaredDistance(rows_a[i], rows_b[j]));
-      const std::vector<int> nearest = Nearest(d, k);
-      for (int r = 0; r < k; ++r) {
-        const size_t at = static_cast<size_t>(i) * k + r;
-        ASSERT_EQ(c.row_index[at], nearest[r]) << "row " << i << " rank " << r;
-        if (nearest[r] < 0) {
-          EXPECT_EQ(c.row_distance[at], std::numeric_limits<float>::infinity());
-        } else {
-          EXPECT_EQ(c.row_distance[at], static_cast<float>(d[nearest[r]]));
-        }
-      }
-    }
-    for (int j = 0; j < 40; ++j) {
-      std::vector<int64_t> d;
-      for (int i = 0; i < 600; ++i) d.push_back(SquaredDistance(rows_a[i], rows_b[j]));
-      const std::vector<int> nearest = Nearest(d, k);
-      for (int r = 0; r < k; ++r) {
-        const size_t at = static_cast<size_t>(j) * k + r;
-        ASSERT_EQ(c.col_index[at], nearest[r]) << "column " << j << " rank " << r;
-        EXPECT_EQ(c.col_distance[at], static_cast<float>(d[nearest[r]]));
-      }
-    }
+    ExpectNearestLists(rows_a, rows_b, k, c.row_index, c.row_distance);
+    ExpectNearestLists(rows_b, rows_a, k, c.col_index, c.col_distance);
   }
 }
 
@@ -124,34 +126,39 @@ TEST(SelectCandidate, MaximumDistanceRatioTestAndItsLowerBound) {
     // 100 < 0.64 * 200: the best.
     const int index[3] = {4, 7, 9};
     const float dist[3] = {100.0f, 200.0f, 400.0f};
-    EXPECT_EQ(SelectCandidate(index, dist, 3, max_d2, ratio2, all,
-                              &ratio_rejected),
-              4);
+    EXPECT_EQ(
+        SelectCandidate(index, dist, 3, max_d2, ratio2, all, &ratio_rejected),
+        4);
     EXPECT_FALSE(ratio_rejected);
   }
   {
     // 100 >= 0.64 * 150: ambiguous; without 7 the second is 400: accepted.
     const int index[3] = {4, 7, 9};
     const float dist[3] = {100.0f, 150.0f, 400.0f};
-    EXPECT_EQ(SelectCandidate(index, dist, 3, max_d2, ratio2, all,
-                              &ratio_rejected),
-              -1);
+    EXPECT_EQ(
+        SelectCandidate(index, dist, 3, max_d2, ratio2, all, &ratio_rejected),
+        -1);
     EXPECT_TRUE(ratio_rejected);
     EXPECT_EQ(SelectCandidate(
-                  index, dist, 3, max_d2, ratio2,
-                  [](int j) { return j != 7; }, &ratio_rejected),
+                  index,
+                  dist,
+                  3,
+                  max_d2,
+                  ratio2,
+                  [](int j) { return j != 7; },
+                  &ratio_rejected),
               4);
     EXPECT_FALSE(ratio_rejected);
     // Only 4 allowed, the list full: the k-th distance 400 bounds the
     // second from below (100 < 256: accepted); with the k-th 150 the bound
     // rejects.
     const auto only4 = [](int j) { return j == 4; };
-    EXPECT_EQ(SelectCandidate(index, dist, 3, max_d2, ratio2, only4,
-                              &ratio_rejected),
-              4);
+    EXPECT_EQ(
+        SelectCandidate(index, dist, 3, max_d2, ratio2, only4, &ratio_rejected),
+        4);
     const float close[3] = {100.0f, 120.0f, 150.0f};
-    EXPECT_EQ(SelectCandidate(index, close, 3, max_d2, ratio2, only4,
-                              &ratio_rejected),
+    EXPECT_EQ(SelectCandidate(
+                  index, close, 3, max_d2, ratio2, only4, &ratio_rejected),
               -1);
     EXPECT_TRUE(ratio_rejected);
   }
@@ -160,18 +167,23 @@ TEST(SelectCandidate, MaximumDistanceRatioTestAndItsLowerBound) {
     const int index[3] = {5, -1, -1};
     const float inf = std::numeric_limits<float>::infinity();
     const float dist[3] = {900.0f, inf, inf};
-    EXPECT_EQ(SelectCandidate(index, dist, 3, max_d2, ratio2, all,
-                              &ratio_rejected),
-              5);
+    EXPECT_EQ(
+        SelectCandidate(index, dist, 3, max_d2, ratio2, all, &ratio_rejected),
+        5);
     // Beyond the maximum distance: none, and not for the ratio.
     const float far[3] = {1001.0f, inf, inf};
-    EXPECT_EQ(SelectCandidate(index, far, 3, max_d2, ratio2, all,
-                              &ratio_rejected),
-              -1);
+    EXPECT_EQ(
+        SelectCandidate(index, far, 3, max_d2, ratio2, all, &ratio_rejected),
+        -1);
     EXPECT_FALSE(ratio_rejected);
     // None allowed.
     EXPECT_EQ(SelectCandidate(
-                  index, dist, 3, max_d2, ratio2, [](int) { return false; },
+                  index,
+                  dist,
+                  3,
+                  max_d2,
+                  ratio2,
+                  [](int) { return false; },
                   &ratio_rejected),
               -1);
     EXPECT_FALSE(ratio_rejected);

@@ -31,7 +31,8 @@
 //    of the true second distance, so the test never accepts what the exact
 //    test would reject.
 //    Without guidance (no prior, or a prior too uncertain to narrow the
-//    search, see max_guided_band_share) the search is exhaustive and exact:
+//    search, see max_guided_band_share) the search is exhaustive and exact
+//    (exhaustive_search.h):
 //    every descriptor of image 1 against every descriptor of image 2 by one
 //    matrix product of the descriptor matrices (squared L2 distance
 //    |a|^2 + |b|^2 - 2 a.b; the uint8 descriptors make every product and
