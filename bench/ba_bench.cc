@@ -34,6 +34,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <sys/resource.h>
 #include <thread>
@@ -136,9 +137,8 @@ aat::SimulationOptions BlockOptions(int num_strips,
   return options;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line (see the top of this file).
+struct BenchArgs {
   int num_images = 1000;
   int num_strips = 25;
   int points_per_position = 34;
@@ -151,166 +151,212 @@ int main(int argc, char** argv) {
   double function_tolerance = 0.0;  // 0: the adjuster's default
   std::string calibration_set = "9";
   std::string out_dir;
+};
+
+// The arguments, or std::nullopt after the message on stderr (exit code 2).
+// --verbose turns glog's verbose output to stderr on here.
+std::optional<BenchArgs> ParseArgs(int argc, char** argv) {
+  BenchArgs args;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto next = [&]() { return i + 1 < argc ? std::string(argv[++i]) : ""; };
     if (arg == "--images") {
-      num_images = std::atoi(next().c_str());
+      args.num_images = std::atoi(next().c_str());
     } else if (arg == "--strips") {
-      num_strips = std::atoi(next().c_str());
+      args.num_strips = std::atoi(next().c_str());
     } else if (arg == "--tie-points-per-position") {
-      points_per_position = std::atoi(next().c_str());
+      args.points_per_position = std::atoi(next().c_str());
     } else if (arg == "--threads") {
-      num_threads = std::atoi(next().c_str());
+      args.num_threads = std::atoi(next().c_str());
     } else if (arg == "--no-covariance") {
-      covariance = false;
+      args.covariance = false;
     } else if (arg == "--calibration-set") {
-      calibration_set = next();
+      args.calibration_set = next();
     } else if (arg == "--iterative-schur") {
-      iterative_schur = true;
+      args.iterative_schur = true;
     } else if (arg == "--eigen-sparse") {
-      eigen_sparse = true;
+      args.eigen_sparse = true;
     } else if (arg == "--function-tolerance") {
-      function_tolerance = std::atof(next().c_str());
+      args.function_tolerance = std::atof(next().c_str());
     } else if (arg == "--trivial-loss") {
-      trivial_loss = true;
+      args.trivial_loss = true;
     } else if (arg == "--no-snooping") {
-      snooping = false;
+      args.snooping = false;
     } else if (arg == "--verbose") {
       FLAGS_logtostderr = true;
       FLAGS_v = 1;
     } else if (arg == "--out") {
-      out_dir = next();
+      args.out_dir = next();
     } else {
       std::cerr << "unknown argument " << arg << "\n";
-      return 2;
+      return std::nullopt;
     }
   }
-  if (num_strips < 1 || num_images < num_strips || points_per_position < 1) {
+  if (args.num_strips < 1 || args.num_images < args.num_strips ||
+      args.points_per_position < 1) {
     std::cerr << "need --strips >= 1, --images >= strips, "
                  "--tie-points-per-position >= 1\n";
+    return std::nullopt;
+  }
+  return args;
+}
+
+// The simulated block as the adjustment gets it, written and read back.
+struct LoadedBlock {
+  // Kept through the adjustment: the memory figures of docs/benchmarks.md
+  // were measured with it in memory.
+  aat::SimulatedBlock block;
+  aat::Project project;
+  std::vector<aat::ImageMeasurement> ties;
+};
+
+// Simulates the block, writes it to args.out_dir (or a temporary folder,
+// removed again) and loads it; prints its size, the times and the memory.
+LoadedBlock SimulateAndLoad(const BenchArgs& args) {
+  const auto sim_start = Clock::now();
+  const aat::SimulationOptions options =
+      BlockOptions(args.num_strips,
+                   args.num_images / args.num_strips,
+                   args.points_per_position);
+  LoadedBlock loaded;
+  loaded.block = aat::SimulateBlock(options);
+  const aat::SimulatedBlock& block = loaded.block;
+  const double sim_s = SecondsSince(sim_start);
+
+  std::string out_dir = args.out_dir;
+  const bool remove_dir = out_dir.empty();
+  if (out_dir.empty()) {
+    out_dir = (std::filesystem::temp_directory_path() /
+               ("aat_ba_bench_" + std::to_string(::getpid())))
+                  .string();
+  }
+  aat::SimulatedProjectSpec spec;
+  spec.name = "bench";
+  spec.description = "aat_ba_bench block";
+  spec.flight_indices = {0};
+  const auto io_start = Clock::now();
+  aat::WriteSimulatedProject(block, spec, out_dir);
+  loaded.project = aat::LoadProject(out_dir + "/project.yaml");
+  loaded.ties = ReadTies(loaded.project);
+  const double io_s = SecondsSince(io_start);
+  if (remove_dir) std::filesystem::remove_all(out_dir);
+
+  std::printf(
+      "block: %zu images, %d strips, %d tie points, %d ground points, "
+      "%zu tie observations, %zu GCP observations\n",
+      loaded.project.images.size(),
+      args.num_strips,
+      block.NumTiePoints(),
+      block.NumGroundPoints(),
+      loaded.ties.size(),
+      loaded.project.measurements.size());
+  std::printf(
+      "simulation %.1f s, write + load %.1f s; memory before "
+      "adjustment: VmRSS %.0f MiB, VmHWM %.0f MiB\n",
+      sim_s,
+      io_s,
+      StatusMib("VmRSS"),
+      StatusMib("VmHWM"));
+  return loaded;
+}
+
+// The adjuster's options the arguments ask for, printed.
+aat::BundleAdjustmentOptions AdjustmentOptions(const BenchArgs& args) {
+  aat::BundleAdjustmentOptions ba_options;
+  ba_options.num_threads = args.num_threads;
+  ba_options.compute_covariance = args.covariance;
+  ba_options.max_covariance_parameters = 20000;
+  ba_options.data_snooping = args.snooping;
+  if (args.trivial_loss) ba_options.tie_point_loss = aat::LossType::TRIVIAL;
+  if (args.eigen_sparse) {
+    ba_options.solver_options.sparse_linear_algebra_library_type =
+        ceres::EIGEN_SPARSE;
+  }
+  if (args.iterative_schur) {
+    ba_options.solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    ba_options.solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+  }
+  if (args.function_tolerance > 0.0)
+    ba_options.solver_options.function_tolerance = args.function_tolerance;
+  std::printf(
+      "calibration set %s, linear solver %s, function tolerance "
+      "%g, loss %s, snooping %s, covariance %s, threads %d\n",
+      args.calibration_set.c_str(),
+      args.iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI" : "SPARSE_SCHUR",
+      ba_options.solver_options.function_tolerance,
+      args.trivial_loss ? "trivial" : "cauchy (robust pass)",
+      args.snooping ? "on" : "off",
+      args.covariance ? "on" : "off",
+      args.num_threads);
+  std::fflush(stdout);
+  return ba_options;
+}
+
+// The adjustment's figures, the peak memory and the load at the end.
+void PrintResults(const aat::BundleAdjustmentSummary& summary,
+                  double ba_wall_s) {
+  std::cout << summary.BriefReport() << "\n";
+  std::printf("success: %s %s\n",
+              summary.success ? "yes" : "no",
+              summary.message.c_str());
+  std::printf("parameters %d, residuals %d, redundancy %d\n",
+              summary.num_parameters,
+              summary.num_residuals,
+              summary.redundancy);
+  std::printf(
+      "wall time of Solve(): %.1f s (solve %.1f s, covariance "
+      "%.1f s, total %.1f s)\n",
+      ba_wall_s,
+      summary.solve_time_s,
+      summary.covariance_time_s,
+      summary.total_time_s);
+  std::printf("iterations %d, passes %d, sigma0 %.3f (%.2f um)\n",
+              summary.num_iterations,
+              summary.num_passes,
+              summary.sigma0,
+              summary.sigma0_um);
+  std::printf("covariance computed: %s\n",
+              summary.covariance_computed ? "yes" : "no");
+  for (const std::string& warning : summary.warnings)
+    std::printf("warning: %s\n", warning.c_str());
+  for (const std::string& degeneracy : summary.degeneracies)
+    std::printf("degeneracy: %s\n", degeneracy.c_str());
+  std::printf("peak memory: ru_maxrss %.0f MiB, VmHWM %.0f MiB\n",
+              MaxRssMib(),
+              StatusMib("VmHWM"));
+  std::printf("load average at end: %s\n", LoadAverage().c_str());
+}
+
+// Simulation, adjustment and report; the exit code.
+int Run(const BenchArgs& args) {
+  const LoadedBlock loaded = SimulateAndLoad(args);
+  auto config =
+      aat::BundleAdjustmentConfig::FromCalibrationSet(args.calibration_set);
+  if (!config) {
+    std::cerr << "unknown calibration set " << args.calibration_set << "\n";
     return 2;
   }
+  const aat::BundleAdjuster adjuster(AdjustmentOptions(args), *config);
+  aat::BundleAdjustmentResult result;
+  const auto ba_start = Clock::now();
+  const aat::BundleAdjustmentSummary summary =
+      adjuster.Solve(loaded.project, loaded.ties, &result);
+  PrintResults(summary, SecondsSince(ba_start));
+  return 0;
+}
 
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::optional<BenchArgs> args = ParseArgs(argc, argv);
+  if (!args) return 2;
   std::printf("cores (hardware_concurrency): %u\n",
               std::thread::hardware_concurrency());
   std::printf("load average at start: %s\n", LoadAverage().c_str());
-
   try {
-    const auto sim_start = Clock::now();
-    const aat::SimulationOptions options =
-        BlockOptions(num_strips, num_images / num_strips, points_per_position);
-    const aat::SimulatedBlock block = aat::SimulateBlock(options);
-    const double sim_s = SecondsSince(sim_start);
-
-    const bool remove_dir = out_dir.empty();
-    if (out_dir.empty()) {
-      out_dir = (std::filesystem::temp_directory_path() /
-                 ("aat_ba_bench_" + std::to_string(::getpid())))
-                    .string();
-    }
-    aat::SimulatedProjectSpec spec;
-    spec.name = "bench";
-    spec.description = "aat_ba_bench block";
-    spec.flight_indices = {0};
-    const auto io_start = Clock::now();
-    aat::WriteSimulatedProject(block, spec, out_dir);
-    const aat::Project project = aat::LoadProject(out_dir + "/project.yaml");
-    const std::vector<aat::ImageMeasurement> ties = ReadTies(project);
-    const double io_s = SecondsSince(io_start);
-    if (remove_dir) std::filesystem::remove_all(out_dir);
-
-    std::printf(
-        "block: %zu images, %d strips, %d tie points, %d ground points, "
-        "%zu tie observations, %zu GCP observations\n",
-        project.images.size(),
-        num_strips,
-        block.NumTiePoints(),
-        block.NumGroundPoints(),
-        ties.size(),
-        project.measurements.size());
-    std::printf(
-        "simulation %.1f s, write + load %.1f s; memory before "
-        "adjustment: VmRSS %.0f MiB, VmHWM %.0f MiB\n",
-        sim_s,
-        io_s,
-        StatusMib("VmRSS"),
-        StatusMib("VmHWM"));
-
-    auto config =
-        aat::BundleAdjustmentConfig::FromCalibrationSet(calibration_set);
-    if (!config) {
-      std::cerr << "unknown calibration set " << calibration_set << "\n";
-      return 2;
-    }
-    aat::BundleAdjustmentOptions ba_options;
-    ba_options.num_threads = num_threads;
-    ba_options.compute_covariance = covariance;
-    ba_options.max_covariance_parameters = 20000;
-    ba_options.data_snooping = snooping;
-    if (trivial_loss) ba_options.tie_point_loss = aat::LossType::TRIVIAL;
-    if (eigen_sparse) {
-      ba_options.solver_options.sparse_linear_algebra_library_type =
-          ceres::EIGEN_SPARSE;
-    }
-    if (iterative_schur) {
-      ba_options.solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
-      ba_options.solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
-    }
-    if (function_tolerance > 0.0)
-      ba_options.solver_options.function_tolerance = function_tolerance;
-    std::printf(
-        "calibration set %s, linear solver %s, function tolerance "
-        "%g, loss %s, snooping %s, covariance %s, threads %d\n",
-        calibration_set.c_str(),
-        iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI" : "SPARSE_SCHUR",
-        ba_options.solver_options.function_tolerance,
-        trivial_loss ? "trivial" : "cauchy (robust pass)",
-        snooping ? "on" : "off",
-        covariance ? "on" : "off",
-        num_threads);
-    std::fflush(stdout);
-
-    const aat::BundleAdjuster adjuster(ba_options, *config);
-    aat::BundleAdjustmentResult result;
-    const auto ba_start = Clock::now();
-    const aat::BundleAdjustmentSummary summary =
-        adjuster.Solve(project, ties, &result);
-    const double ba_wall_s = SecondsSince(ba_start);
-
-    std::cout << summary.BriefReport() << "\n";
-    std::printf("success: %s %s\n",
-                summary.success ? "yes" : "no",
-                summary.message.c_str());
-    std::printf("parameters %d, residuals %d, redundancy %d\n",
-                summary.num_parameters,
-                summary.num_residuals,
-                summary.redundancy);
-    std::printf(
-        "wall time of Solve(): %.1f s (solve %.1f s, covariance "
-        "%.1f s, total %.1f s)\n",
-        ba_wall_s,
-        summary.solve_time_s,
-        summary.covariance_time_s,
-        summary.total_time_s);
-    std::printf("iterations %d, passes %d, sigma0 %.3f (%.2f um)\n",
-                summary.num_iterations,
-                summary.num_passes,
-                summary.sigma0,
-                summary.sigma0_um);
-    std::printf("covariance computed: %s\n",
-                summary.covariance_computed ? "yes" : "no");
-    for (const std::string& warning : summary.warnings)
-      std::printf("warning: %s\n", warning.c_str());
-    for (const std::string& degeneracy : summary.degeneracies)
-      std::printf("degeneracy: %s\n", degeneracy.c_str());
-    std::printf("peak memory: ru_maxrss %.0f MiB, VmHWM %.0f MiB\n",
-                MaxRssMib(),
-                StatusMib("VmHWM"));
-    std::printf("load average at end: %s\n", LoadAverage().c_str());
+    return Run(*args);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return 1;
   }
-  return 0;
 }
