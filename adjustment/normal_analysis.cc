@@ -12,6 +12,7 @@
 #include "adjustment/reduced_normals.h"
 #include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
+#include "core/parallel.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "core/timer.h"
@@ -394,12 +395,9 @@ void NormalAnalyser::Evaluate(const std::vector<int>& obs_indices,
 
 void NormalAnalyser::RunParallel(
     const std::function<void(int, int)>& fn) const {
-  std::vector<std::thread> threads;
-  for (int t = 0; t < num_threads_; ++t)
-    threads.emplace_back([&, t] {
-      for (int i = t; i < num_tasks_; i += num_threads_) fn(t, i);
-    });
-  for (std::thread& thread : threads) thread.join();
+  ParallelForStatic(num_tasks_, num_threads_, [&fn](int thread, int64_t task) {
+    fn(thread, static_cast<int>(task));
+  });
 }
 
 void NormalAnalyser::ReduceNormals(ReducedNormalMatrix* reduced) {

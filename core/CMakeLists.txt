@@ -7,6 +7,7 @@ aat_add_library(NAME aat_core
     geodesy.h geodesy.cc
     input_hasher.h input_hasher.cc
     logging.h logging.cc
+    parallel.h
     rotation.h rotation.cc
     scene.h scene.cc
     sensor_orientation.h sensor_orientation.cc
@@ -28,3 +29,4 @@ aat_add_test(NAME core/units_test SRCS units_test.cc DEPS aat_core)
 aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)
 aat_add_test(NAME core/camera_test SRCS camera_test.cc DEPS aat_core)
 aat_add_test(NAME core/sensor_orientation_test SRCS sensor_orientation_test.cc DEPS aat_core)
+aat_add_test(NAME core/parallel_test SRCS parallel_test.cc DEPS aat_core)

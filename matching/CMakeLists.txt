@@ -27,7 +27,6 @@ aat_add_library(NAME aat_matching
     heading_check.h heading_check.cc
     matcher.h matcher.cc
     pairs.h pairs.cc
-    parallel.h
     point_grid.h
     progress.h progress.cc
     tiepoint_quality.h tiepoint_quality.cc

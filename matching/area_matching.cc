@@ -2,8 +2,8 @@
 #include "matching/area_matching.h"
 
 #include "core/logging.h"
+#include "core/parallel.h"
 #include "core/timer.h"
-#include "matching/parallel.h"
 #include "matching/track_footprint.h"
 
 #include <Eigen/Geometry>

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/progress.h"
 
-#include "matching/parallel.h"
+#include "core/parallel.h"
 
 #include <gtest/gtest.h>
 

@@ -3,10 +3,10 @@
 
 #include "core/atomic_file.h"
 #include "core/logging.h"
+#include "core/parallel.h"
 #include "matching/area_matching.h"
 #include "matching/database.h"
 #include "matching/features.h"
-#include "matching/parallel.h"
 #include "matching/progress.h"
 #include "matching/tiepoint_quality.h"
 

@@ -2,6 +2,7 @@
 #include "simulation/renderer.h"
 
 #include "core/logging.h"
+#include "core/parallel.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -31,20 +32,6 @@ inline double GaussianFromKey(uint64_t key) {
   const double u1 = (static_cast<double>(h1 >> 11) + 0.5) * 0x1.0p-53;
   const double u2 = static_cast<double>(h2 >> 11) * 0x1.0p-53;
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
-
-// Runs body(index) for index in [0, count) on num_threads threads, handing
-// out indices one at a time.
-template <typename Body>
-void ParallelFor(int count, int num_threads, const Body& body) {
-  std::atomic<int> next(0);
-  auto worker = [&]() {
-    for (int i = next++; i < count; i = next++) body(i);
-  };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < num_threads; ++t) threads.emplace_back(worker);
-  worker();
-  for (std::thread& thread : threads) thread.join();
 }
 
 // Exactly computed ray at a coarse-grid pixel.
