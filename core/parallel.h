@@ -44,6 +44,30 @@ void RunWorkers(int num_threads, Worker&& worker) {
   for (std::thread& thread : threads) thread.join();
 }
 
+// The first exception thrown in any worker, rethrown in the caller.
+class FirstError {
+ public:
+  bool failed() const { return failed_.load(); }
+  template <typename Body>
+  void Run(Body&& body) {
+    try {
+      body();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+      failed_ = true;
+    }
+  }
+  void Rethrow() const {
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  std::atomic<bool> failed_{false};
+  std::exception_ptr error_;
+  std::mutex mutex_;
+};
+
 }  // namespace internal
 
 template <typename Fn>
@@ -51,46 +75,28 @@ void ParallelFor(int64_t n, int num_threads, Fn&& fn) {
   if (n <= 0) return;
   num_threads = internal::ThreadsFor(n, num_threads);
   std::atomic<int64_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&](int) {
-    while (!failed.load()) {
+  internal::FirstError error;
+  internal::RunWorkers(num_threads, [&](int) {
+    while (!error.failed()) {
       const int64_t i = next.fetch_add(1);
       if (i >= n) break;
-      try {
-        fn(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
+      error.Run([&] { fn(i); });
     }
-  };
-  internal::RunWorkers(num_threads, worker);
-  if (error) std::rethrow_exception(error);
+  });
+  error.Rethrow();
 }
 
 template <typename Fn>
 void ParallelForStatic(int64_t n, int num_threads, Fn&& fn) {
   if (n <= 0) return;
   num_threads = internal::ThreadsFor(n, num_threads);
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  auto worker = [&](int thread) {
-    for (int64_t i = thread; i < n && !failed.load(); i += num_threads) {
-      try {
-        fn(thread, i);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
+  internal::FirstError error;
+  internal::RunWorkers(num_threads, [&](int thread) {
+    for (int64_t i = thread; i < n && !error.failed(); i += num_threads) {
+      error.Run([&] { fn(thread, i); });
     }
-  };
-  internal::RunWorkers(num_threads, worker);
-  if (error) std::rethrow_exception(error);
+  });
+  error.Rethrow();
 }
 
 }  // namespace aat
