@@ -2,6 +2,7 @@
 #include "io/csv.h"
 
 #include "core/logging.h"
+#include "io/reader_test_utils.h"
 #include "tests/test_utils.h"
 
 #include <gmock/gmock.h>
@@ -15,17 +16,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// Runs `fn`, expects exactly one InputError and returns its message.
-template <typename Fn>
-std::string InputErrorOf(Fn fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return "";
-}
+using testing::InputErrorOf;
 
 TEST(ParseFiniteDouble, Nominal) {
   double v = 0.0;

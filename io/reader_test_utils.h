@@ -2,16 +2,20 @@
 #pragma once
 
 // Helpers of the tests of the project's per-format readers
-// (io/*_reader_test.cc, project_yaml_test.cc, csv_position_test.cc).
+// (io/*_reader_test.cc, project_yaml_test.cc, csv_position_test.cc,
+// csv_test.cc).
 
 #include "core/logging.h"
 #include "core/scene.h"
+
+#include <gtest/gtest.h>
 
 #include <string>
 
 namespace aat::testing {
 
-// The message of the InputError `fn` throws, "" when it throws none.
+// Runs `fn`, expects exactly one InputError and returns its message (a
+// test failure and "" when it throws none).
 template <typename Fn>
 std::string InputErrorOf(Fn fn) {
   try {
@@ -19,6 +23,7 @@ std::string InputErrorOf(Fn fn) {
   } catch (const InputError& e) {
     return e.what();
   }
+  ADD_FAILURE() << "no InputError";
   return "";
 }
 
