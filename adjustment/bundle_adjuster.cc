@@ -8,32 +8,12 @@
 #include "adjustment/blunder_detection.h"
 #include "adjustment/cost_functors.h"
 #include "adjustment/initial_values.h"
-#include "adjustment/intersection.h"
 #include "adjustment/normal_analysis.h"
-#include "adjustment/reduced_normals.h"
-#include "adjustment/reprojection_cost_function.h"
 #include "core/logging.h"
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
 #include "core/timer.h"
 
 #include <Eigen/Dense>
-#include <Eigen/Sparse>
 #include <ceres/ceres.h>
-#include <ceres/manifold.h>
-
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <functional>
-#include <iomanip>
-#include <limits>
-#include <memory>
-#include <set>
-#include <sstream>
-#include <thread>
-#include <unordered_map>
-#include <unordered_set>
 
 namespace aat {
 
@@ -73,7 +53,6 @@ namespace {
 
 using internal::AdjustmentState;
 using internal::FormatDouble;
-using internal::ImageBlock;
 using internal::NormalAnalysis;
 using internal::Observation;
 
