@@ -35,10 +35,15 @@ ImageMeasurement MeasurementFromPixel(const Project& project,
   return m;
 }
 
-void ReadImageMeasurementsCsv(const std::string& path,
-                              bool tie_points,
-                              const Project& project,
-                              std::vector<ImageMeasurement>* out) {
+namespace {
+
+// The rows of an image measurements CSV: ground points (`tie_names` null)
+// or tie points, whose names are appended to `*tie_names` on their first
+// appearance.
+void ReadMeasurementRows(const std::string& path,
+                         const Project& project,
+                         std::vector<std::string>* tie_names,
+                         std::vector<ImageMeasurement>* out) {
   const CsvTable csv =
       CsvTable::Read(path, {"image", "point", "col", "row", "sigma_px"});
   for (const char* name : {"image", "point", "col", "row"}) {
@@ -55,9 +60,12 @@ void ReadImageMeasurementsCsv(const std::string& path,
     }
     const std::string point_name = csv.GetString(row, "point");
     PointId point_id = kInvalidPointId;
-    if (tie_points) {
+    if (tie_names != nullptr) {
       if (point_name.empty()) csv.Fail(row, "point", "empty tie point name");
-      point_id = tie_ids.emplace(point_name, tie_ids.size() + 1).first->second;
+      const auto [it, inserted] = tie_ids.emplace(
+          point_name, static_cast<PointId>(tie_names->size() + 1));
+      if (inserted) tie_names->push_back(point_name);
+      point_id = it->second;
     } else {
       const GroundPoint* point = project.FindGroundPoint(point_name);
       if (point == nullptr) {
@@ -90,6 +98,25 @@ void ReadImageMeasurementsCsv(const std::string& path,
           csv.Fail(row, field, what);
         }));
   }
+}
+
+}  // namespace
+
+void ReadImageMeasurementsCsv(const std::string& path,
+                              bool tie_points,
+                              const Project& project,
+                              std::vector<ImageMeasurement>* out) {
+  std::vector<std::string> tie_names;
+  ReadMeasurementRows(path, project, tie_points ? &tie_names : nullptr, out);
+}
+
+std::vector<ImageMeasurement> ReadTieMeasurements(
+    const std::string& path,
+    const Project& project,
+    std::vector<std::string>* names) {
+  std::vector<ImageMeasurement> measurements;
+  ReadMeasurementRows(path, project, names, &measurements);
+  return measurements;
 }
 
 }  // namespace aat

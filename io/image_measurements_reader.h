@@ -38,11 +38,26 @@ ImageMeasurement MeasurementFromPixel(const Project& project,
 // Reads an image measurements CSV into `out`; images must be in
 // `project`. Ground-point measurements (`tie_points` false) must name a
 // ground point of `project`; tie-point names are free and get the tie-point
-// ids 1, 2, ... in order of first appearance. Throws InputError naming file,
-// line and column.
+// ids 1, 2, ... in order of first appearance (ReadTieMeasurements). Throws
+// InputError naming file, line and column.
 void ReadImageMeasurementsCsv(const std::string& path,
                               bool tie_points,
                               const Project& project,
                               std::vector<ImageMeasurement>* out);
+
+// The one reader of tie-point CSVs (image, point, col, row[, sigma_px]): a
+// project's `tie_points`, `aat adjust --tie-points` and the workspace's
+// tiepoints_image.csv (matching/workspace.h), with the same checks as
+// ReadImageMeasurementsCsv (known image, non-empty name, pixel inside the
+// image, sigma_px > 0, no point twice in an image). Returns the
+// measurements in the order of the file, in image coordinates (mm) of each
+// image's camera; each tie-point name is appended to `names` on its first
+// appearance and gets the id of its place there (`(*names)[id - 1]`: 1, 2,
+// ... for an empty `names`). The sigma is sigma_px times the pixel pitch
+// where given, else 0 (the project's image sigma).
+std::vector<ImageMeasurement> ReadTieMeasurements(
+    const std::string& path,
+    const Project& project,
+    std::vector<std::string>* names);
 
 }  // namespace aat

@@ -1,16 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-// Readers of the tie-point CSV files of a run's workspace
-// (matching/workspace.h) and of `aat adjust --tie-points`
-// (docs/project-file.md), with the point names kept:
-//
-//   tiepoints_image.csv, tie_measurements.csv
-//       image, point, col, row[, sigma_px]: one image measurement per line;
-//       col, row in pixels with the centre of the top-left pixel at (0, 0)
-//   tiepoints_object.csv
-//       point, X_m, Y_m, Z_m (mapping frame), rays, max_angle_deg, rms_px:
-//       the tracks stage's intersected points
+// The reader of the tracks stage's tiepoints_object.csv (matching/workspace.h):
+//   point, X_m, Y_m, Z_m (mapping frame), rays, max_angle_deg, rms_px.
+// The image measurements of tie points (tiepoints_image.csv,
+// tie_measurements.csv) are read by ReadTieMeasurements
+// (io/image_measurements_reader.h), the one reader of that format.
 //
 // Every error is an InputError "path:line: field 'column': reason"
 // (io/csv.h).
@@ -21,21 +16,8 @@
 
 #include <map>
 #include <string>
-#include <vector>
 
 namespace aat {
-
-// The image measurements of a tie-point CSV (columns above) in the order of
-// the file, image coordinates in mm (the image's camera). Each tie point
-// name is appended to `names` on its first appearance and gets the id of its
-// place there (`(*names)[id - 1]`: 1, 2, ... for an empty `names`).
-// The sigma is the file's sigma_px times the pixel pitch where given, else
-// 0 (the project's image sigma). Throws InputError for an unknown image or
-// a missing or malformed field.
-std::vector<ImageMeasurement> ReadTieMeasurements(
-    const std::string& path,
-    const Project& project,
-    std::vector<std::string>* names);
 
 // A point of tiepoints_object.csv: position (mapping frame, m) and RMS
 // reprojection error (px).

@@ -3,8 +3,8 @@
 
 #include "core/atomic_file.h"
 #include "io/csv.h"
+#include "io/image_measurements_reader.h"
 #include "io/project_io.h"
-#include "io/tie_measurements_io.h"
 #include "matching/pairs.h"
 #include "pipeline/adjustment_output.h"
 #include "pipeline/calibration_groups.h"

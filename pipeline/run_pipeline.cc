@@ -10,6 +10,7 @@
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "io/colmap_model.h"
 #include "io/csv.h"
+#include "io/image_measurements_reader.h"
 #include "io/project_io.h"
 #include "io/tie_measurements_io.h"
 #include "matching/database.h"
