@@ -41,10 +41,10 @@ void AddResidual(AdjustmentState* state,
       *loss_used |= use_loss;
       const Camera& camera = state->cameras[image.camera].certificate;
       if (camera.rolling_shutter_readout_s > 0.0) {
-        obs.residual_block = problem.AddResidualBlock(
+        obs.pass.residual_block = problem.AddResidualBlock(
             RollingShutterReprojectionCostFunctor::Create(
                 obs.value.head<2>(),
-                obs.sigma[0],
+                obs.pass.sigma[0],
                 RollingShutterReprojectionCostFunctor::RowTime(
                     obs.value.head<2>(),
                     camera.HeightMm(),
@@ -58,8 +58,8 @@ void AddResidual(AdjustmentState* state,
             image.rate);
         break;
       }
-      obs.residual_block = problem.AddResidualBlock(
-          new ReprojectionCostFunction(obs.value.head<2>(), obs.sigma[0]),
+      obs.pass.residual_block = problem.AddResidualBlock(
+          new ReprojectionCostFunction(obs.value.head<2>(), obs.pass.sigma[0]),
           use_loss ? loss : nullptr,
           state->cameras[image.camera].params,
           image.center,
@@ -68,10 +68,10 @@ void AddResidual(AdjustmentState* state,
       break;
     }
     case ObservationGroup::GCP:
-      obs.residual_block =
-          problem.AddResidualBlock(GcpCostFunctor::Create(obs.value, obs.sigma),
-                                   nullptr,
-                                   state->points[obs.point].xyz);
+      obs.pass.residual_block = problem.AddResidualBlock(
+          GcpCostFunctor::Create(obs.value, obs.pass.sigma),
+          nullptr,
+          state->points[obs.point].xyz);
       break;
     case ObservationGroup::GNSS: {
       ImageBlock& image = state->images[obs.image];
@@ -84,9 +84,9 @@ void AddResidual(AdjustmentState* state,
                                      strip.gnss_shift,
                                      strip.gnss_drift,
                                      state->time_offset};
-      obs.residual_block = problem.AddResidualBlock(
+      obs.pass.residual_block = problem.AddResidualBlock(
           GnssPositionCostFunctor::Create(obs.value,
-                                          obs.sigma,
+                                          obs.pass.sigma,
                                           lever.offset_m,
                                           lever.frame,
                                           image.image->time_s - strip.t0_s,
@@ -98,9 +98,9 @@ void AddResidual(AdjustmentState* state,
     case ObservationGroup::IMU: {
       ImageBlock& image = state->images[obs.image];
       StripBlock& strip = state->strips[image.strip];
-      obs.residual_block = problem.AddResidualBlock(
+      obs.pass.residual_block = problem.AddResidualBlock(
           ImuAttitudeCostFunctor::Create(obs.value,
-                                         obs.sigma,
+                                         obs.pass.sigma,
                                          image.image->gnss_imu.mapping_from_nav,
                                          image.image->time_s - strip.t0_s),
           nullptr,
@@ -118,7 +118,7 @@ void AddResidual(AdjustmentState* state,
                 new CorrelatedPriorFunctor(*obs.joint_prior));
         for (int size : obs.prior_block_sizes) joint->AddParameterBlock(size);
         joint->SetNumResiduals(obs.size);
-        obs.residual_block =
+        obs.pass.residual_block =
             problem.AddResidualBlock(joint, nullptr, obs.prior_blocks);
         break;
       }
@@ -139,7 +139,7 @@ void AddResidual(AdjustmentState* state,
         cost = ParameterPriorCostFunctor<kNumCameraParams>::Create(
             obs.prior_value, obs.prior_weight);
       }
-      obs.residual_block =
+      obs.pass.residual_block =
           problem.AddResidualBlock(cost, nullptr, obs.prior_block);
       break;
     }
@@ -215,8 +215,9 @@ void BuildProblem(AdjustmentState* state, bool robust) {
   }
   bool loss_used = false;
   for (Observation& obs : state->observations) {
-    obs.residual_block = nullptr;
-    if (!obs.active || (obs.point >= 0 && !state->points[obs.point].active))
+    obs.pass.residual_block = nullptr;
+    if (!obs.pass.active ||
+        (obs.point >= 0 && !state->points[obs.point].active))
       continue;
     AddResidual(state, loss, &obs, &loss_used);
   }
@@ -322,36 +323,37 @@ bool SolvePass(AdjustmentState* state,
 
 void EvaluateResiduals(AdjustmentState* state) {
   for (Observation& obs : state->observations) {
-    obs.whitened.setZero();
-    obs.has_redundancy = false;
-    if (obs.residual_block == nullptr) continue;
+    obs.pass.whitened.setZero();
+    obs.pass.has_redundancy = false;
+    if (obs.pass.residual_block == nullptr) continue;
     double cost = 0.0;
     std::vector<double> residuals(
-        state->problem->GetCostFunctionForResidualBlock(obs.residual_block)
+        state->problem->GetCostFunctionForResidualBlock(obs.pass.residual_block)
             ->num_residuals());
     state->problem->EvaluateResidualBlock(
-        obs.residual_block, false, &cost, residuals.data(), nullptr);
+        obs.pass.residual_block, false, &cost, residuals.data(), nullptr);
     for (int i = 0; i < std::min(obs.size, 3); ++i)
-      obs.whitened[i] = residuals[i];
+      obs.pass.whitened[i] = residuals[i];
   }
 }
 
 void RejectTieOutliers(AdjustmentState* state) {
   for (Observation& obs : state->observations) {
     if (obs.group != ObservationGroup::TIE_IMAGE ||
-        obs.residual_block == nullptr) {
+        obs.pass.residual_block == nullptr) {
       continue;
     }
     int component = 0;
-    const double worst = obs.whitened.head<2>().cwiseAbs().maxCoeff(&component);
+    const double worst =
+        obs.pass.whitened.head<2>().cwiseAbs().maxCoeff(&component);
     if (worst > state->options.tie_point_rejection_threshold) {
-      obs.active = false;
+      obs.pass.active = false;
       RejectedObservation rejected;
       rejected.group = obs.group;
       rejected.image = state->ObservationImage(obs);
       rejected.point = state->ObservationPoint(obs);
       rejected.component = component;
-      rejected.normalized_residual = obs.whitened[component];
+      rejected.normalized_residual = obs.pass.whitened[component];
       rejected.stage = "robust pass";
       state->summary.rejected.push_back(rejected);
     }

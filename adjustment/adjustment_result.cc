@@ -64,7 +64,7 @@ bool StripsEstimated(const BundleAdjustmentConfig& config) {
 void CountObservations(AdjustmentState* state, const NormalAnalysis* analysis) {
   int num_residuals = 0;
   for (const Observation& obs : state->observations) {
-    if (obs.residual_block == nullptr) continue;
+    if (obs.pass.residual_block == nullptr) continue;
     if (obs.group == ObservationGroup::PRIOR) {
       for (int i = 0; i < obs.prior_weight.size(); ++i) {
         if (obs.prior_weight[i] > 0.0) ++num_residuals;
@@ -87,14 +87,15 @@ void CountObservations(AdjustmentState* state, const NormalAnalysis* analysis) {
   state->summary.sum_of_redundancy_numbers = 0.0;
   if (analysis != nullptr && analysis->ok) {
     for (const Observation& obs : state->observations) {
-      if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
+      if (obs.pass.residual_block == nullptr || !obs.pass.has_redundancy)
+        continue;
       const int n = obs.group == ObservationGroup::PRIOR
                         ? static_cast<int>(obs.prior_weight.size())
                         : std::min(obs.size, 3);
       for (int i = 0; i < n && i < 3; ++i) {
         if (obs.group == ObservationGroup::PRIOR && !(obs.prior_weight[i] > 0))
           continue;
-        state->summary.sum_of_redundancy_numbers += obs.redundancy[i];
+        state->summary.sum_of_redundancy_numbers += obs.pass.redundancy[i];
       }
     }
   }
@@ -140,21 +141,21 @@ void ResidualStatistics(AdjustmentState* state) {
     for (const Observation& obs : state->observations) {
       if (obs.group != group) continue;
       any = true;
-      if (obs.residual_block == nullptr) continue;
+      if (obs.pass.residual_block == nullptr) continue;
       ++stats.num_observations;
       for (int i = 0; i < std::min(obs.size, n); ++i) {
-        double v = obs.whitened[i];
+        double v = obs.pass.whitened[i];
         sum_normalized += v * v;
         ++count_components;
-        if (obs.has_redundancy) {
-          stats.redundancy += obs.redundancy[i];
+        if (obs.pass.has_redundancy) {
+          stats.redundancy += obs.pass.redundancy[i];
           sum_weighted += v * v;
         }
         if (group == ObservationGroup::PRIOR) {
           stats.rms[i] += v * v;
           continue;
         }
-        v *= obs.sigma[i];
+        v *= obs.pass.sigma[i];
         if (n == 2) v *= 1e3;  // mm -> um
         if (group == ObservationGroup::IMU) v = RadToMgon(v);
         stats.rms[i] += v * v;
@@ -193,13 +194,13 @@ void ImageResiduals(AdjustmentState* state) {
   int num_px = 0;
   for (const Observation& obs : state->observations) {
     if (obs.group != ObservationGroup::TIE_IMAGE ||
-        obs.residual_block == nullptr) {
+        obs.pass.residual_block == nullptr) {
       continue;
     }
     const double pitch_mm = state->cameras[state->images[obs.image].camera]
                                 .certificate.pixel_pitch_mm;
     for (int i = 0; i < 2; ++i) {
-      const double v_px = obs.whitened[i] * obs.sigma[i] / pitch_mm;
+      const double v_px = obs.pass.whitened[i] * obs.pass.sigma[i] / pitch_mm;
       sum_px2 += v_px * v_px;
       ++num_px;
     }
@@ -219,14 +220,14 @@ void ImageResiduals(AdjustmentState* state) {
     r.image_id = image.image_id;
     r.image = image.name;
     r.strip_id = image.strip_id;
-    if (obs.residual_block == nullptr) continue;
-    const Eigen::Vector3d v = obs.whitened.cwiseProduct(obs.sigma);
+    if (obs.pass.residual_block == nullptr) continue;
+    const Eigen::Vector3d v = obs.pass.whitened.cwiseProduct(obs.pass.sigma);
     if (obs.group == ObservationGroup::GNSS) {
       r.gnss_m = v;
-      if (obs.has_redundancy) r.gnss_normalized = obs.normalized;
+      if (obs.pass.has_redundancy) r.gnss_normalized = obs.pass.normalized;
     } else {
       r.imu_rad = v;
-      if (obs.has_redundancy) r.imu_normalized = obs.normalized;
+      if (obs.pass.has_redundancy) r.imu_normalized = obs.pass.normalized;
     }
   }
   state->summary.image_residuals.clear();
@@ -464,7 +465,7 @@ void AdjustedImages(AdjustmentState* state,
   for (const Observation& obs : state->observations) {
     if ((obs.group == ObservationGroup::TIE_IMAGE ||
          obs.group == ObservationGroup::CONTROL_IMAGE) &&
-        obs.residual_block != nullptr) {
+        obs.pass.residual_block != nullptr) {
       ++image_points[obs.image];
     }
   }

@@ -353,6 +353,7 @@ bool BuildState(
   state->image_sigma_mm = state->options.image_sigma_mm.value_or(
       state->project.stochastic.image_sigma_mm);
   state->summary.image_sigma_um = state->image_sigma_mm * 1e3;
+  state->summary.tie_sigma_um = state->summary.image_sigma_um;  // as stated
   AddCameras(state);
   AddStripsAndSystemBlocks(state);
   std::map<ImageId, int> image_index;
@@ -362,6 +363,9 @@ bool BuildState(
   AddGcpObservations(state);
   AddGnssImuObservations(state);
   AddPriors(state);
+  // The passes start from the input sigmas (variance components scale
+  // them, blunder_detection.h).
+  for (Observation& obs : state->observations) obs.pass.sigma = obs.sigma;
   return true;
 }
 

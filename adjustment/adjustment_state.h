@@ -15,9 +15,9 @@
 //                         numbers, point and check-point covariances;
 //   blunder_detection.h   data snooping and variance components;
 //   adjustment_result.h   the summary and the adjusted block.
-// Input observations (Observation::value, sigma) are set once by the set-up;
-// what a pass changes is kept apart in each Observation's "state of the last
-// pass" fields and in the parameter blocks.
+// Input observations (Observation) are set once by the set-up; what a pass
+// changes is kept apart in each Observation's `pass` (ObservationPass) and in
+// the parameter blocks.
 
 #include "adjustment/bundle_adjuster.h"
 #include "adjustment/cost_functors.h"
@@ -146,14 +146,31 @@ struct CheckPointBlock {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // unscaled
 };
 
+// What the passes make of an observation: the only part of an Observation
+// that changes after BuildState (adjustment_problem.h, normal_analysis.h,
+// blunder_detection.h write it; the result reads it).
+struct ObservationPass {
+  // In the problem; cleared by the rejection after the robust pass and by
+  // data snooping.
+  bool active = true;
+  // The input sigma times the variance components estimated so far.
+  Eigen::Vector3d sigma = Eigen::Vector3d::Ones();
+  ceres::ResidualBlockId residual_block = nullptr;  // null: not in the problem
+  Eigen::Vector3d whitened = Eigen::Vector3d::Zero();    // v / sigma
+  Eigen::Vector3d redundancy = Eigen::Vector3d::Zero();  // r_i
+  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();  // w_i = v / sigma_v
+  bool has_redundancy = false;  // redundancy and normalized computed
+};
+
+// One observation of the adjustment. Everything but `pass` is input, set
+// once by BuildState (adjustment_setup.h) and read-only after it.
 struct Observation {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
   int image = -1;
   int point = -1;
   int size = 0;
   Eigen::Vector3d value = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sigma = Eigen::Vector3d::Ones();
-  bool active = true;
+  Eigen::Vector3d sigma = Eigen::Vector3d::Ones();  // a priori
   // PRIOR observations.
   double* prior_block = nullptr;
   Eigen::VectorXd prior_value;
@@ -164,12 +181,8 @@ struct Observation {
   std::vector<double*> prior_blocks;
   std::vector<int> prior_block_sizes;
   std::string label;
-  // State of the last pass.
-  ceres::ResidualBlockId residual_block = nullptr;
-  Eigen::Vector3d whitened = Eigen::Vector3d::Zero();
-  Eigen::Vector3d redundancy = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normalized = Eigen::Vector3d::Zero();
-  bool has_redundancy = false;
+
+  ObservationPass pass;
 };
 
 // Columns of the reduced normal matrix analysis.

@@ -258,8 +258,8 @@ TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
   }
   std::vector<const Observation*> in_problem;
   for (const Observation& obs : state.observations) {
-    if (obs.residual_block == nullptr) continue;
-    evaluate.residual_blocks.push_back(obs.residual_block);
+    if (obs.pass.residual_block == nullptr) continue;
+    evaluate.residual_blocks.push_back(obs.pass.residual_block);
     in_problem.push_back(&obs);
   }
   ceres::CRSMatrix crs;
@@ -279,14 +279,14 @@ TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
   double sum_r = 0.0;
   for (const Observation* obs : in_problem) {
     const int rows =
-        state.problem->GetCostFunctionForResidualBlock(obs->residual_block)
+        state.problem->GetCostFunctionForResidualBlock(obs->pass.residual_block)
             ->num_residuals();
-    ASSERT_TRUE(obs->has_redundancy);
+    ASSERT_TRUE(obs->pass.has_redundancy);
     for (int i = 0; i < std::min(rows, 3); ++i) {
       const double dense = 1.0 - hat(row + i, row + i);
-      EXPECT_NEAR(obs->redundancy[i], std::clamp(dense, 0.0, 1.0), 1e-6)
+      EXPECT_NEAR(obs->pass.redundancy[i], std::clamp(dense, 0.0, 1.0), 1e-6)
           << ObservationGroupName(obs->group) << " row " << row + i;
-      sum_r += obs->redundancy[i];
+      sum_r += obs->pass.redundancy[i];
       ++compared;
     }
     row += rows;
@@ -344,6 +344,58 @@ TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
   ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
   const int second = SnoopingRound(&state, 2);
   EXPECT_EQ(second, 0);
+}
+
+// Variance components scale the passes' sigmas (Observation::pass), never
+// the input: a tie sigma stated at twice the simulated noise comes back as
+// the noise, over seeds, while every observation's input stays as BuildState
+// set it and the groups not estimated keep their sigma.
+TEST(BlunderDetection, VarianceComponentsScalePassSigmasNotTheInput) {
+  constexpr double kTrueSigmaMm = 0.006;
+  double sum_estimate_um = 0.0;
+  constexpr int kSeeds = 5;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    SyntheticBlockOptions block_options = SmallBlockOptions();
+    block_options.image_sigma_mm = kTrueSigmaMm;
+    block_options.seed = static_cast<unsigned>(seed);
+    SyntheticBlock block = MakeSyntheticBlock(block_options);
+    block.project.stochastic.image_sigma_mm = 2.0 * kTrueSigmaMm;
+    BundleAdjustmentOptions options = OneThread();
+    options.estimate_tie_point_sigma = true;
+    const BundleAdjustmentConfig config =
+        *BundleAdjustmentConfig::FromCalibrationSet("6");
+    AdjustmentState state(options, config, block.project);
+    ASSERT_TRUE(BuildState(&state, block.tie_measurements, {}));
+    const std::vector<Observation> input = state.observations;
+    InitializeOrientations(&state);
+    InitializePoints(&state);
+    UpdatePointActivity(&state);
+    ASSERT_TRUE(SolvePass(&state, false, "test"));
+    ASSERT_TRUE(EstimateVarianceComponents(&state));
+    ASSERT_GE(state.summary.num_variance_component_iterations, 2);
+
+    const double estimate_um = state.summary.tie_sigma_um;
+    // About 2,000 tie coordinates: the estimate's own sigma is ~2 %.
+    EXPECT_GT(estimate_um, 0.9 * kTrueSigmaMm * 1e3) << "seed " << seed;
+    EXPECT_LT(estimate_um, 1.1 * kTrueSigmaMm * 1e3) << "seed " << seed;
+    sum_estimate_um += estimate_um;
+    ASSERT_EQ(state.observations.size(), input.size());
+    for (size_t k = 0; k < input.size(); ++k) {
+      const Observation& now = state.observations[k];
+      const Observation& before = input[k];
+      ASSERT_EQ(now.group, before.group);
+      ASSERT_EQ(now.value, before.value);
+      ASSERT_EQ(now.sigma, before.sigma);
+      if (now.group == ObservationGroup::TIE_IMAGE) {
+        ASSERT_NEAR(now.pass.sigma[0], estimate_um * 1e-3, 1e-12);
+      } else {
+        ASSERT_EQ(now.pass.sigma, before.sigma);
+      }
+    }
+  }
+  const double mean_um = sum_estimate_um / kSeeds;
+  EXPECT_GT(mean_um, 0.95 * kTrueSigmaMm * 1e3);
+  EXPECT_LT(mean_um, 1.05 * kTrueSigmaMm * 1e3);
 }
 
 TEST(AdjustmentResult, CountsAndSigmaZeroFromTheSolvedProblem) {

@@ -50,13 +50,13 @@ bool EstimateVarianceComponents(AdjustmentState* state) {
     double vtpv[3] = {0.0, 0.0, 0.0}, redundancy[3] = {0.0, 0.0, 0.0};
     for (const Observation& obs : state->observations) {
       const int g = group_of(obs);
-      if (g < 0 || obs.residual_block == nullptr || !obs.has_redundancy ||
-          !obs.active) {
+      if (g < 0 || obs.pass.residual_block == nullptr ||
+          !obs.pass.has_redundancy || !obs.pass.active) {
         continue;
       }
       for (int i = 0; i < std::min(obs.size, 3); ++i) {
-        vtpv[g] += obs.whitened[i] * obs.whitened[i];
-        redundancy[g] += obs.redundancy[i];
+        vtpv[g] += obs.pass.whitened[i] * obs.pass.whitened[i];
+        redundancy[g] += obs.pass.redundancy[i];
       }
     }
     double factor[3] = {1.0, 1.0, 1.0};
@@ -76,7 +76,7 @@ bool EstimateVarianceComponents(AdjustmentState* state) {
     state->summary.imu_sigma_factor *= factor[2];
     for (Observation& obs : state->observations) {
       const int g = group_of(obs);
-      if (g >= 0) obs.sigma *= factor[g];
+      if (g >= 0) obs.pass.sigma *= factor[g];
     }
     if (!SolvePass(
             state, false, "variance component " + std::to_string(iteration)))
@@ -89,7 +89,7 @@ int SnoopingRound(AdjustmentState* state, int round) {
   const std::string stage = "data snooping round " + std::to_string(round);
   int rejected = 0;
   auto reject = [&](Observation& obs, int component) {
-    obs.active = false;
+    obs.pass.active = false;
     RejectedObservation r;
     r.group = obs.group;
     r.image = state->ObservationImage(obs);
@@ -98,8 +98,8 @@ int SnoopingRound(AdjustmentState* state, int round) {
                   ? std::string()
                   : state->ObservationPoint(obs);
     r.component = component;
-    r.normalized_residual = obs.normalized[component];
-    r.redundancy_number = obs.redundancy[component];
+    r.normalized_residual = obs.pass.normalized[component];
+    r.redundancy_number = obs.pass.redundancy[component];
     r.stage = stage;
     state->summary.rejected.push_back(r);
     ++rejected;
@@ -110,11 +110,13 @@ int SnoopingRound(AdjustmentState* state, int round) {
   double worst_value = state->options.snooping_threshold;
   std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
   for (Observation& obs : state->observations) {
-    if (obs.residual_block == nullptr || !obs.has_redundancy) continue;
+    if (obs.pass.residual_block == nullptr || !obs.pass.has_redundancy)
+      continue;
     if (obs.group == ObservationGroup::PRIOR) continue;
     const int n = std::min(obs.size, 3);
     int component = 0;
-    const double value = obs.normalized.head(n).cwiseAbs().maxCoeff(&component);
+    const double value =
+        obs.pass.normalized.head(n).cwiseAbs().maxCoeff(&component);
     if (obs.group == ObservationGroup::TIE_IMAGE) {
       if (!state->options.snoop_tie_points ||
           value <= state->options.tie_point_snooping_threshold) {
@@ -122,7 +124,8 @@ int SnoopingRound(AdjustmentState* state, int round) {
       }
       auto it = worst_tie.find(obs.point);
       if (it == worst_tie.end() ||
-          value > std::abs(it->second.first->normalized[it->second.second])) {
+          value >
+              std::abs(it->second.first->pass.normalized[it->second.second])) {
         worst_tie[obs.point] = {&obs, component};
       }
       continue;

@@ -116,7 +116,6 @@ BundleAdjustmentSummary RunAdjustment(
   if (!SolvePass(state, false, "least squares")) return state->summary;
 
   // Variance component of the tie points (their sigma re-estimated).
-  state->summary.tie_sigma_um = state->summary.image_sigma_um;
   const bool estimate_components =
       (has_ties && state->options.estimate_tie_point_sigma) ||
       state->options.estimate_gnss_imu_sigmas;

@@ -190,7 +190,7 @@ void UpdatePointActivity(AdjustmentState* state, const std::string& stage) {
   std::vector<int> last_ray(state->points.size(), -1);
   for (size_t k = 0; k < state->observations.size(); ++k) {
     const Observation& obs = state->observations[k];
-    if (obs.active && obs.point >= 0 && obs.size == 2 &&
+    if (obs.pass.active && obs.point >= 0 && obs.size == 2 &&
         state->points[obs.point].active) {
       ++state->points[obs.point].num_rays;
       last_ray[obs.point] = static_cast<int>(k);
@@ -209,15 +209,15 @@ void UpdatePointActivity(AdjustmentState* state, const std::string& stage) {
       // the remaining ray is listed as removed too.
       if (!stage.empty() && last_ray[p] >= 0) {
         Observation& obs = state->observations[last_ray[p]];
-        obs.active = false;
+        obs.pass.active = false;
         int component = 0;
         RejectedObservation rejected;
         rejected.group = obs.group;
         rejected.image = state->ObservationImage(obs);
         rejected.point = state->ObservationPoint(obs);
         rejected.normalized_residual =
-            obs.whitened.head<2>().cwiseAbs().maxCoeff(&component);
-        rejected.normalized_residual = obs.whitened[component];
+            obs.pass.whitened.head<2>().cwiseAbs().maxCoeff(&component);
+        rejected.normalized_residual = obs.pass.whitened[component];
         rejected.component = component;
         rejected.stage = stage + " (last ray of its point)";
         state->summary.rejected.push_back(rejected);

@@ -260,7 +260,8 @@ bool NormalAnalyser::CollectColumns() {
 void NormalAnalyser::GroupObservations() {
   obs_of_point_.assign(state_->points.size(), {});
   for (size_t k = 0; k < state_->observations.size(); ++k) {
-    const ceres::ResidualBlockId rb = state_->observations[k].residual_block;
+    const ceres::ResidualBlockId rb =
+        state_->observations[k].pass.residual_block;
     if (rb == nullptr) continue;
     std::vector<double*> blocks;
     state_->problem->GetParameterBlocksForResidualBlock(rb, &blocks);
@@ -374,7 +375,7 @@ void NormalAnalyser::Evaluate(const std::vector<int>& obs_indices,
   std::vector<Term> terms(obs_indices.size());
   for (size_t o = 0; o < obs_indices.size(); ++o) {
     const ceres::ResidualBlockId rb =
-        state_->observations[obs_indices[o]].residual_block;
+        state_->observations[obs_indices[o]].pass.residual_block;
     terms[o].cost = state_->problem->GetCostFunctionForResidualBlock(rb);
     state_->problem->GetParameterBlocksForResidualBlock(rb, &terms[o].blocks);
   }
@@ -602,16 +603,16 @@ void NormalAnalyser::ComputeRedundancy(const ReducedNormalMatrix& q_blocks) {
     jqj += (g * q_sub).cwiseProduct(g).rowwise().sum();
     for (size_t o = 0; o < obs_indices.size(); ++o) {
       Observation& obs = state_->observations[obs_indices[o]];
-      obs.has_redundancy = true;
+      obs.pass.has_redundancy = true;
       const int end = o + 1 < obs_indices.size() ? local.obs_rows[o + 1]
                                                  : static_cast<int>(jqj.size());
       for (int i = 0; i < 3 && local.obs_rows[o] + i < end; ++i) {
-        obs.redundancy[i] =
+        obs.pass.redundancy[i] =
             std::clamp(1.0 - jqj[local.obs_rows[o] + i], 0.0, 1.0);
-        const double r = obs.redundancy[i];
-        obs.normalized[i] = r >= state_->options.min_redundancy_number
-                                ? obs.whitened[i] / std::sqrt(r)
-                                : 0.0;
+        const double r = obs.pass.redundancy[i];
+        obs.pass.normalized[i] = r >= state_->options.min_redundancy_number
+                                     ? obs.pass.whitened[i] / std::sqrt(r)
+                                     : 0.0;
       }
     }
     if (is_point && (want_point_covariance_ ||
