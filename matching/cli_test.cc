@@ -81,7 +81,13 @@ TEST(TiePointCommands, EndToEnd) {
   // pairs 1-2, 2-3, 3-b (0.7), 1-3, 2-b (0.4); 1-b (0.1) is below 0.2.
   // 5 of 4 * 3 / 2 = 6.
   EXPECT_NE(log.find("pairs: 5 of 6"), std::string::npos) << log;
-  log = run("match " + project + " --workspace " + ws);
+  // The project knows no terrain height (no ground points): `match` says
+  // so rather than guess one.
+  EXPECT_NE(testing::RunCommand(
+                aat + " match " + project + " --workspace " + ws, &out),
+            0);
+  EXPECT_NE(out.find("knows no terrain height"), std::string::npos) << out;
+  log = run("match " + project + " --workspace " + ws + " --terrain-height 0");
   EXPECT_NE(log.find("3 verified"), std::string::npos) << log;
   EXPECT_NE(log.find("2 without features"), std::string::npos) << log;
   log = run("tracks " + project + " --workspace " + ws);
@@ -96,10 +102,11 @@ TEST(TiePointCommands, EndToEnd) {
       run("extract " + project + " --workspace " + ws + " --max-features 3000");
   EXPECT_NE(log.find("0 images extracted"), std::string::npos) << log;
   EXPECT_NE(log.find("3 unchanged"), std::string::npos) << log;
-  log = run("match " + project + " --workspace " + ws);
+  log = run("match " + project + " --workspace " + ws + " --terrain-height 0");
   EXPECT_NE(log.find("3 unchanged"), std::string::npos) << log;
   // Changed options redo the work.
-  log = run("match " + project + " --workspace " + ws + " --ratio 0.75");
+  log = run("match " + project + " --workspace " + ws +
+            " --terrain-height 0 --ratio 0.75");
   EXPECT_NE(log.find("3 verified"), std::string::npos) << log;
 }
 

@@ -8,6 +8,7 @@ aat_add_library(NAME aat_pipeline
     calibration_groups.h calibration_groups.cc
     simulate_command.cc simulate_project.h simulate_project.cc
     extract_command.cc pairs_command.cc match_command.cc tracks_command.cc
+    stage_commands.h stage_commands.cc
     prior_check.h prior_check.cc
     initial_orientation.h initial_orientation.cc
     colmap_mapper.h colmap_mapper.cc
@@ -41,3 +42,4 @@ aat_add_test(NAME pipeline/initial_orientation_test SRCS initial_orientation_tes
 aat_add_test(NAME pipeline/calibration_groups_test SRCS calibration_groups_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/stage_runner_test SRCS stage_runner_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/adjustment_output_test SRCS adjustment_output_test.cc DEPS aat_pipeline)
+aat_add_test(NAME pipeline/stage_commands_test SRCS stage_commands_test.cc DEPS aat_pipeline)

@@ -1,20 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // `aat extract`: SIFT/RootSIFT features of every project image into the
 // workspace database, skipping images whose file and options are unchanged.
-#include "core/logging.h"
-#include "io/project_io.h"
-#include "matching/database.h"
-#include "matching/features.h"
-#include "matching/workspace.h"
 #include "pipeline/commands.h"
+#include "pipeline/stage_commands.h"
 
-#include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 
 namespace aat {
-namespace {}  // namespace
-
 void AddExtractCommand(CLI::App* app) {
   CLI::App* cmd = app->add_subcommand(
       "extract",
@@ -46,19 +40,8 @@ void AddExtractCommand(CLI::App* app) {
       "Plain SIFT descriptors");
   cmd->add_flag("--force", *force, "Re-extract unchanged images too");
   cmd->callback([=]() {
-    if (!options->Check()) throw std::runtime_error("invalid extract options");
-    const Project project = LoadProject(*project_path);
-    if (project.images_dir.empty()) {
-      throw std::runtime_error(*project_path +
-                               ": the project names no images folder");
-    }
-    std::filesystem::create_directories(*workspace);
-    const WorkspacePaths paths(*workspace);
-    Database db(paths.database);
-    const ExtractStageReport report =
-        ExtractWorkspaceFeatures(project, *options, *force, &db, std::cerr);
-    std::cout << "extract: " << report.BriefReport() << " -> " << paths.database
-              << std::endl;
+    RunExtract(
+        {*project_path, *workspace, *options, *force}, std::cout, std::cerr);
   });
 }
 

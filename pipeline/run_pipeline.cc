@@ -23,6 +23,7 @@
 #include "pipeline/run_evaluation.h"
 #include "pipeline/run_stages.h"
 #include "pipeline/run_summary.h"
+#include "pipeline/stage_commands.h"
 #include "pipeline/stage_runner.h"
 
 #include <algorithm>
@@ -94,11 +95,8 @@ PipelineRun::PipelineRun(const RunPipelineOptions& run_options,
   }
   prior_eos = PriorExteriorOrientations(project);
   dso_eos = prior_eos;
-  matching = options.matching;
-  matching.prior_position_sigma_m = project.stochastic.gnss_sigma_m.maxCoeff();
-  const double sa = project.stochastic.imu_sigma_rad.maxCoeff();
-  const double sb = DegToRad(options.boresight_sigma_deg);
-  matching.prior_attitude_sigma_rad = std::sqrt(sa * sa + sb * sb);
+  matching =
+      WithPriorSigmas(options.matching, project, options.boresight_sigma_deg);
   if (!matching.Check()) throw std::runtime_error("invalid matching options");
   colmap_route.use = options.colmap_mapper;
   colmap_route.mapper.executable = options.colmap_executable;

@@ -16,6 +16,7 @@
 #include "pipeline/adjustment_output.h"
 #include "pipeline/prior_check.h"
 #include "pipeline/run_stages.h"
+#include "pipeline/stage_commands.h"
 #include "pipeline/terrain_probe.h"
 
 #include <algorithm>
@@ -319,16 +320,12 @@ void PairsStage(PipelineRun* run) {
       .Add(static_cast<int64_t>(o.pairs.footprint_samples_per_edge))
       .Add(static_cast<int64_t>(o.pairs.exhaustive_without_priors));
   run->stages.RunOrSkip("pairs", pairs_hash.Hex(), {run->paths.pairs}, [&] {
-    const ConstantTerrainHeight terrain(run->terrain_height_m);
-    PairSelectionReport report;
-    const std::vector<ImagePair> pairs =
-        SelectPairsForProject(project, terrain, pair_options, &report);
-    std::vector<std::pair<std::string, std::string>> names;
-    for (const ImagePair& p : pairs) {
-      names.emplace_back(project.images[p.image_id1 - 1].name,
-                         project.images[p.image_id2 - 1].name);
-    }
-    WritePairsFile(run->paths.pairs, names);
+    const PairSelectionReport report =
+        SelectAndWritePairs(project,
+                            ConstantTerrainHeight(run->terrain_height_m),
+                            pair_options,
+                            run->paths.pairs,
+                            run->log);
     run->log << "pairs: " << report.BriefReport() << std::endl;
   });
 }

@@ -3,17 +3,10 @@
 // from the prior EO, with the tie-point quality (tiepoints.json); the
 // matches are the workspace database's or, with --colmap-database, those of
 // a COLMAP database (matching/colmap_import.h).
-#include "io/project_io.h"
-#include "matching/colmap_import.h"
-#include "matching/database.h"
-#include "matching/pairs.h"
-#include "matching/tracks.h"
-#include "matching/workspace.h"
 #include "pipeline/commands.h"
+#include "pipeline/stage_commands.h"
 
-#include <filesystem>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -60,33 +53,16 @@ void AddTracksCommand(CLI::App* app) {
                 *drop,
                 "Drop tracks that see an image twice (default: split them)");
   cmd->callback([=]() {
-    track_options->conflict_policy =
+    TracksRequest request;
+    request.project_path = *project_path;
+    request.workspace = *workspace;
+    request.tracks = *track_options;
+    request.tracks.conflict_policy =
         *drop ? TrackConflictPolicy::DROP : TrackConflictPolicy::SPLIT;
-    if (!track_options->Check() || !tri_options->Check() ||
-        !completion->Check()) {
-      throw std::runtime_error("invalid tracks options");
-    }
-    const Project project = LoadProject(*project_path);
-    const WorkspacePaths paths(*workspace);
-    std::filesystem::create_directories(paths.dir);
-    std::string database_path = paths.database;
-    if (!colmap_database->empty()) {
-      database_path = paths.colmap_import;
-      std::cout << "import: " << *colmap_database << ": "
-                << ImportColmapDatabase(
-                       *colmap_database, project, database_path)
-                       .BriefReport()
-                << std::endl;
-    }
-    Database db(database_path);
-    std::cout << BuildTiePoints(project,
-                                PriorExteriorOrientations(project),
-                                db,
-                                *track_options,
-                                *tri_options,
-                                *completion,
-                                paths)
-              << " -> " << paths.tiepoints_json << std::endl;
+    request.triangulation = *tri_options;
+    request.completion = *completion;
+    request.colmap_database = *colmap_database;
+    RunTracks(request, std::cout, std::cerr);
   });
 }
 
