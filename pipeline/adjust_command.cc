@@ -69,7 +69,8 @@ void AddAdjustCommand(CLI::App* app) {
       ->capture_default_str();
   cmd->add_option("--control",
                   request.control,
-                  "Control points: all, none or a comma-separated list of ids")
+                  "Control points: all, none or comma-separated names of "
+                  "control points (a check point is refused)")
       ->capture_default_str();
   cmd->add_option("--tie-points",
                   request.tie_points_path,

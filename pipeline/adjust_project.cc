@@ -95,7 +95,7 @@ void AdjustProject(const AdjustProjectRequest& request,
   // run`).
   std::optional<BundleAdjustmentConfig> config =
       CalibrationConfig(request.calibration);
-  config->control_points = ControlPointSelection(request.control);
+  config->control_points = ControlPointSelection(request.control, project);
   config->non_control_points_as_tie_points = request.check_points_as_tie_points;
   const BundleAdjustmentOptions& options = request.options;
 

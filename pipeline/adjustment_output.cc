@@ -13,6 +13,7 @@
 #include <locale>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 namespace aat {
 
@@ -31,13 +32,32 @@ std::string Fields(const std::optional<Eigen::Vector3d>& v, double scale) {
 }  // namespace
 
 std::optional<std::set<std::string>> ControlPointSelection(
-    const std::string& control) {
-  if (control == "all") return std::nullopt;
+    const std::string& control, const Project& project) {
+  auto trimmed = [](const std::string& text) {
+    const size_t first = text.find_first_not_of(" \t");
+    if (first == std::string::npos) return std::string();
+    const size_t last = text.find_last_not_of(" \t");
+    return text.substr(first, last - first + 1);
+  };
+  const std::string value = trimmed(control);
+  if (value == "all") return std::nullopt;
   std::set<std::string> names;
-  if (control == "none") return names;
-  std::stringstream ss(control);
-  for (std::string name; std::getline(ss, name, ',');) {
-    if (!name.empty()) names.insert(name);
+  if (value == "none") return names;
+  std::stringstream ss(value);
+  for (std::string item; std::getline(ss, item, ',');) {
+    const std::string name = trimmed(item);
+    if (name.empty()) continue;
+    const GroundPoint* point = project.FindGroundPoint(name);
+    if (point == nullptr) {
+      throw std::runtime_error("--control: '" + name +
+                               "' is no ground point of the project");
+    }
+    if (point->role != GroundPointRole::CONTROL) {
+      throw std::runtime_error(
+          "--control: '" + name +
+          "' is a check point (check points never enter an adjustment)");
+    }
+    names.insert(name);
   }
   return names;
 }

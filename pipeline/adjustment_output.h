@@ -26,11 +26,15 @@
 
 namespace aat {
 
-// The control points a `--control` value selects: "all" -> std::nullopt
-// (every CONTROL point), "none" -> the empty set, else the comma-separated
-// names (empty names skipped). Shared by adjust, run and evaluate.
+// The control points a `--control` value selects in `project`: "all" ->
+// std::nullopt (every CONTROL point), "none" -> the empty set, else the
+// comma-separated names, each trimmed of blanks at its ends as the project
+// readers trim theirs (empty names skipped). Throws std::runtime_error
+// naming the flag for a name that is no ground point of the project or a
+// check point (which never enters an adjustment). Shared by adjust, run and
+// evaluate, which check it before any work is done.
 std::optional<std::set<std::string>> ControlPointSelection(
-    const std::string& control);
+    const std::string& control, const Project& project);
 
 // What the report says about how the adjustment was asked for.
 struct AdjustmentRequestInfo {

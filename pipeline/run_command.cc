@@ -31,7 +31,8 @@ void AddRunCommand(CLI::App* app) {
       ->capture_default_str();
   cmd->add_option("--control",
                   o->control,
-                  "Control points: all, none or comma-separated names")
+                  "Control points: all, none or comma-separated names of "
+                  "control points (a check point is refused)")
       ->capture_default_str();
   cmd->add_option("--colmap-database",
                   o->colmap_database,

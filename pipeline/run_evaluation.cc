@@ -270,6 +270,9 @@ Columns OwnColumns(const Project& project, const EvaluationRequest& args) {
                     project.angle_unit,
                     &*config);
   }
+  // Checked before the first adjustment runs.
+  const std::optional<std::set<std::string>> control_points =
+      ControlPointSelection(args.control, project);
   BundleAdjustmentOptions ba_options;
   ba_options.compute_point_covariance = false;
   ba_options.strict = args.strict;
@@ -284,7 +287,7 @@ Columns OwnColumns(const Project& project, const EvaluationRequest& args) {
   columns.push_back(std::move(iso));
   if (args.control != "none") {
     BundleAdjustmentConfig aat_config = *config;
-    aat_config.control_points = ControlPointSelection(args.control);
+    aat_config.control_points = control_points;
     const int n = NumControlPoints(project, aat_config);
     if (n > 0) {
       auto aat = std::make_unique<AdjustedColumn>();

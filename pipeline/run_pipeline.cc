@@ -85,7 +85,8 @@ PipelineRun::PipelineRun(const RunPipelineOptions& run_options,
       out(CreatedAbsolute(run_options.out_dir)),
       stages(out + "/run_state.txt", run_log),
       project_hash(ProjectHash(project)),
-      paths(out + "/workspace") {
+      paths(out + "/workspace"),
+      control_points(ControlPointSelection(options.control, project)) {
   if (options.force) {
     for (const char* s : kRecordedStages) stages.Forget(s);
   }
@@ -110,12 +111,12 @@ PipelineRun::PipelineRun(const RunPipelineOptions& run_options,
 
 namespace {
 
-BundleAdjustmentConfig MakeConfig(const RunPipelineOptions& o) {
+BundleAdjustmentConfig MakeConfig(const PipelineRun& run) {
   // The set or groups file, read as `aat adjust` reads it
   // (pipeline/calibration_groups.h).
   std::optional<BundleAdjustmentConfig> config =
-      CalibrationConfig(o.calibration);
-  config->control_points = ControlPointSelection(o.control);
+      CalibrationConfig(run.options.calibration);
+  config->control_points = run.control_points;
   // Check points never enter (their image measurements neither): the report
   // intersects them with the adjusted orientation, as for DSO.
   return *config;
@@ -328,7 +329,7 @@ RunAdjustment Adjust(PipelineRun* run,
   const RunPipelineOptions& o = run->options;
   RunAdjustment a;
   a.start = Clock::now();
-  a.config = MakeConfig(o);
+  a.config = MakeConfig(*run);
   a.options.strict = o.strict;
   a.options.num_threads = o.num_threads;
   a.options.compute_point_covariance = true;

@@ -36,6 +36,9 @@ struct PipelineRun {
   StageRunner stages;
   const std::string project_hash;
   const WorkspacePaths paths;
+  // The --control selection, checked against the project before any stage
+  // runs (ControlPointSelection).
+  const std::optional<std::set<std::string>> control_points;
   double terrain_height_m = 0.0;
   // The initial EOs: direct georeferencing, replaced by the orientation from
   // the images where the run uses it (oriented_from_images).

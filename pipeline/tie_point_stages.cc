@@ -169,15 +169,14 @@ void ImageOrientationStage(PipelineRun* run,
       hash,
       {state_file},
       [&] {
-        const double model_terrain_m =
-            OrientFromImages(db,
-                             ControlPointSelection(run->options.control),
-                             options,
-                             &run->project,
-                             &run->prior_eos,
-                             run->log,
-                             run->colmap_route)
-                .terrain_height_m;
+        const double model_terrain_m = OrientFromImages(db,
+                                                        run->control_points,
+                                                        options,
+                                                        &run->project,
+                                                        &run->prior_eos,
+                                                        run->log,
+                                                        run->colmap_route)
+                                           .terrain_height_m;
         WriteFileAtomically(state_file,
                             FormatImageOrientationState(
                                 run->project, run->prior_eos, model_terrain_m));
