@@ -62,6 +62,23 @@ std::optional<std::set<std::string>> ControlPointSelection(
   return names;
 }
 
+void WriteCalibrationEstimates(
+    const std::vector<CalibrationParameterEstimate>& estimates,
+    JsonWriter* json) {
+  json->BeginArray();
+  for (const CalibrationParameterEstimate& c : estimates) {
+    json->BeginObject();
+    json->Key("name").Value(c.name);
+    json->Key("unit").Value(c.unit);
+    json->Key("value").Value(c.value);
+    json->Key("a_priori").Value(c.a_priori);
+    json->Key("sigma").Value(c.sigma);
+    json->Key("estimated").Value(c.sigma > 0.0);
+    json->EndObject();
+  }
+  json->EndArray();
+}
+
 std::string AdjustmentJson(const AdjustmentRequestInfo& request,
                            const Project& project,
                            const BundleAdjustmentSummary& s,
@@ -144,18 +161,8 @@ std::string AdjustmentJson(const AdjustmentRequestInfo& request,
         RadToDeg(rate.x()), RadToDeg(rate.y()), RadToDeg(rate.z())));
   }
   json.EndObject();
-  json.Key("calibration").BeginArray();
-  for (const CalibrationParameterEstimate& c : s.calibration) {
-    json.BeginObject();
-    json.Key("name").Value(c.name);
-    json.Key("unit").Value(c.unit);
-    json.Key("value").Value(c.value);
-    json.Key("a_priori").Value(c.a_priori);
-    json.Key("sigma").Value(c.sigma);
-    json.Key("estimated").Value(c.sigma > 0.0);
-    json.EndObject();
-  }
-  json.EndArray();
+  json.Key("calibration");
+  WriteCalibrationEstimates(s.calibration, &json);
   json.Key("correlation_parameters").BeginArray();
   for (const std::string& name : s.calibration_correlation_names)
     json.Value(name);

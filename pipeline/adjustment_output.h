@@ -18,6 +18,7 @@
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
 #include "evaluation/plausibility.h"
+#include "io/json_writer.h"
 
 #include <optional>
 #include <set>
@@ -35,6 +36,13 @@ namespace aat {
 // evaluate, which check it before any work is done.
 std::optional<std::set<std::string>> ControlPointSelection(
     const std::string& control, const Project& project);
+
+// The estimated calibration parameters as a JSON array of {name, unit,
+// value, a_priori, sigma, estimated (sigma > 0)}: the "calibration" of
+// adjustment.json and of each adjusted column of report.json.
+void WriteCalibrationEstimates(
+    const std::vector<CalibrationParameterEstimate>& estimates,
+    JsonWriter* json);
 
 // What the report says about how the adjustment was asked for.
 struct AdjustmentRequestInfo {

@@ -450,17 +450,8 @@ void WriteColumn(const Project& project,
   WriteModels(column.models, json);
   json->Key("residuals_by_region");
   WriteRegionResiduals(project, column.block, *column.result, json);
-  json->Key("calibration").BeginArray();
-  for (const CalibrationParameterEstimate& c : iso.calibration) {
-    json->BeginObject();
-    json->Key("name").Value(c.name);
-    json->Key("unit").Value(c.unit);
-    json->Key("value").Value(c.value);
-    json->Key("a_priori").Value(c.a_priori);
-    json->Key("sigma").Value(c.sigma);
-    json->EndObject();
-  }
-  json->EndArray();
+  json->Key("calibration");
+  WriteCalibrationEstimates(iso.calibration, json);
   json->Key("summary").Value(iso.BriefReport());
   json->EndObject();
 }
