@@ -233,6 +233,71 @@ void SolveSmallBlock(AdjustmentState* state,
   *ok = true;
 }
 
+// Two strips that share no tie point (strip 2's rays renamed to points of
+// their own) and no control point: two parts, each named with its images;
+// a datum each from GNSS/IMU, so no degeneracy until strip 2 loses its
+// GNSS/IMU. The whole block: one part, nothing said.
+TEST(InitialValues, UnconnectedPartsNamedAndADatumlessPartDegenerate) {
+  SyntheticBlockOptions block_options = SmallBlockOptions();
+  block_options.num_gcps = 0;
+  block_options.num_icps = 0;
+  const SyntheticBlock whole = MakeSyntheticBlock(block_options);
+  const BundleAdjustmentOptions options = OneThread();
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("0");
+  {
+    AdjustmentState state(options, config, whole.project);
+    ASSERT_TRUE(BuildState(&state, whole.tie_measurements, {}));
+    EXPECT_EQ(CheckConnectivity(&state), 1);
+    EXPECT_TRUE(state.summary.warnings.empty());
+    EXPECT_TRUE(state.summary.degeneracies.empty());
+  }
+  SyntheticBlock split = whole;
+  const StripId second = split.project.images.back().strip_id;
+  std::string second_names, first_names;
+  for (const Image& image : split.project.images) {
+    std::string& names = image.strip_id == second ? second_names : first_names;
+    names += (names.empty() ? "" : ", ") + image.name;
+  }
+  for (ImageMeasurement& m : split.tie_measurements) {
+    if (split.project.images[m.image_id - 1].strip_id == second)
+      m.point_id += 100000;
+  }
+  {
+    AdjustmentState state(options, config, split.project);
+    ASSERT_TRUE(BuildState(&state, split.tie_measurements, {}));
+    EXPECT_EQ(CheckConnectivity(&state), 2);
+    ASSERT_EQ(state.summary.warnings.size(), 1u);
+    EXPECT_NE(state.summary.warnings[0].find(
+                  "part 1: 5 images (" + first_names + "); part 2: 5 images (" +
+                  second_names + ")"),
+              std::string::npos)
+        << state.summary.warnings[0];
+    EXPECT_TRUE(state.summary.degeneracies.empty());
+  }
+  // Strip 2 without GNSS/IMU, started from given orientations (as from the
+  // images).
+  std::map<ImageId, ExteriorOrientation> initial;
+  for (Image& image : split.project.images) {
+    if (image.strip_id != second) continue;
+    image.gnss_imu.has_position = false;
+    image.gnss_imu.has_attitude = false;
+    initial[image.image_id] = split.truth_eo.at(image.image_id);
+  }
+  {
+    AdjustmentState state(options, config, split.project);
+    ASSERT_TRUE(BuildState(&state, split.tie_measurements, initial));
+    EXPECT_EQ(CheckConnectivity(&state), 2);
+    ASSERT_EQ(state.summary.degeneracies.size(), 1u);
+    EXPECT_EQ(state.summary.degeneracies[0].rfind(
+                  "part 2 of the block, 5 images (" + second_names +
+                      "), has no datum of its own",
+                  0),
+              0u)
+        << state.summary.degeneracies[0];
+  }
+}
+
 // r_i = 1 - (J (J^T J)^-1 J^T)_ii with J the whitened Jacobian Ceres itself
 // evaluates (tangent space, constant blocks left out), inverted densely:
 // a second computation beside the Schur-reduced one of AnalyseNormals.

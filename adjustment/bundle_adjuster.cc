@@ -76,6 +76,7 @@ BundleAdjustmentSummary RunAdjustment(
     return state->summary;
   }
   CheckSeparability(state);
+  CheckConnectivity(state);
   if (state->options.strict && !state->summary.degeneracies.empty()) {
     state->summary.message =
         "degenerate (strict): " + state->summary.degeneracies.front();

@@ -294,6 +294,96 @@ void IntersectCheckPoints(AdjustmentState* state) {
   }
 }
 
+int CheckConnectivity(AdjustmentState* state) {
+  const int num_images = static_cast<int>(state->images.size());
+  if (num_images == 0) return 0;
+  // Union-find over images; a point links every image that observes it.
+  std::vector<int> parent(num_images);
+  for (int i = 0; i < num_images; ++i) parent[i] = i;
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<int> first_image_of_point(state->points.size(), -1);
+  for (const Observation& obs : state->observations) {
+    if (obs.image < 0 || obs.point < 0) continue;
+    int& first = first_image_of_point[obs.point];
+    if (first < 0) {
+      first = obs.image;
+    } else {
+      parent[find(obs.image)] = find(first);
+    }
+  }
+  // The parts in order of their first image; what each has of a datum.
+  struct Part {
+    std::vector<int> images;
+    int gnss = 0, gnss_and_imu = 0, gcps = 0, held = 0;
+  };
+  std::vector<Part> parts;
+  std::vector<int> part_of_root(num_images, -1);
+  std::vector<int> part_of_image(num_images);
+  for (int i = 0; i < num_images; ++i) {
+    int& part = part_of_root[find(i)];
+    if (part < 0) {
+      part = static_cast<int>(parts.size());
+      parts.emplace_back();
+    }
+    part_of_image[i] = part;
+    parts[part].images.push_back(i);
+    parts[part].held += state->images[i].constant;
+  }
+  if (parts.size() < 2) return static_cast<int>(parts.size());
+  std::vector<unsigned char> has_gnss(num_images, 0), has_imu(num_images, 0);
+  for (const Observation& obs : state->observations) {
+    if (obs.group == ObservationGroup::GNSS) has_gnss[obs.image] = 1;
+    if (obs.group == ObservationGroup::IMU) has_imu[obs.image] = 1;
+    if (obs.group == ObservationGroup::GCP &&
+        first_image_of_point[obs.point] >= 0) {
+      ++parts[part_of_image[first_image_of_point[obs.point]]].gcps;
+    }
+  }
+  for (int i = 0; i < num_images; ++i) {
+    parts[part_of_image[i]].gnss += has_gnss[i];
+    parts[part_of_image[i]].gnss_and_imu += has_gnss[i] && has_imu[i];
+  }
+  auto names_of = [&](const Part& part) {
+    constexpr size_t kMaxNames = 6;
+    std::string names;
+    for (size_t k = 0; k < part.images.size() && k < kMaxNames; ++k) {
+      if (k > 0) names += ", ";
+      names += state->images[part.images[k]].image->name;
+    }
+    if (part.images.size() > kMaxNames) names += ", ...";
+    return std::to_string(part.images.size()) +
+           (part.images.size() == 1 ? " image (" : " images (") + names + ")";
+  };
+  std::string list;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    list += (p > 0 ? "; part " : "part ") + std::to_string(p + 1) + ": " +
+            names_of(parts[p]);
+  }
+  const std::string warning =
+      "the block falls into " + std::to_string(parts.size()) +
+      " parts that no tie or control point connects, their relative "
+      "orientation resting on GNSS/IMU alone: " +
+      list;
+  state->summary.warnings.push_back(warning);
+  LOG(WARNING) << "adjustment: " << warning;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    const Part& part = parts[p];
+    if (part.held > 0 || part.gnss_and_imu > 0 || part.gnss >= 2 ||
+        part.gcps >= 3) {
+      continue;
+    }
+    state->Degenerate("part " + std::to_string(p + 1) + " of the block, " +
+                      names_of(part) +
+                      ", has no datum of its own (no image with GNSS and "
+                      "IMU, fewer than two with GNSS, fewer than three "
+                      "control points)");
+  }
+  return static_cast<int>(parts.size());
+}
+
 void CheckSeparability(AdjustmentState* state) {
   int num_gcps = 0;
   for (const Observation& obs : state->observations) {

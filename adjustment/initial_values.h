@@ -20,6 +20,14 @@ bool HasDatum(const AdjustmentState& state);
 // without control points, a time offset free without velocities.
 void CheckSeparability(AdjustmentState* state);
 
+// The parts of the block that no tie or control point connects (images
+// linked by the points they share). More than one part is a warning naming
+// each part's images: their relative orientation rests on GNSS/IMU alone. A
+// part without a datum of its own (no image held, no image with GNSS and
+// IMU, fewer than two with GNSS, fewer than three GCPs) is a degeneracy.
+// Returns the number of parts.
+int CheckConnectivity(AdjustmentState* state);
+
 // Direct georeferencing of `image` with `calibration`.
 ExteriorOrientation InitialOrientation(const AdjustmentState& state,
                                        const ImageBlock& image,
