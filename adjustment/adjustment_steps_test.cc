@@ -298,6 +298,53 @@ TEST(InitialValues, UnconnectedPartsNamedAndADatumlessPartDegenerate) {
   }
 }
 
+// Without attitudes, GNSS positions along one straight strip leave the
+// block's rotation about the strip free; attitudes, or a second strip
+// beside it, fix it.
+TEST(InitialValues, DatumOnALineWithoutAttitudesIsDegenerate) {
+  auto degeneracies = [](int num_strips, bool use_imu) {
+    SyntheticBlockOptions block_options = SmallBlockOptions();
+    block_options.flights[0].num_strips = num_strips;
+    block_options.num_gcps = 0;
+    SyntheticBlock block = MakeSyntheticBlock(block_options);
+    if (num_strips == 1) {
+      // A straight line (the simulator's aircraft wanders by metres): the
+      // GNSS positions on their mean Y and Z, 2 cm apart from it.
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const Image& image : block.project.images)
+        mean += image.gnss_imu.position_in_mapping;
+      mean /= static_cast<double>(block.project.images.size());
+      double offset = 0.02;
+      for (Image& image : block.project.images) {
+        Eigen::Vector3d& p = image.gnss_imu.position_in_mapping;
+        p.y() = mean.y() + offset;
+        p.z() = mean.z() - offset;
+        offset = -offset;
+      }
+    }
+    const BundleAdjustmentOptions options = OneThread();
+    BundleAdjustmentConfig config =
+        *BundleAdjustmentConfig::FromCalibrationSet("0");
+    config.use_imu = use_imu;
+    AdjustmentState state(options, config, block.project);
+    EXPECT_TRUE(BuildState(&state, block.tie_measurements, {}));
+    CheckDatumGeometry(&state);
+    return state.summary.degeneracies;
+  };
+  const std::vector<std::string> one_strip = degeneracies(1, false);
+  ASSERT_EQ(one_strip.size(), 1u);
+  EXPECT_EQ(one_strip[0].rfind(
+                "the datum lies on a line: 5 GNSS positions and 0 control "
+                "points along ",
+                0),
+            0u)
+      << one_strip[0];
+  EXPECT_NE(one_strip[0].find("rotation about that line is not determined"),
+            std::string::npos);
+  EXPECT_TRUE(degeneracies(1, true).empty());
+  EXPECT_TRUE(degeneracies(2, false).empty());
+}
+
 // r_i = 1 - (J (J^T J)^-1 J^T)_ii with J the whitened Jacobian Ceres itself
 // evaluates (tangent space, constant blocks left out), inverted densely:
 // a second computation beside the Schur-reduced one of AnalyseNormals.

@@ -77,6 +77,7 @@ BundleAdjustmentSummary RunAdjustment(
   }
   CheckSeparability(state);
   CheckConnectivity(state);
+  CheckDatumGeometry(state);
   if (state->options.strict && !state->summary.degeneracies.empty()) {
     state->summary.message =
         "degenerate (strict): " + state->summary.degeneracies.front();

@@ -6,11 +6,14 @@
 #include "core/logging.h"
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
+#include "core/units.h"
 
+#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 namespace aat {
@@ -382,6 +385,63 @@ int CheckConnectivity(AdjustmentState* state) {
                       "control points)");
   }
   return static_cast<int>(parts.size());
+}
+
+void CheckDatumGeometry(AdjustmentState* state) {
+  for (const ImageBlock& image : state->images) {
+    if (image.constant) return;
+  }
+  std::vector<Eigen::Vector3d> points;
+  double sum_sigma = 0.0;
+  int num_gnss = 0, num_gcps = 0;
+  for (const Observation& obs : state->observations) {
+    if (obs.group == ObservationGroup::IMU) return;
+    if (obs.group != ObservationGroup::GNSS &&
+        obs.group != ObservationGroup::GCP) {
+      continue;
+    }
+    (obs.group == ObservationGroup::GNSS ? num_gnss : num_gcps)++;
+    points.push_back(obs.value);
+    sum_sigma += obs.sigma.head<2>().mean();
+  }
+  if (points.size() < 2) return;  // HasDatum's case
+  const double n = static_cast<double>(points.size());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& p : points) mean += p;
+  mean /= n;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points) {
+    scatter += (p - mean) * (p - mean).transpose();
+  }
+  // Eigenvalues in increasing order: the largest is along the line.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(scatter / n);
+  const Eigen::Vector3d lambda = eigen.eigenvalues().cwiseMax(0.0);
+  const Eigen::Vector3d axis = eigen.eigenvectors().col(2);
+  double lowest = 0.0, highest = 0.0;
+  for (const Eigen::Vector3d& p : points) {
+    const double t = axis.dot(p - mean);
+    lowest = std::min(lowest, t);
+    highest = std::max(highest, t);
+  }
+  const double length_m = highest - lowest;
+  const double across_m = std::sqrt(lambda[0] + lambda[1]);  // RMS
+  const double sigma_m = sum_sigma / n;
+  const double rotation_sigma_rad =
+      across_m > 0.0 ? sigma_m / (across_m * std::sqrt(n))
+                     : std::numeric_limits<double>::infinity();
+  if (rotation_sigma_rad <= kMaxDatumRotationSigmaRad) return;
+  state->Degenerate(
+      "the datum lies on a line: " + std::to_string(num_gnss) +
+      " GNSS positions and " + std::to_string(num_gcps) +
+      " control points along " + FormatDouble(length_m, 0) + " m, " +
+      FormatDouble(across_m, 3) + " m RMS across it (position sigma " +
+      FormatDouble(sigma_m, 3) + " m), and no IMU attitude: the block's " +
+      "rotation about that line is not determined (sigma " +
+      (RadToDeg(rotation_sigma_rad) >= 10.0
+           ? std::string("over 10 deg")
+           : "about " + FormatDouble(RadToDeg(rotation_sigma_rad), 1) +
+                 " deg") +
+      "); add attitudes, a strip beside it or control points off the line");
 }
 
 void CheckSeparability(AdjustmentState* state) {

@@ -28,6 +28,15 @@ void CheckSeparability(AdjustmentState* state);
 // Returns the number of parts.
 int CheckConnectivity(AdjustmentState* state);
 
+// The rotation of the whole block about the line of its datum points when
+// no attitude fixes it: without IMU observations and held images, the GNSS
+// positions and control points must not lie on a line. Their spread across
+// the best-fitting line gives the rotation's sigma about it, roughly
+// sigma_position / (spread * sqrt(n)); above kMaxDatumRotationSigmaRad it
+// is a degeneracy naming the line, the spread and that sigma.
+constexpr double kMaxDatumRotationSigmaRad = 0.01;
+void CheckDatumGeometry(AdjustmentState* state);
+
 // Direct georeferencing of `image` with `calibration`.
 ExteriorOrientation InitialOrientation(const AdjustmentState& state,
                                        const ImageBlock& image,
