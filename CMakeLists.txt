@@ -4,6 +4,7 @@ project(aat VERSION 0.1.0 LANGUAGES CXX)
 
 option(AAT_BUILD_TESTS "Build the unit and integration tests" ON)
 option(AAT_WERROR "Treat compiler warnings as errors" OFF)
+option(AAT_FUZZ "Build the libFuzzer targets of the input readers (fuzz/; clang only)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -31,6 +32,18 @@ find_package(Threads REQUIRED)
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 
+# The fuzz build (scripts/fuzz.sh): every library compiled with coverage
+# instrumentation, AddressSanitizer and UndefinedBehaviorSanitizer; the fuzz
+# targets in fuzz/ link libFuzzer's main.
+if(AAT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AAT_FUZZ=ON needs clang (libFuzzer); got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(AAT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
@@ -51,6 +64,9 @@ add_subdirectory(simulation)
 add_subdirectory(evaluation)
 add_subdirectory(pipeline)
 add_subdirectory(bench)
+if(AAT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(AAT_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -14,6 +14,7 @@ PACKAGES=(
   libopencv-dev libflann-dev libproj-dev proj-data libgeographiclib-dev
   libyaml-cpp-dev libcli11-dev libexiv2-dev libsqlite3-dev sqlite3 libgdal-dev
   libgtest-dev libgmock-dev clang-format
+  clang libclang-rt-14-dev
   colmap python3 python3-numpy python3-matplotlib
 )
 

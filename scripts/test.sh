@@ -8,3 +8,6 @@ AAT_WERROR=ON scripts/setup.sh
 # The sources as .clang-format says (STYLE.md); scripts/format.sh fixes them.
 scripts/format.sh --check
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
+# A short run of the readers' fuzz targets (scripts/fuzz.sh; skipped without
+# clang/libFuzzer): build and run add about 15 minutes on 2 cores.
+scripts/fuzz.sh "${AAT_FUZZ_SECONDS:-30}"

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "fuzz/fuzz_util.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+namespace aat::fuzz {
+namespace {
+
+void RemoveScratchDir() {
+  std::error_code ignored;
+  std::filesystem::remove_all(ScratchDir(), ignored);
+}
+
+}  // namespace
+
+const std::string& ScratchDir() {
+  // Never destroyed: RemoveScratchDir runs at exit, after static destructors
+  // registered later than it.
+  static const std::string* const dir = [] {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "aat_fuzz_XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) {
+      std::perror("aat fuzz: mkdtemp");
+      std::abort();
+    }
+    std::atexit(RemoveScratchDir);
+    return new std::string(pattern);
+  }();
+  return *dir;
+}
+
+const CrsTransformer* ProjectCrs() {
+  static const CrsTransformer* const crs = new CrsTransformer("EPSG:32632");
+  return crs;
+}
+
+std::string WriteScratchFile(const std::string& name,
+                             const uint8_t* data,
+                             size_t size) {
+  const std::string path = ScratchDir() + "/" + name;
+  std::filesystem::create_directories(
+      std::filesystem::path(path).parent_path());
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(data),
+            static_cast<std::streamsize>(size));
+  if (!out) {
+    std::cerr << "aat fuzz: cannot write " << path << "\n";
+    std::abort();
+  }
+  return path;
+}
+
+Project OneCameraProject(int width_px,
+                         int height_px,
+                         double camera_constant_mm,
+                         const std::vector<std::string>& image_names) {
+  Project project;
+  Camera camera;
+  camera.camera_id = 1;
+  camera.camera_constant_mm = camera_constant_mm;
+  camera.pixel_pitch_mm = 0.01;
+  camera.width_px = width_px;
+  camera.height_px = height_px;
+  project.cameras[1] = camera;
+  for (const std::string& name : image_names) {
+    Image image;
+    image.image_id = static_cast<ImageId>(project.images.size() + 1);
+    image.name = name;
+    image.camera_id = 1;
+    project.images.push_back(image);
+  }
+  return project;
+}
+
+Project SmallProject() {
+  static const Project* const small = [] {
+    Project* project =
+        new Project(OneCameraProject(1000, 800, 10.0, {"a.jpg", "b.jpg"}));
+    project->crs = ProjectCrs()->crs();
+    project->frame = std::make_shared<MappingFrame>(
+        project->crs, Eigen::Vector3d(48.0, 9.0, 0.0));
+    project->angle_unit = AngleUnit::DEG;
+    GroundPoint point;
+    point.point_id = 1;
+    point.name = "P1";
+    project->ground_points.push_back(point);
+    return project;
+  }();
+  return *small;
+}
+
+std::string WriteScratchFile(const std::string& name, const std::string& text) {
+  return WriteScratchFile(
+      name, reinterpret_cast<const uint8_t*>(text.data()), text.size());
+}
+
+namespace internal {
+
+void Finding(const std::string& kind, const std::string& what) {
+  std::cerr << "aat fuzz: finding: " << kind << ": " << what << "\n";
+  std::abort();
+}
+
+void CheckError(const std::string& input_name, const std::string& what) {
+  // To see why a seed is rejected: AAT_FUZZ_VERBOSE=1 <target> <file>.
+  static const bool verbose = std::getenv("AAT_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::cerr << "aat fuzz: rejected: " << what << "\n";
+  if (what.find("Check failed") != std::string::npos) {
+    Finding("a THROW_CHECK reached by input", what);
+  }
+  if (what.find(input_name) == std::string::npos) {
+    Finding("an error that does not name the input file " + input_name, what);
+  }
+}
+
+}  // namespace internal
+}  // namespace aat::fuzz
