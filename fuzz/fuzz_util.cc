@@ -110,7 +110,17 @@ void CheckError(const std::string& input_name, const std::string& what) {
   // To see why a seed is rejected: AAT_FUZZ_VERBOSE=1 <target> <file>.
   static const bool verbose = std::getenv("AAT_FUZZ_VERBOSE") != nullptr;
   if (verbose) std::cerr << "aat fuzz: rejected: " << what << "\n";
-  if (what.find("Check failed") != std::string::npos) {
+  // THROW_CHECK's message is "<source>.cc:<line>: Check failed: ..." (and
+  // the input can not write its start; it may well contain the words, as
+  // libFuzzer learns them from this very comparison).
+  const std::string source = what.substr(0, what.find(':'));
+  const auto ends_with = [&](const std::string& suffix) {
+    return source.size() >= suffix.size() &&
+           source.compare(
+               source.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if ((ends_with(".cc") || ends_with(".h")) &&
+      what.find(": Check failed") != std::string::npos) {
     Finding("a THROW_CHECK reached by input", what);
   }
   if (what.find(input_name) == std::string::npos) {

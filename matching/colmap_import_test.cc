@@ -12,6 +12,7 @@
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <fstream>
@@ -188,6 +189,65 @@ TEST(ColmapImport, MatchBeyondTheKeypointsIsAnError) {
     EXPECT_NE(what.find("two_view_geometries.data"), std::string::npos) << what;
     EXPECT_NE(what.find("'sub/a.tif' - 'b.tif'"), std::string::npos) << what;
   }
+}
+
+// Runs `sql` on the database at `path` (a change no Database call makes).
+void ExecSql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK)
+      << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
+
+// The import's error for `sql` run on the test database (the InputError's
+// message; a test failure and "" for none).
+std::string ImportErrorAfter(const testing::TempDir& dir,
+                             const std::string& sql) {
+  WriteColmapDatabase(dir / "colmap.db");
+  ExecSql(dir / "colmap.db", sql);
+  try {
+    ImportColmapDatabase(dir / "colmap.db", TestProject(), dir / "ws.db");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError after " << sql;
+  return "";
+}
+
+// Found by fuzz/fuzz_colmap_import: a keypoint or descriptor blob whose size
+// disagrees with its rows and cols reached a THROW_CHECK of Database.
+TEST(ColmapImport, BlobsOfTheWrongSizeAreErrors) {
+  testing::TempDir dir;
+  // sub/a.tif (COLMAP image 2) has 6 keypoints: 6 x 128 descriptor bytes.
+  std::string what = ImportErrorAfter(
+      dir, "UPDATE descriptors SET data = zeroblob(693) WHERE image_id = 2;");
+  EXPECT_NE(what.find(dir / "colmap.db"), std::string::npos) << what;
+  EXPECT_NE(what.find("field 'descriptors.data': image_id 2: 693 bytes for "
+                      "6 rows of 128"),
+            std::string::npos)
+      << what;
+  what = ImportErrorAfter(
+      dir, "UPDATE descriptors SET rows = 5, cols = 64 WHERE image_id = 2;");
+  EXPECT_NE(what.find("field 'descriptors.cols': image_id 2: 64"),
+            std::string::npos)
+      << what;
+  what = ImportErrorAfter(
+      dir, "UPDATE descriptors SET rows = 5 WHERE image_id = 2;");
+  EXPECT_NE(what.find("field 'descriptors.rows': image_id 2: 5 for 6"),
+            std::string::npos)
+      << what;
+  what = ImportErrorAfter(dir,
+                          "UPDATE keypoints SET cols = 3 WHERE image_id = 2;");
+  EXPECT_NE(what.find("field 'keypoints.cols': image_id 2: 3"),
+            std::string::npos)
+      << what;
+  // rows * cols overflows int64 (the blob holds 6 x 6 floats).
+  what = ImportErrorAfter(
+      dir,
+      "UPDATE keypoints SET rows = 3074457345618258603 WHERE image_id = 2;");
+  EXPECT_NE(what.find("field 'keypoints.data': image_id 2:"), std::string::npos)
+      << what;
 }
 
 TEST(ColmapImport, TwoDatabaseImagesOfOneProjectImageIsAnError) {

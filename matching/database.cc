@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
 
 namespace aat {
 namespace {
@@ -409,9 +410,23 @@ std::vector<Keypoint> Database::ReadKeypoints(ImageId image_id) const {
   const int64_t rows = s.Int(0);
   const int64_t cols = s.Int(1);
   const std::vector<float> data = s.Blob<float>(2);
-  THROW_CHECK_EQ(static_cast<int64_t>(data.size()), rows * cols);
-  THROW_CHECK_MSG(cols == 2 || cols == 4 || cols == 6,
-                  "keypoints with " << cols << " columns");
+  const std::string image = "image_id " + std::to_string(image_id) + ": ";
+  if (cols != 2 && cols != 4 && cols != 6) {
+    ThrowInputError(path_,
+                    0,
+                    "keypoints.cols",
+                    image + std::to_string(cols) + " (expected 2, 4 or 6)");
+  }
+  // Compared as data.size() / cols: rows * cols may overflow.
+  if (rows < 0 || data.size() % cols != 0 ||
+      static_cast<uint64_t>(rows) != data.size() / cols) {
+    ThrowInputError(path_,
+                    0,
+                    "keypoints.data",
+                    image + std::to_string(data.size()) + " values for " +
+                        std::to_string(rows) + " rows of " +
+                        std::to_string(cols));
+  }
   out.resize(rows);
   for (int64_t i = 0; i < rows; ++i) {
     const float* row = &data[cols * i];
@@ -449,10 +464,30 @@ std::optional<FeatureSet> Database::ReadFeatures(ImageId image_id) const {
   s.Bind(1, image_id);
   if (!s.Step()) return std::nullopt;
   const int64_t rows = s.Int(0);
-  THROW_CHECK_EQ(s.Int(1), 128);
-  THROW_CHECK_EQ(static_cast<size_t>(rows), features.keypoints.size());
+  const int64_t cols = s.Int(1);
   const std::vector<uint8_t> data = s.Blob<uint8_t>(2);
-  THROW_CHECK_EQ(static_cast<int64_t>(data.size()), rows * 128);
+  const std::string image = "image_id " + std::to_string(image_id) + ": ";
+  if (cols != 128) {
+    ThrowInputError(path_,
+                    0,
+                    "descriptors.cols",
+                    image + std::to_string(cols) + " (expected 128)");
+  }
+  if (rows < 0 || static_cast<uint64_t>(rows) != features.keypoints.size()) {
+    ThrowInputError(path_,
+                    0,
+                    "descriptors.rows",
+                    image + std::to_string(rows) + " for " +
+                        std::to_string(features.keypoints.size()) +
+                        " keypoints");
+  }
+  if (data.size() != features.keypoints.size() * 128) {
+    ThrowInputError(path_,
+                    0,
+                    "descriptors.data",
+                    image + std::to_string(data.size()) + " bytes for " +
+                        std::to_string(rows) + " rows of 128");
+  }
   features.descriptors = cv::Mat(static_cast<int>(rows), 128, CV_8UC1);
   if (rows > 0)
     std::memcpy(features.descriptors.data, data.data(), data.size());
