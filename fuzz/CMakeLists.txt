@@ -33,15 +33,21 @@ aat_add_fuzzer(NAME fuzz_tiepoints_object_csv SRCS fuzz_tiepoints_object_csv.cc
                DEPS aat_io)
 aat_add_fuzzer(NAME fuzz_exif SRCS fuzz_exif.cc DEPS aat_io)
 aat_add_fuzzer(NAME fuzz_colmap_text_model SRCS fuzz_colmap_text_model.cc DEPS aat_io)
-aat_add_fuzzer(NAME fuzz_colmap_import SRCS fuzz_colmap_import.cc
-               DEPS aat_matching SQLite::SQLite3)
-# The calibration-groups parser is one file of aat_pipeline; it is compiled
-# here with the one library it needs, so that the fuzz build does not build
-# the whole pipeline.
+# Two readers are a few files of large libraries; those files are compiled
+# into their targets, so that the fuzz build (in CI, scripts/test.sh) does
+# not build the rest of aat_matching (features, matching: OpenCV) and
+# aat_adjustment (Ceres): the COLMAP database reader and its import, and the
+# calibration-groups parser (pipeline/) with the named sets it starts from.
+aat_add_fuzzer(NAME fuzz_colmap_import
+               SRCS fuzz_colmap_import.cc
+                    ${PROJECT_SOURCE_DIR}/matching/colmap_import.cc
+                    ${PROJECT_SOURCE_DIR}/matching/database.cc
+               DEPS aat_core opencv_core SQLite::SQLite3)
 aat_add_fuzzer(NAME fuzz_calibration_groups
                SRCS fuzz_calibration_groups.cc
                     ${PROJECT_SOURCE_DIR}/pipeline/calibration_groups.cc
-               DEPS aat_adjustment yaml-cpp)
+                    ${PROJECT_SOURCE_DIR}/adjustment/parameter_groups.cc
+               DEPS aat_core Ceres::ceres yaml-cpp)
 
 # `ninja fuzz_all` builds every target above.
 get_property(aat_fuzz_targets GLOBAL PROPERTY AAT_FUZZ_TARGETS)
