@@ -38,7 +38,12 @@ TARGETS=(
 
 # libFuzzer is in Debian's libclang-rt-14-dev (pulled in by clang).
 probe_dir="$(mktemp -d)"
-trap 'rm -rf "$probe_dir"' EXIT
+# The targets write each input to a file (fuzz/fuzz_util.h); in memory where
+# possible: SQLite's syncs on disk made fuzz_colmap_import 12 times slower.
+scratch_parent=/dev/shm
+[ -d "$scratch_parent" ] && [ -w "$scratch_parent" ] || scratch_parent="${TMPDIR:-/tmp}"
+scratch_dir="$(mktemp -d "$scratch_parent/aat-fuzz.XXXXXX")"
+trap 'rm -rf "$probe_dir" "$scratch_dir"' EXIT
 printf 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }\n' \
   > "$probe_dir/probe.cc"
 if ! command -v "$CXX_FUZZ" > /dev/null 2>&1 ||
@@ -78,7 +83,7 @@ for entry in "${TARGETS[@]}"; do
   t0=$(date +%s.%N)
   status=0
   # The readers' glog warnings would cost more than the reading.
-  GLOG_minloglevel=2 "$BUILD_DIR/fuzz/$target" -max_total_time="$SECONDS_PER_TARGET" \
+  TMPDIR="$scratch_dir" GLOG_minloglevel=2 "$BUILD_DIR/fuzz/$target" -max_total_time="$SECONDS_PER_TARGET" \
     -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
     -dict="fuzz/dict/$dict.dict" -artifact_prefix="$work/findings/" \
     -print_final_stats=1 -close_fd_mask=1 "$work/corpus" \

@@ -9,5 +9,5 @@ AAT_WERROR=ON scripts/setup.sh
 scripts/format.sh --check
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
 # A short run of the readers' fuzz targets (scripts/fuzz.sh; skipped without
-# clang/libFuzzer): build and run add about 15 minutes on 2 cores.
+# clang/libFuzzer): building and running add about 12 minutes on 2 cores.
 scripts/fuzz.sh "${AAT_FUZZ_SECONDS:-30}"
