@@ -54,14 +54,14 @@ if ! command -v "$CXX_FUZZ" > /dev/null 2>&1 ||
 fi
 
 start_build=$(date +%s)
+mkdir -p "$BUILD_DIR"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_CXX_COMPILER="$CXX_FUZZ" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
-  -DAAT_FUZZ=ON -DAAT_BUILD_TESTS=OFF > "$BUILD_DIR.configure.log" 2>&1 || {
-  cat "$BUILD_DIR.configure.log" >&2
+  -DAAT_FUZZ=ON -DAAT_BUILD_TESTS=OFF > "$BUILD_DIR/configure.log" 2>&1 || {
+  cat "$BUILD_DIR/configure.log" >&2
   exit 1
 }
-rm -f "$BUILD_DIR.configure.log"
 cmake --build "$BUILD_DIR" --target fuzz_all -j"$(nproc)"
 build_s=$(($(date +%s) - start_build))
 
