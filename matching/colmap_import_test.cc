@@ -250,6 +250,25 @@ TEST(ColmapImport, BlobsOfTheWrongSizeAreErrors) {
       << what;
 }
 
+// Found by fuzz/fuzz_colmap_import (UBSan): a blob of 1 to 7 bytes read as
+// doubles gave an empty vector and a memcpy to its null data.
+TEST(ColmapImport, BlobsOfAPartValueAreErrors) {
+  testing::TempDir dir;
+  std::string what = ImportErrorAfter(
+      dir, "UPDATE keypoints SET data = zeroblob(3) WHERE image_id = 2;");
+  EXPECT_NE(what.find("field 'keypoints.data': 3 bytes, not a whole number "
+                      "of 4-byte values"),
+            std::string::npos)
+      << what;
+  what =
+      ImportErrorAfter(dir, "UPDATE two_view_geometries SET F = zeroblob(13);");
+  EXPECT_NE(
+      what.find("field 'two_view_geometries.F': 13 bytes, not a whole number "
+                "of 8-byte values"),
+      std::string::npos)
+      << what;
+}
+
 TEST(ColmapImport, TwoDatabaseImagesOfOneProjectImageIsAnError) {
   testing::TempDir dir;
   WriteColmapDatabase(dir / "colmap.db");

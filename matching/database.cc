@@ -65,8 +65,18 @@ class Statement {
   std::vector<T> Blob(int col) const {
     const void* data = sqlite3_column_blob(stmt_, col);
     const int bytes = sqlite3_column_bytes(stmt_, col);
+    if (bytes % sizeof(T) != 0) {
+      const char* table = sqlite3_column_table_name(stmt_, col);
+      const char* name = sqlite3_column_name(stmt_, col);
+      ThrowInputError(
+          path_,
+          0,
+          std::string(table ? table : "?") + "." + (name ? name : "?"),
+          std::to_string(bytes) + " bytes, not a whole number of " +
+              std::to_string(sizeof(T)) + "-byte values");
+    }
     std::vector<T> out(bytes / sizeof(T));
-    if (bytes > 0) std::memcpy(out.data(), data, out.size() * sizeof(T));
+    if (!out.empty()) std::memcpy(out.data(), data, out.size() * sizeof(T));
     return out;
   }
   bool IsNull(int col) const {
