@@ -5,6 +5,7 @@ project(aat VERSION 0.1.0 LANGUAGES CXX)
 option(AAT_BUILD_TESTS "Build the unit and integration tests" ON)
 option(AAT_WERROR "Treat compiler warnings as errors" OFF)
 option(AAT_FUZZ "Build the libFuzzer targets of the input readers (fuzz/; clang only)" OFF)
+option(AAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -41,6 +42,14 @@ if(AAT_FUZZ)
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined
                       -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# The sanitizer build of the whole suite (scripts/test.sh --sanitize): any
+# UndefinedBehaviorSanitizer report aborts the test that caused it.
+if(AAT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

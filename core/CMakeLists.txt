@@ -4,6 +4,7 @@ aat_add_library(NAME aat_core
     atomic_file.h atomic_file.cc
     camera.h camera.cc
     colmap_camera.h colmap_camera.cc
+    fault_injection.h fault_injection.cc
     geodesy.h geodesy.cc
     input_hasher.h input_hasher.cc
     logging.h logging.cc

@@ -1,14 +1,19 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/atomic_file.h"
 
+#include "core/fault_injection.h"
+
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
+#include <regex>
 #include <stdexcept>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <vector>
 
 namespace aat {
 
@@ -54,12 +59,57 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     ::unlink(temp.c_str());
     ThrowWriteError(path, what);
   }
+  FaultPoint(path);
   std::error_code ec;
   fs::rename(temp, target, ec);
   if (ec) {
     ::unlink(temp.c_str());
     ThrowWriteError(path, ec.message());
   }
+}
+
+int RemoveLeftoverTemporaries(const std::string& folder) {
+  // mkstemp's six characters are letters and digits.
+  static const std::regex temporary(R"(\..+\.tmp-[A-Za-z0-9]{6})");
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end;
+       it.increment(ec)) {
+    if (it->is_regular_file(ec) &&
+        std::regex_match(it->path().filename().string(), temporary)) {
+      found.push_back(it->path());
+    }
+  }
+  int removed = 0;
+  for (const fs::path& path : found) removed += fs::remove(path, ec) ? 1 : 0;
+  return removed;
+}
+
+FolderLock::FolderLock(const std::string& folder) {
+  fs::create_directories(folder);
+  const std::string path = (fs::path(folder) / ".aat.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd_ < 0) {
+    throw std::runtime_error("cannot lock " + folder + ": " + path + ": " +
+                             std::strerror(errno));
+  }
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (error == EWOULDBLOCK) {
+      throw std::runtime_error(
+          folder + " is in use by another aat process (lock " + path +
+          "); wait for it or choose another "
+          "folder");
+    }
+    throw std::runtime_error("cannot lock " + folder + ": " +
+                             std::strerror(error));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
 }
 
 }  // namespace aat

@@ -20,4 +20,25 @@ namespace aat {
 // and std::runtime_error "cannot write <path>: <reason>" is thrown.
 void WriteFileAtomically(const std::string& path, std::string_view content);
 
+// Removes the temporary files that a process killed inside
+// WriteFileAtomically leaves (".NAME.tmp-XXXXXX") in `folder` and its
+// subfolders; returns their number. Call it only while holding the folder's
+// FolderLock, so that no live writer's temporary is taken.
+int RemoveLeftoverTemporaries(const std::string& folder);
+
+// An exclusive lock of `folder` (created if needed) for one aat process:
+// flock(2) on FOLDER/.aat.lock, released by the destructor or when the
+// process ends, a kill included (no stale lock to clear by hand). A folder
+// locked by another process: std::runtime_error naming it.
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& folder);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 }  // namespace aat

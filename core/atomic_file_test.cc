@@ -110,3 +110,45 @@ TEST(WriteFileAtomically, RelativePathInTheWorkingFolder) {
 
 }  // namespace
 }  // namespace aat
+
+namespace aat {
+namespace {
+
+// What a process killed inside WriteFileAtomically leaves (a temporary next
+// to the final name) is removed, in subfolders too; other dot files stay.
+TEST(RemoveLeftoverTemporaries, RemovesOnlyTheWritersTemporaries) {
+  testing::TempDir dir;
+  fs::create_directories(dir / "sub");
+  testing::WriteTextFile(dir / ".orientation.csv.tmp-a1B2c3", "half");
+  testing::WriteTextFile(dir / "sub/.points3D.txt.tmp-ZZ9999", "half");
+  testing::WriteTextFile(dir / ".aat.lock", "");
+  testing::WriteTextFile(dir / ".notes.tmp-short", "mine");
+  testing::WriteTextFile(dir / "result.tmp-a1B2c3", "no dot: not ours");
+  EXPECT_EQ(RemoveLeftoverTemporaries(dir.path()), 2);
+  EXPECT_FALSE(fs::exists(dir / ".orientation.csv.tmp-a1B2c3"));
+  EXPECT_FALSE(fs::exists(dir / "sub/.points3D.txt.tmp-ZZ9999"));
+  EXPECT_TRUE(fs::exists(dir / ".aat.lock"));
+  EXPECT_TRUE(fs::exists(dir / ".notes.tmp-short"));
+  EXPECT_TRUE(fs::exists(dir / "result.tmp-a1B2c3"));
+  EXPECT_EQ(RemoveLeftoverTemporaries(dir / "absent"), 0);
+}
+
+// flock(2) locks belong to the open file: a second lock of the folder fails
+// while the first lives, in this process as in another, and succeeds after.
+TEST(FolderLock, OneHolderAtATime) {
+  testing::TempDir dir;
+  const std::string folder = dir / "out";
+  {
+    const FolderLock first(folder);
+    try {
+      const FolderLock second(folder);
+      ADD_FAILURE() << "a second lock of a locked folder";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(folder + " is in use by another aat"));
+    }
+  }
+  EXPECT_NO_THROW(FolderLock again(folder));
+}
+
+}  // namespace
+}  // namespace aat

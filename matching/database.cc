@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "matching/database.h"
 
+#include "core/fault_injection.h"
 #include "core/logging.h"
 
 #include <Eigen/Geometry>
@@ -258,6 +259,9 @@ void Database::CreateTables() const {
       "   (stage TEXT NOT NULL, item INTEGER NOT NULL, hash TEXT NOT NULL,"
       "    PRIMARY KEY(stage, item));");
   Exec(
+      "CREATE TABLE IF NOT EXISTS aat_workspace"
+      "   (key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);");
+  Exec(
       "CREATE TABLE IF NOT EXISTS aat_match_stats"
       "   (pair_id INTEGER PRIMARY KEY NOT NULL,"
       "    num_features1 INTEGER, num_features2 INTEGER,"
@@ -294,6 +298,7 @@ Database::Transaction::~Transaction() {
 
 void Database::Transaction::Commit() {
   THROW_CHECK(!done_);
+  FaultPoint(database_->path() + " COMMIT");
   database_->Exec("COMMIT;");
   done_ = true;
 }
@@ -668,6 +673,23 @@ std::optional<PairMatchStats> Database::ReadMatchStats(
   st.num_inliers = static_cast<int>(s.Int(6));
   st.seconds = s.Double(7);
   return st;
+}
+
+std::optional<std::string> Database::ReadWorkspaceValue(
+    const std::string& key) const {
+  Statement s(db_, "SELECT value FROM aat_workspace WHERE key = ?;", path_);
+  s.Bind(1, key);
+  if (!s.Step()) return std::nullopt;
+  return s.Text(0);
+}
+
+void Database::WriteWorkspaceValue(const std::string& key,
+                                   const std::string& value) {
+  Statement s(db_,
+              "INSERT OR REPLACE INTO aat_workspace(key, value) VALUES(?, ?);",
+              path_);
+  s.Bind(1, key).Bind(2, value);
+  s.Step();
 }
 
 std::string Database::ReadStageHash(const std::string& stage,

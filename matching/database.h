@@ -153,6 +153,11 @@ class Database {
   std::optional<PairMatchStats> ReadMatchStats(ImageId image_id1,
                                                ImageId image_id2) const;
 
+  // The workspace's own record (aat_workspace: key, value), e.g. its format
+  // version and project (matching/workspace.h, ClaimWorkspaceDatabase).
+  std::optional<std::string> ReadWorkspaceValue(const std::string& key) const;
+  void WriteWorkspaceValue(const std::string& key, const std::string& value);
+
   // Stage bookkeeping: "" when absent.
   std::string ReadStageHash(const std::string& stage, uint64_t item) const;
   void WriteStageHash(const std::string& stage,

@@ -435,6 +435,43 @@ std::string ExtractStageReport::BriefReport() const {
   return s.str();
 }
 
+void ClaimWorkspaceDatabase(Database* db, const Project& project) {
+  std::error_code ec;
+  std::string images =
+      std::filesystem::weakly_canonical(project.images_dir, ec).string();
+  if (ec) images = project.images_dir;
+  const std::string remedy =
+      "; remove it or give the run another output folder";
+  const std::optional<std::string> format = db->ReadWorkspaceValue("format");
+  if (!format) {
+    if (db->NumImages() > 0) {
+      throw std::runtime_error(
+          db->path() +
+          ": a database with images but without aat's workspace record "
+          "(made by another program or an aat older than workspace format " +
+          std::to_string(kWorkspaceFormat) + ")" + remedy);
+    }
+    Database::Transaction transaction(db);
+    db->WriteWorkspaceValue("format", std::to_string(kWorkspaceFormat));
+    db->WriteWorkspaceValue("images_dir", images);
+    transaction.Commit();
+    return;
+  }
+  if (*format != std::to_string(kWorkspaceFormat)) {
+    throw std::runtime_error(db->path() + ": workspace format " + *format +
+                             " (this aat reads format " +
+                             std::to_string(kWorkspaceFormat) + ")" + remedy);
+  }
+  const std::string claimed = db->ReadWorkspaceValue("images_dir").value_or("");
+  if (claimed != images) {
+    throw std::runtime_error(db->path() +
+                             ": the workspace of another project (images "
+                             "folder " +
+                             claimed + "; this project's: " + images + ")" +
+                             remedy);
+  }
+}
+
 ExtractStageReport ExtractWorkspaceFeatures(
     const Project& project,
     const FeatureExtractionOptions& options,

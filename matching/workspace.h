@@ -128,6 +128,19 @@ MatchStageReport MatchWorkspacePairs(
     Database* database,
     std::ostream& log);
 
+// The format of the workspace database this aat writes (aat_workspace key
+// "format"); raised when a change makes older databases unreadable.
+inline constexpr int kWorkspaceFormat = 1;
+
+// Makes sure the workspace database `db` belongs to `project` and to this
+// aat before anything is written to it: a new (empty) database gets the
+// record (format, images folder: its canonical path); one made for another
+// images folder, by another workspace format or without the record (another
+// aat version, another program) is refused with std::runtime_error naming
+// the database, what it holds and what to do. Nothing but aat's empty
+// bookkeeping tables (Database's constructor) has touched it then.
+void ClaimWorkspaceDatabase(Database* db, const Project& project);
+
 // The extract stage of `aat extract` and `aat run`: cameras and images of
 // `project` written to `database`, then the features of every image of
 // project.images_dir (in parallel), each with its stage hash in one

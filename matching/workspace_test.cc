@@ -15,12 +15,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <sstream>
 
 namespace aat {
 namespace {
 
+namespace fs = std::filesystem;
 using testing::SyntheticPlaneScene;
 using testing::SyntheticView;
 
@@ -191,6 +193,70 @@ TEST_F(WorkspaceMatchTest, ExhaustivePairsKeepTheirMatchesWhateverTheEos) {
     EXPECT_EQ(geometry.inlier_matches, before.at(pair).inlier_matches);
     EXPECT_GT(ShareCorrect(pair.first, pair.second, geometry), 0.99);
   }
+}
+
+// A workspace database is claimed by its first project and refused to
+// another project's images, to another workspace format and when it has
+// images but no record (an older aat, COLMAP); the refused one is left as
+// it was.
+TEST(ClaimWorkspaceDatabase, RefusesForeignWorkspaces) {
+  testing::TempDir dir;
+  Project project;
+  project.images_dir = dir / "images";
+  fs::create_directories(project.images_dir);
+  Project other = project;
+  other.images_dir = dir / "other/images";
+  auto refusal = [](const std::string& path, const Project& p) -> std::string {
+    Database db(path);
+    try {
+      ClaimWorkspaceDatabase(&db, p);
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string path = dir / "database.db";
+  EXPECT_EQ(refusal(path, project), "");  // new: claimed
+  EXPECT_EQ(refusal(path, project), "");  // its own project again
+  {
+    // The same folder by another spelling is the same project.
+    Project same = project;
+    same.images_dir = dir / "images/../images/";
+    EXPECT_EQ(refusal(path, same), "");
+  }
+  std::string what = refusal(path, other);
+  EXPECT_NE(what.find(path +
+                      ": the workspace of another project (images "
+                      "folder " +
+                      fs::weakly_canonical(project.images_dir).string() +
+                      "; this project's: "),
+            std::string::npos)
+      << what;
+  {
+    Database db(path);
+    db.WriteWorkspaceValue("format", "99");
+  }
+  what = refusal(path, project);
+  EXPECT_NE(what.find(path + ": workspace format 99 (this aat reads format " +
+                      std::to_string(kWorkspaceFormat) + ")"),
+            std::string::npos)
+      << what;
+  // Images but no record: a database of an older aat (or of COLMAP).
+  const std::string old_path = dir / "old.db";
+  {
+    Database db(old_path);
+    const Camera camera = SyntheticPlaneScene::MakeCamera();
+    db.WriteCamera(camera);
+    db.WriteImage(1, "a.png", camera.camera_id);
+  }
+  what = refusal(old_path, project);
+  EXPECT_NE(what.find(old_path + ": a database with images but without aat's "
+                                 "workspace record"),
+            std::string::npos)
+      << what;
+  Database db(old_path, Database::OpenMode::kReadOnly);
+  EXPECT_EQ(db.NumImages(), 1);
+  EXPECT_FALSE(db.ReadWorkspaceValue("format"));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/atomic_file.h"
+#include "core/fault_injection.h"
 #include "core/input_hasher.h"
 #include "core/logging.h"
 #include "core/timer.h"
@@ -83,10 +84,16 @@ PipelineRun::PipelineRun(const RunPipelineOptions& run_options,
       log(run_log),
       project(LoadProject(run_options.project_path)),
       out(CreatedAbsolute(run_options.out_dir)),
+      out_lock(out),
+      workspace_lock(out + "/workspace"),
       stages(out + "/run_state.txt", run_log),
       project_hash(ProjectHash(project)),
       paths(out + "/workspace"),
       control_points(ControlPointSelection(options.control, project)) {
+  if (const int n = RemoveLeftoverTemporaries(out); n > 0) {
+    log << "run: removed " << n << " temporary files of an interrupted run in "
+        << out << std::endl;
+  }
   if (options.force) {
     for (const char* s : kRecordedStages) stages.Forget(s);
   }
@@ -278,6 +285,7 @@ void RetrackStage(PipelineRun* run,
                    ? "tie points built again with the adjusted orientation"
                    : "kept")
            << std::endl;
+  SetFaultStage("retrack");
   if (!decision.retrack) {
     run->stages.Record("retrack", keys.kept);
     return;
@@ -329,6 +337,7 @@ RunAdjustment Adjust(PipelineRun* run,
   const RunPipelineOptions& o = run->options;
   RunAdjustment a;
   a.start = Clock::now();
+  SetFaultStage("adjust");
   a.config = MakeConfig(*run);
   a.options.strict = o.strict;
   a.options.num_threads = o.num_threads;
@@ -367,6 +376,7 @@ void WriteAdjustment(const std::string& dir,
 bool FinishAdjustStage(PipelineRun* run,
                        const RunAdjustment& a,
                        RunPipelineSummary* summary) {
+  SetFaultStage("adjust");
   const Project& project = run->project;
   const BundleAdjustmentSummary& adjustment = a.summary;
   summary->warnings =
@@ -416,6 +426,7 @@ void EvaluateStage(PipelineRun* run,
                    const RunAdjustment& a,
                    RunPipelineSummary* summary) {
   const Clock::time_point start = Clock::now();
+  SetFaultStage("evaluate");
   const RunPipelineOptions& o = run->options;
   EvaluationRequest request;
   request.project_path = o.project_path;
@@ -502,6 +513,7 @@ void ExportStage(PipelineRun* run,
                  const RunAdjustment& a,
                  RunPipelineSummary* summary) {
   const Clock::time_point start = Clock::now();
+  SetFaultStage("export");
   const std::string colmap_dir = run->out + "/colmap";
   std::map<ImageId, ExteriorOrientation> eos;
   for (const AdjustedImage& image : a.result.images)
@@ -522,6 +534,7 @@ void ExportStage(PipelineRun* run,
 void WriteRunSummary(const PipelineRun& run,
                      const RunAdjustment& a,
                      RunPipelineSummary* summary) {
+  SetFaultStage("summary");
   const Project& project = run.project;
   std::optional<SystemCalibration> truth;
   const fs::path truth_path =

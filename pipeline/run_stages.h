@@ -7,6 +7,7 @@
 // stage runs or is skipped through the run's StageRunner
 // (pipeline/stage_runner.h).
 
+#include "core/atomic_file.h"
 #include "core/scene.h"
 #include "matching/matcher.h"
 #include "matching/workspace.h"
@@ -33,6 +34,10 @@ struct PipelineRun {
   std::ostream& log;
   Project project;
   const std::string out;  // absolute
+  // One process per output folder and workspace (core/atomic_file.h);
+  // held before anything of them is read.
+  const FolderLock out_lock;
+  const FolderLock workspace_lock;
   StageRunner stages;
   const std::string project_hash;
   const WorkspacePaths paths;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "pipeline/stage_commands.h"
 
+#include "core/atomic_file.h"
 #include "core/sensor_orientation.h"
 #include "core/units.h"
 #include "evaluation/sensor_orientation_evaluation.h"
@@ -71,9 +72,10 @@ void RunExtract(const ExtractRequest& request,
     throw std::runtime_error(request.project_path +
                              ": the project names no images folder");
   }
-  std::filesystem::create_directories(request.workspace);
+  const FolderLock lock(request.workspace);
   const WorkspacePaths paths(request.workspace);
   Database db(paths.database);
+  ClaimWorkspaceDatabase(&db, project);
   const ExtractStageReport report = ExtractWorkspaceFeatures(
       project, request.options, request.force, &db, log);
   out << "extract: " << report.BriefReport() << " -> " << paths.database
@@ -96,7 +98,7 @@ void RunPairs(const PairsRequest& request,
     terrain = std::make_unique<ConstantTerrainHeight>(
         StageTerrainHeight(project, request.terrain_height_m));
   }
-  std::filesystem::create_directories(request.workspace);
+  const FolderLock lock(request.workspace);
   const WorkspacePaths paths(request.workspace);
   const PairSelectionReport report =
       SelectAndWritePairs(project, *terrain, request.options, paths.pairs, log);
@@ -116,8 +118,10 @@ void RunMatch(const MatchRequest& request,
       options.use_prior_guidance
           ? StageTerrainHeight(project, request.terrain_height_m)
           : 0.0;
+  const FolderLock lock(request.workspace);
   const WorkspacePaths paths(request.workspace);
   Database db(paths.database);
+  ClaimWorkspaceDatabase(&db, project);
   const MatchStageReport report =
       MatchWorkspacePairs(project,
                           paths,
@@ -140,8 +144,8 @@ void RunTracks(const TracksRequest& request,
     throw std::runtime_error("invalid tracks options");
   }
   const Project project = LoadProject(request.project_path);
+  const FolderLock lock(request.workspace);
   const WorkspacePaths paths(request.workspace);
-  std::filesystem::create_directories(paths.dir);
   std::string database_path = paths.database;
   if (!request.colmap_database.empty()) {
     database_path = paths.colmap_import;

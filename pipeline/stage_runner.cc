@@ -2,6 +2,7 @@
 #include "pipeline/stage_runner.h"
 
 #include "core/atomic_file.h"
+#include "core/fault_injection.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 
@@ -36,6 +37,7 @@ bool StageRunner::RunOrSkip(const std::string& stage,
                             const std::function<void()>& run,
                             const std::function<void()>& on_skip) {
   const Clock::time_point start = Clock::now();
+  SetFaultStage(stage);
   const bool skip = Done(stage, input_hash, outputs);
   if (skip) {
     if (on_skip) on_skip();

@@ -2,6 +2,7 @@
 // The tie-point stages of `aat run` and the initial orientation
 // (pipeline/run_stages.h).
 #include "core/atomic_file.h"
+#include "core/fault_injection.h"
 #include "core/input_hasher.h"
 #include "core/timer.h"
 #include "core/units.h"
@@ -292,6 +293,7 @@ void TerrainStage(PipelineRun* run, const Database& db) {
              << ")" << std::endl;
   } else {
     const Clock::time_point start = Clock::now();
+    SetFaultStage("terrain");
     const TerrainProbe probe =
         ProbeTerrainHeight(project, run->prior_eos, db, run->matching);
     run->log << "terrain: " << probe.BriefReport() << std::endl;
@@ -334,7 +336,9 @@ void PairsStage(PipelineRun* run) {
 void MatchingStages(PipelineRun* run) {
   fs::create_directories(run->paths.dir);
   Database db(run->paths.database);
+  ClaimWorkspaceDatabase(&db, run->project);
   Clock::time_point start = Clock::now();
+  SetFaultStage("extract");
   // Features of every image (skipping unchanged ones).
   const ExtractStageReport extraction = ExtractWorkspaceFeatures(
       run->project, run->options.extraction, run->options.force, &db, run->log);
@@ -343,6 +347,7 @@ void MatchingStages(PipelineRun* run) {
   TerrainStage(run, db);
   PairsStage(run);
   start = Clock::now();
+  SetFaultStage("match");
   // Gross heading errors of the priors (pipeline/prior_check.h), checked
   // on the pairs of a previous run and after matching; the pairs of
   // corrected images are matched again, until no image is corrected.
@@ -352,6 +357,7 @@ void MatchingStages(PipelineRun* run) {
        round < 3 &&
        CorrectPriorHeadings(db, &run->project, &run->prior_eos, run->log) > 0;
        ++round) {
+    SetFaultStage("rematch");
     matched += MatchPairs(*run, &db);
   }
   run->stages.Time("match", matched == 0, start);
