@@ -67,3 +67,9 @@ target_link_libraries(aat_compare_with_colmap PRIVATE aat_io aat_orientation)
 add_executable(aat_model_stats model_stats.cc)
 target_compile_options(aat_model_stats PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat_model_stats PRIVATE aat_orientation aat_io)
+
+# Inputs of the resource benchmark (scripts/resource_bench.sh): 100-megapixel
+# images, 10,000 tiny images, a million GNSS/IMU rows.
+add_executable(aat_resource_inputs resource_inputs.cc)
+target_compile_options(aat_resource_inputs PRIVATE ${AAT_WARNING_FLAGS})
+target_link_libraries(aat_resource_inputs PRIVATE aat_matching aat_core)

@@ -3,12 +3,13 @@
 
 #include "core/fault_injection.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
-#include <regex>
 #include <stdexcept>
 #include <sys/file.h>
 #include <sys/stat.h>
@@ -68,15 +69,27 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
   }
 }
 
+namespace {
+
+// ".NAME.tmp-XXXXXX" with six letters or digits (mkstemp's).
+bool IsTemporaryName(const std::string& name) {
+  const size_t tag = name.size() >= 13 ? name.size() - 11 : 0;
+  if (tag < 2 || name[0] != '.' || name.compare(tag, 5, ".tmp-") != 0)
+    return false;
+  return std::all_of(name.end() - 6, name.end(), [](unsigned char c) {
+    return std::isalnum(c) != 0;
+  });
+}
+
+}  // namespace
+
 int RemoveLeftoverTemporaries(const std::string& folder) {
-  // mkstemp's six characters are letters and digits.
-  static const std::regex temporary(R"(\..+\.tmp-[A-Za-z0-9]{6})");
   std::vector<fs::path> found;
   std::error_code ec;
   for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end;
        it.increment(ec)) {
     if (it->is_regular_file(ec) &&
-        std::regex_match(it->path().filename().string(), temporary)) {
+        IsTemporaryName(it->path().filename().string())) {
       found.push_back(it->path());
     }
   }

@@ -526,6 +526,8 @@ ExtractStageReport ExtractWorkspaceFeatures(
         bar.Increment();
       });
   bar.Finish();
+  // In name order, whichever thread finished first.
+  std::sort(report.failed.begin(), report.failed.end());
   report.seconds = bar.ElapsedSeconds();
   return report;
 }

@@ -344,7 +344,17 @@ RunAdjustment Adjust(PipelineRun* run,
   a.options.compute_point_covariance = true;
   a.options.estimate_tie_point_sigma = o.estimate_tie_sigma;
   a.options.estimate_gnss_imu_sigmas = HasConsumerGradePriors(run->project);
-  if (run->oriented_from_images) a.initial_eos = run->prior_eos;
+  if (run->oriented_from_images) {
+    a.initial_eos = run->prior_eos;
+  } else {
+    // An image whose attitude the heading check dropped (pipeline/
+    // prior_check.h) starts from its corrected prior.
+    for (const Image& image : run->project.images) {
+      const auto prior = run->prior_eos.find(image.image_id);
+      if (!image.gnss_imu.has_attitude && prior != run->prior_eos.end())
+        a.initial_eos[image.image_id] = prior->second;
+    }
+  }
   const BundleAdjuster adjuster(a.options, a.config);
   a.summary = adjuster.Solve(run->project, run->ties, &a.result, a.initial_eos);
   run->log << a.summary.BriefReport();

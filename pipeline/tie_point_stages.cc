@@ -335,10 +335,10 @@ void PairsStage(PipelineRun* run) {
 // project's images (workspace/database.db); then tracks.
 void MatchingStages(PipelineRun* run) {
   fs::create_directories(run->paths.dir);
+  SetFaultStage("extract");
   Database db(run->paths.database);
   ClaimWorkspaceDatabase(&db, run->project);
   Clock::time_point start = Clock::now();
-  SetFaultStage("extract");
   // Features of every image (skipping unchanged ones).
   const ExtractStageReport extraction = ExtractWorkspaceFeatures(
       run->project, run->options.extraction, run->options.force, &db, run->log);

@@ -4,6 +4,7 @@
 # network besides Debian's package mirrors) and builds the project.
 #   scripts/setup.sh            install + configure + build into ./build
 #   AAT_BUILD_DIR=dir scripts/setup.sh
+#   AAT_CMAKE_ARGS="-DAAT_SANITIZE=ON" scripts/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${AAT_BUILD_DIR:-build}"
@@ -41,6 +42,10 @@ if [ -n "${AAT_WERROR:-}" ]; then
 elif [ "${CI:-}" = "true" ]; then
   WERROR_ARG=(-DAAT_WERROR=ON)
 fi
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${WERROR_ARG[@]}"
+# Further cmake arguments, e.g. AAT_CMAKE_ARGS="-DAAT_SANITIZE=ON"
+# (scripts/test.sh --sanitize).
+read -r -a EXTRA_ARGS <<< "${AAT_CMAKE_ARGS:-}"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${WERROR_ARG[@]}" \
+  "${EXTRA_ARGS[@]}"
 cmake --build "$BUILD_DIR" -j"$(nproc)"
 echo "setup: built $BUILD_DIR/pipeline/aat"

@@ -13,10 +13,17 @@ if(TARGET integration_georef_handmade_test)
   add_dependencies(integration_georef_handmade_test aat)
 endif()
 aat_add_test(NAME integration/run_pipeline_test
-             SRCS integration/run_pipeline_test.cc DEPS aat_io aat_matching aat_simulation
+             SRCS integration/run_pipeline_test.cc integration/handmade_block.cc DEPS aat_io aat_matching aat_simulation
              TIMEOUT 900)
 if(TARGET integration_run_pipeline_test)
   add_dependencies(integration_run_pipeline_test aat)
+endif()
+aat_add_test(NAME integration/fault_test
+             SRCS integration/fault_test.cc integration/handmade_block.cc
+             DEPS aat_io aat_matching SQLite::SQLite3
+             TIMEOUT 900)
+if(TARGET integration_fault_test)
+  add_dependencies(integration_fault_test aat)
 endif()
 aat_add_test(NAME integration/brighton_beach_test
              SRCS integration/brighton_beach_test.cc DEPS aat_io aat_matching

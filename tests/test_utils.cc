@@ -1,14 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "tests/test_utils.h"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace aat::testing {
 
@@ -76,6 +82,48 @@ int RunCommand(const std::string& command, std::string* output) {
   const int status = pclose(pipe);
   if (output) *output = text;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+namespace {
+
+const std::regex& NumberPattern() {
+  static const std::regex number(R"([-+]?[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?)");
+  return number;
+}
+
+std::vector<double> Numbers(const std::string& text) {
+  std::vector<double> numbers;
+  for (auto it =
+           std::sregex_iterator(text.begin(), text.end(), NumberPattern());
+       it != std::sregex_iterator();
+       ++it) {
+    // strtod: std::stod throws on a subnormal such as 4.9e-324.
+    numbers.push_back(std::strtod(it->str().c_str(), nullptr));
+  }
+  return numbers;
+}
+
+}  // namespace
+
+std::string WithoutNumbers(const std::string& text) {
+  return std::regex_replace(text, NumberPattern(), "#");
+}
+
+double ExpectSameNumbers(const std::string& a,
+                         const std::string& b,
+                         double tolerance,
+                         const std::string& label) {
+  EXPECT_EQ(WithoutNumbers(a), WithoutNumbers(b)) << label;
+  const std::vector<double> na = Numbers(a);
+  const std::vector<double> nb = Numbers(b);
+  EXPECT_EQ(na.size(), nb.size()) << label;
+  double worst = 0.0;
+  for (size_t i = 0; i < std::min(na.size(), nb.size()); ++i) {
+    worst = std::max(worst,
+                     std::abs(na[i] - nb[i]) / std::max(1.0, std::abs(na[i])));
+  }
+  EXPECT_LE(worst, tolerance) << label;
+  return worst;
 }
 
 }  // namespace aat::testing

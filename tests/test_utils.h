@@ -33,6 +33,17 @@ std::string AatExecutable();
 // ../shared/data next to the source tree, or "" when absent.
 std::string SharedDataDir();
 
+// Two texts with the same words around their numbers (a gtest failure
+// naming `label` else) and the same numbers, in order, within `tolerance`
+// relative to max(1, |value|) (a failure else). Returns the largest
+// relative difference.
+double ExpectSameNumbers(const std::string& a,
+                         const std::string& b,
+                         double tolerance,
+                         const std::string& label);
+// `text` with every number replaced by '#'.
+std::string WithoutNumbers(const std::string& text);
+
 // Runs a shell command, returns its exit code; stdout+stderr go to *output.
 int RunCommand(const std::string& command, std::string* output);
 

@@ -23,6 +23,7 @@
 #include "matching/database.h"
 #include "matching/synthetic_views.h"
 #include "simulation/truth.h"
+#include "tests/integration/handmade_block.h"
 #include "tests/test_utils.h"
 
 #include <Eigen/Geometry>
@@ -64,47 +65,6 @@ bool HasRenderedSmall() {
   return out.find("rendered-small") != std::string::npos;
 }
 
-// Two east-west strips of four views each (base 120 m, strip spacing 200 m,
-// 500 m above a textured plane), exact GNSS/IMU.
-std::string WriteHandMadeBlock(const std::string& dir) {
-  fs::create_directories(dir + "/images");
-  testing::SyntheticPlaneScene scene(7, 3200, 0.3, -400.0, 500.0);
-  const Camera camera = testing::SyntheticPlaneScene::MakeCamera();
-  std::ostringstream gnss;
-  gnss << "image,time,X,Y,Z,roll,pitch,yaw,strip\n" << std::setprecision(12);
-  int n = 0;
-  for (int strip = 0; strip < 2; ++strip) {
-    for (int i = 0; i < 4; ++i, ++n) {
-      const ExteriorOrientation eo = testing::SyntheticPlaneScene::MakeEo(
-          {120.0 * i, 200.0 * strip, 500.0}, 0.4 * i - 0.5, 0.3 * strip, 0.5);
-      const testing::SyntheticView view = scene.Render(camera, eo, 1.0, n + 1);
-      const std::string name = "img" + std::to_string(n + 1) + ".png";
-      cv::imwrite(dir + "/images/" + name, view.image);
-      const Eigen::Vector3d rpy =
-          RollPitchYawFromCamera(EnuFromNedAxes(),
-                                 eo.mapping_from_camera,
-                                 DefaultBodyFromCameraMounting());
-      gnss << name << "," << 10 * n << "," << eo.center_in_mapping.x() << ","
-           << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z() << ","
-           << RadToDeg(rpy.x()) << "," << RadToDeg(rpy.y()) << ","
-           << RadToDeg(rpy.z()) << "," << strip + 1 << "\n";
-    }
-  }
-  testing::WriteTextFile(dir + "/gnss.csv", gnss.str());
-  std::ostringstream yaml;
-  yaml << std::setprecision(12) << "crs: local\nimages: images\n"
-       << "gnss_imu: gnss.csv\ncameras:\n  - id: 1\n"
-       << "    camera_constant_mm: " << camera.camera_constant_mm << "\n"
-       << "    principal_point_mm: [" << camera.principal_point_mm.x() << ", "
-       << camera.principal_point_mm.y() << "]\n"
-       << "    pixel_pitch_mm: " << camera.pixel_pitch_mm << "\n"
-       << "    image_size_px: [" << camera.width_px << ", " << camera.height_px
-       << "]\n    distortion: {k1: " << camera.k1 << ", p1: " << camera.p1
-       << "}\n";
-  testing::WriteTextFile(dir + "/project.yaml", yaml.str());
-  return dir + "/project.yaml";
-}
-
 // The first project.yaml below `dir` (the simulator writes one folder per
 // project).
 std::string FindProject(const std::string& dir) {
@@ -139,8 +99,8 @@ class RunPipelineTest : public ::testing::Test {
       }
     }
     if (block_->project.empty()) {
-      block_->project = WriteHandMadeBlock(*dir_ / "handmade");
-      block_->flags = "--calibration 0 --terrain-height 0 --terrain-range 50";
+      block_->project = testing::WriteHandMadeBlock(*dir_ / "handmade");
+      block_->flags = testing::kHandMadeBlockFlags;
     }
     const auto start = std::chrono::steady_clock::now();
     reference_rc_ = testing::RunCommand(Aat() + " run " + block_->project +
@@ -182,33 +142,12 @@ double RunPipelineTest::reference_seconds_ = 0.0;
 void ExpectSameNumbers(const std::string& a_path,
                        const std::string& b_path,
                        double tolerance) {
-  const std::string a = testing::ReadTextFile(a_path);
-  const std::string b = testing::ReadTextFile(b_path);
-  const std::regex number(R"([-+]?[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?)");
-  std::vector<double> na, nb;
-  for (auto it = std::sregex_iterator(a.begin(), a.end(), number);
-       it != std::sregex_iterator();
-       ++it) {
-    na.push_back(std::stod(it->str()));
-  }
-  for (auto it = std::sregex_iterator(b.begin(), b.end(), number);
-       it != std::sregex_iterator();
-       ++it) {
-    nb.push_back(std::stod(it->str()));
-  }
-  EXPECT_EQ(std::regex_replace(a, number, "#"),
-            std::regex_replace(b, number, "#"))
-      << a_path << " vs " << b_path;
-  ASSERT_EQ(na.size(), nb.size()) << a_path;
-  double worst = 0.0;
-  for (size_t i = 0; i < na.size(); ++i) {
-    worst = std::max(worst,
-                     std::abs(na[i] - nb[i]) / std::max(1.0, std::abs(na[i])));
-  }
-  EXPECT_LE(worst, tolerance) << a_path << " vs " << b_path;
-  std::printf("[ compare ] %s: %zu numbers, largest relative difference %.3g\n",
+  const double worst = testing::ExpectSameNumbers(testing::ReadTextFile(a_path),
+                                                  testing::ReadTextFile(b_path),
+                                                  tolerance,
+                                                  a_path + " vs " + b_path);
+  std::printf("[ compare ] %s: largest relative difference %.3g\n",
               fs::path(a_path).filename().c_str(),
-              na.size(),
               worst);
 }
 

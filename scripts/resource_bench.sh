@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Resource benchmark of issue 14: peak memory (/usr/bin/time -v), wall time
+# and outcome of aat on inputs far from the ordinary (bench/
+# resource_inputs.cc):
+#   - `aat run` on two 100-megapixel images;
+#   - `aat run` on 10,000 images of 64 x 48 px;
+#   - `aat georef` on a GNSS/IMU file of a million rows;
+#   - `aat extract --max-features 2000000000` on the 100-megapixel images.
+# Prints a markdown table. Scratch in a temporary folder (AAT_RESOURCE_DIR
+# to keep it), removed at the end.
+#   scripts/resource_bench.sh [BUILD_DIR]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${1:-build}"
+AAT="$BUILD_DIR/pipeline/aat"
+INPUTS="$BUILD_DIR/bench/aat_resource_inputs"
+for exe in "$AAT" "$INPUTS"; do
+  [ -x "$exe" ] || { echo "resource_bench.sh: $exe not built (scripts/setup.sh)"; exit 1; }
+done
+[ -x /usr/bin/time ] || { echo "resource_bench.sh: /usr/bin/time missing (Debian package time)"; exit 1; }
+if [ -n "${AAT_RESOURCE_DIR:-}" ]; then
+  WORK="$AAT_RESOURCE_DIR"
+  mkdir -p "$WORK"
+else
+  WORK="$(mktemp -d)"
+  trap 'rm -rf "$WORK"' EXIT
+fi
+RUN_FLAGS="--no-html --calibration 0 --terrain-height 0 --terrain-range 50"
+
+rows=()
+# measure NAME OUTPUT_DIR COMMAND...: one table row.
+measure() {
+  local name="$1" out="$2"
+  shift 2
+  local log="$WORK/$name.log" timing="$WORK/$name.time"
+  local rc=0
+  /usr/bin/time -v -o "$timing" "$@" > "$log" 2>&1 || rc=$?
+  local rss_kb wall
+  rss_kb=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$timing")
+  wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$timing")
+  local outcome
+  if [ "$rc" -eq 0 ]; then
+    outcome="$(grep -E '^(run|georef|extract):' "$log" | tail -1 | cut -c1-150)"
+  else
+    outcome="exit $rc: $(grep -E 'error' "$log" | tail -1 | cut -c1-150)"
+  fi
+  rows+=("| $name | $((rss_kb / 1024)) | $wall | ${outcome//|//} |")
+  echo "resource_bench: $name: $((rss_kb / 1024)) MB, $wall, rc $rc" >&2
+}
+
+"$INPUTS" big-images "$WORK/big" 100 > /dev/null
+measure "aat run, 2 images of 100 MP" "$WORK/big/out" \
+  "$AAT" run "$WORK/big/project.yaml" --out "$WORK/big/out" $RUN_FLAGS
+measure "aat extract --max-features 2000000000, 2 images of 100 MP" "" \
+  "$AAT" extract "$WORK/big/project.yaml" --workspace "$WORK/big/ws_max" \
+  --max-features 2000000000
+rm -rf "$WORK/big"
+
+"$INPUTS" tiny-images "$WORK/tiny" 10000 > /dev/null
+measure "aat run, 10000 images of 64 x 48 px" "$WORK/tiny/out" \
+  "$AAT" run "$WORK/tiny/project.yaml" --out "$WORK/tiny/out" $RUN_FLAGS
+rm -rf "$WORK/tiny"
+
+"$INPUTS" gnss-rows "$WORK/gnss" 1000000 > /dev/null
+measure "aat georef, 1000000 GNSS/IMU rows" "$WORK/gnss/out" \
+  "$AAT" georef "$WORK/gnss/project.yaml" --out "$WORK/gnss/out"
+rm -rf "$WORK/gnss"
+
+echo "machine: $(nproc) cores, $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)"
+echo "| input | peak memory, MB | wall time | outcome |"
+echo "|---|---|---|---|"
+printf '%s\n' "${rows[@]}"
