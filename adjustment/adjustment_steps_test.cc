@@ -345,6 +345,51 @@ TEST(InitialValues, DatumOnALineWithoutAttitudesIsDegenerate) {
   EXPECT_TRUE(degeneracies(2, false).empty());
 }
 
+// Without GNSS/IMU the datum is the control points: on a line (a road, a
+// river bank) they leave the rotation about it free; one moved off the line
+// fixes it.
+TEST(InitialValues, ControlPointsOnALineWithoutGnssImuAreDegenerate) {
+  SyntheticBlockOptions block_options = SmallBlockOptions();
+  block_options.num_gcps = 5;
+  SyntheticBlock block = MakeSyntheticBlock(block_options);
+  for (Image& image : block.project.images) {
+    image.gnss_imu.has_position = false;
+    image.gnss_imu.has_attitude = false;
+  }
+  std::vector<GroundPoint*> control;
+  for (GroundPoint& point : block.project.ground_points) {
+    if (point.role == GroundPointRole::CONTROL) control.push_back(&point);
+  }
+  ASSERT_GE(control.size(), 4u);
+  const Eigen::Vector3d a = control.front()->position_in_mapping;
+  const Eigen::Vector3d b = control.back()->position_in_mapping;
+  for (size_t i = 0; i < control.size(); ++i) {
+    const double t = static_cast<double>(i) / (control.size() - 1);
+    control[i]->position_in_mapping = a + t * (b - a);
+  }
+  auto degeneracies = [&block] {
+    const BundleAdjustmentOptions options = OneThread();
+    AdjustmentState state(options,
+                          *BundleAdjustmentConfig::FromCalibrationSet("0"),
+                          block.project);
+    EXPECT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
+    CheckDatumGeometry(&state);
+    return state.summary.degeneracies;
+  };
+  const std::vector<std::string> on_a_line = degeneracies();
+  ASSERT_EQ(on_a_line.size(), 1u);
+  EXPECT_EQ(on_a_line[0].rfind(
+                "the datum lies on a line: 0 GNSS positions and " +
+                    std::to_string(control.size()) + " control points along ",
+                0),
+            0u)
+      << on_a_line[0];
+  control[1]->position_in_mapping +=
+      0.3 * (b - a).norm() *
+      (b - a).cross(Eigen::Vector3d::UnitZ()).normalized();
+  EXPECT_TRUE(degeneracies().empty());
+}
+
 // r_i = 1 - (J (J^T J)^-1 J^T)_ii with J the whitened Jacobian Ceres itself
 // evaluates (tangent space, constant blocks left out), inverted densely:
 // a second computation beside the Schur-reduced one of AnalyseNormals.

@@ -8,13 +8,15 @@ BUILD_DIR="${AAT_BUILD_DIR:-build}"
 # scripts/test.sh --sanitize [ctest args]: the whole suite built with
 # AddressSanitizer and UndefinedBehaviorSanitizer (CMake AAT_SANITIZE) in
 # build-sanitize; a sanitizer report (an invalid access, a leak, undefined
-# behaviour) fails the test that caused it. Without -Werror: GCC 12 warns
-# falsely (-Wmaybe-uninitialized in std::regex) under -fsanitize.
+# behaviour) fails the test that caused it. -O1: builds in about half the
+# time of -O3 and runs at about the same speed under the sanitizers. Without
+# -Werror: GCC 12 warns falsely (-Wmaybe-uninitialized in std::regex) under
+# -fsanitize.
 if [ "${1:-}" = "--sanitize" ]; then
   shift
   SANITIZE_DIR="${AAT_SANITIZE_BUILD_DIR:-build-sanitize}"
   AAT_BUILD_DIR="$SANITIZE_DIR" AAT_WERROR=OFF \
-    AAT_CMAKE_ARGS="-DAAT_SANITIZE=ON" scripts/setup.sh
+    AAT_CMAKE_ARGS="-DAAT_SANITIZE=ON -DCMAKE_CXX_FLAGS_RELEASE=-O1" scripts/setup.sh
   export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1}"
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   exec ctest --test-dir "$SANITIZE_DIR" --output-on-failure -j"$(nproc)" "$@"

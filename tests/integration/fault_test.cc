@@ -15,6 +15,7 @@
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -537,6 +538,47 @@ TEST_F(FaultTest, ForeignWorkspaceDatabaseIsRefused) {
   std::printf(
       "[ fault   ] workspace of another project / of an older aat: "
       "refused\n");
+}
+
+// Blocks that cannot be triangulated: one image, and images without any
+// texture (no features, so no tie points): a clear error, never "success".
+TEST_F(FaultTest, BlocksWithoutTiePointsAreErrors) {
+  const std::string block = fs::path(*project_).parent_path().string();
+  const std::string one = *dir_ / "one_image";
+  fs::create_directories(one + "/images");
+  fs::copy_file(block + "/images/img1.png", one + "/images/img1.png");
+  fs::copy_file(block + "/project.yaml", one + "/project.yaml");
+  {
+    std::istringstream gnss(testing::ReadTextFile(block + "/gnss.csv"));
+    std::string header, first;
+    std::getline(gnss, header);
+    std::getline(gnss, first);
+    testing::WriteTextFile(one + "/gnss.csv", header + "\n" + first + "\n");
+  }
+  const std::string blank = *dir_ / "blank";
+  fs::copy(block, blank, fs::copy_options::recursive);
+  for (int i = 1; i <= 8; ++i) {
+    cv::imwrite(blank + "/images/img" + std::to_string(i) + ".png",
+                cv::Mat(900, 1200, CV_8UC1, cv::Scalar(128)));
+  }
+  for (const std::string& project : {one, blank}) {
+    std::string log;
+    EXPECT_NE(testing::RunCommand(
+                  Aat() + " run " + project + "/project.yaml --out " + project +
+                      "/out --no-html " + testing::kHandMadeBlockFlags,
+                  &log),
+              0)
+        << log;
+    EXPECT_NE(log.find("aat: error: " + project +
+                       "/out/workspace/tiepoints_image.csv: no tie points"),
+              std::string::npos)
+        << log;
+    EXPECT_EQ(log.find("run: done"), std::string::npos) << log;
+    EXPECT_FALSE(fs::exists(project + "/out/adjustment/orientation.csv"));
+  }
+  std::printf(
+      "[ unsolvable ] one image; eight images without texture: "
+      "\"no tie points\" errors\n");
 }
 
 }  // namespace
