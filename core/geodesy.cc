@@ -8,9 +8,43 @@
 #include <proj.h>
 #include <proj_experimental.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 
 namespace aat {
+
+namespace {
+
+// The forms of a CRS that PROJ resolves without searching its database by
+// name (a free name such as "WGS 84 / UTM zone 32N", or a typo, took PROJ
+// 2.5 s to refuse: found by fuzz/fuzz_project_yaml): AUTHORITY:CODE, an OGC
+// URN, a PROJ string, WKT or PROJJSON.
+bool HasACrsForm(const std::string& crs) {
+  auto is_word = [](const std::string& s, const char* extra) {
+    return !s.empty() &&
+           std::all_of(s.begin(), s.end(), [extra](unsigned char c) {
+             return std::isalnum(c) || std::strchr(extra, c) != nullptr;
+           });
+  };
+  const size_t colon = crs.find(':');
+  if (colon != std::string::npos && is_word(crs.substr(0, colon), "_") &&
+      is_word(crs.substr(colon + 1), "._-")) {
+    return true;  // EPSG:32632, IGNF:LAMB93, ESRI:102100
+  }
+  if (crs.rfind("urn:ogc:def:", 0) == 0) return true;
+  if (crs.find("+proj=") != std::string::npos) return true;
+  const size_t bracket = crs.find('[');
+  if (bracket != std::string::npos && bracket > 0 &&
+      is_word(crs.substr(0, bracket), "_")) {
+    return true;  // WKT: PROJCRS[...], GEOGCS[...]
+  }
+  const size_t first = crs.find_first_not_of(" \t\r\n");
+  return first != std::string::npos && crs[first] == '{';  // PROJJSON
+}
+
+}  // namespace
 
 struct CrsTransformer::Impl {
   PJ_CONTEXT* ctx = nullptr;
@@ -25,6 +59,11 @@ CrsTransformer::CrsTransformer(const std::string& crs)
     : impl_(std::make_unique<Impl>()), crs_(crs) {
   impl_->ctx = proj_context_create();
   proj_log_level(impl_->ctx, PJ_LOG_NONE);
+  if (!HasACrsForm(crs)) {
+    throw std::invalid_argument("unknown CRS '" + crs +
+                                "' (give AUTHORITY:CODE such as EPSG:32632, "
+                                "a PROJ string or WKT)");
+  }
   PJ* source = proj_create(impl_->ctx, crs.c_str());
   if (source == nullptr || !proj_is_crs(source)) {
     if (source) proj_destroy(source);

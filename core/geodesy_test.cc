@@ -9,8 +9,10 @@
 #include <GeographicLib/LocalCartesian.hpp>
 #include <GeographicLib/UTMUPS.hpp>
 #include <gtest/gtest.h>
+#include <proj.h>
 
 #include <cmath>
+#include <string>
 
 namespace aat {
 namespace {
@@ -75,6 +77,43 @@ TEST(Geodesy, GeographicCrsUsesLonLatOrder) {
 TEST(Geodesy, UnknownCrsThrows) {
   EXPECT_THROW(CrsTransformer("EPSG:999999"), std::invalid_argument);
   EXPECT_THROW(CrsTransformer("not a crs"), std::invalid_argument);
+}
+
+// Every form PROJ resolves directly is taken, and the same CRS comes out;
+// free text (PROJ's slow search by name) is refused with the forms to use.
+TEST(Geodesy, CrsFormsAndFreeTextRefused) {
+  const Eigen::Vector3d utm(500000.0, 5316309.0, 612.0);
+  const Eigen::Vector3d expected =
+      CrsTransformer("EPSG:32632").GeodeticFromCrs(utm);
+  PJ_CONTEXT* ctx = proj_context_create();
+  PJ* crs = proj_create(ctx, "EPSG:32632");
+  const std::string wkt = proj_as_wkt(ctx, crs, PJ_WKT2_2019, nullptr);
+  const std::string json = proj_as_projjson(ctx, crs, nullptr);
+  proj_destroy(crs);
+  proj_context_destroy(ctx);
+  for (const std::string& form :
+       {std::string("epsg:32632"),
+        std::string("urn:ogc:def:crs:EPSG::32632"),
+        std::string(
+            "+proj=utm +zone=32 +datum=WGS84 +units=m +no_defs +type=crs"),
+        wkt,
+        json}) {
+    const Eigen::Vector3d geodetic = CrsTransformer(form).GeodeticFromCrs(utm);
+    EXPECT_NEAR((geodetic - expected).head<2>().norm(), 0.0, 1e-10)
+        << form.substr(0, 40);
+    EXPECT_NEAR(geodetic.z(), expected.z(), 1e-6) << form.substr(0, 40);
+  }
+  for (const char* text : {"WGS 84 / UTM zone 32N", "EPSG:32 EPSG:32632"}) {
+    try {
+      CrsTransformer transformer(text);
+      ADD_FAILURE() << "taken: " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()),
+                "unknown CRS '" + std::string(text) +
+                    "' (give AUTHORITY:CODE such as EPSG:32632, a PROJ "
+                    "string or WKT)");
+    }
+  }
 }
 
 TEST(Geodesy, PointDueNorthAtSameHeight) {

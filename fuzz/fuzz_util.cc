@@ -55,28 +55,6 @@ std::string WriteScratchFile(const std::string& name,
   return path;
 }
 
-Project OneCameraProject(int width_px,
-                         int height_px,
-                         double camera_constant_mm,
-                         const std::vector<std::string>& image_names) {
-  Project project;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.camera_constant_mm = camera_constant_mm;
-  camera.pixel_pitch_mm = 0.01;
-  camera.width_px = width_px;
-  camera.height_px = height_px;
-  project.cameras[1] = camera;
-  for (const std::string& name : image_names) {
-    Image image;
-    image.image_id = static_cast<ImageId>(project.images.size() + 1);
-    image.name = name;
-    image.camera_id = 1;
-    project.images.push_back(image);
-  }
-  return project;
-}
-
 Project SmallProject() {
   static const Project* const small = [] {
     Project* project =

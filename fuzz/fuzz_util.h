@@ -21,6 +21,7 @@
 
 #include "core/geodesy.h"
 #include "core/scene.h"
+#include "tests/test_projects.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -40,12 +41,8 @@ std::string WriteScratchFile(const std::string& name,
                              size_t size);
 std::string WriteScratchFile(const std::string& name, const std::string& text);
 
-// A project of camera 1 (pixels of 0.01 mm) and one image of it per name
-// (ids 1, 2, ... in order); local frame (null), angles in degrees.
-Project OneCameraProject(int width_px,
-                         int height_px,
-                         double camera_constant_mm,
-                         const std::vector<std::string>& image_names);
+// Camera 1 and one image per name (tests/test_projects.h).
+using ::aat::testing::OneCameraProject;
 
 // The project CRS of SmallProject: UTM 32N (EPSG:32632).
 const CrsTransformer* ProjectCrs();

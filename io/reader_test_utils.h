@@ -7,6 +7,7 @@
 
 #include "core/logging.h"
 #include "core/scene.h"
+#include "tests/test_projects.h"
 
 #include <gtest/gtest.h>
 
@@ -30,22 +31,7 @@ std::string InputErrorOf(Fn fn) {
 // Camera 1 (c = 10 mm, 1000 x 800 px of 0.01 mm) and two images of it,
 // a.jpg and b.jpg (ids 1 and 2).
 inline Project TwoImageProject() {
-  Project project;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.camera_constant_mm = 10.0;
-  camera.pixel_pitch_mm = 0.01;
-  camera.width_px = 1000;
-  camera.height_px = 800;
-  project.cameras[1] = camera;
-  for (const char* name : {"a.jpg", "b.jpg"}) {
-    Image image;
-    image.image_id = static_cast<ImageId>(project.images.size() + 1);
-    image.name = name;
-    image.camera_id = 1;
-    project.images.push_back(image);
-  }
-  return project;
+  return OneCameraProject(1000, 800, 10.0, {"a.jpg", "b.jpg"});
 }
 
 }  // namespace aat::testing

@@ -9,6 +9,7 @@
 
 #include "core/logging.h"
 #include "matching/database.h"
+#include "tests/test_projects.h"
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
@@ -46,16 +47,8 @@ FeatureSet Features(int tag, int n) {
 }
 
 Project TestProject() {
-  Project project;
-  project.cameras[1] = TestCamera();
-  for (const char* name : {"a.tif", "b.tif", "c.tif", "d.tif"}) {
-    Image image;
-    image.image_id = static_cast<ImageId>(project.images.size() + 1);
-    image.name = name;
-    image.camera_id = 1;
-    project.images.push_back(image);
-  }
-  return project;
+  return testing::OneCameraProject(
+      1600, 1200, 35.0, {"a.tif", "b.tif", "c.tif", "d.tif"});
 }
 
 TwoViewGeometry Geometry(TwoViewConfig config,
