@@ -31,6 +31,13 @@ function(aat_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  # ctest -L unit / -L integration (the `aat` CLI end to end).
+  if(ARG_NAME MATCHES "^integration/")
+    set(label integration)
+  else()
+    set(label unit)
+  endif()
   set_tests_properties(${ARG_NAME} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
+    LABELS ${label}
     ENVIRONMENT "AAT_SOURCE_DIR=${PROJECT_SOURCE_DIR};AAT_BINARY_DIR=${PROJECT_BINARY_DIR};AAT_EXE=$<TARGET_FILE:aat>")
 endfunction()
