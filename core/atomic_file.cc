@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
@@ -25,6 +26,28 @@ namespace fs = std::filesystem;
 [[noreturn]] void ThrowWriteError(const std::string& path,
                                   const std::string& what) {
   throw std::runtime_error("cannot write " + path + ": " + what);
+}
+
+// The process's umask, read once: from /proc/self/status (Linux 4.7+),
+// which leaves it untouched, else by setting and restoring it (then only
+// while no other thread creates files, on the first write).
+mode_t ProcessUmask() {
+  static const mode_t mask = [] {
+    if (FILE* status = std::fopen("/proc/self/status", "r")) {
+      char line[256];
+      unsigned int value = 0;
+      bool found = false;
+      while (!found && std::fgets(line, sizeof(line), status)) {
+        found = std::sscanf(line, "Umask: %o", &value) == 1;
+      }
+      std::fclose(status);
+      if (found) return static_cast<mode_t>(value);
+    }
+    const mode_t m = ::umask(0);
+    ::umask(m);
+    return m;
+  }();
+  return mask;
 }
 
 }  // namespace
@@ -53,9 +76,8 @@ void WriteFileAtomically(const std::string& path, std::string_view content) {
     written += static_cast<size_t>(n);
   }
   // Files of mkstemp are 0600; results are ordinary files (0666 - umask).
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  if (::fchmod(fd, 0666 & ~mask) != 0 || ::fsync(fd) != 0 || ::close(fd) != 0) {
+  if (::fchmod(fd, 0666 & ~ProcessUmask()) != 0 || ::fsync(fd) != 0 ||
+      ::close(fd) != 0) {
     const std::string what = std::strerror(errno);
     ::unlink(temp.c_str());
     ThrowWriteError(path, what);

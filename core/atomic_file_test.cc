@@ -77,13 +77,13 @@ TEST(WriteFileAtomically, BytesAsGivenAndEmptyFiles) {
 
 TEST(WriteFileAtomically, PermissionsOfAnOrdinaryFile) {
   testing::TempDir dir;
-  const mode_t old_mask = ::umask(022);
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
   WriteFileAtomically(dir / "out.txt", "x");
-  ::umask(old_mask);
-  // mkstemp creates 0600; a result file is 0666 minus the umask.
-  EXPECT_EQ(fs::status(dir / "out.txt").permissions() & fs::perms::all,
-            fs::perms::owner_read | fs::perms::owner_write |
-                fs::perms::group_read | fs::perms::others_read);
+  // mkstemp creates 0600; a result file is 0666 minus the process's umask.
+  EXPECT_EQ(static_cast<mode_t>(fs::status(dir / "out.txt").permissions() &
+                                fs::perms::all),
+            0666 & ~mask);
 }
 
 TEST(WriteFileAtomically, FailedRenameKeepsTheTargetAndNoTemporary) {
