@@ -9,9 +9,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace aat {
 namespace {
@@ -142,6 +145,7 @@ bool FeatureExtractionOptions::Check() const {
   CHECK_OPTION_GE(detection_level, 0);
   CHECK_OPTION_LE(detection_level, 3);
   CHECK_OPTION_GE(max_detection_size_px, 0);
+  CHECK_OPTION_GT(max_detection_pixels, 0);
   CHECK_OPTION_GT(max_refinement_scale_px, 0.0);
   CHECK_OPTION_GE(num_octave_layers, 1);
   CHECK_OPTION_LE(num_octave_layers, 8);
@@ -266,6 +270,29 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
                                             options.edge_threshold,
                                             options.sigma);
 
+  const int64_t detection_pixels =
+      static_cast<int64_t>((grey.cols + (1 << detection_level) - 1) >>
+                           detection_level) *
+      ((grey.rows + (1 << detection_level) - 1) >> detection_level);
+  if (detection_pixels > options.max_detection_pixels) {
+    int level = detection_level;
+    while (level < 3 && (static_cast<int64_t>(grey.cols) * grey.rows >>
+                         (2 * level)) > options.max_detection_pixels) {
+      ++level;
+    }
+    char gigabytes[32];
+    std::snprintf(
+        gigabytes, sizeof(gigabytes), "%.1f", detection_pixels * 180e-9);
+    throw std::runtime_error(
+        "detection at level " + std::to_string(detection_level) + " of a " +
+        std::to_string(grey.cols) + " x " + std::to_string(grey.rows) +
+        " px image: " + std::to_string(detection_pixels / 1000000) +
+        " MP, more than the " +
+        std::to_string(options.max_detection_pixels / 1000000) +
+        " MP SIFT can detect on in bounded memory (about " + gigabytes +
+        " GB); use --detection-level " + std::to_string(level) +
+        " or --max-detection-size");
+  }
   cv::Mat detection_image = grey;
   for (int level = 0; level < detection_level; ++level) {
     cv::Mat down;

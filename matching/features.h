@@ -40,9 +40,14 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 
 namespace aat {
+
+// The default --max-detection-size of `aat run` and `aat extract`: for 12 MP
+// aerial frames, detection on a ~1000 px image (level 2 of 4000 x 3000).
+inline constexpr int kRunMaxDetectionSizePx = 1600;
 
 struct FeatureExtractionOptions {
   // Maximum number of keypoints per image, >= 1.
@@ -61,6 +66,11 @@ struct FeatureExtractionOptions {
   // longer side of the detection image is at most this, px (see
   // DetectionLevelFor). 0: detection_level as given.
   int max_detection_size_px = 0;
+  // The largest detection image, in pixels: OpenCV's SIFT doubles the image
+  // for its first octave and keeps about 11 float images per octave, about
+  // 180 bytes per pixel of the detection image (18 GB for 100 MP, per
+  // thread). A larger one is an error naming the level to use.
+  int64_t max_detection_pixels = 40000000;
   // With detection_level > 0: re-localise each keypoint at full resolution.
   bool refine_at_full_resolution = true;
   // Keypoints with a full-resolution scale above this are not re-localised

@@ -243,3 +243,29 @@ TEST(ReadImageForExtraction, CorruptAndTruncatedFilesNameThePath) {
 
 }  // namespace
 }  // namespace aat
+
+namespace aat {
+namespace {
+
+// A detection image beyond max_detection_pixels (SIFT's pyramid would not
+// fit in memory: a 100 MP image at level 0 took 24 GB and was killed) is an
+// error naming the level that fits; at that level the image is extracted.
+TEST(ExtractFeatures, DetectionImageTooLargeIsAnErrorNamingTheLevel) {
+  const cv::Mat image(1500, 2000, CV_8UC1, cv::Scalar(100));
+  FeatureExtractionOptions options;
+  options.max_detection_pixels = 1000000;
+  try {
+    ExtractFeatures(image, options);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "detection at level 0 of a 2000 x 1500 px image: 3 MP, more "
+              "than the 1 MP SIFT can detect on in bounded memory (about 0.5 "
+              "GB); use --detection-level 1 or --max-detection-size");
+  }
+  options.detection_level = 1;
+  EXPECT_NO_THROW(ExtractFeatures(image, options));
+}
+
+}  // namespace
+}  // namespace aat

@@ -17,6 +17,9 @@ void AddExtractCommand(CLI::App* app) {
   auto project_path = std::make_shared<std::string>();
   auto workspace = std::make_shared<std::string>();
   auto options = std::make_shared<FeatureExtractionOptions>();
+  // As `aat run` (pipeline/run_command.cc), so that both share the skip
+  // state of an image.
+  options->max_detection_size_px = kRunMaxDetectionSizePx;
   auto force = std::make_shared<bool>(false);
   cmd->add_option("project", *project_path, "project.yaml")->required();
   cmd->add_option("--workspace", *workspace, "Workspace folder")->required();
@@ -29,7 +32,8 @@ void AddExtractCommand(CLI::App* app) {
   cmd->add_option("--max-detection-size",
                   options->max_detection_size_px,
                   "Raise the level until the detection image's longer side "
-                  "is at most this, px (0: off)");
+                  "is at most this, px (0: off)")
+      ->capture_default_str();
   cmd->add_option("--contrast-threshold",
                   options->contrast_threshold,
                   "SIFT contrast threshold");

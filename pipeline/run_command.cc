@@ -64,7 +64,7 @@ void AddRunCommand(CLI::App* app) {
   // Default for 12 MP aerial frames: detection on a ~1000 px image (level 2
   // of 4000 x 3000), positions refined at full resolution (bench/
   // vs_colmap.sh measures time and accuracy against COLMAP).
-  o->extraction.max_detection_size_px = 1600;
+  o->extraction.max_detection_size_px = kRunMaxDetectionSizePx;
   cmd->add_option("--max-detection-size",
                   o->extraction.max_detection_size_px,
                   "Raise the detection level until the detection image's "

@@ -4,7 +4,8 @@
 # and outcome of aat on inputs far from the ordinary (bench/
 # resource_inputs.cc):
 #   - `aat run` on two 100-megapixel images;
-#   - `aat run` on 10,000 images of 64 x 48 px;
+#   - `aat extract`, `aat pairs`, `aat match` on 10,000 images of 64 x 48
+#     px, `aat run` on 400 of them (AAT_RESOURCE_TINY_RUN);
 #   - `aat georef` on a GNSS/IMU file of a million rows;
 #   - `aat extract --max-features 2000000000` on the 100-megapixel images.
 # Prints a markdown table. Scratch in a temporary folder (AAT_RESOURCE_DIR
@@ -39,11 +40,14 @@ measure() {
   local rss_kb wall
   rss_kb=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$timing")
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {print $2}' "$timing")
-  local outcome
+  local outcome signal
+  signal=$(awk -F'signal ' '/Command terminated by signal/ {print $2}' "$timing")
   if [ "$rc" -eq 0 ]; then
-    outcome="$(grep -E '^(run|georef|extract):' "$log" | tail -1 | cut -c1-150)"
+    outcome="$(grep -E '^(run|georef|extract|pairs|match):|images oriented' "$log" | tail -1 | cut -c1-150 || true)"
+  elif [ -n "$signal" ]; then
+    outcome="killed by signal $signal"
   else
-    outcome="exit $rc: $(grep -E 'error' "$log" | tail -1 | cut -c1-150)"
+    outcome="exit $rc: $(grep -E 'error' "$log" | tail -1 | cut -c1-150 || true)"
   fi
   rows+=("| $name | $((rss_kb / 1024)) | $wall | ${outcome//|//} |")
   echo "resource_bench: $name: $((rss_kb / 1024)) MB, $wall, rc $rc" >&2
@@ -57,10 +61,24 @@ measure "aat extract --max-features 2000000000, 2 images of 100 MP" "" \
   --max-features 2000000000
 rm -rf "$WORK/big"
 
+# 10,000 tiny images: the tie-point stages one by one; the whole run on
+# TINY_RUN of them (default 400; 1000 reached the dense analysis of the
+# normal matrix, see docs/benchmarks.md).
 "$INPUTS" tiny-images "$WORK/tiny" 10000 > /dev/null
-measure "aat run, 10000 images of 64 x 48 px" "$WORK/tiny/out" \
-  "$AAT" run "$WORK/tiny/project.yaml" --out "$WORK/tiny/out" $RUN_FLAGS
+measure "aat extract, 10000 images of 64 x 48 px" "" \
+  "$AAT" extract "$WORK/tiny/project.yaml" --workspace "$WORK/tiny/ws"
+measure "aat pairs, 10000 images of 64 x 48 px" "" \
+  "$AAT" pairs "$WORK/tiny/project.yaml" --workspace "$WORK/tiny/ws" \
+  --terrain-height 0
+measure "aat match, 10000 images of 64 x 48 px" "" \
+  "$AAT" match "$WORK/tiny/project.yaml" --workspace "$WORK/tiny/ws" \
+  --terrain-height 0
 rm -rf "$WORK/tiny"
+TINY_RUN="${AAT_RESOURCE_TINY_RUN:-400}"
+"$INPUTS" tiny-images "$WORK/tiny_run" "$TINY_RUN" > /dev/null
+measure "aat run, $TINY_RUN images of 64 x 48 px" "" \
+  "$AAT" run "$WORK/tiny_run/project.yaml" --out "$WORK/tiny_run/out" $RUN_FLAGS
+rm -rf "$WORK/tiny_run"
 
 "$INPUTS" gnss-rows "$WORK/gnss" 1000000 > /dev/null
 measure "aat georef, 1000000 GNSS/IMU rows" "$WORK/gnss/out" \
