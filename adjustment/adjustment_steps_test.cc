@@ -369,9 +369,10 @@ TEST(InitialValues, ControlPointsOnALineWithoutGnssImuAreDegenerate) {
   }
   auto degeneracies = [&block] {
     const BundleAdjustmentOptions options = OneThread();
-    AdjustmentState state(options,
-                          *BundleAdjustmentConfig::FromCalibrationSet("0"),
-                          block.project);
+    // AdjustmentState keeps references: the config must outlive it.
+    const BundleAdjustmentConfig config =
+        *BundleAdjustmentConfig::FromCalibrationSet("0");
+    AdjustmentState state(options, config, block.project);
     EXPECT_TRUE(BuildState(&state, block.tie_measurements, block.truth_eo));
     CheckDatumGeometry(&state);
     return state.summary.degeneracies;

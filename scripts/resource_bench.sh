@@ -9,7 +9,8 @@
 #   - `aat georef` on a GNSS/IMU file of a million rows;
 #   - `aat extract --max-features 2000000000` on the 100-megapixel images.
 # Prints a markdown table. Scratch in a temporary folder (AAT_RESOURCE_DIR
-# to keep it), removed at the end.
+# to keep it), removed at the end; AAT_RESOURCE_CASES="big tiny gnss" (the
+# default) selects the inputs.
 #   scripts/resource_bench.sh [BUILD_DIR]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,7 +35,8 @@ rows=()
 measure() {
   local name="$1" out="$2"
   shift 2
-  local log="$WORK/$name.log" timing="$WORK/$name.time"
+  local file="${name//[^A-Za-z0-9]/_}"
+  local log="$WORK/$file.log" timing="$WORK/$file.time"
   local rc=0
   /usr/bin/time -v -o "$timing" "$@" > "$log" 2>&1 || rc=$?
   local rss_kb wall
@@ -53,6 +55,8 @@ measure() {
   echo "resource_bench: $name: $((rss_kb / 1024)) MB, $wall, rc $rc" >&2
 }
 
+CASES=" ${AAT_RESOURCE_CASES:-big tiny gnss} "
+if [[ "$CASES" == *" big "* ]]; then
 "$INPUTS" big-images "$WORK/big" 100 > /dev/null
 measure "aat run, 2 images of 100 MP" "$WORK/big/out" \
   "$AAT" run "$WORK/big/project.yaml" --out "$WORK/big/out" $RUN_FLAGS
@@ -60,10 +64,12 @@ measure "aat extract --max-features 2000000000, 2 images of 100 MP" "" \
   "$AAT" extract "$WORK/big/project.yaml" --workspace "$WORK/big/ws_max" \
   --max-features 2000000000
 rm -rf "$WORK/big"
+fi
 
 # 10,000 tiny images: the tie-point stages one by one; the whole run on
 # TINY_RUN of them (default 400; 1000 reached the dense analysis of the
 # normal matrix, see docs/benchmarks.md).
+if [[ "$CASES" == *" tiny "* ]]; then
 "$INPUTS" tiny-images "$WORK/tiny" 10000 > /dev/null
 measure "aat extract, 10000 images of 64 x 48 px" "" \
   "$AAT" extract "$WORK/tiny/project.yaml" --workspace "$WORK/tiny/ws"
@@ -79,11 +85,14 @@ TINY_RUN="${AAT_RESOURCE_TINY_RUN:-400}"
 measure "aat run, $TINY_RUN images of 64 x 48 px" "" \
   "$AAT" run "$WORK/tiny_run/project.yaml" --out "$WORK/tiny_run/out" $RUN_FLAGS
 rm -rf "$WORK/tiny_run"
+fi
 
+if [[ "$CASES" == *" gnss "* ]]; then
 "$INPUTS" gnss-rows "$WORK/gnss" 1000000 > /dev/null
 measure "aat georef, 1000000 GNSS/IMU rows" "$WORK/gnss/out" \
   "$AAT" georef "$WORK/gnss/project.yaml" --out "$WORK/gnss/out"
 rm -rf "$WORK/gnss"
+fi
 
 echo "machine: $(nproc) cores, $(awk '/MemTotal/ {printf "%.0f GiB", $2 / 1048576}' /proc/meminfo)"
 echo "| input | peak memory, MB | wall time | outcome |"
