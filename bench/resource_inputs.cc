@@ -13,10 +13,8 @@
 // Each writes DIR/project.yaml (crs local) and DIR/gnss.csv, the images in
 // DIR/images.
 #include "core/camera.h"
-#include "core/geodesy.h"
-#include "core/sensor_orientation.h"
-#include "core/units.h"
 #include "matching/synthetic_views.h"
+#include "tests/test_projects.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -24,7 +22,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <string>
 
@@ -33,34 +30,11 @@ namespace {
 namespace fs = std::filesystem;
 using aat::testing::SyntheticPlaneScene;
 
-// One GNSS/IMU row of a nadir exposure at (x, y, z).
-void WriteRow(std::ostream& gnss,
-              const std::string& name,
-              int index,
-              const aat::ExteriorOrientation& eo,
-              int strip) {
-  const Eigen::Vector3d rpy =
-      aat::RollPitchYawFromCamera(aat::EnuFromNedAxes(),
-                                  eo.mapping_from_camera,
-                                  aat::DefaultBodyFromCameraMounting());
-  gnss << name << "," << index << "," << eo.center_in_mapping.x() << ","
-       << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z() << ","
-       << aat::RadToDeg(rpy.x()) << "," << aat::RadToDeg(rpy.y()) << ","
-       << aat::RadToDeg(rpy.z()) << "," << strip << "\n";
-}
-
 void WriteProject(const std::string& dir,
                   const aat::Camera& camera,
                   bool with_images) {
-  std::ofstream yaml(dir + "/project.yaml");
-  yaml << std::setprecision(12) << "crs: local\n"
-       << (with_images ? "images: images\n" : "")
-       << "gnss_imu: gnss.csv\ncameras:\n  - id: 1\n"
-       << "    camera_constant_mm: " << camera.camera_constant_mm << "\n"
-       << "    principal_point_mm: [0, 0]\n"
-       << "    pixel_pitch_mm: " << camera.pixel_pitch_mm << "\n"
-       << "    image_size_px: [" << camera.width_px << ", " << camera.height_px
-       << "]\n";
+  std::ofstream(dir + "/project.yaml") << aat::testing::OneCameraProjectYaml(
+      camera, with_images ? "images" : "");
 }
 
 aat::Camera NadirCamera(int width_px, int height_px, double focal_px) {
@@ -94,7 +68,7 @@ void WriteViews(const std::string& dir,
   const SyntheticPlaneScene scene(
       7, texels, texel_m, -camera.width_px * gsd_m, extent_y);
   std::ofstream gnss(dir + "/gnss.csv");
-  gnss << "image,time,X,Y,Z,roll,pitch,yaw,strip\n" << std::setprecision(12);
+  gnss << aat::testing::GnssImuHeader(true);
   int n = 0;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < columns; ++c, ++n) {
@@ -103,7 +77,7 @@ void WriteViews(const std::string& dir,
       const std::string name = "img" + std::to_string(n + 1) + ".png";
       cv::imwrite(dir + "/images/" + name,
                   scene.Render(camera, eo, 1.0, n + 1).image);
-      WriteRow(gnss, name, n, eo, r + 1);
+      gnss << aat::testing::GnssImuRow(name, n, eo, 0.0, r + 1);
     }
   }
   WriteProject(dir, camera, true);
@@ -134,7 +108,7 @@ int main(int argc, char** argv) {
     const long rows = argc > 3 ? std::atol(argv[3]) : 1000000;
     const aat::Camera camera = NadirCamera(6000, 4000, 5000.0);
     std::ofstream gnss(dir + "/gnss.csv");
-    gnss << "image,time,X,Y,Z,roll,pitch,yaw,strip\n" << std::setprecision(12);
+    gnss << aat::testing::GnssImuHeader(true);
     const long per_strip = 1000;
     for (long i = 0; i < rows; ++i) {
       const aat::ExteriorOrientation eo = SyntheticPlaneScene::MakeEo(
@@ -142,11 +116,11 @@ int main(int argc, char** argv) {
           0.0,
           0.0,
           0.0);
-      WriteRow(gnss,
-               "img" + std::to_string(i + 1) + ".jpg",
-               static_cast<int>(i),
-               eo,
-               static_cast<int>(i / per_strip) + 1);
+      gnss << aat::testing::GnssImuRow("img" + std::to_string(i + 1) + ".jpg",
+                                       static_cast<double>(i),
+                                       eo,
+                                       0.0,
+                                       static_cast<int>(i / per_strip) + 1);
     }
     WriteProject(dir, camera, false);
   } else {

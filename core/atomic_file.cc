@@ -105,14 +105,26 @@ bool IsTemporaryName(const std::string& name) {
 
 }  // namespace
 
-int RemoveLeftoverTemporaries(const std::string& folder) {
+int RemoveLeftoverTemporaries(const std::string& folder,
+                              const std::vector<std::string>& subfolders) {
   std::vector<fs::path> found;
   std::error_code ec;
-  for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end;
+  const auto take = [&](const fs::directory_entry& entry) {
+    if (entry.is_regular_file(ec) &&
+        IsTemporaryName(entry.path().filename().string())) {
+      found.push_back(entry.path());
+    }
+  };
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end;
        it.increment(ec)) {
-    if (it->is_regular_file(ec) &&
-        IsTemporaryName(it->path().filename().string())) {
-      found.push_back(it->path());
+    take(*it);
+  }
+  for (const std::string& sub : subfolders) {
+    ec.clear();
+    for (fs::recursive_directory_iterator it(fs::path(folder) / sub, ec), end;
+         !ec && it != end;
+         it.increment(ec)) {
+      take(*it);
     }
   }
   int removed = 0;

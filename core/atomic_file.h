@@ -9,6 +9,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace aat {
 
@@ -21,10 +22,14 @@ namespace aat {
 void WriteFileAtomically(const std::string& path, std::string_view content);
 
 // Removes the temporary files that a process killed inside
-// WriteFileAtomically leaves (".NAME.tmp-XXXXXX") in `folder` and its
-// subfolders; returns their number. Call it only while holding the folder's
-// FolderLock, so that no live writer's temporary is taken.
-int RemoveLeftoverTemporaries(const std::string& folder);
+// WriteFileAtomically leaves (".NAME.tmp-XXXXXX") in `folder` itself and,
+// recursively, in its `subfolders` (the ones the caller writes; no other
+// subfolder is entered, so a result folder inside a large tree costs no
+// walk of the tree and nobody else's files are touched); returns their
+// number. Call it only while holding the folder's FolderLock, so that no
+// live writer's temporary is taken.
+int RemoveLeftoverTemporaries(const std::string& folder,
+                              const std::vector<std::string>& subfolders);
 
 // An exclusive lock of `folder` (created if needed) for one aat process:
 // flock(2) on FOLDER/.aat.lock, released by the destructor or when the

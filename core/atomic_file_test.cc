@@ -115,22 +115,26 @@ namespace aat {
 namespace {
 
 // What a process killed inside WriteFileAtomically leaves (a temporary next
-// to the final name) is removed, in subfolders too; other dot files stay.
+// to the final name) is removed, in the named subfolders too; other dot
+// files and other subfolders stay untouched.
 TEST(RemoveLeftoverTemporaries, RemovesOnlyTheWritersTemporaries) {
   testing::TempDir dir;
-  fs::create_directories(dir / "sub");
+  fs::create_directories(dir / "sub/deeper");
+  fs::create_directories(dir / "foreign");
   testing::WriteTextFile(dir / ".orientation.csv.tmp-a1B2c3", "half");
-  testing::WriteTextFile(dir / "sub/.points3D.txt.tmp-ZZ9999", "half");
+  testing::WriteTextFile(dir / "sub/deeper/.points3D.txt.tmp-ZZ9999", "half");
+  testing::WriteTextFile(dir / "foreign/.their.txt.tmp-ZZ9999", "not ours");
   testing::WriteTextFile(dir / ".aat.lock", "");
   testing::WriteTextFile(dir / ".notes.tmp-short", "mine");
   testing::WriteTextFile(dir / "result.tmp-a1B2c3", "no dot: not ours");
-  EXPECT_EQ(RemoveLeftoverTemporaries(dir.path()), 2);
+  EXPECT_EQ(RemoveLeftoverTemporaries(dir.path(), {"sub", "absent"}), 2);
   EXPECT_FALSE(fs::exists(dir / ".orientation.csv.tmp-a1B2c3"));
-  EXPECT_FALSE(fs::exists(dir / "sub/.points3D.txt.tmp-ZZ9999"));
+  EXPECT_FALSE(fs::exists(dir / "sub/deeper/.points3D.txt.tmp-ZZ9999"));
+  EXPECT_TRUE(fs::exists(dir / "foreign/.their.txt.tmp-ZZ9999"));
   EXPECT_TRUE(fs::exists(dir / ".aat.lock"));
   EXPECT_TRUE(fs::exists(dir / ".notes.tmp-short"));
   EXPECT_TRUE(fs::exists(dir / "result.tmp-a1B2c3"));
-  EXPECT_EQ(RemoveLeftoverTemporaries(dir / "absent"), 0);
+  EXPECT_EQ(RemoveLeftoverTemporaries(dir / "absent", {"sub"}), 0);
 }
 
 // flock(2) locks belong to the open file: a second lock of the folder fails

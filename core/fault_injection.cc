@@ -47,7 +47,7 @@ void SetFaultStage(std::string_view stage) {
   CurrentStage() = std::string(stage);
 }
 
-void FaultPoint(std::string_view what) {
+void FaultPoint(std::string_view what, std::string_view action) {
   const FaultSettings& settings = Settings();
   if (!settings.enabled()) return;
   const std::lock_guard<std::mutex> lock(FaultMutex());
@@ -57,11 +57,14 @@ void FaultPoint(std::string_view what) {
     // Appended and closed at once: a kill right after loses no line.
     if (FILE* trace = std::fopen(settings.trace_path.c_str(), "a")) {
       std::fprintf(trace,
-                   "%ld\t%s\t%.*s\n",
+                   "%ld\t%s\t%.*s%s%.*s\n",
                    count,
                    CurrentStage().c_str(),
                    static_cast<int>(what.size()),
-                   what.data());
+                   what.data(),
+                   action.empty() ? "" : " ",
+                   static_cast<int>(action.size()),
+                   action.data());
       std::fclose(trace);
     }
   }

@@ -25,8 +25,10 @@ namespace aat {
 // The label of the fault points that follow (the stage of `aat run`).
 void SetFaultStage(std::string_view stage);
 
-// A point where a write becomes visible; `what` names the file or table.
-// Thread-safe; the points are counted in the order they are reached.
-void FaultPoint(std::string_view what);
+// A point where a write becomes visible; `what` names the file or table,
+// `action` (traced after it, space-separated) the step. Two arguments so that
+// a caller builds no string while fault injection is off. Thread-safe; the
+// points are counted in the order they are reached.
+void FaultPoint(std::string_view what, std::string_view action = {});
 
 }  // namespace aat

@@ -5,6 +5,7 @@ aat_add_library(NAME aat_evaluation
     y_parallax.h y_parallax.cc
     precision_against_truth.h precision_against_truth.cc
     plausibility.h plausibility.cc
+    tie_point_report.h tie_point_report.cc
   DEPS
     aat_core
     aat_adjustment
@@ -22,4 +23,7 @@ aat_add_test(NAME evaluation/calibration_groups_test
              DEPS aat_evaluation aat_io aat_simulation)
 aat_add_test(NAME evaluation/plausibility_test
              SRCS plausibility_test.cc
+             DEPS aat_evaluation)
+aat_add_test(NAME evaluation/tie_point_report_test
+             SRCS tie_point_report_test.cc
              DEPS aat_evaluation)

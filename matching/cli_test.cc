@@ -3,11 +3,8 @@
 // synthetic project (three rendered views of a textured plane, exact
 // GNSS/IMU), including the skip of unchanged work on a second run and a
 // corrupt image that is reported and left out.
-#include "core/geodesy.h"
-#include "core/rotation.h"
-#include "core/sensor_orientation.h"
-#include "core/units.h"
 #include "matching/synthetic_views.h"
+#include "tests/test_projects.h"
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
@@ -29,8 +26,7 @@ TEST(TiePointCommands, EndToEnd) {
   std::filesystem::create_directories(dir / "images");
   testing::SyntheticPlaneScene scene;
   const Camera camera = testing::SyntheticPlaneScene::MakeCamera();
-  std::ostringstream gnss;
-  gnss << "image,time,X,Y,Z,roll,pitch,yaw\n" << std::setprecision(12);
+  std::string gnss = testing::GnssImuHeader(false);
   // Three images of one strip along X, 150 m apart, and a fourth file that
   // is not an image.
   for (int i = 0; i < 3; ++i) {
@@ -39,29 +35,13 @@ TEST(TiePointCommands, EndToEnd) {
     const testing::SyntheticView view = scene.Render(camera, eo, 1.0, i + 1);
     const std::string name = "img" + std::to_string(i + 1) + ".png";
     cv::imwrite(dir / ("images/" + name), view.image);
-    const Eigen::Vector3d rpy =
-        RollPitchYawFromCamera(EnuFromNedAxes(),
-                               eo.mapping_from_camera,
-                               DefaultBodyFromCameraMounting());
-    gnss << name << "," << i << "," << eo.center_in_mapping.x() << ","
-         << eo.center_in_mapping.y() << "," << eo.center_in_mapping.z() << ","
-         << RadToDeg(rpy.x()) << "," << RadToDeg(rpy.y()) << ","
-         << RadToDeg(rpy.z()) << "\n";
+    gnss += testing::GnssImuRow(name, i, eo);
   }
   testing::WriteTextFile(dir / "images/broken.png", "not a png");
-  gnss << "broken.png,3,450,0,500,0,0,90\n";
-  testing::WriteTextFile(dir / "gnss.csv", gnss.str());
-  std::ostringstream yaml;
-  yaml << std::setprecision(12) << "crs: local\nimages: images\n"
-       << "gnss_imu: gnss.csv\ncameras:\n  - id: 1\n"
-       << "    camera_constant_mm: " << camera.camera_constant_mm << "\n"
-       << "    principal_point_mm: [" << camera.principal_point_mm.x() << ", "
-       << camera.principal_point_mm.y() << "]\n"
-       << "    pixel_pitch_mm: " << camera.pixel_pitch_mm << "\n"
-       << "    image_size_px: [" << camera.width_px << ", " << camera.height_px
-       << "]\n    distortion: {k1: " << camera.k1 << ", p1: " << camera.p1
-       << "}\n";
-  testing::WriteTextFile(dir / "project.yaml", yaml.str());
+  gnss += "broken.png,3,450,0,500,0,0,90\n";
+  testing::WriteTextFile(dir / "gnss.csv", gnss);
+  testing::WriteTextFile(dir / "project.yaml",
+                         testing::OneCameraProjectYaml(camera, "images"));
   const std::string ws = dir / "ws";
   const std::string project = dir / "project.yaml";
   std::string out;

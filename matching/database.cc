@@ -298,7 +298,7 @@ Database::Transaction::~Transaction() {
 
 void Database::Transaction::Commit() {
   THROW_CHECK(!done_);
-  FaultPoint(database_->path() + " COMMIT");
+  FaultPoint(database_->path(), "COMMIT");
   database_->Exec("COMMIT;");
   done_ = true;
 }

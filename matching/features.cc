@@ -136,6 +136,17 @@ bool RefineOnDog(const cv::Mat& image,
   return false;
 }
 
+// The size of a side of `size` px after `level` pyrDown steps (each
+// rounds up: (n + 1) / 2), and the pixels of such an image.
+int SizeAtLevel(int size, int level) {
+  return (size + (1 << level) - 1) >> level;
+}
+
+int64_t PixelsAtLevel(int width_px, int height_px, int level) {
+  return static_cast<int64_t>(SizeAtLevel(width_px, level)) *
+         SizeAtLevel(height_px, level);
+}
+
 }  // namespace
 
 bool FeatureExtractionOptions::Check() const {
@@ -143,7 +154,7 @@ bool FeatureExtractionOptions::Check() const {
   CHECK_OPTION_GE(grid_cols, 1);
   CHECK_OPTION_GE(grid_rows, 1);
   CHECK_OPTION_GE(detection_level, 0);
-  CHECK_OPTION_LE(detection_level, 3);
+  CHECK_OPTION_LE(detection_level, kMaxDetectionLevel);
   CHECK_OPTION_GE(max_detection_size_px, 0);
   CHECK_OPTION_GT(max_detection_pixels, 0);
   CHECK_OPTION_GT(max_refinement_scale_px, 0.0);
@@ -251,9 +262,8 @@ int DetectionLevelFor(int width_px,
                       const FeatureExtractionOptions& options) {
   int level = options.detection_level;
   const int size = std::max(width_px, height_px);
-  while (options.max_detection_size_px > 0 && level < 3 &&
-         (size + (1 << level) - 1) / (1 << level) >
-             options.max_detection_size_px) {
+  while (options.max_detection_size_px > 0 && level < kMaxDetectionLevel &&
+         SizeAtLevel(size, level) > options.max_detection_size_px) {
     ++level;
   }
   return level;
@@ -271,13 +281,12 @@ FeatureSet ExtractFeatures(const cv::Mat& image,
                                             options.sigma);
 
   const int64_t detection_pixels =
-      static_cast<int64_t>((grey.cols + (1 << detection_level) - 1) >>
-                           detection_level) *
-      ((grey.rows + (1 << detection_level) - 1) >> detection_level);
+      PixelsAtLevel(grey.cols, grey.rows, detection_level);
   if (detection_pixels > options.max_detection_pixels) {
     int level = detection_level;
-    while (level < 3 && (static_cast<int64_t>(grey.cols) * grey.rows >>
-                         (2 * level)) > options.max_detection_pixels) {
+    while (level < kMaxDetectionLevel &&
+           PixelsAtLevel(grey.cols, grey.rows, level) >
+               options.max_detection_pixels) {
       ++level;
     }
     char gigabytes[32];

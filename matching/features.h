@@ -49,6 +49,9 @@ namespace aat {
 // aerial frames, detection on a ~1000 px image (level 2 of 4000 x 3000).
 inline constexpr int kRunMaxDetectionSizePx = 1600;
 
+// The highest pyramid level detection can run on (1/8 of each side).
+inline constexpr int kMaxDetectionLevel = 3;
+
 struct FeatureExtractionOptions {
   // Maximum number of keypoints per image, >= 1.
   int max_num_features = 8000;
@@ -60,9 +63,11 @@ struct FeatureExtractionOptions {
   // Keep one keypoint per location where SIFT returns several orientations
   // (the first one OpenCV reports). Halves track conflicts.
   bool single_orientation = true;
-  // Pyramid level of detection, [0, 3]; 0 = full resolution.
+  // Pyramid level of detection, [0, kMaxDetectionLevel]; 0 = full
+  // resolution.
   int detection_level = 0;
-  // When > 0: the level is raised from detection_level (up to 3) until the
+  // When > 0: the level is raised from detection_level (at most to
+  // kMaxDetectionLevel) until the
   // longer side of the detection image is at most this, px (see
   // DetectionLevelFor). 0: detection_level as given.
   int max_detection_size_px = 0;
@@ -91,7 +96,7 @@ struct FeatureExtractionOptions {
 
 // The pyramid level ExtractFeatures detects on for an image of the given
 // size: options.detection_level, raised while max_detection_size_px > 0 and
-// ceil(max(W, H) / 2^L) exceeds it, at most 3.
+// ceil(max(W, H) / 2^L) exceeds it, at most kMaxDetectionLevel.
 int DetectionLevelFor(int width_px,
                       int height_px,
                       const FeatureExtractionOptions& options);

@@ -7,6 +7,7 @@
 #include "core/rotation.h"
 #include "core/sensor_orientation.h"
 #include "evaluation/sensor_orientation_evaluation.h"
+#include "evaluation/tie_point_report.h"
 #include "io/json_writer.h"
 #include "io/project_io.h"
 #include "matching/pairs.h"
@@ -139,6 +140,68 @@ void WriteRegionResiduals(const Project& project,
     }
     json->EndArray();
   }
+  json->EndArray();
+  json->EndObject();
+}
+
+// The tie-point quality of an adjustment (evaluation/tie_point_report.h).
+void WriteTiePointReport(const TiePointReport& r, JsonWriter* json) {
+  std::map<ImageId, std::string> names;
+  for (const ImageTiePoints& image : r.images)
+    names[image.image_id] = image.name;
+  json->BeginObject();
+  json->Key("grid").Value(r.grid);
+  json->Key("num_points").Value(r.num_points);
+  json->Key("images").BeginArray();
+  for (const ImageTiePoints& image : r.images) {
+    json->BeginObject();
+    json->Key("image").Value(image.name);
+    json->Key("strip").Value(image.strip_id);
+    json->Key("num_points").Value(image.num_points);
+    json->Key("points_per_region").BeginArray();
+    for (int n : image.points_per_region) json->Value(n);
+    json->EndArray();
+    json->Key("num_covered_regions").Value(image.num_covered_regions);
+    json->Key("residual_rms_um").Value(image.residual_rms_um);
+    json->Key("weak").Value(image.weak);
+    json->EndObject();
+  }
+  json->EndArray();
+  json->Key("rays_histogram").BeginArray();
+  for (const auto& [rays, count] : r.rays_histogram)
+    json->BeginArray().Value(rays).Value(count).EndArray();
+  json->EndArray();
+  json->Key("angle_bin_edges_deg")
+      .Value(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(
+          r.angle_bin_edges_deg.data(),
+          static_cast<Eigen::Index>(r.angle_bin_edges_deg.size()))));
+  json->Key("angle_histogram").BeginArray();
+  for (int n : r.angle_histogram) json->Value(n);
+  json->EndArray();
+  json->Key("median_angle_deg").Value(r.median_angle_deg);
+  json->Key("links").BeginArray();
+  for (const TiePointLink& link : r.links) {
+    json->BeginObject();
+    json->Key("a").Value(names.at(link.image_a));
+    json->Key("b").Value(names.at(link.image_b));
+    json->Key("num_points").Value(link.num_points);
+    json->Key("same_strip").Value(link.same_strip);
+    json->Key("weak").Value(link.weak);
+    json->EndObject();
+  }
+  json->EndArray();
+  json->Key("strip_links").BeginArray();
+  for (const StripLink& link : r.strip_links) {
+    json->BeginObject();
+    json->Key("a").Value(link.strip_a);
+    json->Key("b").Value(link.strip_b);
+    json->Key("num_points").Value(link.num_points);
+    json->Key("weak").Value(link.weak);
+    json->EndObject();
+  }
+  json->EndArray();
+  json->Key("warnings").BeginArray();
+  for (const std::string& w : r.warnings) json->Value(w);
   json->EndArray();
   json->EndObject();
 }
@@ -450,8 +513,21 @@ void WriteColumn(const Project& project,
   WriteModels(column.models, json);
   json->Key("residuals_by_region");
   WriteRegionResiduals(project, column.block, *column.result, json);
+  json->Key("tie_points");
+  WriteTiePointReport(
+      ComputeTiePointReport(project, column.block, *column.result), json);
+  json->Key("covariance_computed").Value(iso.covariance_computed);
   json->Key("calibration");
   WriteCalibrationEstimates(iso.calibration, json);
+  // The correlations of the estimated calibration parameters (empty without
+  // covariance): the names in the order of the matrix's rows.
+  json->Key("calibration_correlation").BeginObject();
+  json->Key("names").BeginArray();
+  for (const std::string& name : iso.calibration_correlation_names)
+    json->Value(name);
+  json->EndArray();
+  json->Key("matrix").Value(iso.calibration_correlation);
+  json->EndObject();
   json->Key("summary").Value(iso.BriefReport());
   json->EndObject();
 }

@@ -90,7 +90,10 @@ PipelineRun::PipelineRun(const RunPipelineOptions& run_options,
       project_hash(ProjectHash(project)),
       paths(out + "/workspace"),
       control_points(ControlPointSelection(options.control, project)) {
-  if (const int n = RemoveLeftoverTemporaries(out); n > 0) {
+  // The folders `aat run` writes under OUT (the rest of OUT is the user's).
+  static const std::vector<std::string> kRunFolders = {
+      "workspace", "initial", "adjustment", "report", "colmap"};
+  if (const int n = RemoveLeftoverTemporaries(out, kRunFolders); n > 0) {
     log << "run: removed " << n << " temporary files of an interrupted run in "
         << out << std::endl;
   }

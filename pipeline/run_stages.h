@@ -35,7 +35,7 @@ struct PipelineRun {
   Project project;
   const std::string out;  // absolute
   // One process per output folder and workspace (core/atomic_file.h);
-  // held before anything of them is read.
+  // held before anything of them is read. The lock creates the folder.
   const FolderLock out_lock;
   const FolderLock workspace_lock;
   StageRunner stages;

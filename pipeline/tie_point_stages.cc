@@ -240,7 +240,6 @@ void TracksStages(PipelineRun* run,
 void ImportStages(PipelineRun* run) {
   const WorkspacePaths& paths = run->paths;
   const std::string& colmap_database = run->options.colmap_database;
-  fs::create_directories(paths.dir);
   const std::string import_hash = InputHasher()
                                       .Add(run->project_hash)
                                       .Add(FileContentHash(colmap_database))
@@ -334,7 +333,6 @@ void PairsStage(PipelineRun* run) {
 // extract, terrain, pairs, match: aat's own verified matches of the
 // project's images (workspace/database.db); then tracks.
 void MatchingStages(PipelineRun* run) {
-  fs::create_directories(run->paths.dir);
   SetFaultStage("extract");
   Database db(run->paths.database);
   ClaimWorkspaceDatabase(&db, run->project);

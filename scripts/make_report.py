@@ -137,6 +137,210 @@ def footprint_plot(report):
     ax.set_ylabel("Y (north) [m]")
     return png(fig)
 
+# Display units of the estimated calibration parameters (report.json gives
+# them in SI units and mm): angles in mgon, interior orientation in um.
+RAD_TO_MGON = 200000.0 / math.pi
+DISPLAY_UNITS = {"rad": ("mgon", RAD_TO_MGON), "rad/s": ("mgon/s", RAD_TO_MGON),
+                 "mm": ("um", 1000.0), "m": ("m", 1.0), "m/s": ("m/s", 1.0),
+                 "s": ("s", 1.0), "": ("", 1.0)}
+AXES = {"roll": 0, "pitch": 1, "yaw": 2, "x": 0, "y": 1, "z": 2}
+
+
+def calibration_truth_of(name, truth):
+    """The simulator's truth of an estimated parameter, in its display unit,
+    or None: boresight, GNSS shift, time offset and dc/dx0/dy0 have one."""
+    if not truth:
+        return None
+    base, _, camera = name.partition("[")
+    camera = camera.rstrip("]")
+    if base.startswith("boresight_"):
+        return truth["boresight_rpy_mgon"][AXES[base[len("boresight_"):]]]
+    if base.startswith("gnss_shift_"):
+        return truth["gnss_shift_m"][AXES[base[len("gnss_shift_"):]]]
+    if base == "time_offset":
+        return truth.get("time_offset_s")
+    if base in ("dc", "dx0", "dy0"):
+        corrections = truth.get("interior_corrections_um", {})
+        if not camera and len(corrections) == 1:
+            camera = next(iter(corrections))
+        if camera in corrections:
+            return corrections[camera][("dc", "dx0", "dy0").index(base)]
+    return None
+
+
+def calibration_section(report, key):
+    """The system calibration an adjustment estimated, with sigma, against
+    the truth where the simulator left one; parameters held at their
+    a-priori values say so instead of printing a sigma."""
+    col = report[key]
+    label = html.escape(col.get("label", key.upper()))
+    estimates = col.get("calibration", [])
+    parts = ["<h3>%s (calibration set %s)</h3>" % (
+        label, html.escape(str(col.get("calibration_set", ""))))]
+    if not estimates:
+        parts.append("<p>No calibration parameter in this adjustment.</p>")
+        return "".join(parts)
+    truth = report.get("calibration_truth")
+    rows = []
+    for e in estimates:
+        unit, scale = DISPLAY_UNITS.get(e["unit"], (e["unit"], 1.0))
+        digits = 2 if unit in ("mgon", "um", "mgon/s") else 4
+        value = e["value"] * scale
+        t = calibration_truth_of(e["name"], truth)
+        if e["estimated"]:
+            sigma = e["sigma"] * scale
+            normalised = "-" if t is None else f((value - t) / sigma, 2)
+            sigma_text = f(sigma, digits)
+        else:
+            sigma_text, normalised = "not estimated", "-"
+        rows.append([e["name"], unit, f(value, digits),
+                     f(e["a_priori"] * scale, digits), sigma_text,
+                     f(t, digits), normalised])
+    header = ["parameter", "unit", "estimate", "a priori", "sigma"]
+    if truth:
+        header += ["truth", "(estimate - truth) / sigma"]
+    else:
+        rows = [r[:5] for r in rows]
+    parts.append(table(header, rows))
+    if not col.get("covariance_computed", True) or not any(
+            e["estimated"] for e in estimates):
+        parts.append("<p>No covariance: sigma and correlations not "
+                     "computed.</p>")
+    corr = col.get("calibration_correlation", {})
+    if corr.get("names") and len(corr["names"]) > 1:
+        parts.append(correlation_plot(corr, label))
+    return "".join(parts)
+
+
+def correlation_plot(corr, label):
+    names, matrix = corr["names"], corr["matrix"]
+    n = len(names)
+    size = min(14.0, max(4.0, 0.35 * n + 2.0))
+    fig, ax = plt.subplots(figsize=(size + 1.5, size))
+    image = ax.imshow(matrix, cmap="RdBu_r", vmin=-1.0, vmax=1.0)
+    ax.set_xticks(range(n))
+    ax.set_yticks(range(n))
+    ax.set_xticklabels(names, rotation=90, fontsize=7)
+    ax.set_yticklabels(names, fontsize=7)
+    # Every value of a small matrix, the strong ones of a large one.
+    shown = 0.0 if n <= 12 else 0.5
+    if n <= 30:
+        for r in range(n):
+            for c in range(n):
+                if r != c and abs(matrix[r][c]) >= shown:
+                    ax.text(c, r, "%.2f" % matrix[r][c], ha="center",
+                            va="center", fontsize=6)
+    fig.colorbar(image, ax=ax, shrink=0.7, label="correlation")
+    ax.set_title("%s: correlations of the estimated calibration%s" % (
+        html.unescape(label), "" if n <= 12 else " (|r| >= 0.5 printed)"),
+        fontsize=9)
+    return png(fig)
+
+
+def tie_point_section(report, key):
+    """Tie-point quality of one adjustment (report.json "tie_points"): works
+    on any block, no truth needed."""
+    tp = report[key].get("tie_points")
+    if not tp:
+        return ""
+    label = html.escape(report[key].get("label", key.upper()))
+    parts = ["<h2>Tie-point quality: %s</h2>" % label]
+    rays = sum(r * n for r, n in tp["rays_histogram"])
+    parts.append("<p>%d tie points with 2 or more rays, %.2f rays per point "
+                 "on average; median largest intersection angle %.1f deg.</p>"
+                 % (tp["num_points"], rays / max(1, tp["num_points"]),
+                    tp["median_angle_deg"]))
+    for w in tp["warnings"]:
+        parts.append("<p><b>Warning:</b> %s</p>" % html.escape(w))
+    images = tp["images"]
+    n = tp["grid"]
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    ax = axes[0]
+    ax.bar([r for r, _ in tp["rays_histogram"]],
+           [c for _, c in tp["rays_histogram"]], color="tab:blue")
+    ax.set_xlabel("rays per point")
+    ax.set_ylabel("points")
+    ax.set_title("Rays per tie point", fontsize=9)
+    ax = axes[1]
+    edges = tp["angle_bin_edges_deg"]
+    labels = ["<= %g" % edges[0]] + ["%g-%g" % (a, b) for a, b in
+                                     zip(edges, edges[1:])] + \
+        ["> %g" % edges[-1]]
+    ax.bar(range(len(labels)), tp["angle_histogram"], color="tab:green")
+    ax.set_xticks(range(len(labels)))
+    ax.set_xticklabels(labels, rotation=45, fontsize=7)
+    ax.set_xlabel("largest intersection angle [deg]")
+    ax.set_ylabel("points")
+    ax.set_title("Intersection angles", fontsize=9)
+    ax = axes[2]
+    totals = [[sum(img["points_per_region"][r * n + c] for img in images)
+               for c in range(n)] for r in range(n)]
+    image = ax.imshow(totals, cmap="viridis")
+    for r in range(n):
+        for c in range(n):
+            ax.text(c, r, str(totals[r][c]), ha="center", va="center",
+                    color="w", fontsize=8)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title("Tie-point observations per image region\n(all images, "
+                 "top of the image up)", fontsize=9)
+    fig.colorbar(image, ax=ax, shrink=0.7)
+    parts.append(png(fig))
+    parts.append(link_plot(report, tp, label))
+    rows = []
+    for img in images:
+        rows.append([img["image"], img["strip"], img["num_points"],
+                     "%d of %d" % (img["num_covered_regions"], n * n),
+                     " ".join(str(c) for c in img["points_per_region"]),
+                     f(img["residual_rms_um"], 2),
+                     "weak" if img["weak"] else ""])
+    parts.append("<details><summary>Per image (%d images, %d weak)</summary>"
+                 % (len(images), sum(1 for i in images if i["weak"])) +
+                 table(["image", "strip", "tie points", "regions covered",
+                        "points per region (rows from the top)",
+                        "residual RMS [um]", ""], rows) + "</details>")
+    strip_rows = [[l["a"], l["b"], l["num_points"], "weak" if l["weak"]
+                   else ""] for l in tp["strip_links"]]
+    if strip_rows:
+        parts.append(table(["strip", "strip", "shared tie points", ""],
+                           strip_rows))
+    return "".join(parts)
+
+
+def link_plot(report, tp, label):
+    """The image pairs that share tie points on the footprint map: line
+    width by shared points, strip-to-strip links in orange, weak links red."""
+    centers = {fp["image"]: fp["center_m"] for fp in report.get(
+        "footprints", [])}
+    fig, ax = plt.subplots(figsize=(7, 6))
+    for fp in report.get("footprints", []):
+        ax.add_patch(Polygon(fp["corners_m"], closed=True, fill=False,
+                             lw=0.3, color="0.85"))
+    most = max([1] + [l["num_points"] for l in tp["links"]])
+    # Links between strips first, those in a strip and the weak ones on top.
+    for link in sorted(tp["links"], key=lambda l: (l["same_strip"],
+                                                    l["weak"])):
+        a, b = centers.get(link["a"]), centers.get(link["b"])
+        if a is None or b is None:
+            continue
+        colour = "red" if link["weak"] else (
+            "tab:blue" if link["same_strip"] else "tab:orange")
+        ax.plot([a[0], b[0]], [a[1], b[1]], color=colour,
+                lw=0.3 + 3.0 * link["num_points"] / most,
+                ls=":" if link["num_points"] == 0 else "-")
+    weak = [img["image"] for img in tp["images"] if img["weak"]]
+    for name in weak:
+        if name in centers:
+            ax.plot(centers[name][0], centers[name][1], "rx", ms=6)
+    ax.autoscale()
+    ax.set_aspect("equal")
+    ax.set_title("%s: image pairs sharing tie points (width: count; blue in "
+                 "a strip, orange between strips, red weak, x weak image)"
+                 % html.unescape(label), fontsize=8)
+    ax.set_xlabel("X (east) [m]")
+    ax.set_ylabel("Y (north) [m]")
+    return png(fig)
+
 
 def main():
     report = json.load(open(sys.argv[1]))
@@ -186,8 +390,17 @@ def main():
             t = tcorr[i] if tcorr else None
             rows.append(["%s camera %s [um]" % (name, cam), f(corr[i], 2),
                          f(t, 2), f(None if t is None else corr[i] - t, 2)])
-    parts.append("<h2>Calibration (seed tables 4 and 5)</h2>")
+    parts.append("<h2>Calibration used for direct sensor orientation "
+                 "(seed tables 4 and 5)</h2>")
+    parts.append("<p>The calibration DSO applies to the GNSS/IMU "
+                 "(%s); the adjustments estimate their own below.</p>" %
+                 html.escape(report["calibration_file"] or
+                             "the project's, zero where it gives none"))
     parts.append(table(["parameter", "used", "truth", "used - truth"], rows))
+    parts.append("<h2>System calibration estimated by the adjustments</h2>")
+    for key in ("iso", "aat"):
+        if key in report:
+            parts.append(calibration_section(report, key))
 
     dso = report["dso"]["check_points"]
     parts.append("<h2>Direct sensor orientation at ICPs (seed table 6)</h2>")
@@ -263,6 +476,8 @@ def main():
                          "<br>".join(html.escape(w)
                                      for w in report[key]["warnings"]) +
                          "</p>")
+    for key in columns:
+        parts.append(tie_point_section(report, key))
     parts.append("<h2>Plots</h2>")
     parts.append(icp_plot(report, "Errors at independent check points"))
     parts.append(region_plot(report))

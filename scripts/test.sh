@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Runs set-up if needed (packages, configure, build), then the whole test
-# suite, then a short run of the fuzz targets.
+# suite, then a short run of the fuzz targets, then the unit tests built
+# with the sanitizers.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${AAT_BUILD_DIR:-build}"
@@ -31,3 +32,13 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"
 # speed), so CI repeats the run checked before a submission instead of
 # drawing new ones; the long runs (scripts/fuzz.sh 3600) explore.
 AAT_FUZZ_SEED="${AAT_FUZZ_SEED:-1}" scripts/fuzz.sh "${AAT_FUZZ_SECONDS:-30}"
+# The unit tests built with AddressSanitizer and UndefinedBehaviorSanitizer
+# (the --sanitize branch above), but the four slowest, which run the code
+# of the others on larger blocks (246, 245, 215 and 161 s under the
+# sanitizers; the whole unit suite passes there too: scripts/test.sh
+# --sanitize -L unit). Building takes about 17 minutes and the tests 5 on
+# 2 cores. AAT_TEST_SANITIZE=0 leaves it out.
+if [ "${AAT_TEST_SANITIZE:-1}" != 0 ]; then
+  scripts/test.sh --sanitize -L unit -E \
+    '^(matching/rendered_small_test|evaluation/fredrikstad_evaluation_test|adjustment/bundle_adjuster_test|adjustment/fredrikstad_test)$'
+fi

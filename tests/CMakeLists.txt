@@ -36,6 +36,11 @@ aat_add_test(NAME integration/plausibility_cli_test
 if(TARGET integration_plausibility_cli_test)
   add_dependencies(integration_plausibility_cli_test aat)
 endif()
+aat_add_test(NAME integration/report_test
+             SRCS integration/report_test.cc DEPS aat_io yaml-cpp)
+if(TARGET integration_report_test)
+  add_dependencies(integration_report_test aat)
+endif()
 # The real folders of ../shared/data against COLMAP's reconstructions made
 # by scripts/colmap_reference.sh (issue 13); skipped without the data.
 aat_add_test(NAME integration/real_folders_test

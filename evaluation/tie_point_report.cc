@@ -1,0 +1,232 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "evaluation/tie_point_report.h"
+
+#include "core/units.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <utility>
+
+namespace aat {
+
+namespace {
+
+// The region (row from the top, column) of image coordinates `xy_mm`
+// (origin at the image centre, y up).
+int RegionOf(const Eigen::Vector2d& xy_mm, const Camera& camera, int grid) {
+  const int col = std::clamp(
+      static_cast<int>(std::floor((xy_mm.x() / camera.WidthMm() + 0.5) * grid)),
+      0,
+      grid - 1);
+  const int row = std::clamp(static_cast<int>(std::floor(
+                                 (0.5 - xy_mm.y() / camera.HeightMm()) * grid)),
+                             0,
+                             grid - 1);
+  return row * grid + col;
+}
+
+// The largest angle between two rays to `point` from `centers`, deg.
+double LargestIntersectionAngleDeg(
+    const Eigen::Vector3d& point, const std::vector<Eigen::Vector3d>& centers) {
+  double largest = 0.0;
+  for (size_t i = 0; i < centers.size(); ++i) {
+    const Eigen::Vector3d a = (centers[i] - point).normalized();
+    for (size_t j = i + 1; j < centers.size(); ++j) {
+      const Eigen::Vector3d b = (centers[j] - point).normalized();
+      largest = std::max(largest, std::atan2(a.cross(b).norm(), a.dot(b)));
+    }
+  }
+  return RadToDeg(largest);
+}
+
+}  // namespace
+
+TiePointReport ComputeTiePointReport(const Project& project,
+                                     const OrientedBlock& block,
+                                     const BundleAdjustmentResult& result,
+                                     const TiePointReportOptions& options) {
+  TiePointReport report;
+  report.grid = options.grid;
+  report.angle_bin_edges_deg = options.angle_bin_edges_deg;
+  report.angle_histogram.assign(options.angle_bin_edges_deg.size() + 1, 0);
+  const int num_regions = options.grid * options.grid;
+
+  std::map<PointId, Eigen::Vector3d> points;
+  for (const AdjustedPoint& p : result.points) {
+    if (p.kind == AdjustedPointKind::TIE)
+      points[p.point_id] = p.position_in_mapping;
+  }
+  // The images of the report, in the project's order, and their index.
+  std::map<ImageId, size_t> index;
+  for (const Image& image : project.images) {
+    if (block.eos.count(image.image_id) == 0) continue;
+    ImageTiePoints stats;
+    stats.image_id = image.image_id;
+    stats.name = image.name;
+    stats.strip_id = image.strip_id;
+    stats.points_per_region.assign(num_regions, 0);
+    index[image.image_id] = report.images.size();
+    report.images.push_back(stats);
+  }
+  // Rays of every point, and each image's residuals.
+  std::map<PointId, std::vector<ImageId>> rays;
+  std::vector<double> sum_squares(report.images.size(), 0.0);
+  for (const ImageMeasurement& m : project.tie_measurements) {
+    const auto p = points.find(m.point_id);
+    const auto i = index.find(m.image_id);
+    if (p == points.end() || i == index.end()) continue;
+    const Image& image = project.images.at(m.image_id - 1);
+    const Camera& camera = block.cameras.at(image.camera_id);
+    Eigen::Vector2d xy;
+    if (!camera.Project(block.eos.at(m.image_id).CameraFromMapping(p->second),
+                        &xy)) {
+      continue;
+    }
+    ImageTiePoints& stats = report.images[i->second];
+    ++stats.num_points;
+    ++stats.points_per_region[RegionOf(m.xy_mm, camera, options.grid)];
+    sum_squares[i->second] += (m.xy_mm - xy).squaredNorm() * 1e6;
+    rays[m.point_id].push_back(m.image_id);
+  }
+  for (size_t i = 0; i < report.images.size(); ++i) {
+    ImageTiePoints& stats = report.images[i];
+    stats.num_covered_regions =
+        static_cast<int>(std::count_if(stats.points_per_region.begin(),
+                                       stats.points_per_region.end(),
+                                       [](int n) { return n > 0; }));
+    if (stats.num_points > 0) {
+      stats.residual_rms_um =
+          std::sqrt(sum_squares[i] / (2.0 * stats.num_points));
+    }
+    stats.weak = stats.num_points < options.min_image_points ||
+                 stats.num_covered_regions < options.min_covered_regions;
+  }
+
+  // Rays, intersection angles, shared points.
+  std::map<std::pair<ImageId, ImageId>, int> shared;
+  std::map<std::pair<StripId, StripId>, int> strips_shared;
+  std::vector<double> angles;
+  for (auto& [point_id, images] : rays) {
+    std::sort(images.begin(), images.end());
+    images.erase(std::unique(images.begin(), images.end()), images.end());
+    if (images.size() < 2) continue;
+    ++report.num_points;
+    ++report.rays_histogram[static_cast<int>(images.size())];
+    std::vector<Eigen::Vector3d> centers;
+    for (ImageId id : images)
+      centers.push_back(block.eos.at(id).center_in_mapping);
+    const double angle =
+        LargestIntersectionAngleDeg(points.at(point_id), centers);
+    angles.push_back(angle);
+    const auto bin = std::lower_bound(options.angle_bin_edges_deg.begin(),
+                                      options.angle_bin_edges_deg.end(),
+                                      angle);
+    ++report.angle_histogram[bin - options.angle_bin_edges_deg.begin()];
+    std::set<std::pair<StripId, StripId>> point_strips;
+    for (size_t a = 0; a < images.size(); ++a) {
+      for (size_t b = a + 1; b < images.size(); ++b) {
+        ++shared[{images[a], images[b]}];
+        StripId sa = report.images[index.at(images[a])].strip_id;
+        StripId sb = report.images[index.at(images[b])].strip_id;
+        if (sa != sb) point_strips.insert(std::minmax(sa, sb));
+      }
+    }
+    for (const auto& strips : point_strips) ++strips_shared[strips];
+  }
+  if (!angles.empty()) {
+    std::nth_element(
+        angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+    report.median_angle_deg = angles[angles.size() / 2];
+  }
+
+  // Neighbours in a strip (consecutive in the project's order) are always
+  // listed, with no shared point too; other pairs when they share points.
+  std::map<StripId, std::vector<ImageId>> strips;
+  for (const ImageTiePoints& stats : report.images) {
+    if (stats.strip_id != kInvalidStripId)
+      strips[stats.strip_id].push_back(stats.image_id);
+  }
+  std::set<std::pair<ImageId, ImageId>> neighbours;
+  for (const auto& [strip, ids] : strips) {
+    for (size_t i = 0; i + 1 < ids.size(); ++i) {
+      neighbours.insert(std::minmax(ids[i], ids[i + 1]));
+      shared.try_emplace(std::minmax(ids[i], ids[i + 1]), 0);
+    }
+  }
+  std::ostringstream weak_pairs;
+  int num_weak_pairs = 0;
+  for (const auto& [pair, count] : shared) {
+    TiePointLink link;
+    link.image_a = pair.first;
+    link.image_b = pair.second;
+    link.num_points = count;
+    link.same_strip =
+        report.images[index.at(pair.first)].strip_id ==
+            report.images[index.at(pair.second)].strip_id &&
+        report.images[index.at(pair.first)].strip_id != kInvalidStripId;
+    link.weak = neighbours.count(pair) > 0 && count < options.min_link_points;
+    if (link.weak) {
+      weak_pairs << (num_weak_pairs++ > 0 ? ", " : "")
+                 << report.images[index.at(pair.first)].name << "-"
+                 << report.images[index.at(pair.second)].name << " (" << count
+                 << ")";
+    }
+    report.links.push_back(link);
+  }
+  // Consecutive strip ids are neighbours (listed with no shared point too).
+  for (auto it = strips.begin(); it != strips.end(); ++it) {
+    const auto next = std::next(it);
+    if (next != strips.end() && next->first == it->first + 1)
+      strips_shared.try_emplace({it->first, next->first}, 0);
+  }
+  std::ostringstream weak_strips;
+  int num_weak_strips = 0;
+  for (const auto& [pair, count] : strips_shared) {
+    StripLink link;
+    link.strip_a = pair.first;
+    link.strip_b = pair.second;
+    link.num_points = count;
+    link.weak = pair.second == pair.first + 1 && strips.count(pair.first) &&
+                strips.count(pair.second) && count < options.min_link_points;
+    if (link.weak) {
+      weak_strips << (num_weak_strips++ > 0 ? ", " : "") << pair.first << "-"
+                  << pair.second << " (" << count << ")";
+    }
+    report.strip_links.push_back(link);
+  }
+
+  std::ostringstream weak_images;
+  int num_weak_images = 0;
+  for (const ImageTiePoints& stats : report.images) {
+    if (!stats.weak) continue;
+    weak_images << (num_weak_images++ > 0 ? ", " : "") << stats.name << " ("
+                << stats.num_points << " points, " << stats.num_covered_regions
+                << " of " << num_regions << " regions)";
+  }
+  if (num_weak_images > 0) {
+    report.warnings.push_back(
+        std::to_string(num_weak_images) + " images with fewer than " +
+        std::to_string(options.min_image_points) + " tie points or " +
+        std::to_string(options.min_covered_regions) +
+        " covered regions: " + weak_images.str());
+  }
+  if (num_weak_pairs > 0) {
+    report.warnings.push_back(std::to_string(num_weak_pairs) +
+                              " neighbours in a strip share fewer than " +
+                              std::to_string(options.min_link_points) +
+                              " tie points: " + weak_pairs.str());
+  }
+  if (num_weak_strips > 0) {
+    report.warnings.push_back(std::to_string(num_weak_strips) +
+                              " neighbouring strips share fewer than " +
+                              std::to_string(options.min_link_points) +
+                              " tie points: strips " + weak_strips.str());
+  }
+  return report;
+}
+
+}  // namespace aat
