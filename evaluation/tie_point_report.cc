@@ -53,6 +53,9 @@ TiePointReport ComputeTiePointReport(const Project& project,
   report.grid = options.grid;
   report.angle_bin_edges_deg = options.angle_bin_edges_deg;
   report.angle_histogram.assign(options.angle_bin_edges_deg.size() + 1, 0);
+  report.residual_grid = options.residual_grid;
+  report.residuals_by_region.resize(options.residual_grid *
+                                    options.residual_grid);
   const int num_regions = options.grid * options.grid;
 
   std::map<PointId, Eigen::Vector3d> points;
@@ -89,8 +92,16 @@ TiePointReport ComputeTiePointReport(const Project& project,
     ImageTiePoints& stats = report.images[i->second];
     ++stats.num_points;
     ++stats.points_per_region[RegionOf(m.xy_mm, camera, options.grid)];
-    sum_squares[i->second] += (m.xy_mm - xy).squaredNorm() * 1e6;
+    const Eigen::Vector2d v_um = (m.xy_mm - xy) * 1e3;
+    sum_squares[i->second] += v_um.squaredNorm();
+    RegionResidual& region = report.residuals_by_region[RegionOf(
+        m.xy_mm, camera, options.residual_grid)];
+    ++region.count;
+    region.mean_um += v_um;
     rays[m.point_id].push_back(m.image_id);
+  }
+  for (RegionResidual& region : report.residuals_by_region) {
+    if (region.count > 0) region.mean_um /= region.count;
   }
   for (size_t i = 0; i < report.images.size(); ++i) {
     ImageTiePoints& stats = report.images[i];

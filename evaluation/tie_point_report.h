@@ -29,6 +29,7 @@ struct TiePointReportOptions {
   int min_image_points = 20;    // fewer: a weak image
   int min_covered_regions = 6;  // fewer regions with a point: a weak image
   int min_link_points = 10;     // fewer shared points: a weak link
+  int residual_grid = 5;        // regions per side of the residual grid
   // Bin upper edges of the largest intersection angle, deg (the last bin is
   // open).
   std::vector<double> angle_bin_edges_deg = {1, 2, 5, 10, 20, 30, 45, 90};
@@ -63,6 +64,13 @@ struct StripLink {
   bool weak = false;  // neighbouring strips with < min_link_points
 };
 
+// The mean image residual (measured minus projected) of the tie
+// measurements in one region of the image format, um.
+struct RegionResidual {
+  int count = 0;
+  Eigen::Vector2d mean_um = Eigen::Vector2d::Zero();
+};
+
 struct TiePointReport {
   int grid = 3;
   int num_points = 0;                  // adjusted tie points with >= 2 rays
@@ -73,6 +81,11 @@ struct TiePointReport {
   double median_angle_deg = 0.0;
   std::vector<TiePointLink> links;
   std::vector<StripLink> strip_links;
+  // Over all images, on a residual_grid x residual_grid grid of the format
+  // (rows from the top, row-major): a systematic pattern reveals
+  // unmodelled distortion.
+  int residual_grid = 5;
+  std::vector<RegionResidual> residuals_by_region;
   std::vector<std::string> warnings;  // the weak images and links, named
 };
 

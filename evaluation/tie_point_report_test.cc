@@ -105,6 +105,25 @@ TEST(TiePointReport, CountsRaysAnglesRegionsResidualsAndLinksOfAHandBlock) {
   EXPECT_EQ(r.images[5].num_points, 0);
   for (const ImageTiePoints& image : r.images) EXPECT_TRUE(image.weak);
 
+  // The 5 x 5 residual grid over all images: the ten measurements, the
+  // only residuals image 2's three (3, -4) um. Region 1 (row 0, column 1)
+  // holds image 2's point 3 at (-2, 3.5) mm alone.
+  ASSERT_EQ(r.residual_grid, 5);
+  ASSERT_EQ(r.residuals_by_region.size(), 25u);
+  int count = 0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const RegionResidual& region : r.residuals_by_region) {
+    count += region.count;
+    sum += region.count * region.mean_um;
+  }
+  EXPECT_EQ(count, 10);
+  EXPECT_NEAR((sum - Eigen::Vector2d(9, -12)).norm(), 0.0, 1e-6);
+  EXPECT_EQ(r.residuals_by_region[1].count, 1);
+  EXPECT_NEAR(
+      (r.residuals_by_region[1].mean_um - Eigen::Vector2d(3, -4)).norm(),
+      0.0,
+      1e-6);
+
   // Shared points per pair; neighbours in a strip listed with none too.
   std::map<std::pair<ImageId, ImageId>, int> shared;
   for (const TiePointLink& link : r.links) {

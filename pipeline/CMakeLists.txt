@@ -16,6 +16,7 @@ aat_add_library(NAME aat_pipeline
     terrain_probe.h terrain_probe.cc
     retrack.h retrack.cc
     run_command.cc run_pipeline.h run_pipeline.cc run_evaluation.h run_evaluation.cc
+    geopackage.h geopackage.cc
     run_stages.h tie_point_stages.cc run_summary.h run_summary.cc
     stage_runner.h stage_runner.cc
   DEPS
@@ -43,3 +44,4 @@ aat_add_test(NAME pipeline/calibration_groups_test SRCS calibration_groups_test.
 aat_add_test(NAME pipeline/stage_runner_test SRCS stage_runner_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/adjustment_output_test SRCS adjustment_output_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/stage_commands_test SRCS stage_commands_test.cc DEPS aat_pipeline)
+aat_add_test(NAME pipeline/geopackage_test SRCS geopackage_test.cc DEPS aat_pipeline)

@@ -12,6 +12,7 @@
 #include "io/project_io.h"
 #include "matching/pairs.h"
 #include "pipeline/adjustment_output.h"
+#include "pipeline/geopackage.h"
 #include "pipeline/plausibility_output.h"
 
 #include <algorithm>
@@ -88,54 +89,21 @@ void WriteModels(const StereoModelsReport& r, JsonWriter* json) {
   json->EndObject();
 }
 
-// Mean image residuals (um) of the tie points on a grid of image regions:
-// a systematic pattern reveals unmodelled distortion.
-void WriteRegionResiduals(const Project& project,
-                          const OrientedBlock& block,
-                          const BundleAdjustmentResult& result,
-                          JsonWriter* json) {
-  constexpr int kGrid = 5;
-  std::map<PointId, Eigen::Vector3d> points;
-  for (const AdjustedPoint& p : result.points) {
-    if (p.kind == AdjustedPointKind::TIE)
-      points[p.point_id] = p.position_in_mapping;
-  }
-  Eigen::Matrix<double, kGrid, kGrid> sum_x, sum_y, count;
-  sum_x.setZero();
-  sum_y.setZero();
-  count.setZero();
-  for (const ImageMeasurement& m : project.tie_measurements) {
-    const auto p = points.find(m.point_id);
-    const auto eo = block.eos.find(m.image_id);
-    if (p == points.end() || eo == block.eos.end()) continue;
-    const Image& image = project.images.at(m.image_id - 1);
-    const Camera& camera = block.cameras.at(image.camera_id);
-    Eigen::Vector2d xy;
-    if (!camera.Project(eo->second.CameraFromMapping(p->second), &xy)) continue;
-    const Eigen::Vector2d v = m.xy_mm - xy;
-    const int col = std::clamp(
-        static_cast<int>((m.xy_mm.x() / camera.WidthMm() + 0.5) * kGrid),
-        0,
-        kGrid - 1);
-    const int row = std::clamp(
-        static_cast<int>((0.5 - m.xy_mm.y() / camera.HeightMm()) * kGrid),
-        0,
-        kGrid - 1);
-    sum_x(row, col) += v.x() * 1e3;
-    sum_y(row, col) += v.y() * 1e3;
-    count(row, col) += 1;
-  }
+// The mean image residuals of the tie points on a grid of image regions
+// (evaluation/tie_point_report.h).
+void WriteRegionResiduals(const TiePointReport& r, JsonWriter* json) {
   json->BeginObject();
-  json->Key("grid").Value(kGrid);
+  json->Key("grid").Value(r.residual_grid);
   json->Key("rows_top_to_bottom").BeginArray();
-  for (int r = 0; r < kGrid; ++r) {
+  for (int row = 0; row < r.residual_grid; ++row) {
     json->BeginArray();
-    for (int c = 0; c < kGrid; ++c) {
+    for (int col = 0; col < r.residual_grid; ++col) {
+      const RegionResidual& region =
+          r.residuals_by_region[row * r.residual_grid + col];
       json->BeginObject();
-      const double n = count(r, c);
-      json->Key("count").Value(static_cast<int>(n));
-      json->Key("mean_vx_um").Value(n > 0 ? sum_x(r, c) / n : 0.0);
-      json->Key("mean_vy_um").Value(n > 0 ? sum_y(r, c) / n : 0.0);
+      json->Key("count").Value(region.count);
+      json->Key("mean_vx_um").Value(region.mean_um.x());
+      json->Key("mean_vy_um").Value(region.mean_um.y());
       json->EndObject();
     }
     json->EndArray();
@@ -206,33 +174,22 @@ void WriteTiePointReport(const TiePointReport& r, JsonWriter* json) {
   json->EndObject();
 }
 
-// Image footprints on the mean ground height (for the strip map).
+// Image footprints on the ground plane `ground_z` (for the strip map).
 void WriteFootprints(const Project& project,
                      const OrientedBlock& block,
+                     double ground_z,
                      JsonWriter* json) {
-  double mean_z = 0.0;
-  for (const GroundPoint& p : project.ground_points) {
-    mean_z += p.position_in_mapping.z() / project.ground_points.size();
-  }
   json->BeginArray();
   for (const Image& image : project.images) {
     const auto eo = block.eos.find(image.image_id);
     if (eo == block.eos.end()) continue;
-    const Camera& camera = block.cameras.at(image.camera_id);
     json->BeginObject();
     json->Key("image").Value(image.name);
     json->Key("strip").Value(image.strip_id);
     json->Key("center_m").Value(eo->second.center_in_mapping);
     json->Key("corners_m").BeginArray();
-    const double w = 0.5 * camera.WidthMm(), h = 0.5 * camera.HeightMm();
-    for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-w, h),
-                                          Eigen::Vector2d(w, h),
-                                          Eigen::Vector2d(w, -h),
-                                          Eigen::Vector2d(-w, -h)}) {
-      const Eigen::Vector3d ray =
-          eo->second.mapping_from_camera * camera.RayFromImage(corner);
-      const double s = (mean_z - eo->second.center_in_mapping.z()) / ray.z();
-      const Eigen::Vector3d ground = eo->second.center_in_mapping + s * ray;
+    for (const Eigen::Vector3d& ground : FootprintOnPlane(
+             eo->second, block.cameras.at(image.camera_id), ground_z)) {
       json->BeginArray().Value(ground.x()).Value(ground.y()).EndArray();
     }
     json->EndArray();
@@ -291,6 +248,7 @@ struct AdjustedColumn {
   OrientedBlock block;
   CheckPointAccuracy icp;
   StereoModelsReport models;
+  TiePointReport tie_points;
   std::vector<std::string> notes;  // how the column was made
   std::vector<PlausibilityWarning> plausibility;
 };
@@ -459,6 +417,8 @@ void EvaluateColumns(const Project& project,
         EvaluateAdjustedCheckPoints(project, *column->result, options);
     column->models = EvaluateStereoModels(
         project, column->block, project.tie_measurements, options);
+    column->tie_points =
+        ComputeTiePointReport(project, column->block, *column->result);
   }
   // Plausibility of each adjustment, its attitudes against the GNSS/IMU
   // priors by direct georeferencing.
@@ -476,9 +436,7 @@ void EvaluateColumns(const Project& project,
 }
 
 // One column of report.json.
-void WriteColumn(const Project& project,
-                 const AdjustedColumn& column,
-                 JsonWriter* json) {
+void WriteColumn(const AdjustedColumn& column, JsonWriter* json) {
   const BundleAdjustmentSummary& iso = *column.summary;
   json->Key(column.key).BeginObject();
   json->Key("label").Value(column.label);
@@ -512,10 +470,9 @@ void WriteColumn(const Project& project,
   json->Key("stereo_models");
   WriteModels(column.models, json);
   json->Key("residuals_by_region");
-  WriteRegionResiduals(project, column.block, *column.result, json);
+  WriteRegionResiduals(column.tie_points, json);
   json->Key("tie_points");
-  WriteTiePointReport(
-      ComputeTiePointReport(project, column.block, *column.result), json);
+  WriteTiePointReport(column.tie_points, json);
   json->Key("covariance_computed").Value(iso.covariance_computed);
   json->Key("calibration");
   WriteCalibrationEstimates(iso.calibration, json);
@@ -562,7 +519,8 @@ std::string ReportJson(const Project& project,
                        const EvaluationRequest& args,
                        const DsoEvaluation& dso,
                        const Columns& columns,
-                       const std::optional<SystemCalibration>& truth) {
+                       const std::optional<SystemCalibration>& truth,
+                       double ground_z) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
   JsonWriter json(&text);
@@ -586,7 +544,7 @@ std::string ReportJson(const Project& project,
   json.Key("stereo_models");
   WriteModels(dso.models, &json);
   json.EndObject();
-  for (const auto& column : columns) WriteColumn(project, *column, &json);
+  for (const auto& column : columns) WriteColumn(*column, &json);
   // The calibration under evaluation and, when the simulator left one, the
   // truth (seed tables 4 and 5).
   json.Key("calibration_used");
@@ -596,7 +554,7 @@ std::string ReportJson(const Project& project,
     WriteCalibration(*truth, &json);
   }
   json.Key("footprints");
-  WriteFootprints(project, dso.block, &json);
+  WriteFootprints(project, dso.block, ground_z, &json);
   json.EndObject();
   return text.str();
 }
@@ -715,11 +673,26 @@ EvaluationHeadline RunEvaluation(const Project& project,
                         : PrecomputedColumns(project, iso_input);
   EvaluateColumns(project, iso_input, options, &columns, out);
   // Everything is computed: now write.
-  const std::string text = ReportJson(project, args, dso, columns, truth);
+  const double ground_z = FootprintGroundHeight(
+      project, columns.empty() ? nullptr : columns.front()->result);
+  const std::string text =
+      ReportJson(project, args, dso, columns, truth, ground_z);
   fs::create_directories(out_dir);
   const std::string report_json = (fs::path(out_dir) / "report.json").string();
   EvaluationHeadline headline = Headline(report_json, dso, columns);
   WriteFileAtomically(report_json, text + "\n");
+  std::vector<GisColumn> gis = {
+      {"dso", &dso.block, nullptr, nullptr, nullptr, &dso.icp}};
+  for (const auto& column : columns) {
+    gis.push_back({column->key,
+                   &column->block,
+                   column->summary,
+                   column->result,
+                   &column->tie_points,
+                   &column->icp});
+  }
+  headline.geopackage = (fs::path(out_dir) / "block.gpkg").string();
+  WriteGeoPackage(headline.geopackage, project, gis, ground_z);
   PrintSummary(report_json, dso, columns, out);
   if (args.write_html)
     headline.report_html = WriteReportHtml(out_dir, report_json, out);

@@ -57,6 +57,7 @@ struct PrecomputedIso {
 struct EvaluationHeadline {
   std::string report_json;
   std::string report_html;  // "" when not written
+  std::string geopackage;   // the GIS layers (pipeline/geopackage.h)
   int num_dso_check_points = 0;
   Eigen::Vector3d dso_icp_rms_m = Eigen::Vector3d::Zero();
   int num_iso_check_points = 0;

@@ -459,6 +459,7 @@ void EvaluateStage(PipelineRun* run,
   run->log << evaluation_log.str();
   summary->report_json = headline.report_json;
   summary->report_html = headline.report_html;
+  summary->geopackage = headline.geopackage;
   summary->num_check_points = headline.num_iso_check_points;
   summary->dso_icp_rms_m = headline.dso_icp_rms_m;
   // A block whose only datum is its control points has no ISO column.

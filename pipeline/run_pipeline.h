@@ -153,6 +153,7 @@ struct RunPipelineSummary {
   Eigen::Vector3d aat_icp_predicted_rms_m = Eigen::Vector3d::Zero();
   std::string report_json;
   std::string report_html;
+  std::string geopackage;  // report/block.gpkg (pipeline/geopackage.h)
   std::string colmap_dir;
   // Plausibility of the adjustment (evaluation/plausibility.h); with
   // `strict` a finding of severity WARNING makes the run fail (success

@@ -73,6 +73,7 @@ std::string SummaryYaml(
              no_aat);
   y += "report_json: '" + s.report_json + "'\n";
   y += "report_html: '" + s.report_html + "'\n";
+  y += "geopackage: '" + s.geopackage + "'\n";
   y += "colmap_dir: '" + s.colmap_dir + "'\n";
   y += PlausibilityYaml(s.warnings, s.success ? "" : s.message);
   y += "# value, sigma and truth in the parameter's unit (rad, m, s, mm)\n";
@@ -149,6 +150,7 @@ void ReadSummaryYaml(const std::string& path, RunPipelineSummary* s) {
   }
   s->report_json = n["report_json"].as<std::string>();
   s->report_html = n["report_html"].as<std::string>();
+  if (n["geopackage"]) s->geopackage = n["geopackage"].as<std::string>();
   s->colmap_dir = n["colmap_dir"].as<std::string>();
   s->warnings = PlausibilityFromYaml(n["warnings"]);
 }
@@ -189,6 +191,7 @@ std::string RunPipelineSummary::BriefReport() const {
   }
   if (!report_json.empty()) s << "  report: " << report_json << "\n";
   if (!report_html.empty()) s << "  report: " << report_html << "\n";
+  if (!geopackage.empty()) s << "  GIS layers: " << geopackage << "\n";
   if (!colmap_dir.empty()) s << "  COLMAP model: " << colmap_dir << "\n";
   for (const PlausibilityWarning& w : warnings)
     s << "  " << PlausibilitySeverityName(w.severity) << ": " << w.code << ": "

@@ -9,6 +9,7 @@ import html
 import io
 import json
 import math
+import os
 import sys
 
 import matplotlib
@@ -479,10 +480,26 @@ def main():
     for key in columns:
         parts.append(tie_point_section(report, key))
     parts.append("<h2>Plots</h2>")
-    parts.append(icp_plot(report, "Errors at independent check points"))
+    if any(report[key]["check_points"]["points"]
+           for key in ("dso", adjusted_key(report))):
+        parts.append(icp_plot(report, "Errors at independent check points"))
+    else:
+        parts.append("<p>Errors at independent check points: no check "
+                     "points in this block.</p>")
     parts.append(region_plot(report))
     parts.append(parallax_plot(report))
     parts.append(footprint_plot(report))
+    gpkg = os.path.join(os.path.dirname(os.path.abspath(sys.argv[2])),
+                        "block.gpkg")
+    if os.path.exists(gpkg):
+        parts.append("<h2>GIS layers</h2><p><a href=\"block.gpkg\">block.gpkg"
+                     "</a> beside this report (GeoPackage, project CRS; opens "
+                     "in QGIS): footprints (EO, sigma, GNSS/IMU residuals, "
+                     "tie-point counts), projection_centres, tie_points (rays,"
+                     " sigma), control_points (GCPs and check points with "
+                     "their residuals), residual_vectors (enlarged by their "
+                     "<i>scale</i>); the field <i>adjustment</i> tells "
+                     "dso, iso and aat apart.</p>")
     for key in columns:
         parts.append("<h2>Adjustment summary: %s</h2><pre>%s</pre>" % (
             html.escape(report[key].get("label", key)),
@@ -491,7 +508,6 @@ def main():
     tmp = sys.argv[2] + ".tmp"
     with open(tmp, "w") as out:
         out.write("\n".join(parts))
-    import os
     os.replace(tmp, sys.argv[2])
 
 

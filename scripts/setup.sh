@@ -17,6 +17,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev clang-format
   clang libclang-rt-14-dev
   colmap python3 python3-numpy python3-matplotlib
+  gdal-bin chromium
 )
 
 missing=()

@@ -7,7 +7,11 @@
 //     and the calibration DSO used, separately;
 //   - the tie-point section is there for every adjustment, its counts the
 //     same as summary.yaml's;
-//   - every figure is a PNG that decodes (its header and size), none empty.
+//   - every figure is a PNG that decodes (its header and size), none empty;
+//   - headless Chromium renders report.html without a JavaScript error and
+//     decodes every figure (skipped without Debian's chromium);
+//   - `ogrinfo` reads block.gpkg: its five layers, their feature counts
+//     against report.json, the project CRS (skipped without gdal-bin).
 #include "tests/test_utils.h"
 
 #include <gmock/gmock.h>
@@ -16,8 +20,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <regex>
+#include <sstream>
 #include <string>
 
 namespace aat {
@@ -213,6 +220,71 @@ TEST_F(ReportTest, EveryFigureIsAPng) {
   // Two correlation maps at most, the tie-point figures and links of each
   // column, the four plots.
   EXPECT_GE(figures, 6);
+}
+
+// The GeoPackage read by GDAL's own command-line reader: its layers, their
+// feature counts against report.json, the project CRS.
+TEST_F(ReportTest, GeoPackageReadByOgrinfo) {
+  if (std::system("command -v ogrinfo > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "ogrinfo (Debian's gdal-bin) is not installed";
+  const std::string gpkg = *dir_ / "run/report/block.gpkg";
+  const YAML::Node summary = YAML::LoadFile(*dir_ / "run/summary.yaml");
+  EXPECT_EQ(summary["geopackage"].as<std::string>(), gpkg);
+  std::string output;
+  ASSERT_EQ(testing::RunCommand("ogrinfo -ro -so -al '" + gpkg + "'", &output),
+            0)
+      << output;
+  std::map<std::string, int> counts;
+  std::string layer;
+  std::istringstream lines(output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("Layer name: ", 0) == 0) layer = line.substr(12);
+    if (line.rfind("Feature Count: ", 0) == 0)
+      counts[layer] = std::stoi(line.substr(15));
+  }
+  // One set of images for DSO and for each adjustment; tie points and
+  // control points of the adjustments, check points of every column.
+  int columns = 1, ties = 0, ground = 0;
+  const int check =
+      static_cast<int>(report_["dso"]["check_points"]["points"].size());
+  for (const char* key : {"iso", "aat"}) {
+    if (!report_[key]) continue;
+    ++columns;
+    ties += report_[key]["tie_points"]["num_points"].as<int>();
+    if (report_[key]["control"].as<std::string>() != "none")
+      ground += report_[key]["num_control_points"].as<int>();
+  }
+  ground += columns * check;
+  const int images = 68 * columns;
+  EXPECT_EQ(counts,
+            (std::map<std::string, int>{{"footprints", images},
+                                        {"projection_centres", images},
+                                        {"tie_points", ties},
+                                        {"control_points", ground},
+                                        {"residual_vectors", ground}}))
+      << output;
+  EXPECT_GT(ground, 0);
+  // The project's CRS, EPSG:32632 (UTM 32N).
+  EXPECT_THAT(output, HasSubstr("ID[\"EPSG\",32632]]")) << output;
+  EXPECT_THAT(output, HasSubstr("Geometry: 3D Point"));
+  EXPECT_THAT(output, HasSubstr("Geometry: Polygon"));
+}
+
+// The report as a user sees it: headless Chromium renders it without a
+// JavaScript error and decodes every figure (scripts/check_report_html.py).
+TEST_F(ReportTest, RendersInChromiumWithEveryFigure) {
+  std::string output;
+  const int status = testing::RunCommand(
+      "python3 '" + testing::SourceDir() + "/scripts/check_report_html.py' '" +
+          (*dir_ / "run/report/report.html") + "' --screenshot '" +
+          (*dir_ / "run/report/screenshot.png") + "'",
+      &output);
+  if (status == 77) GTEST_SKIP() << output;
+  EXPECT_EQ(status, 0) << output;
+  EXPECT_THAT(output, HasSubstr(" 0 problems")) << output;
+  EXPECT_THAT(output, HasSubstr("Tie-point quality")) << output;
+  EXPECT_THAT(output, HasSubstr("GIS layers")) << output;
+  EXPECT_GT(fs::file_size(*dir_ / "run/report/screenshot.png"), 10000u);
 }
 
 }  // namespace
