@@ -14,6 +14,7 @@
 #include "pipeline/adjustment_output.h"
 #include "pipeline/geopackage.h"
 #include "pipeline/plausibility_output.h"
+#include "simulation/truth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -520,6 +521,7 @@ std::string ReportJson(const Project& project,
                        const DsoEvaluation& dso,
                        const Columns& columns,
                        const std::optional<SystemCalibration>& truth,
+                       const std::optional<MatchAccuracyReport>& tie_truth,
                        double ground_z) {
   std::ostringstream text;
   text.imbue(std::locale::classic());
@@ -552,6 +554,25 @@ std::string ReportJson(const Project& project,
   if (truth) {
     json.Key("calibration_truth");
     WriteCalibration(*truth, &json);
+  }
+  if (tie_truth) {
+    // The tie measurements against the simulator's truth
+    // (simulation/truth.h EvaluateTieMeasurementAccuracy).
+    json.Key("tie_points_against_truth").BeginObject();
+    json.Key("images").Value(tie_truth->num_images);
+    json.Key("image_pairs").Value(tie_truth->num_verified_pairs);
+    json.Key("measurements_compared")
+        .Value(static_cast<long long>(tie_truth->num_matches));
+    json.Key("inliers").Value(static_cast<long long>(tie_truth->num_inliers));
+    json.Key("outliers").Value(static_cast<long long>(tie_truth->num_outliers));
+    json.Key("outside_the_image")
+        .Value(static_cast<long long>(tie_truth->num_outside));
+    json.Key("outlier_threshold_px")
+        .Value(MatchAccuracyOptions().outlier_threshold_px);
+    json.Key("outlier_share").Value(tie_truth->OutlierShare());
+    json.Key("rms_px").Value(tie_truth->rms_px);
+    json.Key("median_px").Value(tie_truth->median_px);
+    json.EndObject();
   }
   json.Key("footprints");
   WriteFootprints(project, dso.block, ground_z, &json);
@@ -662,6 +683,30 @@ EvaluationHeadline RunEvaluation(const Project& project,
   if (fs::exists(truth_path)) {
     truth = ReadCalibrationYaml(truth_path.string(), project);
   }
+  // A rendered block (truth/terrain.yaml): the tie measurements against the
+  // true pixels. A truth that cannot be read is said, not fatal: the
+  // report is about the block, not the simulator.
+  std::optional<MatchAccuracyReport> tie_truth;
+  if (fs::exists(fs::path(project.base_dir) / "truth" / "terrain.yaml") &&
+      !project.tie_measurements.empty()) {
+    try {
+      tie_truth = EvaluateTieMeasurementAccuracy(project,
+                                                 LoadSimulationTruth(project),
+                                                 project.tie_measurements,
+                                                 MatchAccuracyOptions());
+      out << "evaluate: tie measurements against the truth: "
+          << tie_truth->num_matches << " compared in "
+          << tie_truth->num_verified_pairs << " image pairs, RMS "
+          << tie_truth->rms_px << " px (within "
+          << MatchAccuracyOptions().outlier_threshold_px << " px), median "
+          << tie_truth->median_px << " px, outliers "
+          << 100.0 * tie_truth->OutlierShare() << " % ("
+          << tie_truth->num_outside << " outside the image)" << std::endl;
+    } catch (const std::exception& e) {
+      out << "evaluate: tie points not compared with the truth: " << e.what()
+          << std::endl;
+    }
+  }
   EvaluationOptions options;
   DsoEvaluation dso;
   dso.block = DirectSensorOrientation(project, project.calibration);
@@ -676,7 +721,7 @@ EvaluationHeadline RunEvaluation(const Project& project,
   const double ground_z = FootprintGroundHeight(
       project, columns.empty() ? nullptr : columns.front()->result);
   const std::string text =
-      ReportJson(project, args, dso, columns, truth, ground_z);
+      ReportJson(project, args, dso, columns, truth, tie_truth, ground_z);
   fs::create_directories(out_dir);
   const std::string report_json = (fs::path(out_dir) / "report.json").string();
   EvaluationHeadline headline = Headline(report_json, dso, columns);

@@ -238,6 +238,27 @@ def correlation_plot(corr, label):
     return png(fig)
 
 
+def tie_truth_section(report):
+    """The tie measurements against the simulator's true pixels (rendered
+    blocks only)."""
+    t = report.get("tie_points_against_truth")
+    if not t:
+        return ""
+    return ("<h2>Tie measurements against the simulator's truth</h2>"
+            "<p>Each tie point's measurement in its first image cast onto the"
+            " true terrain with the true orientation and camera, projected "
+            "into the point's other images and compared with the measurement"
+            " there.</p>" + table(
+                ["images", "image pairs", "measurements compared",
+                 "RMS [px] (within %g px)" % t["outlier_threshold_px"],
+                 "median [px]", "outliers", "outlier share",
+                 "true point outside the image"],
+                [[t["images"], t["image_pairs"], t["measurements_compared"],
+                  f(t["rms_px"], 3), f(t["median_px"], 3), t["outliers"],
+                  "%.2f %%" % (100.0 * t["outlier_share"]),
+                  t["outside_the_image"]]]))
+
+
 def tie_point_section(report, key):
     """Tie-point quality of one adjustment (report.json "tie_points"): works
     on any block, no truth needed."""
@@ -477,6 +498,7 @@ def main():
                          "<br>".join(html.escape(w)
                                      for w in report[key]["warnings"]) +
                          "</p>")
+    parts.append(tie_truth_section(report))
     for key in columns:
         parts.append(tie_point_section(report, key))
     parts.append("<h2>Plots</h2>")

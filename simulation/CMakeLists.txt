@@ -33,3 +33,4 @@ aat_add_test(NAME simulation/simulate_cli_test SRCS simulate_cli_test.cc DEPS aa
 # Rendered presets (issue 3 item 2): images, project, GCPs where the truth
 # says (renders rendered-small, about 20 s on 2 cores).
 aat_add_test(NAME simulation/rendered_preset_test SRCS rendered_preset_test.cc DEPS aat_simulation aat_io TIMEOUT 300)
+aat_add_test(NAME simulation/truth_test SRCS truth_test.cc DEPS aat_simulation aat_io)

@@ -115,6 +115,53 @@ std::string MatchAccuracyReport::BriefReport() const {
   return s.str();
 }
 
+namespace {
+
+// The error statistics of matches against their true pixels.
+class MatchErrors {
+ public:
+  explicit MatchErrors(const MatchAccuracyOptions& options)
+      : threshold_px_(options.outlier_threshold_px) {}
+
+  // A match whose second point is `measured`; `true_pixel` unset: the true
+  // point is not in the second image.
+  void Add(const std::optional<Eigen::Vector2d>& true_pixel,
+           const Eigen::Vector2d& measured,
+           MatchAccuracyReport* report) {
+    ++report->num_matches;
+    if (!true_pixel) {
+      ++report->num_outside;
+      ++report->num_outliers;
+      return;
+    }
+    const double error = (measured - *true_pixel).norm();
+    errors_.push_back(error);
+    if (error > threshold_px_) {
+      ++report->num_outliers;
+    } else {
+      ++report->num_inliers;
+      sum_sq_ += error * error;
+    }
+  }
+
+  void Finish(MatchAccuracyReport* report) {
+    if (report->num_inliers > 0)
+      report->rms_px = std::sqrt(sum_sq_ / report->num_inliers);
+    if (!errors_.empty()) {
+      const auto mid = errors_.begin() + errors_.size() / 2;
+      std::nth_element(errors_.begin(), mid, errors_.end());
+      report->median_px = *mid;
+    }
+  }
+
+ private:
+  double threshold_px_;
+  std::vector<double> errors_;
+  double sum_sq_ = 0.0;
+};
+
+}  // namespace
+
 MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
                                           const Project& project,
                                           const SimulationTruth& truth,
@@ -135,8 +182,7 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
     num_keypoints += static_cast<int64_t>(keypoints[id].size());
   }
   std::map<ImageId, std::set<uint32_t>> matched;
-  std::vector<double> errors;
-  double sum_sq = 0.0;
+  MatchErrors errors(options);
   for (const auto& [id1, id2] : database.ReadTwoViewGeometryPairs()) {
     if (!project_id.count(id1) || !project_id.count(id2)) continue;
     const std::optional<TwoViewGeometry> geometry =
@@ -148,38 +194,18 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
     for (const FeatureMatch& m : geometry->inlier_matches) {
       THROW_CHECK_LT(m.index1, kp1.size());
       THROW_CHECK_LT(m.index2, kp2.size());
-      ++report.num_matches;
       matched[id1].insert(m.index1);
       matched[id2].insert(m.index2);
-      const std::optional<Eigen::Vector2d> true_pixel =
-          TruePixelInImage(project,
-                           truth,
-                           project_id.at(id1),
-                           project_id.at(id2),
-                           kp1[m.index1].Pixel());
-      if (!true_pixel) {
-        // The true point is not in the second image: a wrong match.
-        ++report.num_outside;
-        ++report.num_outliers;
-        continue;
-      }
-      const double error = (kp2[m.index2].Pixel() - *true_pixel).norm();
-      errors.push_back(error);
-      if (error > options.outlier_threshold_px) {
-        ++report.num_outliers;
-      } else {
-        ++report.num_inliers;
-        sum_sq += error * error;
-      }
+      errors.Add(TruePixelInImage(project,
+                                  truth,
+                                  project_id.at(id1),
+                                  project_id.at(id2),
+                                  kp1[m.index1].Pixel()),
+                 kp2[m.index2].Pixel(),
+                 &report);
     }
   }
-  if (report.num_inliers > 0)
-    report.rms_px = std::sqrt(sum_sq / report.num_inliers);
-  if (!errors.empty()) {
-    const auto mid = errors.begin() + errors.size() / 2;
-    std::nth_element(errors.begin(), mid, errors.end());
-    report.median_px = *mid;
-  }
+  errors.Finish(&report);
   if (report.num_images > 0) {
     int64_t num_matched = 0;
     for (const auto& [id, set] : matched) num_matched += set.size();
@@ -188,6 +214,53 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
     report.mean_keypoints_per_image =
         static_cast<double>(num_keypoints) / report.num_images;
   }
+  return report;
+}
+
+MatchAccuracyReport EvaluateTieMeasurementAccuracy(
+    const Project& project,
+    const SimulationTruth& truth,
+    const std::vector<ImageMeasurement>& measurements,
+    const MatchAccuracyOptions& options) {
+  THROW_CHECK(options.Check());
+  std::map<PointId, std::vector<const ImageMeasurement*>> by_point;
+  std::set<ImageId> images;
+  for (const ImageMeasurement& m : measurements) {
+    if (m.image_id < 1 ||
+        m.image_id > static_cast<ImageId>(project.images.size())) {
+      continue;
+    }
+    by_point[m.point_id].push_back(&m);
+    images.insert(m.image_id);
+  }
+  const auto pixel_of = [&](const ImageMeasurement& m) {
+    return project.CameraOf(project.images.at(m.image_id - 1))
+        .PixelFromImage(m.xy_mm);
+  };
+  MatchAccuracyReport report;
+  report.num_images = static_cast<int>(images.size());
+  MatchErrors errors(options);
+  std::set<std::pair<ImageId, ImageId>> pairs;
+  for (auto& [point, rays] : by_point) {
+    if (rays.size() < 2) continue;
+    std::sort(rays.begin(), rays.end(), [](const auto* a, const auto* b) {
+      return a->image_id < b->image_id;
+    });
+    const ImageMeasurement& reference = *rays.front();
+    for (size_t i = 1; i < rays.size(); ++i) {
+      if (rays[i]->image_id == reference.image_id) continue;
+      pairs.insert({reference.image_id, rays[i]->image_id});
+      errors.Add(TruePixelInImage(project,
+                                  truth,
+                                  reference.image_id,
+                                  rays[i]->image_id,
+                                  pixel_of(reference)),
+                 pixel_of(*rays[i]),
+                 &report);
+    }
+  }
+  errors.Finish(&report);
+  report.num_verified_pairs = static_cast<int>(pairs.size());
   return report;
 }
 

@@ -112,6 +112,19 @@ MatchAccuracyReport EvaluateMatchAccuracy(const Database& database,
                                           const SimulationTruth& truth,
                                           const MatchAccuracyOptions& options);
 
+// The tie measurements `measurements` (image mm of `project`'s cameras)
+// against the truth: the measurement of each tie point in its first image
+// (the lowest image id) is its reference; its true pixel in each of the
+// point's other images (TruePixelInImage) is compared with the measured
+// pixel there. num_matches counts these (reference, other) measurements,
+// num_verified_pairs the image pairs they span; num_images the images
+// measured; the keypoint means are 0.
+MatchAccuracyReport EvaluateTieMeasurementAccuracy(
+    const Project& project,
+    const SimulationTruth& truth,
+    const std::vector<ImageMeasurement>& measurements,
+    const MatchAccuracyOptions& options);
+
 // `project` with every ground point that truth/points.csv lists moved to its
 // true mapping-frame (and CRS) coordinates.
 Project WithTrueGroundPoints(const Project& project,

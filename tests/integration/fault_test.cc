@@ -14,7 +14,9 @@
 #include "tests/integration/handmade_block.h"
 #include "tests/test_utils.h"
 
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
+#include <ogrsf_frmts.h>
 #include <opencv2/imgcodecs.hpp>
 #include <sqlite3.h>
 
@@ -71,6 +73,34 @@ bool IsTimed(const std::string& relative) {
          relative == "adjustment/summary.txt" ||
          relative == "workspace/tiepoints.json";
 }
+bool IsGeoPackage(const std::string& relative) {
+  return fs::path(relative).extension() == ".gpkg";
+}
+
+// The features of a GeoPackage as text, layer by layer in name order: each
+// feature's fields and its geometry as WKT (the file itself holds its time
+// of writing, and SQLite pages need not be laid out alike).
+std::string GeoPackageText(const std::string& path) {
+  GDALAllRegister();
+  std::unique_ptr<GDALDataset> dataset(static_cast<GDALDataset*>(
+      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR, nullptr, nullptr, nullptr)));
+  if (!dataset) return "cannot open " + path;
+  std::map<std::string, std::string> layers;
+  for (OGRLayer* layer : dataset->GetLayers()) {
+    std::string& text = layers[layer->GetName()];
+    for (const auto& feature : *layer) {
+      for (int i = 0; i < feature->GetFieldCount(); ++i)
+        text += std::string(feature->GetFieldAsString(i)) + " ";
+      if (const OGRGeometry* g = feature->GetGeometryRef())
+        text += g->exportToWkt();
+      text += "\n";
+    }
+  }
+  std::string all;
+  for (const auto& [name, text] : layers) all += name + "\n" + text;
+  return all;
+}
+
 bool IsDatabase(const std::string& relative) {
   return relative.rfind("workspace/database.db", 0) == 0;
 }
@@ -109,9 +139,12 @@ struct Comparison {
 Comparison ExpectAsReference(const std::string& out,
                              const std::string& reference,
                              const std::string& file) {
-  const std::string text =
-      AsReference(testing::ReadTextFile(out + "/" + file), out, reference);
-  const std::string expected = testing::ReadTextFile(reference + "/" + file);
+  const auto read = [&](const std::string& path) {
+    return IsGeoPackage(file) ? GeoPackageText(path)
+                              : testing::ReadTextFile(path);
+  };
+  const std::string text = AsReference(read(out + "/" + file), out, reference);
+  const std::string expected = read(reference + "/" + file);
   Comparison c;
   c.identical = text == expected;
   if (IsTimed(file)) {

@@ -426,6 +426,25 @@ TEST_F(RunPipelineTest, RenderedSmallAccuracyAndCalibration) {
     ++num_compared;
   }
   EXPECT_EQ(num_compared, 6);
+
+  // The report's comparison of the tie measurements with the true pixels
+  // (a rendered block: truth/terrain.yaml): sub-pixel, few outliers.
+  const YAML::Node report = YAML::LoadFile(Reference("report/report.json"));
+  const YAML::Node t = report["tie_points_against_truth"];
+  ASSERT_TRUE(t) << "no tie_points_against_truth in report.json";
+  std::printf(
+      "[ ties    ] against the truth: %lld compared, RMS %.3f px, median "
+      "%.3f px, outliers %.2f %%\n",
+      t["measurements_compared"].as<long long>(),
+      t["rms_px"].as<double>(),
+      t["median_px"].as<double>(),
+      100.0 * t["outlier_share"].as<double>());
+  EXPECT_GT(t["measurements_compared"].as<long long>(),
+            s["num_tie_points"].as<long long>());
+  EXPECT_GT(t["rms_px"].as<double>(), 0.0);
+  EXPECT_LE(t["rms_px"].as<double>(), 0.3);
+  EXPECT_LE(t["median_px"].as<double>(), 0.2);
+  EXPECT_LE(t["outlier_share"].as<double>(), 0.01);
 }
 
 // The tie observations of a tiepoints_image.csv against the simulator's
