@@ -12,6 +12,7 @@ aat_add_library(NAME aat_core
     rotation.h rotation.cc
     scene.h scene.cc
     sensor_orientation.h sensor_orientation.cc
+    statistics.h statistics.cc
     timer.h
     types.h
     units.h units.cc
@@ -31,3 +32,4 @@ aat_add_test(NAME core/geodesy_test SRCS geodesy_test.cc DEPS aat_core)
 aat_add_test(NAME core/camera_test SRCS camera_test.cc DEPS aat_core)
 aat_add_test(NAME core/sensor_orientation_test SRCS sensor_orientation_test.cc DEPS aat_core)
 aat_add_test(NAME core/parallel_test SRCS parallel_test.cc DEPS aat_core)
+aat_add_test(NAME core/statistics_test SRCS statistics_test.cc DEPS aat_core)

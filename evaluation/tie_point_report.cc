@@ -51,8 +51,6 @@ TiePointReport ComputeTiePointReport(const Project& project,
                                      const TiePointReportOptions& options) {
   TiePointReport report;
   report.grid = options.grid;
-  report.angle_bin_edges_deg = options.angle_bin_edges_deg;
-  report.angle_histogram.assign(options.angle_bin_edges_deg.size() + 1, 0);
   report.residual_grid = options.residual_grid;
   report.residuals_by_region.resize(options.residual_grid *
                                     options.residual_grid);
@@ -133,10 +131,6 @@ TiePointReport ComputeTiePointReport(const Project& project,
     const double angle =
         LargestIntersectionAngleDeg(points.at(point_id), centers);
     angles.push_back(angle);
-    const auto bin = std::lower_bound(options.angle_bin_edges_deg.begin(),
-                                      options.angle_bin_edges_deg.end(),
-                                      angle);
-    ++report.angle_histogram[bin - options.angle_bin_edges_deg.begin()];
     std::set<std::pair<StripId, StripId>> point_strips;
     for (size_t a = 0; a < images.size(); ++a) {
       for (size_t b = a + 1; b < images.size(); ++b) {
@@ -148,11 +142,7 @@ TiePointReport ComputeTiePointReport(const Project& project,
     }
     for (const auto& strips : point_strips) ++strips_shared[strips];
   }
-  if (!angles.empty()) {
-    std::nth_element(
-        angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    report.median_angle_deg = angles[angles.size() / 2];
-  }
+  report.angles = IntersectionAngleHistogram(angles);
 
   // Neighbours in a strip (consecutive in the project's order) are always
   // listed, with no shared point too; other pairs when they share points.

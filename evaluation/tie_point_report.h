@@ -14,6 +14,7 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
+#include "core/statistics.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 
 #include <Eigen/Core>
@@ -30,9 +31,6 @@ struct TiePointReportOptions {
   int min_covered_regions = 6;  // fewer regions with a point: a weak image
   int min_link_points = 10;     // fewer shared points: a weak link
   int residual_grid = 5;        // regions per side of the residual grid
-  // Bin upper edges of the largest intersection angle, deg (the last bin is
-  // open).
-  std::vector<double> angle_bin_edges_deg = {1, 2, 5, 10, 20, 30, 45, 90};
 };
 
 struct ImageTiePoints {
@@ -76,9 +74,7 @@ struct TiePointReport {
   int num_points = 0;                  // adjusted tie points with >= 2 rays
   std::vector<ImageTiePoints> images;  // in the project's order
   std::map<int, int> rays_histogram;   // rays -> points
-  std::vector<double> angle_bin_edges_deg;
-  std::vector<int> angle_histogram;  // edges.size() + 1 bins
-  double median_angle_deg = 0.0;
+  AngleHistogram angles;               // of the largest intersection angle
   std::vector<TiePointLink> links;
   std::vector<StripLink> strip_links;
   // Over all images, on a residual_grid x residual_grid grid of the format

@@ -82,10 +82,10 @@ TEST(TiePointReport, CountsRaysAnglesRegionsResidualsAndLinksOfAHandBlock) {
   // 10)) (point 2, images 1 and 3), 2 atan(hypot(20, 35) / 1000) (point 3,
   // the diagonal of images 1-5): 2.29, 4.58, 4.62 deg, all in (2, 5].
   const double to_deg = 180.0 / M_PI;
-  EXPECT_NEAR(r.median_angle_deg,
+  EXPECT_NEAR(r.angles.median_deg,
               2 * std::atan(40 / std::hypot(1000.0, 10.0)) * to_deg,
               1e-9);
-  EXPECT_EQ(r.angle_histogram, (std::vector<int>{0, 0, 3, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(r.angles.counts, (std::vector<int>{0, 0, 3, 0, 0, 0, 0, 0, 0}));
 
   ASSERT_EQ(r.images.size(), 6u);
   // Image 1: points 1 (2, 0) mm and 2 (4, 1) mm in the middle right region

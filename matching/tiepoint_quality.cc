@@ -73,7 +73,6 @@ TiePointQuality ComputeTiePointQuality(
   std::map<int, double> sum_sq;
   std::map<int, int> num_obs;
   std::vector<double> angles;
-  q.angle_histogram.assign(q.angle_bin_edges_deg.size(), 0);
   for (const TriangulatedTrack& p : points) {
     const int rays = static_cast<int>(p.track.elements.size());
     ++q.rays_histogram[rays];
@@ -94,21 +93,11 @@ TiePointQuality ComputeTiePointQuality(
                                      grid_rows)]++;
     }
     angles.push_back(p.max_intersection_angle_deg);
-    size_t bin = 0;
-    while (bin + 1 < q.angle_bin_edges_deg.size() &&
-           p.max_intersection_angle_deg >= q.angle_bin_edges_deg[bin]) {
-      ++bin;
-    }
-    ++q.angle_histogram[bin];
   }
   for (const auto& [rays, s] : sum_sq) {
     q.rms_by_rays_px[rays] = std::sqrt(s / num_obs[rays]);
   }
-  if (!angles.empty()) {
-    std::nth_element(
-        angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-    q.median_angle_deg = angles[angles.size() / 2];
-  }
+  q.angles = IntersectionAngleHistogram(angles);
   return q;
 }
 
@@ -144,14 +133,14 @@ std::string TiePointQuality::ToJson() const {
     o << (first ? "" : ", ") << "\"" << rays << "\": " << rms;
     first = false;
   }
-  o << "},\n  \"intersection_angle_deg\": {\"median\": " << median_angle_deg
+  o << "},\n  \"intersection_angle_deg\": {\"median\": " << angles.median_deg
     << ", \"bin_upper_edges\": [";
-  for (size_t i = 0; i < angle_bin_edges_deg.size(); ++i) {
-    o << (i ? ", " : "") << angle_bin_edges_deg[i];
+  for (size_t i = 0; i < angles.upper_edges_deg.size(); ++i) {
+    o << (i ? ", " : "") << angles.upper_edges_deg[i];
   }
   o << "], \"counts\": [";
-  for (size_t i = 0; i < angle_histogram.size(); ++i) {
-    o << (i ? ", " : "") << angle_histogram[i];
+  for (size_t i = 0; i < angles.counts.size(); ++i) {
+    o << (i ? ", " : "") << angles.counts[i];
   }
   o << "]},\n";
   const FilterFunnel& f = funnel;
@@ -208,8 +197,8 @@ std::string TiePointQuality::BriefReport() const {
   o << "tie points: " << num_points << "; rays per point:";
   for (const auto& [rays, n] : rays_histogram) o << " " << rays << ":" << n;
   o << "; median intersection angle " << std::fixed << std::setprecision(1)
-    << median_angle_deg << " deg; fewest covered regions " << min_regions << "/"
-    << grid_cols * grid_rows;
+    << angles.median_deg << " deg; fewest covered regions " << min_regions
+    << "/" << grid_cols * grid_rows;
   if (!worst.empty()) o << " (" << worst << ")";
   return o.str();
 }

@@ -13,6 +13,7 @@
 //     epipolar geometry, geometric verification, track conflicts, reprojection
 //     error, intersection angle).
 
+#include "core/statistics.h"
 #include "matching/database.h"
 #include "matching/tracks.h"
 
@@ -50,11 +51,8 @@ struct TiePointQuality {
   std::map<ImageId, ImageTiePointStats> images;
   std::map<int, int> rays_histogram;     // rays -> points
   std::map<int, double> rms_by_rays_px;  // rays -> RMS reprojection
-  // Largest intersection angle per point: bin upper edges (deg) and counts
-  // (the last bin is open).
-  std::vector<double> angle_bin_edges_deg = {1, 2, 5, 10, 20, 30, 45, 90};
-  std::vector<int> angle_histogram;
-  double median_angle_deg = 0.0;
+  // Largest intersection angle per point (core/statistics.h).
+  AngleHistogram angles;
   FilterFunnel funnel;
 
   std::string ToJson() const;

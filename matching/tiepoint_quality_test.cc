@@ -51,10 +51,10 @@ TEST(ComputeTiePointQuality, CountsByImageRegionAndRays) {
   EXPECT_EQ(q.rays_histogram, (std::map<int, int>{{2, 3}}));
   // RMS of {1, 3, 1, 3, 1, 3} = sqrt(5).
   EXPECT_NEAR(q.rms_by_rays_px.at(2), std::sqrt(5.0), 1e-12);
-  // Bins with upper edges 1, 2, 5, 10, 20, 30, 45, 90: 3 -> [2,5),
-  // 15 -> [10,20), 40 -> [30,45).
-  EXPECT_EQ(q.angle_histogram, (std::vector<int>{0, 0, 1, 0, 1, 0, 1, 0}));
-  EXPECT_DOUBLE_EQ(q.median_angle_deg, 15.0);
+  // Bins with upper edges 1, 2, 5, 10, 20, 30, 45, 90 and one beyond:
+  // 3 -> (2, 5], 15 -> (10, 20], 40 -> (30, 45].
+  EXPECT_EQ(q.angles.counts, (std::vector<int>{0, 0, 1, 0, 1, 0, 1, 0, 0}));
+  EXPECT_DOUBLE_EQ(q.angles.median_deg, 15.0);
   const std::string json = q.ToJson();
   // Ratio test share: 30 of the 90 that had a candidate.
   EXPECT_NE(

@@ -3,6 +3,7 @@
 
 #include "core/atomic_file.h"
 #include "core/rotation.h"
+#include "core/statistics.h"
 #include "core/units.h"
 
 #include <cpl_conv.h>
@@ -22,6 +23,7 @@
 #include <stdexcept>
 #include <string_view>
 #include <unistd.h>
+#include <utility>
 
 namespace aat {
 
@@ -427,10 +429,8 @@ double FootprintGroundHeight(const Project& project,
         heights.push_back(p.position_in_mapping.z());
     }
   }
-  if (heights.empty()) return MeanTerrainHeight(project);
-  std::nth_element(
-      heights.begin(), heights.begin() + heights.size() / 2, heights.end());
-  return heights[heights.size() / 2];
+  return heights.empty() ? MeanTerrainHeight(project)
+                         : Median(std::move(heights));
 }
 
 void WriteGeoPackage(const std::string& path,

@@ -140,14 +140,13 @@ void WriteTiePointReport(const TiePointReport& r, JsonWriter* json) {
   for (const auto& [rays, count] : r.rays_histogram)
     json->BeginArray().Value(rays).Value(count).EndArray();
   json->EndArray();
-  json->Key("angle_bin_edges_deg")
-      .Value(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(
-          r.angle_bin_edges_deg.data(),
-          static_cast<Eigen::Index>(r.angle_bin_edges_deg.size()))));
-  json->Key("angle_histogram").BeginArray();
-  for (int n : r.angle_histogram) json->Value(n);
+  json->Key("angle_bin_edges_deg").BeginArray();
+  for (double edge : r.angles.upper_edges_deg) json->Value(edge);
   json->EndArray();
-  json->Key("median_angle_deg").Value(r.median_angle_deg);
+  json->Key("angle_histogram").BeginArray();
+  for (int n : r.angles.counts) json->Value(n);
+  json->EndArray();
+  json->Key("median_angle_deg").Value(r.angles.median_deg);
   json->Key("links").BeginArray();
   for (const TiePointLink& link : r.links) {
     json->BeginObject();

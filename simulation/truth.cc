@@ -2,6 +2,7 @@
 #include "simulation/truth.h"
 
 #include "core/logging.h"
+#include "core/statistics.h"
 #include "io/csv.h"
 #include "io/project_io.h"
 #include "io/yaml_utils.h"
@@ -15,6 +16,7 @@
 #include <locale>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace aat {
 
@@ -147,11 +149,7 @@ class MatchErrors {
   void Finish(MatchAccuracyReport* report) {
     if (report->num_inliers > 0)
       report->rms_px = std::sqrt(sum_sq_ / report->num_inliers);
-    if (!errors_.empty()) {
-      const auto mid = errors_.begin() + errors_.size() / 2;
-      std::nth_element(errors_.begin(), mid, errors_.end());
-      report->median_px = *mid;
-    }
+    report->median_px = Median(std::move(errors_));
   }
 
  private:
