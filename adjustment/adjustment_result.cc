@@ -610,6 +610,20 @@ void Finish(AdjustmentState* state,
 
 }  // namespace internal
 
+std::string TiePointLabel(PointId id) { return "tie " + std::to_string(id); }
+
+std::set<std::pair<std::string, std::string>>
+BundleAdjustmentSummary::RejectedImageObservations(bool with_control) const {
+  std::set<std::pair<std::string, std::string>> out;
+  for (const RejectedObservation& r : rejected) {
+    if (r.group == ObservationGroup::TIE_IMAGE ||
+        (with_control && r.group == ObservationGroup::CONTROL_IMAGE)) {
+      out.insert({r.image, r.point});
+    }
+  }
+  return out;
+}
+
 std::string BundleAdjustmentSummary::BriefReport() const {
   using internal::FormatDouble;
   std::ostringstream s;

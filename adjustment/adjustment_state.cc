@@ -62,7 +62,7 @@ std::string AdjustmentState::ObservationPoint(const Observation& obs) const {
   if (obs.point < 0) return obs.label;
   const PointBlock& point = points[obs.point];
   if (point.kind == AdjustedPointKind::TIE) {
-    return "tie " + std::to_string(point.id);
+    return TiePointLabel(point.id);
   }
   return point.name;
 }

@@ -59,6 +59,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace aat {
@@ -320,6 +321,9 @@ enum class ObservationGroup {
 };
 const char* ObservationGroupName(ObservationGroup group);
 
+// RejectedObservation::point of tie point `id`: "tie <id>".
+std::string TiePointLabel(PointId id);
+
 // An observation removed as a blunder.
 struct RejectedObservation {
   ObservationGroup group = ObservationGroup::TIE_IMAGE;
@@ -431,6 +435,10 @@ struct BundleAdjustmentSummary {
   bool covariance_computed = false;
 
   std::vector<RejectedObservation> rejected;
+  // The rejected image observations (of tie points; with `with_control` of
+  // control points too) as (image name, RejectedObservation::point).
+  std::set<std::pair<std::string, std::string>> RejectedImageObservations(
+      bool with_control = false) const;
 
   // A multi-line human-readable account.
   std::string BriefReport() const;

@@ -31,6 +31,11 @@ function(aat_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 600)
   endif()
+  # The sanitizers make the code about ten times slower (issue 14: e.g.
+  # brighton_beach_test 43 s -> 477 s): the limits grow with it.
+  if(AAT_SANITIZE)
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 10")
+  endif()
   # ctest -L unit / -L integration (the `aat` CLI end to end).
   if(ARG_NAME MATCHES "^integration/")
     set(label integration)

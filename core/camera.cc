@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "core/camera.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace aat {
 
 const char* CameraParamName(int index) {
@@ -42,6 +45,15 @@ bool Camera::Project(const Eigen::Vector3d& point_in_camera,
   const Eigen::Matrix<double, kNumCameraParams, 1> params = Params();
   return ProjectWithParams(
       params.data(), point_in_camera.data(), xy_mm->data());
+}
+
+int Camera::RegionOf(const Eigen::Vector2d& xy_mm, int grid) const {
+  const auto index = [grid](double fraction) {
+    return std::clamp(
+        static_cast<int>(std::floor(fraction * grid)), 0, grid - 1);
+  };
+  return index(0.5 - xy_mm.y() / HeightMm()) * grid +
+         index(xy_mm.x() / WidthMm() + 0.5);
 }
 
 Eigen::Vector3d Camera::RayFromImage(const Eigen::Vector2d& xy_mm) const {

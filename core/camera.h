@@ -94,6 +94,11 @@ struct Camera {
 
   // True if the image coordinates lie inside the sensor format.
   bool IsInsideFormat(const Eigen::Vector2d& xy_mm) const;
+
+  // The region of image point `xy_mm` on a grid x grid partition of the
+  // format (origin at the format centre, y up), row-major with rows from the
+  // top; points beyond the format fall into the border regions.
+  int RegionOf(const Eigen::Vector2d& xy_mm, int grid) const;
 };
 
 // Additional parameters dx, dy (mm) of DESIGN.md/above for ideal reduced

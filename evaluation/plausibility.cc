@@ -409,32 +409,16 @@ void CheckTwoRayPoints(const BundleAdjustmentResult& result,
 // The cell (0..8, row by row from the top left) of a 3 x 3 grid over the
 // format of `camera` that holds the image point `xy_mm`; points outside the
 // format count to the nearest cell.
-int GridCellOf(const Eigen::Vector2d& xy_mm, const Camera& camera) {
-  const int col = std::clamp(
-      static_cast<int>(std::floor((xy_mm.x() / camera.WidthMm() + 0.5) * 3)),
-      0,
-      2);
-  const int row = std::clamp(
-      static_cast<int>(std::floor((0.5 - xy_mm.y() / camera.HeightMm()) * 3)),
-      0,
-      2);
-  return 3 * row + col;
-}
-
-// Per image, the bit mask of the grid cells (GridCellOf) its adjusted tie
+// Per image, the bit mask of the 3 x 3 grid cells (Camera::RegionOf) its
+// adjusted tie
 // and control points occupy; observations rejected as blunders do not count.
 std::map<ImageId, int> OccupiedCells(
     const Project& project,
     const std::vector<ImageMeasurement>& tie_measurements,
     const BundleAdjustmentSummary& summary,
     const BundleAdjustmentResult& result) {
-  std::set<std::pair<std::string, std::string>> rejected;  // image, point
-  for (const RejectedObservation& r : summary.rejected) {
-    if (r.group == ObservationGroup::TIE_IMAGE ||
-        r.group == ObservationGroup::CONTROL_IMAGE) {
-      rejected.insert({r.image, r.point});
-    }
-  }
+  const std::set<std::pair<std::string, std::string>> rejected =
+      summary.RejectedImageObservations(true);
   std::set<PointId> ties, controls;
   for (const AdjustedPoint& p : result.points) {
     if (p.kind == AdjustedPointKind::TIE) ties.insert(p.point_id);
@@ -449,12 +433,12 @@ std::map<ImageId, int> OccupiedCells(
     const auto cam = result.cameras.find(image.camera_id);
     const Camera& camera =
         cam != result.cameras.end() ? cam->second : project.CameraOf(image);
-    cells[m.image_id] |= 1 << GridCellOf(m.xy_mm, camera);
+    cells[m.image_id] |= 1 << camera.RegionOf(m.xy_mm, 3);
   };
   for (const ImageMeasurement& m : tie_measurements) {
     if (!ties.count(m.point_id)) continue;
     const std::string& name = project.images.at(m.image_id - 1).name;
-    if (rejected.count({name, "tie " + std::to_string(m.point_id)})) continue;
+    if (rejected.count({name, TiePointLabel(m.point_id)})) continue;
     occupy(m);
   }
   for (const ImageMeasurement& m : project.measurements) {

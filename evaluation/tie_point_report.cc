@@ -15,20 +15,6 @@ namespace aat {
 
 namespace {
 
-// The region (row from the top, column) of image coordinates `xy_mm`
-// (origin at the image centre, y up).
-int RegionOf(const Eigen::Vector2d& xy_mm, const Camera& camera, int grid) {
-  const int col = std::clamp(
-      static_cast<int>(std::floor((xy_mm.x() / camera.WidthMm() + 0.5) * grid)),
-      0,
-      grid - 1);
-  const int row = std::clamp(static_cast<int>(std::floor(
-                                 (0.5 - xy_mm.y() / camera.HeightMm()) * grid)),
-                             0,
-                             grid - 1);
-  return row * grid + col;
-}
-
 // The largest angle between two rays to `point` from `centers`, deg.
 double LargestIntersectionAngleDeg(
     const Eigen::Vector3d& point, const std::vector<Eigen::Vector3d>& centers) {
@@ -47,6 +33,7 @@ double LargestIntersectionAngleDeg(
 
 TiePointReport ComputeTiePointReport(const Project& project,
                                      const OrientedBlock& block,
+                                     const BundleAdjustmentSummary& summary,
                                      const BundleAdjustmentResult& result,
                                      const TiePointReportOptions& options) {
   TiePointReport report;
@@ -76,11 +63,14 @@ TiePointReport ComputeTiePointReport(const Project& project,
   // Rays of every point, and each image's residuals.
   std::map<PointId, std::vector<ImageId>> rays;
   std::vector<double> sum_squares(report.images.size(), 0.0);
+  const std::set<std::pair<std::string, std::string>> rejected =
+      summary.RejectedImageObservations();
   for (const ImageMeasurement& m : project.tie_measurements) {
     const auto p = points.find(m.point_id);
     const auto i = index.find(m.image_id);
     if (p == points.end() || i == index.end()) continue;
     const Image& image = project.images.at(m.image_id - 1);
+    if (rejected.count({image.name, TiePointLabel(m.point_id)})) continue;
     const Camera& camera = block.cameras.at(image.camera_id);
     Eigen::Vector2d xy;
     if (!camera.Project(block.eos.at(m.image_id).CameraFromMapping(p->second),
@@ -89,11 +79,11 @@ TiePointReport ComputeTiePointReport(const Project& project,
     }
     ImageTiePoints& stats = report.images[i->second];
     ++stats.num_points;
-    ++stats.points_per_region[RegionOf(m.xy_mm, camera, options.grid)];
+    ++stats.points_per_region[camera.RegionOf(m.xy_mm, options.grid)];
     const Eigen::Vector2d v_um = (m.xy_mm - xy) * 1e3;
     sum_squares[i->second] += v_um.squaredNorm();
-    RegionResidual& region = report.residuals_by_region[RegionOf(
-        m.xy_mm, camera, options.residual_grid)];
+    RegionResidual& region = report.residuals_by_region[camera.RegionOf(
+        m.xy_mm, options.residual_grid)];
     ++region.count;
     region.mean_um += v_um;
     rays[m.point_id].push_back(m.image_id);

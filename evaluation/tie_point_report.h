@@ -15,6 +15,7 @@
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
 #include "core/statistics.h"
+#include "evaluation/plausibility.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 
 #include <Eigen/Core>
@@ -26,11 +27,14 @@
 namespace aat {
 
 struct TiePointReportOptions {
-  int grid = 3;                 // regions per image side
-  int min_image_points = 20;    // fewer: a weak image
-  int min_covered_regions = 6;  // fewer regions with a point: a weak image
-  int min_link_points = 10;     // fewer shared points: a weak link
-  int residual_grid = 5;        // regions per side of the residual grid
+  int grid = 3;  // regions per image side
+  // A weak image: fewer tie rays, or rays in fewer regions of the 3 x 3
+  // grid; the thresholds of the plausibility check weak_image
+  // (evaluation/plausibility.h), which also counts control points' rays.
+  int min_image_points = PlausibilityOptions().min_image_points;
+  int min_covered_regions = PlausibilityOptions().min_grid_cells;
+  int min_link_points = 10;  // fewer shared points: a weak link
+  int residual_grid = 5;     // regions per side of the residual grid
 };
 
 struct ImageTiePoints {
@@ -86,12 +90,15 @@ struct TiePointReport {
 };
 
 // The report of the tie points of `result` (AdjustedPointKind::TIE) seen by
-// the images of `block` (EO and cameras of the adjustment). Measurements of
-// points or images the adjustment does not have are left out. Neighbours in
-// a strip: consecutive images of the strip in the project's order.
+// the images of `block` (EO and cameras of the adjustment), with the
+// observations the adjustment used: measurements of points or images the
+// adjustment does not have, and those `summary` rejected as blunders, are
+// left out (so the counts are those of the COLMAP export). Neighbours in a
+// strip: consecutive images of the strip in the project's order.
 // Neighbouring strips: consecutive strip ids that share points at all.
 TiePointReport ComputeTiePointReport(const Project& project,
                                      const OrientedBlock& block,
+                                     const BundleAdjustmentSummary& summary,
                                      const BundleAdjustmentResult& result,
                                      const TiePointReportOptions& options = {});
 

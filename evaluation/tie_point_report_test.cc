@@ -19,6 +19,7 @@ constexpr double kHeightM = 1000.0;
 struct HandBlock {
   Project project;
   OrientedBlock block;
+  BundleAdjustmentSummary summary;
   BundleAdjustmentResult result;
 };
 
@@ -73,7 +74,8 @@ HandBlock MakeHandBlock() {
 
 TEST(TiePointReport, CountsRaysAnglesRegionsResidualsAndLinksOfAHandBlock) {
   const HandBlock b = MakeHandBlock();
-  const TiePointReport r = ComputeTiePointReport(b.project, b.block, b.result);
+  const TiePointReport r =
+      ComputeTiePointReport(b.project, b.block, b.summary, b.result);
 
   // Point 4 has one ray: it is no tie point.
   EXPECT_EQ(r.num_points, 3);
@@ -162,7 +164,7 @@ TEST(TiePointReport, ThresholdsMetAreNoWarnings) {
   options.min_covered_regions = 1;
   options.min_link_points = 1;
   const TiePointReport r =
-      ComputeTiePointReport(b.project, b.block, b.result, options);
+      ComputeTiePointReport(b.project, b.block, b.summary, b.result, options);
   int weak_images = 0;
   for (const ImageTiePoints& image : r.images) weak_images += image.weak;
   // Images 4 and 5 measure one point each, image 6 none.
@@ -172,6 +174,29 @@ TEST(TiePointReport, ThresholdsMetAreNoWarnings) {
   }
   EXPECT_FALSE(r.strip_links[0].weak);
   ASSERT_EQ(r.warnings.size(), 2u);
+}
+
+// Observations the adjustment rejected as blunders are not the block's:
+// image 2's ray of point 1 rejected leaves point 1 with one ray (no tie
+// point), image 2 with two points and without its residual there.
+TEST(TiePointReport, RejectedObservationsDoNotCount) {
+  HandBlock b = MakeHandBlock();
+  RejectedObservation rejected;
+  rejected.group = ObservationGroup::TIE_IMAGE;
+  rejected.image = "img2";
+  rejected.point = TiePointLabel(1);
+  b.summary.rejected.push_back(rejected);
+  // A control point's observation of the same name is another point.
+  rejected.group = ObservationGroup::CONTROL_IMAGE;
+  rejected.image = "img1";
+  b.summary.rejected.push_back(rejected);
+  const TiePointReport r =
+      ComputeTiePointReport(b.project, b.block, b.summary, b.result);
+  EXPECT_EQ(r.num_points, 2);
+  EXPECT_EQ(r.rays_histogram, (std::map<int, int>{{3, 1}, {4, 1}}));
+  EXPECT_EQ(r.images[0].num_points, 3);
+  EXPECT_EQ(r.images[1].num_points, 2);
+  EXPECT_NEAR(r.images[1].residual_rms_um, std::sqrt(12.5), 1e-6);
 }
 
 }  // namespace

@@ -417,8 +417,8 @@ void EvaluateColumns(const Project& project,
         EvaluateAdjustedCheckPoints(project, *column->result, options);
     column->models = EvaluateStereoModels(
         project, column->block, project.tie_measurements, options);
-    column->tie_points =
-        ComputeTiePointReport(project, column->block, *column->result);
+    column->tie_points = ComputeTiePointReport(
+        project, column->block, *column->summary, *column->result);
   }
   // Plausibility of each adjustment, its attitudes against the GNSS/IMU
   // priors by direct georeferencing.

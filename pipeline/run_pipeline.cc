@@ -481,15 +481,12 @@ std::vector<ColmapExportPoint> ExportPoints(
     const std::vector<ImageMeasurement>& ties,
     const BundleAdjustmentSummary& summary,
     const BundleAdjustmentResult& result) {
-  std::set<std::pair<std::string, std::string>> rejected;  // image, "tie N"
-  for (const RejectedObservation& r : summary.rejected) {
-    if (r.group == ObservationGroup::TIE_IMAGE)
-      rejected.insert({r.image, r.point});
-  }
+  const std::set<std::pair<std::string, std::string>> rejected =
+      summary.RejectedImageObservations();
   std::map<PointId, std::vector<ImageMeasurement>> observations;
   for (const ImageMeasurement& m : ties) {
     const std::string image = project.images.at(m.image_id - 1).name;
-    if (rejected.count({image, "tie " + std::to_string(m.point_id)})) continue;
+    if (rejected.count({image, TiePointLabel(m.point_id)})) continue;
     observations[m.point_id].push_back(m);
   }
   std::map<ImageId, const ExteriorOrientation*> eos;

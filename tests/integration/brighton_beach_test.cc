@@ -21,7 +21,10 @@
 //    README: ~40 m; the take-off point lies on the beach that the block
 //    covers): the flying height above the tie points, and the tie points
 //    within the height range of OpenDroneMap's dense cloud of the scene
-//    (README, model.laz: 156.1-168.9 m in the same vertical datum).
+//    (README, model.laz: 156.1-168.9 m in the same vertical datum);
+//  - COLMAP's `model_analyzer` on the COLMAP export: the points, mean track
+//    length and observations per image of report.json's tie-point section
+//    are COLMAP's count of the same model (skipped without colmap).
 // Skipped (GTEST_SKIP) when the data set is absent.
 #include "core/geodesy.h"
 #include "io/colmap_model.h"
@@ -31,11 +34,13 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -438,6 +443,53 @@ TEST_F(BrightonBeachTest, FlyingHeightFromTheTiePoints) {
   // DJI's altitudes as ours.
   EXPECT_GT(p5, 156.1 - 2.0);
   EXPECT_LT(p95, 168.9 + 2.0);
+}
+
+// The tie-point section of report.json counted by COLMAP: model_analyzer
+// on the exported model.
+TEST_F(BrightonBeachTest, TiePointSectionAsColmapCountsIt) {
+  if (std::system("command -v colmap > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "colmap is not installed";
+  std::string output;
+  ASSERT_EQ(
+      testing::RunCommand(
+          "colmap model_analyzer --path '" + Out("colmap") + "'", &output),
+      0)
+      << output;
+  const auto figure = [&](const std::string& label) {
+    const size_t at = output.find(label + ": ");
+    EXPECT_NE(at, std::string::npos) << label << " not in:\n" << output;
+    return at == std::string::npos
+               ? -1.0
+               : std::stod(output.substr(at + label.size() + 2));
+  };
+  const YAML::Node report = YAML::LoadFile(Out("report/report.json"));
+  const YAML::Node tp = report["iso"]["tie_points"];
+  ASSERT_TRUE(tp) << "no ISO tie-point section";
+  int rays = 0, observations = 0;
+  for (const YAML::Node& bin : tp["rays_histogram"])
+    rays += bin[0].as<int>() * bin[1].as<int>();
+  for (const YAML::Node& image : tp["images"])
+    observations += image["num_points"].as<int>();
+  const double points = tp["num_points"].as<double>();
+  const double images = static_cast<double>(tp["images"].size());
+  std::printf(
+      "[ colmap  ] model_analyzer: %.0f points, track %.3f, %.1f obs/image, "
+      "reprojection %.3f px; report.json: %.0f points, track %.3f, %.1f "
+      "obs/image\n",
+      figure("Points"),
+      figure("Mean track length"),
+      figure("Mean observations per image"),
+      figure("Mean reprojection error"),
+      points,
+      rays / points,
+      observations / images);
+  EXPECT_EQ(figure("Registered images"), images);
+  EXPECT_EQ(figure("Points"), points);
+  EXPECT_NEAR(figure("Mean track length"), rays / points, 1e-5);
+  EXPECT_NEAR(
+      figure("Mean observations per image"), observations / images, 1e-5);
+  EXPECT_EQ(observations, rays);
 }
 
 }  // namespace
