@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
-#include <sstream>
 #include <utility>
 
 namespace aat {
@@ -28,6 +27,24 @@ double LargestIntersectionAngleDeg(
   }
   return RadToDeg(largest);
 }
+
+// A comma-separated list of named items for a warning, and its length.
+class NamedItems {
+ public:
+  void Add(const std::string& item) {
+    text_ += (count_++ > 0 ? ", " : "") + item;
+  }
+  // "<count> <what>: <items>", when there are any.
+  void AddWarning(const std::string& what,
+                  std::vector<std::string>* warnings) const {
+    if (count_ > 0)
+      warnings->push_back(std::to_string(count_) + " " + what + ": " + text_);
+  }
+
+ private:
+  std::string text_;
+  int count_ = 0;
+};
 
 }  // namespace
 
@@ -148,8 +165,7 @@ TiePointReport ComputeTiePointReport(const Project& project,
       shared.try_emplace(std::minmax(ids[i], ids[i + 1]), 0);
     }
   }
-  std::ostringstream weak_pairs;
-  int num_weak_pairs = 0;
+  NamedItems weak_pairs;
   for (const auto& [pair, count] : shared) {
     TiePointLink link;
     link.image_a = pair.first;
@@ -161,10 +177,9 @@ TiePointReport ComputeTiePointReport(const Project& project,
         report.images[index.at(pair.first)].strip_id != kInvalidStripId;
     link.weak = neighbours.count(pair) > 0 && count < options.min_link_points;
     if (link.weak) {
-      weak_pairs << (num_weak_pairs++ > 0 ? ", " : "")
-                 << report.images[index.at(pair.first)].name << "-"
-                 << report.images[index.at(pair.second)].name << " (" << count
-                 << ")";
+      weak_pairs.Add(report.images[index.at(pair.first)].name + "-" +
+                     report.images[index.at(pair.second)].name + " (" +
+                     std::to_string(count) + ")");
     }
     report.links.push_back(link);
   }
@@ -174,8 +189,7 @@ TiePointReport ComputeTiePointReport(const Project& project,
     if (next != strips.end() && next->first == it->first + 1)
       strips_shared.try_emplace({it->first, next->first}, 0);
   }
-  std::ostringstream weak_strips;
-  int num_weak_strips = 0;
+  NamedItems weak_strips;
   for (const auto& [pair, count] : strips_shared) {
     StripLink link;
     link.strip_a = pair.first;
@@ -184,39 +198,30 @@ TiePointReport ComputeTiePointReport(const Project& project,
     link.weak = pair.second == pair.first + 1 && strips.count(pair.first) &&
                 strips.count(pair.second) && count < options.min_link_points;
     if (link.weak) {
-      weak_strips << (num_weak_strips++ > 0 ? ", " : "") << pair.first << "-"
-                  << pair.second << " (" << count << ")";
+      weak_strips.Add("strips " + std::to_string(pair.first) + "-" +
+                      std::to_string(pair.second) + " (" +
+                      std::to_string(count) + ")");
     }
     report.strip_links.push_back(link);
   }
 
-  std::ostringstream weak_images;
-  int num_weak_images = 0;
+  NamedItems weak_images;
   for (const ImageTiePoints& stats : report.images) {
     if (!stats.weak) continue;
-    weak_images << (num_weak_images++ > 0 ? ", " : "") << stats.name << " ("
-                << stats.num_points << " points, " << stats.num_covered_regions
-                << " of " << num_regions << " regions)";
+    weak_images.Add(stats.name + " (" + std::to_string(stats.num_points) +
+                    " points, " + std::to_string(stats.num_covered_regions) +
+                    " of " + std::to_string(num_regions) + " regions)");
   }
-  if (num_weak_images > 0) {
-    report.warnings.push_back(
-        std::to_string(num_weak_images) + " images with fewer than " +
-        std::to_string(options.min_image_points) + " tie points or " +
-        std::to_string(options.min_covered_regions) +
-        " covered regions: " + weak_images.str());
-  }
-  if (num_weak_pairs > 0) {
-    report.warnings.push_back(std::to_string(num_weak_pairs) +
-                              " neighbours in a strip share fewer than " +
-                              std::to_string(options.min_link_points) +
-                              " tie points: " + weak_pairs.str());
-  }
-  if (num_weak_strips > 0) {
-    report.warnings.push_back(std::to_string(num_weak_strips) +
-                              " neighbouring strips share fewer than " +
-                              std::to_string(options.min_link_points) +
-                              " tie points: strips " + weak_strips.str());
-  }
+  const std::string fewer =
+      " fewer than " + std::to_string(options.min_link_points) + " tie points";
+  weak_images.AddWarning(
+      "images with fewer than " + std::to_string(options.min_image_points) +
+          " tie points or " + std::to_string(options.min_covered_regions) +
+          " covered regions",
+      &report.warnings);
+  weak_pairs.AddWarning("neighbours in a strip share" + fewer,
+                        &report.warnings);
+  weak_strips.AddWarning("neighbouring strips share" + fewer, &report.warnings);
   return report;
 }
 

@@ -50,6 +50,7 @@ window.addEventListener('load', function () {
   var imgs = Array.prototype.slice.call(document.images);
   var out = document.createElement('pre');
   out.id = 'aat-check';
+  out.style.display = 'none';
   out.textContent = 'AAT-CHECK ' + JSON.stringify({
     images: imgs.length,
     undecoded: imgs.filter(function (i) {
@@ -115,7 +116,7 @@ def main():
             f.write(html)
         url = "file://" + probed
         dump = run_chromium(browser, url, ["--dump-dom"], workdir)
-        found = re.search(r'<pre id="aat-check">AAT-CHECK (.*?) AAT-END</pre>',
+        found = re.search(r'<pre id="aat-check"[^>]*>AAT-CHECK (.*?) AAT-END</pre>',
                           dump.stdout, re.S)
         if dump.returncode != 0 or not found:
             print("check_report_html: chromium did not render %s (exit %d): %s"

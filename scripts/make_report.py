@@ -426,11 +426,15 @@ def main():
 
     dso = report["dso"]["check_points"]
     parts.append("<h2>Direct sensor orientation at ICPs (seed table 6)</h2>")
-    parts.append(table(
-        ["ICPs", "sigma0 [um]", "RMS X [m]", "RMS Y [m]", "RMS Z [m]",
-         "max |dX| [m]", "max |dY| [m]", "max |dZ| [m]"],
-        [[dso["num_points"], f(dso["sigma0_um"], 1)] +
-         [f(v) for v in dso["rms_m"]] + [f(v) for v in dso["max_abs_m"]]]))
+    if dso["num_points"] > 0:
+        parts.append(table(
+            ["ICPs", "sigma0 [um]", "RMS X [m]", "RMS Y [m]", "RMS Z [m]",
+             "max |dX| [m]", "max |dY| [m]", "max |dZ| [m]"],
+            [[dso["num_points"], f(dso["sigma0_um"], 1)] +
+             [f(v) for v in dso["rms_m"]] + [f(v) for v in dso["max_abs_m"]]]))
+    else:
+        parts.append("<p>No check points in this block: no accuracy of direct"
+                     " sensor orientation to state.</p>")
 
     parts.append("<h2>Stereo models (seed table 7)</h2>")
     rows = []
@@ -438,8 +442,9 @@ def main():
         m = report[key]["stereo_models"]
         cp = m["check_points"]
         shares = ["%.0f %%" % (100 * s) for s in m["share_above"]]
-        rows.append([key.upper(), m["num_models"]] +
-                    [f(v) for v in cp["rms_m"]] +
+        rms = [f(v) for v in cp["rms_m"]] if cp["num_points"] > 0 \
+            else ["no ICPs"] * 3
+        rows.append([key.upper(), m["num_models"]] + rms +
                     [f(m["sigma0_rel_um"], 1)] + shares)
     thresholds = report["dso"]["stereo_models"]["thresholds_um"]
     parts.append(table(["orientation", "models", "RMS X [m]", "RMS Y [m]",
