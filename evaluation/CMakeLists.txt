@@ -6,6 +6,7 @@ aat_add_library(NAME aat_evaluation
     precision_against_truth.h precision_against_truth.cc
     plausibility.h plausibility.cc
     tie_point_report.h tie_point_report.cc
+    footprints.h footprints.cc
   DEPS
     aat_core
     aat_adjustment
@@ -27,3 +28,4 @@ aat_add_test(NAME evaluation/plausibility_test
 aat_add_test(NAME evaluation/tie_point_report_test
              SRCS tie_point_report_test.cc
              DEPS aat_evaluation)
+aat_add_test(NAME evaluation/footprints_test SRCS footprints_test.cc DEPS aat_evaluation)

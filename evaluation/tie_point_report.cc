@@ -2,10 +2,12 @@
 #include "evaluation/tie_point_report.h"
 
 #include "core/units.h"
+#include "evaluation/footprints.h"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <set>
 #include <utility>
@@ -26,6 +28,51 @@ double LargestIntersectionAngleDeg(
     }
   }
   return RadToDeg(largest);
+}
+
+// The pairs of strips (a < b) with an image footprint of one overlapping an
+// image footprint of the other on the ground plane `ground_z`.
+std::set<std::pair<StripId, StripId>> OverlappingStrips(
+    const Project& project,
+    const OrientedBlock& block,
+    const std::map<StripId, std::vector<ImageId>>& strips,
+    double ground_z) {
+  struct StripFootprints {
+    std::vector<std::array<Eigen::Vector3d, 4>> images;
+    Eigen::Vector2d min = Eigen::Vector2d::Constant(1e300), max = -min;
+  };
+  std::map<StripId, StripFootprints> footprints;
+  for (const auto& [strip, ids] : strips) {
+    StripFootprints& f = footprints[strip];
+    for (ImageId id : ids) {
+      f.images.push_back(FootprintOnPlane(
+          block.eos.at(id),
+          block.cameras.at(project.images.at(id - 1).camera_id),
+          ground_z));
+      for (const Eigen::Vector3d& corner : f.images.back()) {
+        f.min = f.min.cwiseMin(corner.head<2>());
+        f.max = f.max.cwiseMax(corner.head<2>());
+      }
+    }
+  }
+  std::set<std::pair<StripId, StripId>> out;
+  for (auto a = footprints.begin(); a != footprints.end(); ++a) {
+    for (auto b = std::next(a); b != footprints.end(); ++b) {
+      if ((a->second.max.array() <= b->second.min.array()).any() ||
+          (b->second.max.array() <= a->second.min.array()).any()) {
+        continue;
+      }
+      bool overlap = false;
+      for (const auto& fa : a->second.images) {
+        for (const auto& fb : b->second.images) {
+          if ((overlap = FootprintsOverlap(fa, fb))) break;
+        }
+        if (overlap) break;
+      }
+      if (overlap) out.insert({a->first, b->first});
+    }
+  }
+  return out;
 }
 
 // A comma-separated list of named items for a warning, and its length.
@@ -183,20 +230,21 @@ TiePointReport ComputeTiePointReport(const Project& project,
     }
     report.links.push_back(link);
   }
-  // Consecutive strip ids are neighbours (listed with no shared point too).
-  for (auto it = strips.begin(); it != strips.end(); ++it) {
-    const auto next = std::next(it);
-    if (next != strips.end() && next->first == it->first + 1)
-      strips_shared.try_emplace({it->first, next->first}, 0);
-  }
+  // Strips are neighbours when their footprints overlap (listed with no
+  // shared point too).
+  const std::set<std::pair<StripId, StripId>> neighbouring_strips =
+      OverlappingStrips(
+          project, block, strips, FootprintGroundHeight(project, &result));
+  for (const auto& pair : neighbouring_strips)
+    strips_shared.try_emplace(pair, 0);
   NamedItems weak_strips;
   for (const auto& [pair, count] : strips_shared) {
     StripLink link;
     link.strip_a = pair.first;
     link.strip_b = pair.second;
     link.num_points = count;
-    link.weak = pair.second == pair.first + 1 && strips.count(pair.first) &&
-                strips.count(pair.second) && count < options.min_link_points;
+    link.weak =
+        neighbouring_strips.count(pair) > 0 && count < options.min_link_points;
     if (link.weak) {
       weak_strips.Add("strips " + std::to_string(pair.first) + "-" +
                       std::to_string(pair.second) + " (" +
@@ -221,7 +269,7 @@ TiePointReport ComputeTiePointReport(const Project& project,
       &report.warnings);
   weak_pairs.AddWarning("neighbours in a strip share" + fewer,
                         &report.warnings);
-  weak_strips.AddWarning("neighbouring strips share" + fewer, &report.warnings);
+  weak_strips.AddWarning("overlapping strips share" + fewer, &report.warnings);
   return report;
 }
 

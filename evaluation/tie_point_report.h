@@ -63,7 +63,7 @@ struct TiePointLink {
 struct StripLink {
   StripId strip_a = kInvalidStripId, strip_b = kInvalidStripId;  // a < b
   int num_points = 0;
-  bool weak = false;  // neighbouring strips with < min_link_points
+  bool weak = false;  // overlapping strips with < min_link_points
 };
 
 // The mean image residual (measured minus projected) of the tie
@@ -95,7 +95,9 @@ struct TiePointReport {
 // adjustment does not have, and those `summary` rejected as blunders, are
 // left out (so the counts are those of the COLMAP export). Neighbours in a
 // strip: consecutive images of the strip in the project's order.
-// Neighbouring strips: consecutive strip ids that share points at all.
+// Neighbouring strips: strips with overlapping image footprints on the
+// ground (the median height of the tie points; evaluation/footprints.h),
+// whatever their ids.
 TiePointReport ComputeTiePointReport(const Project& project,
                                      const OrientedBlock& block,
                                      const BundleAdjustmentSummary& summary,

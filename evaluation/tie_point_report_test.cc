@@ -7,6 +7,8 @@
 // (3, -4) um.
 #include "evaluation/tie_point_report.h"
 
+#include "tests/test_projects.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,22 +27,12 @@ struct HandBlock {
 
 HandBlock MakeHandBlock() {
   HandBlock b;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.camera_constant_mm = 100.0;
-  camera.pixel_pitch_mm = 0.01;
-  camera.width_px = 1000;
-  camera.height_px = 1000;
-  b.project.cameras[1] = camera;
-  b.block.cameras[1] = camera;
+  b.project = testing::OneCameraProject(
+      1000, 1000, 100.0, {"img1", "img2", "img3", "img4", "img5", "img6"});
+  b.block.cameras = b.project.cameras;
   const double xs[] = {0, 40, 80, 0, 40, 80};
   for (int i = 0; i < 6; ++i) {
-    Image image;
-    image.image_id = i + 1;
-    image.name = "img" + std::to_string(i + 1);
-    image.camera_id = 1;
-    image.strip_id = i < 3 ? 1 : 2;
-    b.project.images.push_back(image);
+    b.project.images[i].strip_id = i < 3 ? 1 : 2;
     ExteriorOrientation eo;  // nadir: camera axes = mapping axes
     eo.center_in_mapping = {xs[i], i < 3 ? 0.0 : 70.0, kHeightM};
     b.block.eos[i + 1] = eo;
@@ -197,6 +189,33 @@ TEST(TiePointReport, RejectedObservationsDoNotCount) {
   EXPECT_EQ(r.images[0].num_points, 3);
   EXPECT_EQ(r.images[1].num_points, 2);
   EXPECT_NEAR(r.images[1].residual_rms_um, std::sqrt(12.5), 1e-6);
+}
+
+// Strips are neighbours by their footprints, not by their ids: strip 2 as
+// strip 7 is still strip 1's neighbour (weak, one shared point); a strip 3
+// far away shares nothing with either and is no weak link.
+TEST(TiePointReport, NeighbouringStripsByTheirFootprints) {
+  HandBlock b = MakeHandBlock();
+  for (Image& image : b.project.images) {
+    if (image.strip_id == 2) image.strip_id = 7;
+  }
+  Image far = b.project.images.back();
+  far.image_id = 7;
+  far.name = "img7";
+  far.strip_id = 3;
+  b.project.images.push_back(far);
+  ExteriorOrientation eo;
+  eo.center_in_mapping = {0, 5000, kHeightM};
+  b.block.eos[7] = eo;
+  const TiePointReport r =
+      ComputeTiePointReport(b.project, b.block, b.summary, b.result);
+  ASSERT_EQ(r.strip_links.size(), 1u);
+  EXPECT_EQ(r.strip_links[0].strip_a, 1);
+  EXPECT_EQ(r.strip_links[0].strip_b, 7);
+  EXPECT_TRUE(r.strip_links[0].weak);
+  ASSERT_EQ(r.warnings.size(), 3u);
+  EXPECT_NE(r.warnings[2].find("strips 1-7 (1)"), std::string::npos)
+      << r.warnings[2];
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 
 #include "core/atomic_file.h"
 #include "core/rotation.h"
-#include "core/statistics.h"
 #include "core/units.h"
 
 #include <cpl_conv.h>
@@ -401,37 +400,6 @@ class GeoPackageLayers {
 };
 
 }  // namespace
-
-std::array<Eigen::Vector3d, 4> FootprintOnPlane(const ExteriorOrientation& eo,
-                                                const Camera& camera,
-                                                double ground_z) {
-  const double w = 0.5 * camera.WidthMm(), h = 0.5 * camera.HeightMm();
-  const Eigen::Vector2d corners[4] = {Eigen::Vector2d(-w, h),
-                                      Eigen::Vector2d(w, h),
-                                      Eigen::Vector2d(w, -h),
-                                      Eigen::Vector2d(-w, -h)};
-  std::array<Eigen::Vector3d, 4> ground;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d ray =
-        eo.mapping_from_camera * camera.RayFromImage(corners[i]);
-    const double s = (ground_z - eo.center_in_mapping.z()) / ray.z();
-    ground[i] = eo.center_in_mapping + s * ray;
-  }
-  return ground;
-}
-
-double FootprintGroundHeight(const Project& project,
-                             const BundleAdjustmentResult* result) {
-  std::vector<double> heights;
-  if (result != nullptr) {
-    for (const AdjustedPoint& p : result->points) {
-      if (p.kind == AdjustedPointKind::TIE)
-        heights.push_back(p.position_in_mapping.z());
-    }
-  }
-  return heights.empty() ? MeanTerrainHeight(project)
-                         : Median(std::move(heights));
-}
 
 void WriteGeoPackage(const std::string& path,
                      const Project& project,

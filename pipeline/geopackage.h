@@ -21,12 +21,12 @@
 
 #include "adjustment/bundle_adjuster.h"
 #include "core/scene.h"
+#include "evaluation/footprints.h"
 #include "evaluation/sensor_orientation_evaluation.h"
 #include "evaluation/tie_point_report.h"
 
 #include <Eigen/Core>
 
-#include <array>
 #include <string>
 #include <vector>
 
@@ -42,19 +42,6 @@ struct GisColumn {
   const TiePointReport* tie_points = nullptr;  // optional
   const CheckPointAccuracy* check_points = nullptr;
 };
-
-// The four ground corners (mapping frame) of the image footprint of `eo`
-// on the horizontal plane Z = `ground_z`: image corners top left, top right,
-// bottom right, bottom left.
-std::array<Eigen::Vector3d, 4> FootprintOnPlane(const ExteriorOrientation& eo,
-                                                const Camera& camera,
-                                                double ground_z);
-
-// The ground height the footprints are drawn on: the median height of the
-// adjusted tie points of `result` when it has any, else the terrain height
-// the project knows of (KnownTerrainHeight), else 0.
-double FootprintGroundHeight(const Project& project,
-                             const BundleAdjustmentResult* result);
 
 // Writes the GeoPackage `path` (atomically: the previous file stays until
 // the new one is complete). Throws std::runtime_error naming `path` when

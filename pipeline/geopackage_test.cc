@@ -7,6 +7,7 @@
 // file with `ogrinfo`.
 #include "pipeline/geopackage.h"
 
+#include "tests/test_projects.h"
 #include "tests/test_utils.h"
 
 #include <gdal_priv.h>
@@ -34,24 +35,13 @@ struct HandBlock {
 HandBlock MakeHandBlock(std::shared_ptr<MappingFrame> frame,
                         const std::string& crs) {
   HandBlock b;
+  b.project = testing::OneCameraProject(1000, 1000, 100.0, {"img1", "img2"});
   b.project.frame = std::move(frame);
   b.project.crs = crs;
   b.project.angle_unit = AngleUnit::GON;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.camera_constant_mm = 100.0;
-  camera.pixel_pitch_mm = 0.01;
-  camera.width_px = 1000;
-  camera.height_px = 1000;
-  b.project.cameras[1] = camera;
-  b.block.cameras[1] = camera;
+  b.block.cameras = b.project.cameras;
   for (int i = 0; i < 2; ++i) {
-    Image image;
-    image.image_id = i + 1;
-    image.name = "img" + std::to_string(i + 1);
-    image.camera_id = 1;
-    image.strip_id = 1;
-    b.project.images.push_back(image);
+    b.project.images[i].strip_id = 1;
     ExteriorOrientation eo;  // nadir: camera axes = mapping axes
     eo.center_in_mapping = {60.0 * i, 0.0, 1000.0};
     b.block.eos[i + 1] = eo;

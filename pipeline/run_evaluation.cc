@@ -474,6 +474,13 @@ void WriteColumn(const AdjustedColumn& column, JsonWriter* json) {
   json->Key("tie_points");
   WriteTiePointReport(column.tie_points, json);
   json->Key("covariance_computed").Value(iso.covariance_computed);
+  // What could not be determined, and how `auto` chose the parameters.
+  json->Key("degeneracies").BeginArray();
+  for (const std::string& d : iso.degeneracies) json->Value(d);
+  json->EndArray();
+  json->Key("calibration_decisions").BeginArray();
+  for (const std::string& n : iso.notes) json->Value(n);
+  json->EndArray();
   json->Key("calibration");
   WriteCalibrationEstimates(iso.calibration, json);
   // The correlations of the estimated calibration parameters (empty without

@@ -207,6 +207,12 @@ def calibration_section(report, key):
             e["estimated"] for e in estimates):
         parts.append("<p>No covariance: sigma and correlations not "
                      "computed.</p>")
+    if col.get("degeneracies"):
+        parts.append("<p><b>Not determinable:</b><br>" + "<br>".join(
+            html.escape(d) for d in col["degeneracies"]) + "</p>")
+    if col.get("calibration_decisions"):
+        parts.append("<p>How the parameters were chosen:<br>" + "<br>".join(
+            html.escape(d) for d in col["calibration_decisions"]) + "</p>")
     corr = col.get("calibration_correlation", {})
     if corr.get("names") and len(corr["names"]) > 1:
         parts.append(correlation_plot(corr, label))

@@ -7,6 +7,8 @@
 // reference in image 1 lies outside image 3; E has one ray.
 #include "simulation/truth.h"
 
+#include "tests/test_projects.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,20 +23,10 @@ struct HandTruth {
 
 HandTruth MakeHandTruth() {
   HandTruth h;
-  Camera camera;
-  camera.camera_id = 1;
-  camera.camera_constant_mm = 100.0;
-  camera.pixel_pitch_mm = 0.01;
-  camera.width_px = 1000;
-  camera.height_px = 1000;
-  h.project.cameras[1] = camera;
-  h.truth.cameras[1] = camera;
+  h.project =
+      testing::OneCameraProject(1000, 1000, 100.0, {"img1", "img2", "img3"});
+  h.truth.cameras = h.project.cameras;
   for (int i = 0; i < 3; ++i) {
-    Image image;
-    image.image_id = i + 1;
-    image.name = "img" + std::to_string(i + 1);
-    image.camera_id = 1;
-    h.project.images.push_back(image);
     ExteriorOrientation eo;  // nadir: camera axes = mapping axes
     eo.center_in_mapping = {40.0 * i, 0.0, 1000.0};
     h.truth.eos[i + 1] = eo;
