@@ -30,6 +30,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
 
@@ -192,6 +194,18 @@ struct ColumnBlock {
   int size = 0;    // tangent size
 };
 
+// The whitened Jacobian rows of one observation with the object points
+// eliminated, g = j_c - j_p N_pp^-1 N_pc over the columns it touches: with
+// them, H_ac = g_a Q g_c^T (+ j_p,a N_pp^-1 j_p,c^T when both see the same
+// point) is the entry of the hat matrix J N^-1 J^T of two observations.
+struct ObservationRows {
+  std::vector<int> columns;    // non-point scalar columns of g
+  Eigen::MatrixXd g;           // rows x columns.size()
+  int point = -1;              // the eliminated point it sees (-1: none)
+  Eigen::MatrixXd jp;          // rows x 3
+  Eigen::MatrixXd jp_npp_inv;  // rows x 3: j_p N_pp^-1
+};
+
 struct NormalAnalysis {
   bool ok = false;
   int num_point_columns = 0;
@@ -202,7 +216,22 @@ struct NormalAnalysis {
   InverseSubset q;  // inverse of the reduced normal matrix (unscaled)
   std::vector<std::string> rank_messages;
   std::vector<std::string> unobserved;
+  // The sparse factorisation of the inversion (null: q is dense) and its
+  // scale: S^-1 b = D (D S D)^-1 D b (SolveReduced).
+  std::shared_ptr<const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
+                                             Eigen::Lower,
+                                             Eigen::AMDOrdering<int>>>
+      factor;
+  Eigen::VectorXd factor_scale;
+  // Rows of the data-snooping candidates (GCP, GNSS, IMU, GCP-image
+  // observations whose |w| exceeds options.snooping_threshold), by
+  // observation index; filled with options.snoop_several_per_round.
+  std::unordered_map<int, ObservationRows> candidate_rows;
 };
+
+// S^-1 b for b with num_other_columns rows (unscaled, as q).
+Eigen::MatrixXd SolveReduced(const NormalAnalysis& analysis,
+                             const Eigen::MatrixXd& b);
 
 // The orientation of `image` when the row of image point xy_mm was exposed
 // (cost_functors.h RollingShutterReprojectionCostFunctor); its mid-exposure

@@ -396,7 +396,10 @@ TEST(InitialValues, ControlPointsOnALineWithoutGnssImuAreDegenerate) {
 // a second computation beside the Schur-reduced one of AnalyseNormals.
 TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
   const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
-  const BundleAdjustmentOptions options = OneThread();
+  BundleAdjustmentOptions options = OneThread();
+  // Every GCP, GNSS, IMU and GCP-image observation a snooping candidate:
+  // the analysis keeps their rows for the exact correlations.
+  options.snooping_threshold = 1e-9;
   const BundleAdjustmentConfig config =
       *BundleAdjustmentConfig::FromCalibrationSet("9");
   AdjustmentState state(options, config, block.project);
@@ -450,6 +453,53 @@ TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
     row += rows;
   }
   EXPECT_GT(compared, 500);
+  // Every pair of normalised residuals correlates within the bound the
+  // several-per-round data snooping relies on, and the bound is attained
+  // within a factor of two by some pair (it is not vacuous).
+  double closest = 0.0;
+  for (int a = 0; a < crs.num_rows; ++a) {
+    for (int b = a + 1; b < crs.num_rows; ++b) {
+      const double ra = 1.0 - hat(a, a), rb = 1.0 - hat(b, b);
+      if (ra < 1e-6 || rb < 1e-6) continue;
+      const double rho = std::abs(hat(a, b)) / std::sqrt(ra * rb);
+      const double bound = NormalizedResidualCorrelationBound(ra, rb);
+      ASSERT_LE(rho, bound + 1e-9) << "rows " << a << ", " << b;
+      if (bound > 1e-3) closest = std::max(closest, rho / bound);
+    }
+  }
+  EXPECT_GT(closest, 0.5);
+  // The exact hat-matrix entries of the candidates (several-per-round
+  // snooping) are the dense ones, for every pair.
+  std::map<int, int> first_row;  // observation index -> row
+  row = 0;
+  for (const Observation* obs : in_problem) {
+    first_row[static_cast<int>(obs - state.observations.data())] = row;
+    row +=
+        state.problem->GetCostFunctionForResidualBlock(obs->pass.residual_block)
+            ->num_residuals();
+  }
+  // Both ways of solving: the dense inverse of a small block, and the
+  // sparse factor that blocks above max_dense_inverse_parameters use.
+  for (const bool sparse : {false, true}) {
+    options.max_dense_inverse_parameters = sparse ? 0 : 1500;
+    NormalAnalysis again;
+    ASSERT_TRUE(AnalyseNormals(&state, &again, true));
+    EXPECT_EQ(again.factor != nullptr, sparse);
+    int pairs = 0;
+    for (const auto& [a, rows_a] : again.candidate_rows) {
+      for (const auto& [c, rows_c] : again.candidate_rows) {
+        const Eigen::MatrixXd h = HatMatrixBlock(again, c, a);
+        const Eigen::MatrixXd dense =
+            hat.block(first_row.at(c), first_row.at(a), h.rows(), h.cols());
+        ASSERT_LT((h - dense).cwiseAbs().maxCoeff(), 1e-8)
+            << ObservationGroupName(state.observations[c].group) << " vs "
+            << ObservationGroupName(state.observations[a].group)
+            << (sparse ? " (sparse)" : " (dense)");
+        ++pairs;
+      }
+    }
+    EXPECT_GT(pairs, 1000);
+  }
   // The sum of the redundancy numbers is the redundancy n - u.
   EXPECT_NEAR(sum_r, crs.num_rows - crs.num_cols, 1e-6 * crs.num_rows);
 
@@ -490,7 +540,7 @@ TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
   ASSERT_TRUE(ok);
   NormalAnalysis analysis;
   ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
-  ASSERT_EQ(SnoopingRound(&state, 1), 1);
+  ASSERT_EQ(SnoopingRound(&state, analysis, 1), 1);
   ASSERT_EQ(state.summary.rejected.size(), 1u);
   const RejectedObservation& r = state.summary.rejected[0];
   EXPECT_EQ(r.group, ObservationGroup::GNSS);
@@ -500,8 +550,71 @@ TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
   // Re-solved without it, nothing is above the threshold any more.
   ASSERT_TRUE(SolvePass(&state, false, "after"));
   ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
-  const int second = SnoopingRound(&state, 2);
+  const int second = SnoopingRound(&state, analysis, 2);
   EXPECT_EQ(second, 0);
+}
+
+// Several per round, but never two observations of one point or one image
+// in the same round: rejecting a GCP's coordinates together with one of its
+// rays, or an image's GNSS position with its IMU attitude, can leave the
+// point or image undetermined, which the correlations (computed with both
+// present) cannot show. Four observations made to look like blunders with a
+// redundancy of 0.99 (their correlation bound, 0.01, would let all four go
+// together): the round takes the GCP's coordinates and the GNSS position and
+// leaves the ray and the attitude for the next round.
+TEST(BlunderDetection, OneObservationPerPointAndImageInARound) {
+  const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
+  BundleAdjustmentOptions options = OneThread();
+  options.snoop_tie_points = false;
+  const BundleAdjustmentConfig config =
+      *BundleAdjustmentConfig::FromCalibrationSet("6");
+  AdjustmentState state(options, config, block.project);
+  bool ok = false;
+  SolveSmallBlock(&state, block, &ok);
+  ASSERT_TRUE(ok);
+  NormalAnalysis analysis;
+  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+  // A GCP's coordinates and one of its rays; GNSS and IMU of another image.
+  auto find = [&state](auto predicate) {
+    for (size_t k = 0; k < state.observations.size(); ++k) {
+      if (predicate(state.observations[k])) return static_cast<int>(k);
+    }
+    return -1;
+  };
+  const int gcp = find(
+      [](const Observation& o) { return o.group == ObservationGroup::GCP; });
+  ASSERT_GE(gcp, 0);
+  const Observation& control = state.observations[gcp];
+  const int ray = find([&](const Observation& o) {
+    return o.group == ObservationGroup::CONTROL_IMAGE &&
+           o.point == control.point;
+  });
+  ASSERT_GE(ray, 0);
+  const int gnss = find([&](const Observation& o) {
+    return o.group == ObservationGroup::GNSS &&
+           o.image != state.observations[ray].image;
+  });
+  ASSERT_GE(gnss, 0);
+  const int imu = find([&](const Observation& o) {
+    return o.group == ObservationGroup::IMU &&
+           o.image == state.observations[gnss].image;
+  });
+  ASSERT_GE(imu, 0);
+  const std::map<int, double> planted = {
+      {gcp, 50.0}, {gnss, 45.0}, {ray, 40.0}, {imu, 35.0}};
+  for (Observation& obs : state.observations) {
+    obs.pass.normalized.setZero();
+    obs.pass.redundancy.setConstant(0.99);
+  }
+  for (const auto& [k, w] : planted) {
+    state.observations[k].pass.normalized[0] = w;
+    analysis.candidate_rows.erase(k);  // the bound, not exact values
+  }
+  ASSERT_EQ(SnoopingRound(&state, analysis, 1), 2);
+  EXPECT_FALSE(state.observations[gcp].pass.active);
+  EXPECT_FALSE(state.observations[gnss].pass.active);
+  EXPECT_TRUE(state.observations[ray].pass.active);
+  EXPECT_TRUE(state.observations[imu].pass.active);
 }
 
 // Variance components scale the passes' sigmas (Observation::pass), never

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <unordered_map>
+#include <unordered_set>
+#include <vector>
 
 namespace aat {
 namespace internal {
@@ -85,7 +87,50 @@ bool EstimateVarianceComponents(AdjustmentState* state) {
   return true;
 }
 
-int SnoopingRound(AdjustmentState* state, int round) {
+double NormalizedResidualCorrelationBound(double r1, double r2) {
+  if (!(r1 > 0.0) || !(r2 > 0.0)) return 1.0;
+  const double q1 = std::max(0.0, 1.0 - r1), q2 = std::max(0.0, 1.0 - r2);
+  return std::min(1.0, std::sqrt(q1 * q2 / (r1 * r2)));
+}
+
+namespace {
+
+// S^-1 g^T of an observation's rows (its columns scattered to their place).
+Eigen::MatrixXd SolveRows(const NormalAnalysis& analysis,
+                          const ObservationRows& rows) {
+  Eigen::MatrixXd b =
+      Eigen::MatrixXd::Zero(analysis.num_other_columns, rows.g.rows());
+  for (size_t k = 0; k < rows.columns.size(); ++k)
+    b.row(rows.columns[k]) = rows.g.col(k).transpose();
+  return SolveReduced(analysis, b);
+}
+
+// H_ca (rows of c x rows of a) with x_a = SolveRows(a).
+Eigen::MatrixXd HatEntries(const ObservationRows& c,
+                           const ObservationRows& a,
+                           const Eigen::MatrixXd& x_a) {
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(c.g.rows(), a.g.rows());
+  for (size_t k = 0; k < c.columns.size(); ++k)
+    h += c.g.col(k) * x_a.row(c.columns[k]);
+  if (c.point >= 0 && c.point == a.point) h += c.jp_npp_inv * a.jp.transpose();
+  return h;
+}
+
+}  // namespace
+
+Eigen::MatrixXd HatMatrixBlock(const NormalAnalysis& analysis, int c, int a) {
+  const auto rows_c = analysis.candidate_rows.find(c);
+  const auto rows_a = analysis.candidate_rows.find(a);
+  THROW_CHECK(rows_c != analysis.candidate_rows.end() &&
+              rows_a != analysis.candidate_rows.end());
+  return HatEntries(
+      rows_c->second, rows_a->second, SolveRows(analysis, rows_a->second));
+}
+
+int SnoopingRound(AdjustmentState* state,
+                  const NormalAnalysis& analysis,
+                  int round) {
+  const BundleAdjustmentOptions& options = state->options;
   const std::string stage = "data snooping round " + std::to_string(round);
   int rejected = 0;
   auto reject = [&](Observation& obs, int component) {
@@ -104,12 +149,19 @@ int SnoopingRound(AdjustmentState* state, int round) {
     state->summary.rejected.push_back(r);
     ++rejected;
   };
-  // The worst of the GCP, GNSS, IMU and GCP-image observations.
-  Observation* worst = nullptr;
-  int worst_component = 0;
-  double worst_value = state->options.snooping_threshold;
+  // GCP, GNSS, IMU and GCP-image observations above the critical value.
+  struct Candidate {
+    int index = -1;  // in state->observations
+    Observation* obs = nullptr;
+    int component = 0;
+    double value = 0.0;                     // |w| of that component
+    const ObservationRows* rows = nullptr;  // of the analysis, if any
+    Eigen::MatrixXd x;                      // S^-1 g^T once taken
+  };
+  std::vector<Candidate> candidates;
   std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
-  for (Observation& obs : state->observations) {
+  for (size_t index = 0; index < state->observations.size(); ++index) {
+    Observation& obs = state->observations[index];
     if (obs.pass.residual_block == nullptr || !obs.pass.has_redundancy)
       continue;
     if (obs.group == ObservationGroup::PRIOR) continue;
@@ -118,8 +170,8 @@ int SnoopingRound(AdjustmentState* state, int round) {
     const double value =
         obs.pass.normalized.head(n).cwiseAbs().maxCoeff(&component);
     if (obs.group == ObservationGroup::TIE_IMAGE) {
-      if (!state->options.snoop_tie_points ||
-          value <= state->options.tie_point_snooping_threshold) {
+      if (!options.snoop_tie_points ||
+          value <= options.tie_point_snooping_threshold) {
         continue;
       }
       auto it = worst_tie.find(obs.point);
@@ -130,14 +182,79 @@ int SnoopingRound(AdjustmentState* state, int round) {
       }
       continue;
     }
-    if (value > worst_value) {
-      worst_value = value;
-      worst = &obs;
-      worst_component = component;
+    if (value > options.snooping_threshold) {
+      Candidate candidate;
+      candidate.index = static_cast<int>(index);
+      candidate.obs = &obs;
+      candidate.component = component;
+      candidate.value = value;
+      const auto rows = analysis.candidate_rows.find(candidate.index);
+      if (rows != analysis.candidate_rows.end()) candidate.rows = &rows->second;
+      candidates.push_back(std::move(candidate));
     }
   }
-  if (worst != nullptr) reject(*worst, worst_component);
+  // The strongest first; equal ones in observation order.
+  std::stable_sort(
+      candidates.begin(),
+      candidates.end(),
+      [](const Candidate& a, const Candidate& b) { return a.value > b.value; });
+  std::vector<Candidate*> taken;
+  // Images and points of the observations taken: removing two observations
+  // of one point or one image together can leave it undetermined (a GCP's
+  // coordinates and its only ray), which the correlations, computed with
+  // both present, cannot show; such a candidate waits for the next round.
+  std::unordered_set<int> taken_images, taken_points;
+  int exact = 0, bounded = 0, deferred = 0;
+  for (Candidate& candidate : candidates) {
+    if (!taken.empty() && !options.snoop_several_per_round) break;
+    const Observation& obs = *candidate.obs;
+    if ((obs.image >= 0 && taken_images.count(obs.image)) ||
+        (obs.point >= 0 && taken_points.count(obs.point))) {
+      ++deferred;
+      continue;
+    }
+    // The most the observations taken can have shifted this |w|.
+    const double r = candidate.obs->pass.redundancy[candidate.component];
+    double shift = 0.0;
+    for (const Candidate* other : taken) {
+      const ObservationPass& pass = other->obs->pass;
+      const int n = std::min(other->obs->size, 3);
+      if (candidate.rows != nullptr && other->rows != nullptr) {
+        const Eigen::MatrixXd h =
+            HatEntries(*candidate.rows, *other->rows, other->x);
+        for (int k = 0; k < n; ++k) {
+          const double rk = pass.redundancy[k];
+          if (!(rk > 0.0) || !(r > 0.0)) continue;
+          shift += std::abs(h(candidate.component, k)) / std::sqrt(rk * r) *
+                   std::abs(pass.normalized[k]);
+        }
+        ++exact;
+      } else {
+        for (int k = 0; k < n; ++k) {
+          shift += NormalizedResidualCorrelationBound(pass.redundancy[k], r) *
+                   std::abs(pass.normalized[k]);
+        }
+        ++bounded;
+      }
+      if (candidate.value - shift <= options.snooping_threshold) break;
+    }
+    if (candidate.value - shift <= options.snooping_threshold) continue;
+    if (candidate.rows != nullptr && options.snoop_several_per_round) {
+      // For the candidates after it.
+      candidate.x = SolveRows(analysis, *candidate.rows);
+    }
+    taken.push_back(&candidate);
+    if (obs.image >= 0) taken_images.insert(obs.image);
+    if (obs.point >= 0) taken_points.insert(obs.point);
+    reject(*candidate.obs, candidate.component);
+  }
+  const int others = rejected;
   for (auto& [point, entry] : worst_tie) reject(*entry.first, entry.second);
+  VLOG(1) << stage << ": " << others << " of " << candidates.size()
+          << " GCP / GNSS / IMU / GCP-image candidates rejected (" << exact
+          << " correlations exact, " << bounded << " bounded, " << deferred
+          << " sharing an image or point with one taken), " << rejected - others
+          << " tie observations";
   if (rejected > 0) UpdatePointActivity(state, stage);
   return rejected;
 }
@@ -157,7 +274,7 @@ bool DataSnooping(AdjustmentState* state,
         state, analysis, state->options.compute_point_covariance);
     *analysis_time_s += SecondsSince(t0);
     if (!*analysed) break;
-    const int rejected = SnoopingRound(state, round);
+    const int rejected = SnoopingRound(state, *analysis, round);
     if (rejected == 0) break;
     state->summary.degeneracies = degeneracies;
     state->summary.warnings = warnings;

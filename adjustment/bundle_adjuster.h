@@ -35,9 +35,11 @@
 //     least-squares pass without them.
 //  4. Baarda's data snooping: normalised residuals w = v / (sigma sqrt(r))
 //     with redundancy numbers r from the reduced normal matrix; the worst
-//     GCP / GNSS / IMU / GCP-image observation over the threshold is removed
-//     and the block re-solved, until none exceeds it. Tie observations are
-//     tested alongside (at most one per point per round).
+//     GCP / GNSS / IMU / GCP-image observation over the threshold is removed,
+//     with every other one whose exceedance the removed ones cannot explain
+//     by the bound of their correlation (snoop_several_per_round), and the
+//     block re-solved, until none exceeds it. Tie observations are tested
+//     alongside (at most one per point per round).
 //  5. Precision: the reduced normal matrix (points eliminated by the Schur
 //     complement) is inverted (densely for small blocks, on the pattern of
 //     its sparse Cholesky factor for large ones, adjustment/
@@ -117,6 +119,17 @@ struct BundleAdjustmentOptions {
   // about 0.1 % of the clean ones in every round; > 0.
   bool snoop_tie_points = true;
   double tie_point_snooping_threshold = 4.0;
+  // Several GCP / GNSS / IMU / GCP-image observations per round where they
+  // are independent: candidates are taken in the order of |w|, and one is
+  // rejected alongside the stronger ones already taken when its |w| stays
+  // above the critical value after subtracting the most those could have
+  // shifted it (sum of |rho| |w|, rho their correlation: exact from the
+  // normal analysis, else its bound from the redundancy numbers alone,
+  // NormalizedResidualCorrelationBound in blunder_detection.h) and it shares
+  // no image and no point with them (two observations of one GCP or one
+  // image removed together can leave it undetermined). False: the classical
+  // one observation per round.
+  bool snoop_several_per_round = true;
   // Rounds of removal and re-solving; >= 0.
   int max_snooping_iterations = 30;
   // Observations with a redundancy number below this are uncontrolled and
@@ -175,7 +188,7 @@ struct BundleAdjustmentOptions {
   // least-squares pass, a start for the robust one, and the robust pass, a
   // search for blunders whose residuals only classify observations); the
   // final passes use solver_options.function_tolerance. In (0, 1).
-  double preliminary_function_tolerance = 1e-4;
+  double preliminary_function_tolerance = 1e-3;
 
   bool Check() const;
 };

@@ -467,6 +467,94 @@ TEST(BundleAdjuster, GnssBlunderFlaggedByDataSnooping) {
   EXPECT_LE(others, 2);
 }
 
+// Several independent blunders (two GNSS, one IMU, one GCP, in images and
+// strips apart) over seeds: the several-per-round rule of data snooping
+// takes all four in its first round, where the classical procedure needs a
+// round each, and both reject the same observations (the
+// planted ones and about as few clean ones: alpha = 0.1 % per component).
+TEST(BundleAdjuster, SeveralIndependentBlundersInOneSnoopingRound) {
+  constexpr int kSeeds = 8;
+  int single_rounds = 0, several_rounds = 0;
+  int single_clean = 0, several_clean = 0, several_first_round = 0;
+  int same_final = 0;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    SyntheticBlockOptions block_options = SetSixOptions(500);
+    block_options.seed = 100 + seed;
+    SyntheticBlock block = MakeSyntheticBlock(block_options);
+    std::vector<Image>& images = block.project.images;
+    ASSERT_EQ(images.size(), 24u);
+    images[1].gnss_imu.position_in_mapping.x() += 1.5;  // 15 sigma
+    images[14].gnss_imu.position_in_mapping.z() -= 1.5;
+    images[21].gnss_imu.roll_pitch_yaw_rad.x() += MgonToRad(80.0);  // 15 s.
+    GroundPoint* gcp = nullptr;
+    for (GroundPoint& g : block.project.ground_points) {
+      if (g.role == GroundPointRole::CONTROL) gcp = &g;
+    }
+    ASSERT_NE(gcp, nullptr);
+    gcp->position_in_mapping.y() += 0.15;  // 15 sigma
+    const std::set<std::string> planted = {"gnss " + images[1].name,
+                                           "gnss " + images[14].name,
+                                           "imu " + images[21].name,
+                                           "gcp " + gcp->name};
+    std::set<std::string> final_sets[2];
+    for (const bool several : {false, true}) {
+      BundleAdjustmentOptions options = TestOptions();
+      options.snoop_tie_points = false;
+      options.compute_covariance = false;
+      options.snoop_several_per_round = several;
+      const BundleAdjustmentSummary summary =
+          BundleAdjuster(options,
+                         *BundleAdjustmentConfig::FromCalibrationSet("6"))
+              .Solve(block.project, block.tie_measurements, nullptr);
+      ASSERT_TRUE(summary.success) << summary.BriefReport();
+      std::set<std::string>& rejected = final_sets[several];
+      std::set<std::string> rounds;
+      int first_round_planted = 0;
+      for (const RejectedObservation& r : summary.rejected) {
+        if (r.group == ObservationGroup::TIE_IMAGE) continue;
+        const std::string key = std::string(ObservationGroupName(r.group)) +
+                                " " + (r.image.empty() ? r.point : r.image);
+        rejected.insert(key);
+        rounds.insert(r.stage);
+        if (planted.count(key) && r.stage == "data snooping round 1")
+          ++first_round_planted;
+      }
+      for (const std::string& p : planted) {
+        EXPECT_TRUE(rejected.count(p))
+            << "seed " << seed << " several " << several << ": " << p
+            << " not rejected\n"
+            << summary.BriefReport();
+      }
+      int clean = 0;
+      for (const std::string& key : rejected) clean += !planted.count(key);
+      (several ? several_clean : single_clean) += clean;
+      (several ? several_rounds : single_rounds) +=
+          static_cast<int>(rounds.size());
+      if (several && first_round_planted == 4) ++several_first_round;
+      std::cout << "seed " << seed << (several ? " several" : " single") << ": "
+                << rejected.size() << " rejected (" << clean << " clean) in "
+                << rounds.size() << " rounds\n";
+    }
+    same_final += final_sets[0] == final_sets[1];
+  }
+  std::cout << "rounds single " << single_rounds << ", several "
+            << several_rounds << "; clean rejections single " << single_clean
+            << ", several " << several_clean
+            << "; all four in round 1: " << several_first_round << " of "
+            << kSeeds << "; same rejections: " << same_final << "\n";
+  // One round a blunder against one for all: their exact correlations are
+  // small (the bound alone, from r = 0.2 of the GCP, would allow 0.5 and
+  // hold the GCP back a round); three rounds saved per seed.
+  EXPECT_GE(single_rounds, 4 * kSeeds);
+  EXPECT_LE(several_rounds, single_rounds - 3 * kSeeds);
+  EXPECT_GE(several_first_round, kSeeds - 1);
+  // About 170 tests per seed at alpha = 0.1 %: ~0.2 clean ones per seed
+  // expected; the several-per-round rule must not add to them.
+  EXPECT_LE(single_clean, 4);
+  EXPECT_LE(several_clean, single_clean + 1);
+  EXPECT_GE(same_final, kSeeds - 2);
+}
+
 TEST(BundleAdjuster, BoresightOff160GonConverges) {
   SyntheticBlockOptions block_options = SetSixOptions(500);
   // The seed's RC30 mounting: kappa offset 161.8 gon.

@@ -19,6 +19,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <thread>
 #include <unordered_map>
@@ -494,13 +495,16 @@ bool NormalAnalyser::Invert(const ReducedNormalMatrix& reduced) {
   }
   s_sparse = d.asDiagonal() * s_sparse * d.asDiagonal();
   analysis_->rank_messages.clear();
+  analysis_->factor.reset();
   bool solved = false;
   if (nc_ > state_->options.max_dense_inverse_parameters &&
       analysis_->unobserved.empty()) {
-    Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
-                         Eigen::Lower,
-                         Eigen::AMDOrdering<int>>
-        llt(s_sparse);
+    auto factor =
+        std::make_shared<Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
+                                              Eigen::Lower,
+                                              Eigen::AMDOrdering<int>>>(
+            s_sparse);
+    const auto& llt = *factor;
     if (llt.info() == Eigen::Success) {
       const Eigen::SparseMatrix<double> l = llt.matrixL().nestedExpression();
       // Pivots of the unit-diagonal matrix: their spread bounds the
@@ -518,6 +522,8 @@ bool NormalAnalyser::Invert(const ReducedNormalMatrix& reduced) {
         VLOG(1) << "normal analysis: sparse factor " << l.nonZeros()
                 << " non-zeros at " << SecondsSince(timer_) << " s";
         analysis_->q = InverseSubset::FromCholeskyFactor(l, perm, d);
+        analysis_->factor = factor;
+        analysis_->factor_scale = d;
         solved = true;
       }
     }
@@ -582,6 +588,11 @@ void NormalAnalyser::ComputeRedundancy(const ReducedNormalMatrix& q_blocks) {
   state_->point_covariances.assign(state_->points.size(),
                                    Eigen::Matrix3d::Zero());
   state_->point_covariance_valid.assign(state_->points.size(), 0);
+  const BundleAdjustmentOptions& options = state_->options;
+  const bool keep_candidates =
+      options.data_snooping && options.snoop_several_per_round;
+  analysis_->candidate_rows.clear();
+  std::mutex candidates_mutex;
   RunParallel([&](int, int task) {
     Local local;
     const bool is_point = task < static_cast<int>(point_list_.size());
@@ -614,6 +625,23 @@ void NormalAnalyser::ComputeRedundancy(const ReducedNormalMatrix& q_blocks) {
                                      ? obs.pass.whitened[i] / std::sqrt(r)
                                      : 0.0;
       }
+      const int rows = end - local.obs_rows[o];
+      if (!keep_candidates || obs.group == ObservationGroup::TIE_IMAGE ||
+          obs.group == ObservationGroup::PRIOR ||
+          !(obs.pass.normalized.head(std::min(rows, 3)).cwiseAbs().maxCoeff() >
+            options.snooping_threshold)) {
+        continue;
+      }
+      ObservationRows candidate;
+      candidate.columns = local.columns;
+      candidate.g = g.middleRows(local.obs_rows[o], rows);
+      if (is_point) {
+        candidate.point = p;
+        candidate.jp = local.jp.middleRows(local.obs_rows[o], rows);
+        candidate.jp_npp_inv = candidate.jp * npp_inv_[p];
+      }
+      const std::lock_guard<std::mutex> lock(candidates_mutex);
+      analysis_->candidate_rows[obs_indices[o]] = std::move(candidate);
     }
     if (is_point && (want_point_covariance_ ||
                      state_->points[p].kind == AdjustedPointKind::CONTROL)) {
@@ -645,6 +673,15 @@ void NormalAnalyser::PredictCheckPoints(const ReducedNormalMatrix& q_blocks) {
 }
 
 }  // namespace
+
+Eigen::MatrixXd SolveReduced(const NormalAnalysis& analysis,
+                             const Eigen::MatrixXd& b) {
+  if (analysis.factor == nullptr) return analysis.q.DenseTimes(b);
+  const Eigen::VectorXd& d = analysis.factor_scale;
+  const Eigen::MatrixXd scaled = d.asDiagonal() * b;
+  const Eigen::MatrixXd x = analysis.factor->solve(scaled);
+  return d.asDiagonal() * x;
+}
 
 bool AnalyseNormals(AdjustmentState* state,
                     NormalAnalysis* analysis,

@@ -258,4 +258,11 @@ Eigen::MatrixXd InverseSubset::Block(int row,
   return out;
 }
 
+Eigen::MatrixXd InverseSubset::DenseTimes(const Eigen::MatrixXd& b) const {
+  THROW_CHECK(IsDense());
+  THROW_CHECK_EQ(b.rows(), size_);
+  if (size_ == 0) return Eigen::MatrixXd(0, b.cols());
+  return dense_ * b;
+}
+
 }  // namespace aat

@@ -96,6 +96,8 @@ class InverseSubset {
   double operator()(int a, int b) const;
   // Q over rows [row, row + rows) and columns [col, col + cols).
   Eigen::MatrixXd Block(int row, int rows, int col, int cols) const;
+  // Q b (Size() rows); THROW_CHECK that the subset is dense.
+  Eigen::MatrixXd DenseTimes(const Eigen::MatrixXd& b) const;
 
  private:
   int size_ = 0;

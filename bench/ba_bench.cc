@@ -10,13 +10,18 @@
 //   aat_ba_bench [--images N] [--strips S] [--tie-points-per-position P]
 //                [--threads T] [--no-covariance] [--calibration-set 9|6|0]
 //                [--iterative-schur] [--eigen-sparse] [--function-tolerance F]
-//                [--trivial-loss] [--no-snooping] [--verbose] [--out DIR]
+//                [--trivial-loss] [--no-snooping] [--one-per-round]
+//                [--preliminary-tolerance F] [--verbose] [--out DIR]
 // --images: total images (default 1000), spread over --strips (default 25).
 // --eigen-sparse: Eigen's sparse Cholesky for the reduced camera system
 //   instead of SuiteSparse's.
 // --iterative-schur: ITERATIVE_SCHUR with SCHUR_JACOBI instead of
 //   SPARSE_SCHUR. --trivial-loss: no robust pass (one least-squares pass).
-// --no-snooping: no data snooping. --verbose: the adjuster's pass and
+// --no-snooping: no data snooping. --one-per-round: the classical data
+// snooping, one GCP / GNSS / IMU observation per round.
+// --preliminary-tolerance: relative cost change that ends the preliminary
+// passes (BundleAdjustmentOptions::preliminary_function_tolerance).
+// --verbose: the adjuster's pass and
 //   analysis timings on stderr. --out: project folder (default a folder
 //   under /tmp, removed at the end).
 #include "adjustment/bundle_adjuster.h"
@@ -148,7 +153,9 @@ struct BenchArgs {
   bool eigen_sparse = false;
   bool trivial_loss = false;
   bool snooping = true;
-  double function_tolerance = 0.0;  // 0: the adjuster's default
+  double function_tolerance = 0.0;     // 0: the adjuster's default
+  double preliminary_tolerance = 0.0;  // 0: the adjuster's default
+  bool one_per_round = false;
   std::string calibration_set = "9";
   std::string out_dir;
 };
@@ -178,6 +185,10 @@ std::optional<BenchArgs> ParseArgs(int argc, char** argv) {
       args.eigen_sparse = true;
     } else if (arg == "--function-tolerance") {
       args.function_tolerance = std::atof(next().c_str());
+    } else if (arg == "--preliminary-tolerance") {
+      args.preliminary_tolerance = std::atof(next().c_str());
+    } else if (arg == "--one-per-round") {
+      args.one_per_round = true;
     } else if (arg == "--trivial-loss") {
       args.trivial_loss = true;
     } else if (arg == "--no-snooping") {
@@ -278,14 +289,21 @@ aat::BundleAdjustmentOptions AdjustmentOptions(const BenchArgs& args) {
   }
   if (args.function_tolerance > 0.0)
     ba_options.solver_options.function_tolerance = args.function_tolerance;
+  if (args.preliminary_tolerance > 0.0)
+    ba_options.preliminary_function_tolerance = args.preliminary_tolerance;
+  ba_options.snoop_several_per_round = !args.one_per_round;
   std::printf(
       "calibration set %s, linear solver %s, function tolerance "
-      "%g, loss %s, snooping %s, covariance %s, threads %d\n",
+      "%g (preliminary passes %g), loss %s, snooping %s, covariance %s, "
+      "threads %d\n",
       args.calibration_set.c_str(),
       args.iterative_schur ? "ITERATIVE_SCHUR+SCHUR_JACOBI" : "SPARSE_SCHUR",
       ba_options.solver_options.function_tolerance,
+      ba_options.preliminary_function_tolerance,
       args.trivial_loss ? "trivial" : "cauchy (robust pass)",
-      args.snooping ? "on" : "off",
+      !args.snooping       ? "off"
+      : args.one_per_round ? "on (one per round)"
+                           : "on (several per round)",
       args.covariance ? "on" : "off",
       args.num_threads);
   std::fflush(stdout);

@@ -52,6 +52,9 @@ struct SimulateFlags {
   bool no_tie_points = false;
   bool noise_free = false;
   // Rendered presets.
+  int strips = 0;
+  int images_per_strip = 0;
+  std::vector<int> image_size;
   std::vector<int> jpeg_quality;
   std::vector<double> image_noise_grey;
   std::vector<int> supersampling;
@@ -274,6 +277,17 @@ void AddSimulateCommand(CLI::App* app) {
                 f->noise_free,
                 "No observation noise (systematic errors stay; rendered "
                 "images without pixel noise)");
+  cmd->add_option("--strips",
+                  f->strips,
+                  "Rendered presets: number of strips (default: the preset's)");
+  cmd->add_option("--images-per-strip",
+                  f->images_per_strip,
+                  "Rendered presets: images per strip (default: the preset's)");
+  cmd->add_option("--image-size",
+                  f->image_size,
+                  "Rendered presets: image width and height, px, at the "
+                  "preset's pixel pitch (default: the preset's)")
+      ->expected(2);
   cmd->add_option("--jpeg-quality",
                   f->jpeg_quality,
                   "Rendered presets: JPEG quality of the images, 1-100 "
@@ -297,7 +311,19 @@ void AddSimulateCommand(CLI::App* app) {
                 "Rendered presets: write the project without rendering the "
                 "images");
   cmd->callback([f]() {
-    std::optional<SimulationPreset> preset = MakeSimulationPreset(f->preset);
+    RenderedBlockShape shape;
+    shape.num_strips = f->strips;
+    shape.images_per_strip = f->images_per_strip;
+    if (f->image_size.size() == 2) {
+      shape.width_px = f->image_size[0];
+      shape.height_px = f->image_size[1];
+    }
+    std::optional<SimulationPreset> preset;
+    try {
+      preset = MakeSimulationPreset(f->preset, shape);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("aat simulate: ") + e.what());
+    }
     if (!preset) {
       throw std::runtime_error("unknown preset '" + f->preset + "' (known: " +
                                JoinNames(SimulationPresetNames()) + ")");

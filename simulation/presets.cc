@@ -3,7 +3,10 @@
 
 #include "simulation/terrain.h"
 
+#include <algorithm>
 #include <memory>
+#include <stdexcept>
+#include <string>
 
 namespace aat {
 namespace {
@@ -166,17 +169,42 @@ SimulationPreset MakeRenderedPreset(const RenderedPresetParams& params) {
 
 }  // namespace
 
-SimulationPreset RenderedSmallPreset() {
+namespace {
+
+RenderedPresetParams RenderedSmallParams() {
   RenderedPresetParams params;
   params.name = "rendered-small";
   params.description =
       "rendered block for CI: 3 strips x 6 images (alternating directions), "
       "1600 x 1200 px, ground sampling 0.12 m, 365 m above ground, relief 3 "
       "%; no simulated tie points";
-  return MakeRenderedPreset(params);
+  return params;
 }
 
-SimulationPreset RenderedPreset() {
+RenderedPresetParams RenderedLargeParams() {
+  RenderedPresetParams params;
+  params.name = "rendered-large";
+  params.width_px = 1000;
+  params.height_px = 750;
+  params.num_strips = 10;
+  params.images_per_strip = 20;
+  params.ground_columns = 3;
+  params.ground_rows = 3;
+  return params;
+}
+
+// The description of a resized block (the shape is in it).
+std::string ShapeDescription(const RenderedPresetParams& params,
+                             const std::string& what) {
+  return what + ": " + std::to_string(params.num_strips) + " strips x " +
+         std::to_string(params.images_per_strip) +
+         " images (alternating directions), " +
+         std::to_string(params.width_px) + " x " +
+         std::to_string(params.height_px) +
+         " px, ground sampling 0.12 m; no simulated tie points";
+}
+
+RenderedPresetParams RenderedParams() {
   RenderedPresetParams params;
   params.name = "rendered";
   params.description =
@@ -192,7 +220,44 @@ SimulationPreset RenderedPreset() {
   params.ground_rows = 5;
   params.terrain_spacing_m = 5.0;
   params.texel_size_m = 0.55;
-  return MakeRenderedPreset(params);
+  return params;
+}
+
+// `params` resized to `shape` (RenderedBlockShape).
+RenderedPresetParams Resized(RenderedPresetParams params,
+                             const RenderedBlockShape& shape) {
+  auto check = [](int value, int min, const char* what) {
+    if (value != 0 && value < min) {
+      throw std::invalid_argument(std::string(what) + " must be at least " +
+                                  std::to_string(min) + " (got " +
+                                  std::to_string(value) + ")");
+    }
+  };
+  check(shape.num_strips, 1, "strips");
+  check(shape.images_per_strip, 2, "images per strip");
+  check(shape.width_px, 64, "image width");
+  check(shape.height_px, 48, "image height");
+  if (shape.num_strips > 0) params.num_strips = shape.num_strips;
+  if (shape.images_per_strip > 0)
+    params.images_per_strip = shape.images_per_strip;
+  if (shape.width_px > 0) params.width_px = shape.width_px;
+  if (shape.height_px > 0) params.height_px = shape.height_px;
+  // About one ground point per 4 x 4 images, at least the preset's grid.
+  params.ground_columns =
+      std::max(params.ground_columns, (params.num_strips + 3) / 4);
+  params.ground_rows =
+      std::max(params.ground_rows, (params.images_per_strip + 3) / 4);
+  return params;
+}
+
+}  // namespace
+
+SimulationPreset RenderedSmallPreset() {
+  return MakeRenderedPreset(RenderedSmallParams());
+}
+
+SimulationPreset RenderedPreset() {
+  return MakeRenderedPreset(RenderedParams());
 }
 
 SimulationPreset FredrikstadPreset() {
@@ -281,15 +346,34 @@ void UseGaussMarkovTrajectoryNoise(SimulationOptions* options) {
   noise.imu_markov_time_s = 300.0;
 }
 
-std::optional<SimulationPreset> MakeSimulationPreset(const std::string& name) {
+std::optional<SimulationPreset> MakeSimulationPreset(
+    const std::string& name, const RenderedBlockShape& shape) {
+  std::optional<RenderedPresetParams> rendered;
+  if (name == "rendered-small") rendered = RenderedSmallParams();
+  if (name == "rendered") rendered = RenderedParams();
+  if (name == "rendered-large") rendered = RenderedLargeParams();
+  if (rendered) {
+    if (shape.IsDefault() && name != "rendered-large")
+      return MakeRenderedPreset(*rendered);
+    RenderedPresetParams params = Resized(*rendered, shape);
+    params.description =
+        ShapeDescription(params,
+                         name == "rendered-large" ? "rendered scaling block"
+                                                  : name + " resized");
+    return MakeRenderedPreset(params);
+  }
+  if (!shape.IsDefault()) {
+    throw std::invalid_argument(
+        "the block shape (strips, images per strip, image size) applies to "
+        "the rendered presets only, not to '" +
+        name + "'");
+  }
   if (name == "fredrikstad") return FredrikstadPreset();
-  if (name == "rendered-small") return RenderedSmallPreset();
-  if (name == "rendered") return RenderedPreset();
   return std::nullopt;
 }
 
 std::vector<std::string> SimulationPresetNames() {
-  return {"fredrikstad", "rendered-small", "rendered"};
+  return {"fredrikstad", "rendered-small", "rendered", "rendered-large"};
 }
 
 }  // namespace aat

@@ -98,11 +98,37 @@ void UseGaussMarkovTrajectoryNoise(SimulationOptions* options);
 //                   relief 27 m, 6 x 5 ground points; the texture stretched
 //                   to 0.55 m texels (1760 m square) so it does not repeat
 //                   over the block. The benchmark block.
+//   rendered-large  the scaling block (bench/scaling_bench.sh): 10 strips x
+//                   20 images by default, any number with RenderedBlockShape
+//                   (`aat simulate --strips S --images-per-strip N`),
+//                   1000 x 750 px of 11.5 um (the ground sampling and flying
+//                   height of rendered-small, a footprint of 120 x 90 m), one
+//                   ground point per about 4 x 4 images (at least 3 x 3).
 SimulationPreset RenderedSmallPreset();
 SimulationPreset RenderedPreset();
 
-// The preset of a name, std::nullopt when unknown.
-std::optional<SimulationPreset> MakeSimulationPreset(const std::string& name);
+// The block of a rendered preset resized: strips, images per strip and the
+// image format in pixels (at the preset's pixel pitch, so the ground
+// sampling and flying height stay and the footprint follows the format); 0
+// keeps the preset's value. The ground-point grid grows with the block:
+// ceil(strips / 4) columns and ceil(images per strip / 4) rows, at least the
+// preset's.
+struct RenderedBlockShape {
+  int num_strips = 0;
+  int images_per_strip = 0;
+  int width_px = 0;
+  int height_px = 0;
+  bool IsDefault() const {
+    return num_strips == 0 && images_per_strip == 0 && width_px == 0 &&
+           height_px == 0;
+  }
+};
+
+// The preset of a name, std::nullopt when unknown. A non-default `shape`
+// needs a rendered preset (std::invalid_argument otherwise, and for a
+// negative or too small value: at least 1 strip of 2 images, 64 x 48 px).
+std::optional<SimulationPreset> MakeSimulationPreset(
+    const std::string& name, const RenderedBlockShape& shape = {});
 // Names MakeSimulationPreset knows.
 std::vector<std::string> SimulationPresetNames();
 

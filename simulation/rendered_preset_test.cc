@@ -22,8 +22,10 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -212,6 +214,68 @@ TEST(RenderedSmallPreset, WritesImagesAProjectAndGcpsWhereTheTruthSays) {
   std::cout << "GCP patches checked: " << checked
             << ", mean NCC at the analytic pixel " << sum_ncc / checked
             << std::endl;
+}
+
+// A resized rendered block (the scaling benchmark's): strips x images as
+// asked, the format at the preset's pixel pitch, so the ground sampling
+// (0.12 m) and the flying height stay and the base and strip spacing follow
+// the footprint (70 % forward, 40 % side overlap: base 0.3 x 480 px x
+// 0.12 m = 17.28 m, spacing 0.6 x 640 px x 0.12 m = 46.08 m); ground points
+// ceil(strips / 4) x ceil(images / 4), at least the preset's 3 x 3. A shape
+// on a preset that is not rendered, or below the minimum, is refused.
+TEST(RenderedLargePreset, ShapeAsAskedAndOverlapFromTheFootprint) {
+  RenderedBlockShape shape;
+  shape.num_strips = 4;
+  shape.images_per_strip = 14;
+  shape.width_px = 640;
+  shape.height_px = 480;
+  const std::optional<SimulationPreset> preset =
+      MakeSimulationPreset("rendered-large", shape);
+  ASSERT_TRUE(preset.has_value());
+  const Camera& camera = preset->options.camera;
+  EXPECT_EQ(camera.width_px, 640);
+  EXPECT_EQ(camera.height_px, 480);
+  EXPECT_DOUBLE_EQ(camera.pixel_pitch_mm, 0.0115);
+  // The nominal lines (the simulated trajectory deviates from them by
+  // TrajectoryOptions: 5 m per pass, 1 m per exposure).
+  const FlightSpec& flight = preset->options.flights.at(0);
+  ASSERT_EQ(flight.strips.size(), 4u);
+  for (size_t k = 0; k < flight.strips.size(); ++k) {
+    const StripSpec& strip = flight.strips[k];
+    EXPECT_EQ(NumExposuresOfStrip(strip, flight, camera), 14);
+    EXPECT_NEAR((strip.end_xy_m - strip.start_xy_m).norm() / 13.0, 17.28, 1e-9);
+    if (k > 0) {
+      EXPECT_NEAR(strip.start_xy_m.y() - flight.strips[k - 1].start_xy_m.y(),
+                  46.08,
+                  1e-9);
+    }
+  }
+  // Flying height 35 mm x 0.12 m / 11.5 um = 365.2 m above the mean terrain.
+  EXPECT_NEAR(flight.scale_number * 35.0e-3, 35.0 * 0.12 / 0.0115, 1e-6);
+  SimulationOptions options = preset->options;
+  const SimulatedBlock block = SimulateBlock(options);
+  EXPECT_EQ(block.exposures.size(), 4u * 14u);
+  EXPECT_EQ(block.NumGroundPoints(), 3 * 4);
+
+  // The default rendered-large is 10 x 20 images of 1000 x 750 px.
+  const std::optional<SimulationPreset> large =
+      MakeSimulationPreset("rendered-large");
+  ASSERT_TRUE(large.has_value());
+  EXPECT_EQ(large->options.camera.width_px, 1000);
+  EXPECT_EQ(large->options.flights[0].strips.size(), 10u);
+
+  RenderedBlockShape bad;
+  bad.images_per_strip = 1;
+  EXPECT_THROW(MakeSimulationPreset("rendered-large", bad),
+               std::invalid_argument);
+  bad = RenderedBlockShape();
+  bad.num_strips = -3;
+  EXPECT_THROW(MakeSimulationPreset("rendered", bad), std::invalid_argument);
+  RenderedBlockShape strips_only;
+  strips_only.num_strips = 2;
+  EXPECT_THROW(MakeSimulationPreset("fredrikstad", strips_only),
+               std::invalid_argument);
+  EXPECT_FALSE(MakeSimulationPreset("no-such-preset").has_value());
 }
 
 }  // namespace
