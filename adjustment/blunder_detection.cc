@@ -116,6 +116,52 @@ Eigen::MatrixXd HatEntries(const ObservationRows& c,
   return h;
 }
 
+// A GCP, GNSS, IMU or GCP-image observation above the critical value.
+struct Candidate {
+  int index = -1;  // in state->observations
+  Observation* obs = nullptr;
+  int component = 0;
+  double value = 0.0;                     // |w| of that component
+  const ObservationRows* rows = nullptr;  // of the analysis, if any
+  Eigen::MatrixXd x;                      // S^-1 g^T once taken
+};
+
+// The most the observations `taken` can have shifted the |w| of
+// `candidate`: the sum over their components of |rho| |w|, rho exact where
+// both have rows (*exact counts those pairs), else bounded (*bounded); stops
+// once candidate.value - shift <= `threshold`.
+double MaxShift(const Candidate& candidate,
+                const std::vector<Candidate*>& taken,
+                double threshold,
+                int* exact,
+                int* bounded) {
+  const double r = candidate.obs->pass.redundancy[candidate.component];
+  double shift = 0.0;
+  for (const Candidate* other : taken) {
+    const ObservationPass& pass = other->obs->pass;
+    const int n = std::min(other->obs->size, 3);
+    if (candidate.rows != nullptr && other->rows != nullptr) {
+      const Eigen::MatrixXd h =
+          HatEntries(*candidate.rows, *other->rows, other->x);
+      for (int k = 0; k < n; ++k) {
+        const double rk = pass.redundancy[k];
+        if (!(rk > 0.0) || !(r > 0.0)) continue;
+        shift += std::abs(h(candidate.component, k)) / std::sqrt(rk * r) *
+                 std::abs(pass.normalized[k]);
+      }
+      ++*exact;
+    } else {
+      for (int k = 0; k < n; ++k) {
+        shift += NormalizedResidualCorrelationBound(pass.redundancy[k], r) *
+                 std::abs(pass.normalized[k]);
+      }
+      ++*bounded;
+    }
+    if (candidate.value - shift <= threshold) break;
+  }
+  return shift;
+}
+
 }  // namespace
 
 Eigen::MatrixXd HatMatrixBlock(const NormalAnalysis& analysis, int c, int a) {
@@ -150,14 +196,6 @@ int SnoopingRound(AdjustmentState* state,
     ++rejected;
   };
   // GCP, GNSS, IMU and GCP-image observations above the critical value.
-  struct Candidate {
-    int index = -1;  // in state->observations
-    Observation* obs = nullptr;
-    int component = 0;
-    double value = 0.0;                     // |w| of that component
-    const ObservationRows* rows = nullptr;  // of the analysis, if any
-    Eigen::MatrixXd x;                      // S^-1 g^T once taken
-  };
   std::vector<Candidate> candidates;
   std::unordered_map<int, std::pair<Observation*, int>> worst_tie;  // by point
   for (size_t index = 0; index < state->observations.size(); ++index) {
@@ -213,31 +251,8 @@ int SnoopingRound(AdjustmentState* state,
       ++deferred;
       continue;
     }
-    // The most the observations taken can have shifted this |w|.
-    const double r = candidate.obs->pass.redundancy[candidate.component];
-    double shift = 0.0;
-    for (const Candidate* other : taken) {
-      const ObservationPass& pass = other->obs->pass;
-      const int n = std::min(other->obs->size, 3);
-      if (candidate.rows != nullptr && other->rows != nullptr) {
-        const Eigen::MatrixXd h =
-            HatEntries(*candidate.rows, *other->rows, other->x);
-        for (int k = 0; k < n; ++k) {
-          const double rk = pass.redundancy[k];
-          if (!(rk > 0.0) || !(r > 0.0)) continue;
-          shift += std::abs(h(candidate.component, k)) / std::sqrt(rk * r) *
-                   std::abs(pass.normalized[k]);
-        }
-        ++exact;
-      } else {
-        for (int k = 0; k < n; ++k) {
-          shift += NormalizedResidualCorrelationBound(pass.redundancy[k], r) *
-                   std::abs(pass.normalized[k]);
-        }
-        ++bounded;
-      }
-      if (candidate.value - shift <= options.snooping_threshold) break;
-    }
+    const double shift = MaxShift(
+        candidate, taken, options.snooping_threshold, &exact, &bounded);
     if (candidate.value - shift <= options.snooping_threshold) continue;
     if (candidate.rows != nullptr && options.snoop_several_per_round) {
       // For the candidates after it.
