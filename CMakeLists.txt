@@ -5,6 +5,7 @@ project(aat VERSION 0.1.0 LANGUAGES CXX)
 option(AAT_BUILD_TESTS "Build the unit and integration tests" ON)
 option(AAT_WERROR "Treat compiler warnings as errors" OFF)
 option(AAT_FUZZ "Build the libFuzzer targets of the input readers (fuzz/; clang only)" OFF)
+option(AAT_MPI "Build the MPI workers of `mpirun -n N aat run` when MPI is found (docs/cluster.md)" ON)
 option(AAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test.sh --sanitize)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -30,6 +31,15 @@ find_package(exiv2 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(GeographicLib REQUIRED)
 find_package(Threads REQUIRED)
+# MPI is optional: without it `aat` is the same program, one process.
+if(AAT_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  message(STATUS "aat: MPI found (${MPIEXEC_EXECUTABLE}): building the MPI workers")
+else()
+  message(STATUS "aat: no MPI: aat runs as one process")
+endif()
 
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 

@@ -2,8 +2,10 @@
 aat_add_library(NAME aat_core
   SRCS
     atomic_file.h atomic_file.cc
+    byte_stream.h
     camera.h camera.cc
     colmap_camera.h colmap_camera.cc
+    distributed.h distributed.cc
     fault_injection.h fault_injection.cc
     geodesy.h geodesy.cc
     input_hasher.h input_hasher.cc
@@ -24,6 +26,7 @@ aat_add_library(NAME aat_core
 )
 
 aat_add_test(NAME core/atomic_file_test SRCS atomic_file_test.cc DEPS aat_core)
+aat_add_test(NAME core/distributed_test SRCS distributed_test.cc DEPS aat_core)
 aat_add_test(NAME core/colmap_camera_test SRCS colmap_camera_test.cc DEPS aat_core)
 aat_add_test(NAME core/input_hasher_test SRCS input_hasher_test.cc DEPS aat_core)
 aat_add_test(NAME core/rotation_test SRCS rotation_test.cc DEPS aat_core)

@@ -71,4 +71,14 @@ void FaultPoint(std::string_view what, std::string_view action) {
   if (count == settings.kill_at) std::raise(SIGKILL);
 }
 
+void WorkerItemFaultPoint() {
+  static const long kill_at = [] {
+    const char* n = std::getenv("AAT_KILL_WORKER_AT");
+    return n ? std::strtol(n, nullptr, 10) : 0L;
+  }();
+  if (kill_at <= 0) return;
+  static long count = 0;  // the worker's receiving thread only
+  if (++count == kill_at) std::raise(SIGKILL);
+}
+
 }  // namespace aat

@@ -17,6 +17,10 @@
 //                         to FILE (N counts from 1 in the process).
 //   AAT_KILL_AT=N         the process sends itself SIGKILL at its N-th
 //                         fault point (after tracing it).
+// And one for the workers of a distributed run (core/distributed.h), which
+// write nothing:
+//   AAT_KILL_WORKER_AT=N  a worker sends itself SIGKILL when it receives its
+//                         N-th item (WorkerItemFaultPoint).
 
 #include <string_view>
 
@@ -30,5 +34,8 @@ void SetFaultStage(std::string_view stage);
 // a caller builds no string while fault injection is off. Thread-safe; the
 // points are counted in the order they are reached.
 void FaultPoint(std::string_view what, std::string_view action = {});
+
+// A worker's receipt of an item (AAT_KILL_WORKER_AT).
+void WorkerItemFaultPoint();
 
 }  // namespace aat

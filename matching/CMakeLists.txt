@@ -35,6 +35,7 @@ aat_add_library(NAME aat_matching
     track_completion.h track_completion.cc
     track_footprint.h
     workspace.h workspace.cc
+    remote_stages.h remote_stages.cc
   DEPS
     aat_core
     ${OpenCV_LIBS}

@@ -2,12 +2,13 @@
 #include "matching/workspace.h"
 
 #include "core/atomic_file.h"
+#include "core/distributed.h"
 #include "core/logging.h"
-#include "core/parallel.h"
 #include "matching/area_matching.h"
 #include "matching/database.h"
 #include "matching/features.h"
 #include "matching/progress.h"
+#include "matching/remote_stages.h"
 #include "matching/tiepoint_quality.h"
 
 #include <opencv2/core.hpp>
@@ -287,6 +288,7 @@ std::string MatchStageReport::BriefReport() const {
     << (num_verified > 0 ? num_inliers / num_verified : 0)
     << " inliers/verified pair, "
     << (NumMatched() > 0 ? match_seconds / NumMatched() : 0.0) << " s/pair";
+  if (num_on_workers > 0) s << "; " << num_on_workers << " on the workers";
   return s.str();
 }
 
@@ -322,19 +324,11 @@ MatchStageReport MatchWorkspacePairs(
       features = db->ReadFeatures(id);
     }
     if (!features) return nullptr;
-    const Image& image = project.images[id - 1];
-    std::shared_ptr<const MatchableImage> prepared;
-    {
-      // FLANN draws from std::rand where it randomises (the single kd-tree
-      // of the default index does not; randomised kd-trees also shuffle
-      // from std::random_device, which no seed reaches): seeded per image,
-      // one image at a time.
-      static std::mutex index_mutex;
-      std::lock_guard<std::mutex> index_lock(index_mutex);
-      std::srand(static_cast<unsigned>(id));
-      prepared = std::make_shared<const MatchableImage>(PrepareForMatching(
-          id, project.CameraOf(image), std::move(*features), options));
-    }
+    const std::shared_ptr<const MatchableImage> prepared =
+        PrepareSeeded(id,
+                      project.CameraOf(project.images[id - 1]),
+                      std::move(*features),
+                      options);
     std::lock_guard<std::mutex> lock(mutex);
     return cache.emplace(id, prepared).first->second;
   };
@@ -342,26 +336,27 @@ MatchStageReport MatchWorkspacePairs(
   report.num_pairs = static_cast<int>(pairs.size());
   ProgressBar bar(
       "match", static_cast<int64_t>(pairs.size()), "pair", &log, 1.0);
-  ParallelFor(
-      static_cast<int64_t>(pairs.size()), options.num_threads, [&](int64_t i) {
-        const auto [id1, id2] = pairs[i];
-        const auto e1 = eos.find(id1), e2 = eos.find(id2);
-        const ExteriorOrientation* eo1 =
-            e1 == eos.end() ? nullptr : &e1->second;
-        const ExteriorOrientation* eo2 =
-            e2 == eos.end() ? nullptr : &e2->second;
-        // The prior epipolar geometry, and whether it can guide the pair
-        // (known from the cameras and EOs alone, before any feature is
-        // read).
-        std::optional<EpipolarPrior> prior;
-        const Camera& camera1 = project.CameraOf(project.images[id1 - 1]);
-        const Camera& camera2 = project.CameraOf(project.images[id2 - 1]);
-        if (eo1 && eo2) {
-          const double distance = std::max(
-              1.0,
-              0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
-                  terrain_height_m);
-          prior = PredictEpipolarGeometry(camera1,
+  // A pair's prior epipolar geometry (where it can guide the pair: known
+  // from the cameras and EOs alone, before any feature is read) and its
+  // stage hash; nullopt when the pair is unchanged (counted).
+  struct PairJob {
+    ImageId id1, id2;
+    std::optional<EpipolarPrior> prior;
+    std::string hash;
+  };
+  auto prepare = [&](int64_t i) -> std::optional<PairJob> {
+    PairJob job{pairs[i].first, pairs[i].second, std::nullopt, ""};
+    const auto e1 = eos.find(job.id1), e2 = eos.find(job.id2);
+    const ExteriorOrientation* eo1 = e1 == eos.end() ? nullptr : &e1->second;
+    const ExteriorOrientation* eo2 = e2 == eos.end() ? nullptr : &e2->second;
+    const Camera& camera1 = project.CameraOf(project.images[job.id1 - 1]);
+    const Camera& camera2 = project.CameraOf(project.images[job.id2 - 1]);
+    if (eo1 && eo2) {
+      const double distance = std::max(
+          1.0,
+          0.5 * (eo1->center_in_mapping.z() + eo2->center_in_mapping.z()) -
+              terrain_height_m);
+      job.prior = PredictEpipolarGeometry(camera1,
                                           *eo1,
                                           camera2,
                                           *eo2,
@@ -369,54 +364,102 @@ MatchStageReport MatchWorkspacePairs(
                                           terrain_height_m - terrain_range_m,
                                           terrain_height_m + terrain_range_m,
                                           options);
-          if (!PriorGuidanceApplies(*prior, camera1, camera2, options)) {
-            prior.reset();
-          }
-        }
-        std::string hash;
-        {
+      if (!PriorGuidanceApplies(*job.prior, camera1, camera2, options)) {
+        job.prior.reset();
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    job.hash = PairMatchingHash(db->ReadStageHash("extract", job.id1),
+                                db->ReadStageHash("extract", job.id2),
+                                job.prior ? eo1 : nullptr,
+                                job.prior ? eo2 : nullptr,
+                                terrain_height_m,
+                                terrain_range_m,
+                                options);
+    if (!force &&
+        db->ReadStageHash("match", Database::PairId(job.id1, job.id2)) ==
+            job.hash) {
+      ++report.num_skipped;
+      bar.Increment();
+      return std::nullopt;
+    }
+    return job;
+  };
+  auto count_missing = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++report.num_missing;
+    bar.Increment();
+  };
+  auto commit = [&](const PairJob& job, const PairMatchResult& result) {
+    std::lock_guard<std::mutex> lock(mutex);
+    // Matches and hash in one transaction: a kill leaves the pair undone.
+    Database::Transaction transaction(db);
+    db->WriteMatches(job.id1, job.id2, result.putative);
+    db->WriteTwoViewGeometry(job.id1, job.id2, result.geometry);
+    db->WriteMatchStats(job.id1, job.id2, result.stats);
+    db->WriteStageHash("match", Database::PairId(job.id1, job.id2), job.hash);
+    transaction.Commit();
+    (result.success ? report.num_verified : report.num_failed)++;
+    report.num_inliers += result.stats.num_inliers;
+    report.match_seconds += result.stats.seconds;
+    VLOG(1) << project.images[job.id1 - 1].name << " - "
+            << project.images[job.id2 - 1].name << ": " << result.BriefReport();
+    bar.Increment();
+  };
+  // On the workers of a distributed run (matching/remote_stages.h): the
+  // pair with the features each worker lacks.
+  TaskChannel* workers = ClusterWorkers();
+  MatchInputs inputs(workers ? workers->NumWorkers() : 0);
+  std::vector<std::optional<PairJob>> remote_jobs(pairs.size());
+  RemoteWork remote;
+  remote.kind = kMatchTask;
+  remote.input = [&](int64_t i, int worker) -> std::optional<std::string> {
+    std::optional<PairJob> job = prepare(i);
+    if (!job) return std::nullopt;
+    bool missing = false;
+    std::optional<std::string> input = inputs.Encode(
+        worker,
+        job->id1,
+        job->id2,
+        project.CameraOf(project.images[job->id1 - 1]),
+        project.CameraOf(project.images[job->id2 - 1]),
+        job->prior ? &*job->prior : nullptr,
+        options,
+        [&](ImageId id) {
           std::lock_guard<std::mutex> lock(mutex);
-          hash = PairMatchingHash(db->ReadStageHash("extract", id1),
-                                  db->ReadStageHash("extract", id2),
-                                  prior ? eo1 : nullptr,
-                                  prior ? eo2 : nullptr,
-                                  terrain_height_m,
-                                  terrain_range_m,
-                                  options);
-          if (!force &&
-              db->ReadStageHash("match", Database::PairId(id1, id2)) == hash) {
-            ++report.num_skipped;
-            bar.Increment();
-            return;
-          }
-        }
-        const auto m1 = load(id1), m2 = load(id2);
+          return db->ReadFeatures(id);
+        },
+        &missing);
+    if (missing) count_missing();
+    if (input) remote_jobs[i] = std::move(job);
+    return input;
+  };
+  remote.done = [&](int64_t i, const std::string& output) {
+    commit(*remote_jobs[i], DecodeMatchOutput(output));
+    remote_jobs[i].reset();
+    std::lock_guard<std::mutex> lock(mutex);
+    ++report.num_on_workers;
+  };
+  DistributedFor(
+      static_cast<int64_t>(pairs.size()),
+      options.num_threads,
+      workers,
+      remote,
+      [&](int64_t i) {
+        const std::optional<PairJob> job = prepare(i);
+        if (!job) return;
+        const auto m1 = load(job->id1), m2 = load(job->id2);
         if (!m1 || !m2) {
-          std::lock_guard<std::mutex> lock(mutex);
-          ++report.num_missing;
-          bar.Increment();
+          count_missing();
           return;
         }
         // OpenCV's robust estimators draw from the thread's cv::theRNG():
         // seeded per pair, a pair's result does not depend on which pairs
         // the thread matched before (resumption gives the same matches).
-        cv::theRNG().state = 0x9E3779B97F4A7C15ull ^ Database::PairId(id1, id2);
-        const PairMatchResult result =
-            MatchImagePair(*m1, *m2, prior ? &*prior : nullptr, options);
-        std::lock_guard<std::mutex> lock(mutex);
-        // Matches and hash in one transaction: a kill leaves the pair undone.
-        Database::Transaction transaction(db);
-        db->WriteMatches(id1, id2, result.putative);
-        db->WriteTwoViewGeometry(id1, id2, result.geometry);
-        db->WriteMatchStats(id1, id2, result.stats);
-        db->WriteStageHash("match", Database::PairId(id1, id2), hash);
-        transaction.Commit();
-        (result.success ? report.num_verified : report.num_failed)++;
-        report.num_inliers += result.stats.num_inliers;
-        report.match_seconds += result.stats.seconds;
-        VLOG(1) << project.images[id1 - 1].name << " - "
-                << project.images[id2 - 1].name << ": " << result.BriefReport();
-        bar.Increment();
+        cv::theRNG().state = PairSeed(job->id1, job->id2);
+        commit(*job,
+               MatchImagePair(
+                   *m1, *m2, job->prior ? &*job->prior : nullptr, options));
       });
   bar.Finish();
   return report;
@@ -428,6 +471,7 @@ std::string ExtractStageReport::BriefReport() const {
     << (num_extracted > 0 ? num_keypoints / num_extracted : 0)
     << " keypoints/image), " << num_skipped << " unchanged, " << failed.size()
     << " failed, " << seconds << " s";
+  if (num_on_workers > 0) s << "; " << num_on_workers << " on the workers";
   if (!failed.empty()) {
     s << "; images without features (the run goes on without them):";
     for (const std::string& name : failed) s << " " << name;
@@ -490,40 +534,80 @@ ExtractStageReport ExtractWorkspaceFeatures(
   ExtractStageReport report;
   ProgressBar bar(
       "extract", static_cast<int64_t>(project.images.size()), "img", &log, 1.0);
-  ParallelFor(
+  auto path_of = [&](int64_t i) {
+    return project.images_dir + "/" + project.images[i].name;
+  };
+  // The image's stage hash; "" when it is unchanged (counted).
+  auto changed = [&](int64_t i) -> std::string {
+    const Image& image = project.images[i];
+    const std::string hash = FeatureExtractionHash(path_of(i), options);
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
+        db->NumKeypoints(image.image_id) > 0) {
+      ++report.num_skipped;
+      bar.Increment();
+      return "";
+    }
+    return hash;
+  };
+  auto commit =
+      [&](int64_t i, const std::string& hash, const FeatureSet& features) {
+        std::lock_guard<std::mutex> lock(mutex);
+        // Features and hash in one transaction: a kill leaves the old state (no
+        // hash, so the next run redoes the image).
+        Database::Transaction transaction(db);
+        db->WriteFeatures(project.images[i].image_id, features);
+        db->WriteStageHash("extract", project.images[i].image_id, hash);
+        transaction.Commit();
+        ++report.num_extracted;
+        report.num_keypoints += static_cast<int64_t>(features.size());
+        bar.Increment();
+      };
+  auto fail = [&](int64_t i, const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex);
+    LOG(ERROR) << "image " << project.images[i].name << " skipped: " << what;
+    report.failed.push_back(project.images[i].name);
+    bar.Increment();
+  };
+  // On the workers of a distributed run (matching/remote_stages.h): the
+  // image's absolute path on the shared file system.
+  std::vector<std::string> remote_hashes(project.images.size());
+  RemoteWork remote;
+  remote.kind = kExtractTask;
+  remote.input = [&](int64_t i, int) -> std::optional<std::string> {
+    std::string hash = changed(i);
+    if (hash.empty()) return std::nullopt;
+    remote_hashes[i] = std::move(hash);
+    return EncodeExtractInput(std::filesystem::absolute(path_of(i)).string(),
+                              options);
+  };
+  remote.done = [&](int64_t i, const std::string& output) {
+    const ExtractOutput out = DecodeExtractOutput(output);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++report.num_on_workers;
+    }
+    if (out.features) {
+      commit(i, remote_hashes[i], *out.features);
+    } else {
+      fail(i, out.error);
+    }
+  };
+  DistributedFor(
       static_cast<int64_t>(project.images.size()),
       options.num_threads,
+      ClusterWorkers(),
+      remote,
       [&](int64_t i) {
-        const Image& image = project.images[i];
-        const std::string path = project.images_dir + "/" + image.name;
-        const std::string hash = FeatureExtractionHash(path, options);
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!force && db->ReadStageHash("extract", image.image_id) == hash &&
-              db->NumKeypoints(image.image_id) > 0) {
-            ++report.num_skipped;
-            bar.Increment();
-            return;
-          }
-        }
+        const std::string hash = changed(i);
+        if (hash.empty()) return;
         try {
-          const FeatureSet features =
-              ExtractFeatures(ReadImageForExtraction(path), options);
-          std::lock_guard<std::mutex> lock(mutex);
-          // Features and hash in one transaction: a kill leaves the old
-          // state (no hash, so the next run redoes the image).
-          Database::Transaction transaction(db);
-          db->WriteFeatures(image.image_id, features);
-          db->WriteStageHash("extract", image.image_id, hash);
-          transaction.Commit();
-          ++report.num_extracted;
-          report.num_keypoints += static_cast<int64_t>(features.size());
+          commit(i,
+                 hash,
+                 ExtractFeatures(ReadImageForExtraction(path_of(i)), options));
         } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(mutex);
-          LOG(ERROR) << "image " << image.name << " skipped: " << e.what();
-          report.failed.push_back(image.name);
+          fail(i, e.what());
         }
-        bar.Increment();
       });
   bar.Finish();
   // In name order, whichever thread finished first.

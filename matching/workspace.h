@@ -114,6 +114,7 @@ struct MatchStageReport {
   int num_missing = 0;  // an image without features
   int64_t num_inliers = 0;
   double match_seconds = 0.0;  // summed over matched pairs
+  int num_on_workers = 0;      // matched by a distributed run's workers
   int NumMatched() const { return num_verified + num_failed; }
   std::string BriefReport() const;
 };
@@ -153,6 +154,7 @@ struct ExtractStageReport {
   int num_skipped = 0;  // unchanged
   std::vector<std::string> failed;
   int64_t num_keypoints = 0;  // of the extracted images
+  int num_on_workers = 0;     // extracted by a distributed run's workers
   double seconds = 0.0;
   std::string BriefReport() const;
 };

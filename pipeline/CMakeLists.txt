@@ -37,6 +37,12 @@ target_compile_definitions(aat_pipeline PRIVATE
 add_executable(aat main.cc)
 target_compile_options(aat PRIVATE ${AAT_WARNING_FLAGS})
 target_link_libraries(aat PRIVATE aat_pipeline)
+if(MPI_CXX_FOUND)
+  target_sources(aat PRIVATE mpi_cluster.h mpi_cluster.cc)
+  target_compile_options(aat PRIVATE ${AAT_WARNING_FLAGS})
+  target_link_libraries(aat PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(aat PRIVATE AAT_WITH_MPI)
+endif()
 
 aat_add_test(NAME pipeline/retrack_test SRCS retrack_test.cc DEPS aat_pipeline)
 aat_add_test(NAME pipeline/initial_orientation_test SRCS initial_orientation_test.cc DEPS aat_pipeline)
