@@ -61,6 +61,7 @@ aat_add_test(NAME matching/features_test SRCS features_test.cc synthetic_views.h
 aat_add_test(NAME matching/descriptor_dots_test SRCS descriptor_dots_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/exhaustive_search_test SRCS exhaustive_search_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/matcher_test SRCS matcher_test.cc synthetic_views.h DEPS aat_matching)
+aat_add_test(NAME matching/remote_stages_test SRCS remote_stages_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/tracks_test SRCS tracks_test.cc DEPS aat_matching)
 aat_add_test(NAME matching/area_matching_test SRCS area_matching_test.cc synthetic_views.h DEPS aat_matching)
 aat_add_test(NAME matching/track_completion_test SRCS track_completion_test.cc DEPS aat_matching)

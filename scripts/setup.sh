@@ -19,6 +19,11 @@ PACKAGES=(
   colmap python3 python3-numpy python3-matplotlib
   gdal-bin chromium
 )
+# Open MPI for `mpirun -n N aat run` (docs/cluster.md) and its test; aat
+# builds without it (AAT_MPI_PACKAGES=1: scripts/test.sh).
+if [ "${AAT_MPI_PACKAGES:-0}" = 1 ]; then
+  PACKAGES+=(openmpi-bin libopenmpi-dev)
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -22,7 +22,9 @@ if [ "${1:-}" = "--sanitize" ]; then
   export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
   exec ctest --test-dir "$SANITIZE_DIR" --output-on-failure -j"$(nproc)" "$@"
 fi
-AAT_WERROR=ON scripts/setup.sh
+# With Open MPI: the suite includes `mpirun -n 3 aat run` (integration/
+# mpi_run_test).
+AAT_MPI_PACKAGES=1 AAT_WERROR=ON scripts/setup.sh
 # The sources as .clang-format says (STYLE.md); scripts/format.sh fixes them.
 scripts/format.sh --check
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j"$(nproc)" "$@"

@@ -52,3 +52,15 @@ if(TARGET integration_real_folders_test)
   target_compile_definitions(integration_real_folders_test PRIVATE
     AAT_COLMAP_REFERENCE_DEFAULT="${CMAKE_BINARY_DIR}/colmap_reference")
 endif()
+# `mpirun -n 2/3 aat run` against one process (issue 16, docs/cluster.md);
+# only where aat is built with MPI.
+if(MPI_CXX_FOUND)
+  aat_add_test(NAME integration/mpi_run_test
+               SRCS integration/mpi_run_test.cc integration/handmade_block.cc
+               DEPS aat_io aat_matching aat_simulation SQLite::SQLite3)
+  if(TARGET integration_mpi_run_test)
+    add_dependencies(integration_mpi_run_test aat)
+    set_property(TEST integration/mpi_run_test APPEND PROPERTY
+      ENVIRONMENT "AAT_MPIEXEC=${MPIEXEC_EXECUTABLE}")
+  endif()
+endif()
