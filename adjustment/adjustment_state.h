@@ -216,8 +216,9 @@ struct NormalAnalysis {
   InverseSubset q;  // inverse of the reduced normal matrix (unscaled)
   std::vector<std::string> rank_messages;
   std::vector<std::string> unobserved;
-  // The sparse factorisation of the inversion (null: q is dense) and its
-  // scale: S^-1 b = D (D S D)^-1 D b (SolveReduced).
+  // The sparse factorisation of the inversion (null: q is dense, or the
+  // analysis is not for several-per-round snooping) and its scale: S^-1 b =
+  // D (D S D)^-1 D b (SolveReduced).
   std::shared_ptr<const Eigen::SimplicialLLT<Eigen::SparseMatrix<double>,
                                              Eigen::Lower,
                                              Eigen::AMDOrdering<int>>>

@@ -19,6 +19,7 @@
 
 #include <cmath>
 #include <map>
+#include <memory>
 #include <vector>
 
 namespace aat {
@@ -525,21 +526,40 @@ TEST(NormalAnalysis, RedundancyNumbersEqualADenseInverseOfCeresJacobian) {
   EXPECT_EQ(points, 20);
 }
 
-TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
-  SyntheticBlockOptions block_options = SmallBlockOptions();
-  SyntheticBlock block = MakeSyntheticBlock(block_options);
-  Image& bad = block.project.images[3];
+// The snooping-step tests' set-up: the small block (as the test changed
+// it) solved with calibration set 6 and analysed, tie points not snooped.
+class SnoopingStepTest : public ::testing::Test {
+ protected:
+  SnoopingStepTest()
+      : block_(MakeSyntheticBlock(SmallBlockOptions())),
+        options_(SnoopingOptions()),
+        config_(*BundleAdjustmentConfig::FromCalibrationSet("6")) {}
+  static BundleAdjustmentOptions SnoopingOptions() {
+    BundleAdjustmentOptions options = OneThread();
+    options.snoop_tie_points = false;
+    return options;
+  }
+  void SolveAndAnalyse() {
+    state_ =
+        std::make_unique<AdjustmentState>(options_, config_, block_.project);
+    bool ok = false;
+    SolveSmallBlock(state_.get(), block_, &ok);
+    ASSERT_TRUE(ok);
+    ASSERT_TRUE(AnalyseNormals(state_.get(), &analysis_, false));
+  }
+  SyntheticBlock block_;
+  const BundleAdjustmentOptions options_;
+  const BundleAdjustmentConfig config_;
+  std::unique_ptr<AdjustmentState> state_;
+  NormalAnalysis analysis_;
+};
+
+TEST_F(SnoopingStepTest, SnoopingRoundRejectsThePlantedGnssBlunder) {
+  Image& bad = block_.project.images[3];
   bad.gnss_imu.position_in_mapping.x() += 2.0;  // 20 sigma
-  BundleAdjustmentOptions options = OneThread();
-  options.snoop_tie_points = false;
-  const BundleAdjustmentConfig config =
-      *BundleAdjustmentConfig::FromCalibrationSet("6");
-  AdjustmentState state(options, config, block.project);
-  bool ok = false;
-  SolveSmallBlock(&state, block, &ok);
-  ASSERT_TRUE(ok);
-  NormalAnalysis analysis;
-  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+  ASSERT_NO_FATAL_FAILURE(SolveAndAnalyse());
+  AdjustmentState& state = *state_;
+  NormalAnalysis& analysis = analysis_;
   ASSERT_EQ(SnoopingRound(&state, analysis, 1), 1);
   ASSERT_EQ(state.summary.rejected.size(), 1u);
   const RejectedObservation& r = state.summary.rejected[0];
@@ -562,18 +582,10 @@ TEST(BlunderDetection, SnoopingRoundRejectsThePlantedGnssBlunder) {
 // redundancy of 0.99 (their correlation bound, 0.01, would let all four go
 // together): the round takes the GCP's coordinates and the GNSS position and
 // leaves the ray and the attitude for the next round.
-TEST(BlunderDetection, OneObservationPerPointAndImageInARound) {
-  const SyntheticBlock block = MakeSyntheticBlock(SmallBlockOptions());
-  BundleAdjustmentOptions options = OneThread();
-  options.snoop_tie_points = false;
-  const BundleAdjustmentConfig config =
-      *BundleAdjustmentConfig::FromCalibrationSet("6");
-  AdjustmentState state(options, config, block.project);
-  bool ok = false;
-  SolveSmallBlock(&state, block, &ok);
-  ASSERT_TRUE(ok);
-  NormalAnalysis analysis;
-  ASSERT_TRUE(AnalyseNormals(&state, &analysis, false));
+TEST_F(SnoopingStepTest, OneObservationPerPointAndImageInARound) {
+  ASSERT_NO_FATAL_FAILURE(SolveAndAnalyse());
+  AdjustmentState& state = *state_;
+  NormalAnalysis& analysis = analysis_;
   // A GCP's coordinates and one of its rays; GNSS and IMU of another image.
   auto find = [&state](auto predicate) {
     for (size_t k = 0; k < state.observations.size(); ++k) {

@@ -254,8 +254,9 @@ int SnoopingRound(AdjustmentState* state,
     const double shift = MaxShift(
         candidate, taken, options.snooping_threshold, &exact, &bounded);
     if (candidate.value - shift <= options.snooping_threshold) continue;
-    if (candidate.rows != nullptr && options.snoop_several_per_round) {
-      // For the candidates after it.
+    if (candidate.rows != nullptr) {
+      // For the candidates after it (rows exist only when several are
+      // taken per round).
       candidate.x = SolveRows(analysis, *candidate.rows);
     }
     taken.push_back(&candidate);

@@ -28,6 +28,12 @@ namespace aat {
 namespace internal {
 namespace {
 
+// Whether an analysis keeps what several-per-round data snooping needs: the
+// candidates' rows (NormalAnalysis::candidate_rows) and the sparse factor.
+bool KeepsSnoopingRows(const BundleAdjustmentOptions& options) {
+  return options.data_snooping && options.snoop_several_per_round;
+}
+
 // Names the parameters of a null-space direction: calibration parameters by
 // name (largest first), orientation parameters of images counted by kind
 // ("24 images' X0").
@@ -522,8 +528,12 @@ bool NormalAnalyser::Invert(const ReducedNormalMatrix& reduced) {
         VLOG(1) << "normal analysis: sparse factor " << l.nonZeros()
                 << " non-zeros at " << SecondsSince(timer_) << " s";
         analysis_->q = InverseSubset::FromCholeskyFactor(l, perm, d);
-        analysis_->factor = factor;
-        analysis_->factor_scale = d;
+        // Kept for the hat-matrix entries of several-per-round snooping
+        // only (about 20 MB at 1,000 images).
+        if (KeepsSnoopingRows(state_->options)) {
+          analysis_->factor = factor;
+          analysis_->factor_scale = d;
+        }
         solved = true;
       }
     }
@@ -589,8 +599,7 @@ void NormalAnalyser::ComputeRedundancy(const ReducedNormalMatrix& q_blocks) {
                                    Eigen::Matrix3d::Zero());
   state_->point_covariance_valid.assign(state_->points.size(), 0);
   const BundleAdjustmentOptions& options = state_->options;
-  const bool keep_candidates =
-      options.data_snooping && options.snoop_several_per_round;
+  const bool keep_candidates = KeepsSnoopingRows(options);
   analysis_->candidate_rows.clear();
   std::mutex candidates_mutex;
   RunParallel([&](int, int task) {

@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <climits>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <list>
 #include <stdexcept>
@@ -82,6 +84,10 @@ class MpiCluster::Transport : public TaskChannel, public WorkerEnd {
     return ReceiveFrom(0, &source, message);
   }
 
+  int64_t bytes_sent() const { return bytes_sent_; }
+  int64_t bytes_received() const { return bytes_received_; }
+  int64_t messages_sent() const { return messages_sent_; }
+
   void WaitForSends() {
     for (Pending& p : pending_) MPI_Wait(&p.request, MPI_STATUS_IGNORE);
     pending_.clear();
@@ -99,6 +105,8 @@ class MpiCluster::Transport : public TaskChannel, public WorkerEnd {
                                std::to_string(message.size()) +
                                " bytes (at most 2 GiB)");
     }
+    bytes_sent_ += static_cast<int64_t>(message.size());
+    ++messages_sent_;
     pending_.push_back({std::move(message), MPI_REQUEST_NULL});
     Pending& p = pending_.back();
     Check(MPI_Isend(p.bytes.data(),
@@ -140,12 +148,14 @@ class MpiCluster::Transport : public TaskChannel, public WorkerEnd {
                    MPI_STATUS_IGNORE),
           "receive");
     *source = status.MPI_SOURCE;
+    bytes_received_ += count;
     return true;
   }
 
   int rank_;
   std::vector<int> slots_;
   std::list<Pending> pending_;
+  int64_t bytes_sent_ = 0, bytes_received_ = 0, messages_sent_ = 0;
 };
 
 MpiCluster::MpiCluster(int* argc, char*** argv) {
@@ -176,6 +186,14 @@ MpiCluster::~MpiCluster() {
     for (int w = 0; w < transport_->NumWorkers(); ++w) {
       transport_->Send(w, StopMessage());
     }
+    // What crossed rank 0's link: the figure a cluster's network must carry.
+    std::fprintf(stderr,
+                 "mpi: %d ranks; rank 0 sent %.1f MB in %lld messages, "
+                 "received %.1f MB\n",
+                 size_,
+                 transport_->bytes_sent() / 1e6,
+                 static_cast<long long>(transport_->messages_sent()),
+                 transport_->bytes_received() / 1e6);
   }
   transport_->WaitForSends();
   transport_.reset();

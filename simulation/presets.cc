@@ -167,10 +167,6 @@ SimulationPreset MakeRenderedPreset(const RenderedPresetParams& params) {
   return preset;
 }
 
-}  // namespace
-
-namespace {
-
 RenderedPresetParams RenderedSmallParams() {
   RenderedPresetParams params;
   params.name = "rendered-small";
