@@ -314,7 +314,23 @@ MatchStageReport MatchWorkspacePairs(
                        std::max(ia->second, ib->second));
   }
   std::mutex mutex;  // database, cache and counters
+  // The images prepared for matching (descriptor index and float
+  // descriptors, about 4 MB per image at 8,000 features), each dropped when
+  // the last of its pairs is done: in the pair list's order (by image id)
+  // only a window of images, not the block, is held at once.
   std::map<ImageId, std::shared_ptr<const MatchableImage>> cache;
+  std::map<ImageId, int> pairs_left;
+  for (const auto& [id1, id2] : pairs) {
+    ++pairs_left[id1];
+    ++pairs_left[id2];
+  }
+  MatchStageReport report;
+  // With `mutex` held: a pair is done, wherever it was matched.
+  auto release_locked = [&](ImageId id1, ImageId id2) {
+    for (const ImageId id : {id1, id2}) {
+      if (--pairs_left[id] == 0) cache.erase(id);
+    }
+  };
   auto load = [&](ImageId id) -> std::shared_ptr<const MatchableImage> {
     std::optional<FeatureSet> features;
     {
@@ -330,9 +346,11 @@ MatchStageReport MatchWorkspacePairs(
                       std::move(*features),
                       options);
     std::lock_guard<std::mutex> lock(mutex);
-    return cache.emplace(id, prepared).first->second;
+    const auto it = cache.emplace(id, prepared).first;
+    report.max_prepared_images =
+        std::max(report.max_prepared_images, static_cast<int>(cache.size()));
+    return it->second;
   };
-  MatchStageReport report;
   report.num_pairs = static_cast<int>(pairs.size());
   ProgressBar bar(
       "match", static_cast<int64_t>(pairs.size()), "pair", &log, 1.0);
@@ -380,18 +398,21 @@ MatchStageReport MatchWorkspacePairs(
         db->ReadStageHash("match", Database::PairId(job.id1, job.id2)) ==
             job.hash) {
       ++report.num_skipped;
+      release_locked(job.id1, job.id2);
       bar.Increment();
       return std::nullopt;
     }
     return job;
   };
-  auto count_missing = [&] {
+  auto count_missing = [&](const PairJob& job) {
     std::lock_guard<std::mutex> lock(mutex);
     ++report.num_missing;
+    release_locked(job.id1, job.id2);
     bar.Increment();
   };
   auto commit = [&](const PairJob& job, const PairMatchResult& result) {
     std::lock_guard<std::mutex> lock(mutex);
+    release_locked(job.id1, job.id2);
     // Matches and hash in one transaction: a kill leaves the pair undone.
     Database::Transaction transaction(db);
     db->WriteMatches(job.id1, job.id2, result.putative);
@@ -430,7 +451,7 @@ MatchStageReport MatchWorkspacePairs(
           return db->ReadFeatures(id);
         },
         &missing);
-    if (missing) count_missing();
+    if (missing) count_missing(*job);
     if (input) remote_jobs[i] = std::move(job);
     return input;
   };
@@ -450,7 +471,7 @@ MatchStageReport MatchWorkspacePairs(
         if (!job) return;
         const auto m1 = load(job->id1), m2 = load(job->id2);
         if (!m1 || !m2) {
-          count_missing();
+          count_missing(*job);
           return;
         }
         // OpenCV's robust estimators draw from the thread's cv::theRNG():

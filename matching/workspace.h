@@ -115,6 +115,9 @@ struct MatchStageReport {
   int64_t num_inliers = 0;
   double match_seconds = 0.0;  // summed over matched pairs
   int num_on_workers = 0;      // matched by a distributed run's workers
+  // The most images prepared for matching at once in this process (the
+  // match stage's memory: about 4 MB each at 8,000 features).
+  int max_prepared_images = 0;
   int NumMatched() const { return num_verified + num_failed; }
   std::string BriefReport() const;
 };

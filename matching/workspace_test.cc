@@ -195,6 +195,42 @@ TEST_F(WorkspaceMatchTest, ExhaustivePairsKeepTheirMatchesWhateverTheEos) {
   }
 }
 
+// The match stage's memory follows the pair list, not the block: a strip of
+// 30 images, each paired with its next two, holds only the images of the
+// pairs in progress (each dropped after its last pair), and verifies every
+// pair.
+TEST_F(WorkspaceMatchTest, PreparedImagesAreDroppedAfterTheirLastPair) {
+  constexpr int kImages = 30;
+  const Camera camera = SyntheticPlaneScene::MakeCamera();
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (int i = 3; i < kImages; ++i) {
+    Image image;
+    image.image_id = i + 1;
+    image.name = "s" + std::to_string(i) + ".png";
+    image.camera_id = camera.camera_id;
+    project_.images.push_back(image);
+    // The features of view i % 3: each image of the strip as one of the
+    // three views.
+    db_->WriteImage(i + 1, image.name, camera.camera_id);
+    db_->WriteFeatures(i + 1, (*features_)[i % 3]);
+    db_->WriteStageHash("extract", i + 1, "features " + std::to_string(i % 3));
+  }
+  for (int i = 0; i + 1 < kImages; ++i) {
+    for (int j = i + 1; j <= std::min(i + 2, kImages - 1); ++j) {
+      pairs.emplace_back(project_.images[i].name, project_.images[j].name);
+    }
+  }
+  WritePairsFile(paths_->pairs, pairs);
+  MatchingOptions options;
+  options.num_threads = 2;
+  const MatchStageReport report = Match({}, options);  // exhaustive
+  EXPECT_EQ(report.num_pairs, 2 * kImages - 3);
+  EXPECT_EQ(report.num_verified, report.num_pairs) << report.BriefReport();
+  // Three images per pair window, one more per thread at most.
+  EXPECT_GE(report.max_prepared_images, 3);
+  EXPECT_LE(report.max_prepared_images, 5);
+}
+
 // A workspace database is claimed by its first project and refused to
 // another project's images, to another workspace format and when it has
 // images but no record (an older aat, COLMAP); the refused one is left as
