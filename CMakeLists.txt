@@ -71,7 +71,7 @@ endif()
 if(AAT_BUILD_TESTS)
   add_library(aat_testing STATIC tests/gtest_main.cc tests/test_utils.h tests/test_utils.cc)
   target_include_directories(aat_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(aat_testing PUBLIC GTest::gtest GTest::gmock glog::glog)
+  target_link_libraries(aat_testing PUBLIC GTest::gtest GTest::gmock glog::glog SQLite::SQLite3)
 endif()
 
 add_subdirectory(core)

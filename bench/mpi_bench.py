@@ -28,35 +28,17 @@ import csv
 import os
 import re
 import shutil
-import subprocess
 import sys
 import tempfile
-import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from scaling_bench import STAGE, PAIRS  # noqa: E402
+from scaling_bench import PAIRS, STAGE, run  # noqa: E402
 
 WORKERS = re.compile(r"^(extract|match): .*; (\d+) on the workers")
 LINK = re.compile(r"^mpi: (\d+) ranks; rank 0 sent ([0-9.]+) MB in (\d+) "
                   r"messages, received ([0-9.]+) MB")
 KEYPOINTS = re.compile(r"^extract: \d+ images extracted \((\d+) keypoints")
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
-
-
-def run(cmd, log_path, env=None):
-    full_env = dict(os.environ)
-    full_env.update(env or {})
-    start = time.monotonic()
-    with open(log_path, "w") as log:
-        proc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT,
-                              text=True, env=full_env)
-    seconds = time.monotonic() - start
-    with open(log_path) as log:
-        text = log.read()
-    if proc.returncode != 0:
-        sys.exit("failed (exit %d): %s\nsee %s" %
-                 (proc.returncode, " ".join(cmd), log_path))
-    return seconds, text
 
 
 def read_orientation(path):
@@ -121,8 +103,9 @@ def main():
     for k, (name, launcher, flags, env) in enumerate(configs):
         run_dir = os.path.join(out, "run%d" % k)
         shutil.rmtree(run_dir, ignore_errors=True)
-        wall, text = run(launcher + ["run", project, "--out", run_dir] + flags,
-                         os.path.join(out, "run%d.log" % k), env)
+        wall, _, text = run(
+            launcher + ["run", project, "--out", run_dir] + flags,
+            os.path.join(out, "run%d.log" % k), env)
         row = {"config": name, "wall_s": wall, "extract_s": 0.0,
                "match_s": 0.0, "extract_remote": 0, "match_remote": 0,
                "sent_mb": 0.0, "received_mb": 0.0, "dir": run_dir}

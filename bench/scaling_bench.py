@@ -43,12 +43,16 @@ def shape_of(n):
     return strips, max(2, round(n / strips))
 
 
-def run(cmd, log_path):
-    """Runs cmd under GNU time; returns (seconds, peak MiB, output)."""
+def run(cmd, log_path, env=None):
+    """Runs cmd under GNU time (with `env` added to the environment);
+    returns (seconds, peak MiB, output)."""
+    full_env = dict(os.environ)
+    full_env.update(env or {})
     start = time.monotonic()
     with open(log_path, "w") as log:
         proc = subprocess.run(["/usr/bin/time", "-v"] + cmd, stdout=log,
-                              stderr=subprocess.STDOUT, text=True)
+                              stderr=subprocess.STDOUT, text=True,
+                              env=full_env)
     seconds = time.monotonic() - start
     with open(log_path) as log:
         text = log.read()

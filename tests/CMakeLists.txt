@@ -57,7 +57,7 @@ endif()
 if(MPI_CXX_FOUND)
   aat_add_test(NAME integration/mpi_run_test
                SRCS integration/mpi_run_test.cc integration/handmade_block.cc
-               DEPS aat_io aat_matching aat_simulation SQLite::SQLite3)
+               DEPS aat_io aat_matching aat_simulation)
   if(TARGET integration_mpi_run_test)
     add_dependencies(integration_mpi_run_test aat)
     set_property(TEST integration/mpi_run_test APPEND PROPERTY

@@ -2,6 +2,7 @@
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <algorithm>
 #include <array>
@@ -67,6 +68,27 @@ std::string AatExecutable() {
 std::string SharedDataDir() {
   const fs::path candidate = fs::path(SourceDir()) / ".." / "shared" / "data";
   return fs::is_directory(candidate) ? fs::canonical(candidate).string() : "";
+}
+
+std::string SqliteIntegrityCheck(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) !=
+      SQLITE_OK) {
+    sqlite3_close(db);
+    return "cannot open";
+  }
+  std::string result;
+  sqlite3_exec(
+      db,
+      "PRAGMA integrity_check;",
+      [](void* out, int, char** values, char**) {
+        *static_cast<std::string*>(out) += values[0] ? values[0] : "?";
+        return 0;
+      },
+      &result,
+      nullptr);
+  sqlite3_close(db);
+  return result;
 }
 
 int RunCommand(const std::string& command, std::string* output) {

@@ -44,6 +44,11 @@ double ExpectSameNumbers(const std::string& a,
 // `text` with every number replaced by '#'.
 std::string WithoutNumbers(const std::string& text);
 
+// SQLite's own check of a database file (opened for writing, so that a
+// killed transaction's journal is rolled back first, as the next run
+// would): "ok" or what is wrong ("cannot open").
+std::string SqliteIntegrityCheck(const std::string& path);
+
 // Runs a shell command, returns its exit code; stdout+stderr go to *output.
 int RunCommand(const std::string& command, std::string* output);
 

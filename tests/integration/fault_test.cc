@@ -157,28 +157,6 @@ Comparison ExpectAsReference(const std::string& out,
   return c;
 }
 
-// SQLite's own check of a database file: "ok" or what is wrong.
-std::string IntegrityCheck(const std::string& path) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) !=
-      SQLITE_OK) {
-    sqlite3_close(db);
-    return "cannot open";
-  }
-  std::string result;
-  sqlite3_exec(
-      db,
-      "PRAGMA integrity_check;",
-      [](void* out, int, char** values, char**) {
-        *static_cast<std::string*>(out) += values[0] ? values[0] : "?";
-        return 0;
-      },
-      &result,
-      nullptr);
-  sqlite3_close(db);
-  return result;
-}
-
 // A small tmpfs of its own (mount(2); root or CAP_SYS_ADMIN): a disk that
 // fills up, a file system that turns read-only. Unmounted when destroyed.
 class SmallFileSystem {
@@ -284,7 +262,7 @@ int ExpectCompleteFiles(const std::string& out, const std::string& reference) {
     if (IsTemporary(name) || name == ".aat.lock") continue;
     if (IsDatabase(file)) {
       if (file == "workspace/database.db") {
-        EXPECT_EQ(IntegrityCheck(out + "/" + file), "ok") << out;
+        EXPECT_EQ(testing::SqliteIntegrityCheck(out + "/" + file), "ok") << out;
       }
       continue;
     }

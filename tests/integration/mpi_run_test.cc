@@ -18,7 +18,6 @@
 #include "tests/test_utils.h"
 
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <cmath>
 #include <cstdio>
@@ -92,27 +91,6 @@ void PrintStageLines(const std::string& label, const std::string& log) {
       std::printf("[ %s ] %s\n", label.c_str(), line.c_str());
     }
   }
-}
-
-bool IntegrityOk(const std::string& db_path) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) !=
-      SQLITE_OK) {
-    sqlite3_close(db);
-    return false;
-  }
-  std::string result;
-  sqlite3_exec(
-      db,
-      "PRAGMA integrity_check;",
-      [](void* out, int, char** values, char**) {
-        *static_cast<std::string*>(out) += values[0] ? values[0] : "";
-        return 0;
-      },
-      &result,
-      nullptr);
-  sqlite3_close(db);
-  return result == "ok";
 }
 
 // Every feature, match and two-view geometry of two workspace databases
@@ -256,7 +234,8 @@ TEST_F(MpiRunTest, AKilledWorkerFailsTheRunAndTheRerunResumes) {
   PrintStageLines("killed", log);
   EXPECT_FALSE(fs::exists(out + "/workspace/tiepoints_image.csv"));
   ASSERT_TRUE(fs::exists(out + "/workspace/database.db"));
-  EXPECT_TRUE(IntegrityOk(out + "/workspace/database.db"));
+  EXPECT_EQ(testing::SqliteIntegrityCheck(out + "/workspace/database.db"),
+            "ok");
   ASSERT_EQ(testing::RunCommand(MpiRun(3) + RunLine(out), &log), 0) << log;
   PrintStageLines("rerun", log);
   // Resumed: the images and some pairs were done before the kill.
